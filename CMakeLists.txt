@@ -1,0 +1,52 @@
+# granmix — shear instabilities in granular mixtures (Pica Ciamarra, Coniglio & Nicodemi, PRL 2005).
+# Modules are library targets with a one-way dependency graph:
+#   particles  <-  continuum  <-  interface  <-  analysis  <-  cases (granmix program)
+cmake_minimum_required(VERSION 3.22)
+project(granmix VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GRANMIX_NATIVE "Compile with -march=native (faster, not portable)" OFF)
+option(GRANMIX_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(GRANMIX_TESTS "Build the test suite" ON)
+option(GRANMIX_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+
+include(cmake/Dependencies.cmake)
+include(cmake/Module.cmake)
+
+add_compile_options(-Wall -Wextra)
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_compile_options(-O3)
+endif()
+if(GRANMIX_NATIVE)
+  add_compile_options(-march=native)
+endif()
+if(GRANMIX_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# The git commit goes into summary.json so every report says which code made it.
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE GRANMIX_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT GRANMIX_GIT_COMMIT)
+  set(GRANMIX_GIT_COMMIT "unknown")
+endif()
+
+foreach(module particles continuum interface analysis cases)
+  add_subdirectory(${module})
+endforeach()
+if(EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+
+if(GRANMIX_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

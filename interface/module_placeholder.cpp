@@ -1,0 +1,1 @@
+// placeholder so the module library has a translation unit until its code lands

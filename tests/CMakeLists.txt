@@ -1,0 +1,26 @@
+# One Catch2 executable per module folder (tests/<module>/*.cpp), registered with ctest through
+# catch_discover_tests so each TEST_CASE is its own ctest entry.
+add_library(granmix_test_main STATIC test_main.cpp)
+target_link_libraries(granmix_test_main PUBLIC Catch2::Catch2)
+target_include_directories(granmix_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+function(granmix_test_folder folder)
+  cmake_parse_arguments(T "" "" "LIBS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  set(exe test_${folder})
+  add_executable(${exe} ${sources})
+  target_link_libraries(${exe} PRIVATE granmix_test_main ${T_LIBS})
+  target_compile_definitions(${exe} PRIVATE
+    GRANMIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    GRANMIX_BINARY="$<TARGET_FILE:granmix>")
+  catch_discover_tests(${exe} TEST_PREFIX "${folder}: " PROPERTIES TIMEOUT 900)
+endfunction()
+
+granmix_test_folder(particles LIBS granmix_particles)
+granmix_test_folder(continuum LIBS granmix_continuum)
+granmix_test_folder(interface LIBS granmix_interface)
+granmix_test_folder(analysis LIBS granmix_analysis)
+granmix_test_folder(cases LIBS granmix_cases)
