@@ -63,6 +63,9 @@ class Section {
   std::optional<std::string> number_or_word(const std::string& key, double* value, Range range,
                                             const std::vector<std::string>& words);
 
+  // The raw TOML node of a key (recorded as read), or nullptr; for values of any type (sweeps).
+  const toml::node* raw(const std::string& key) { return node(key); }
+
   // A nested table; absent tables give a Section with present() == false (reads give fallbacks).
   Section table(const std::string& key);
   // Names of the sub-tables (e.g. the species under [species]), in file order.

@@ -1,0 +1,247 @@
+// Case loading: TOML → overrides → per-module sections → validated CaseSpec. See case_spec.hpp.
+#include "cases/case_spec.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "cases/report.hpp"
+
+namespace granmix {
+
+namespace fs = std::filesystem;
+using schema::InputError;
+using schema::Range;
+using schema::Section;
+
+namespace {
+
+std::string toml_text(const toml::table& t) {
+  std::ostringstream s;
+  s << t;
+  return s.str();
+}
+
+std::string value_text(const toml::node& n) {
+  // TOML spelling of a scalar, so "key=value" overrides reparse to the same value.
+  std::ostringstream s;
+  s.precision(15);
+  if (auto str = n.as_string()) return "\"" + str->get() + "\"";
+  if (auto f = n.as_floating_point()) {
+    s << f->get();
+    std::string t = s.str();
+    if (t.find_first_of(".eE") == std::string::npos) t += ".0";
+    return t;
+  }
+  if (auto i = n.as_integer()) return std::to_string(i->get());
+  if (auto b = n.as_boolean()) return b->get() ? "true" : "false";
+  s << n;
+  return s.str();
+}
+
+CompareParams parse_compare(Section& root) {
+  Section sec = root.table("compare");
+  CompareParams p;
+  p.dem_run = sec.string("dem_run", "");
+  p.shear = sec.choice("shear", "both", {"measured", "prescribed", "both"});
+  std::vector<double> window = sec.numbers("window", {}, Range::nonnegative());
+  if (!window.empty()) {
+    if (window.size() != 2 || !(window[1] > window[0]))
+      sec.fail("window", "[t0, t1] with t1 > t0 (s)", std::to_string(window.size()) + " values");
+    p.t0 = window[0];
+    p.t1 = window[1];
+  }
+  const std::vector<std::string> fit = sec.strings("fit", {"c"});
+  p.fit_c = p.fit_k = p.fit_delta = false;
+  for (const auto& f : fit) {
+    if (f == "c") p.fit_c = true;
+    else if (f == "k") p.fit_k = true;
+    else if (f == "delta") p.fit_delta = true;
+    else {
+      const std::string near = schema::nearest(f, {"c", "k", "delta"});
+      sec.fail("fit", "a list of \"c\", \"k\", \"delta\"",
+               "\"" + f + "\"" + (near.empty() ? "" : " (did you mean \"" + near + "\"?)"));
+    }
+  }
+  p.fit_t1 = sec.number("fit_until", 0.0, Range::nonnegative());
+  p.mode = static_cast<int>(sec.integer("mode", 0, 0, 4096));
+  sec.finish();
+  return p;
+}
+
+// One axis: a list of values, or {from, to, steps[, log]} (inclusive ends).
+SweepAxis parse_axis(Section& values, const std::string& key) {
+  SweepAxis axis;
+  axis.key = key;
+  const toml::node* n = values.raw(key);
+  auto add = [&](const toml::node& v) {
+    if (v.is_table() || v.is_array())
+      values.fail(key, "a list of numbers, strings or booleans", "a nested table or array");
+    if (auto f = v.as_floating_point(); f && !std::isfinite(f->get()))
+      values.fail(key, "finite values", "NaN or Inf");
+    toml::table t;
+    t.insert("v", v);
+    axis.values.push_back(std::move(t));
+    axis.labels.push_back(value_text(v));
+  };
+  if (auto arr = n->as_array()) {
+    for (std::size_t i = 0; i < arr->size(); ++i) add(*arr->get(i));
+  } else if (auto tab = n->as_table()) {
+    Section r(tab, values.key_path(key), std::make_shared<const std::string>(values.file()));
+    const double from = r.number("from", 0.0);
+    const double to = r.number("to", 0.0);
+    const auto steps = r.integer("steps", 2, 1, 100000);
+    const bool log = r.boolean("log", false);
+    const bool integer = r.boolean("integer", false);
+    if (!r.has("from") || !r.has("to")) values.fail(key, "{from = .., to = .., steps = ..}", "a range without from/to");
+    if (log && !(from > 0 && to > 0)) values.fail(key, "positive from and to for a log range", "non-positive ends");
+    r.finish();
+    for (std::int64_t i = 0; i < steps; ++i) {
+      const double f = steps == 1 ? 0.0 : static_cast<double>(i) / static_cast<double>(steps - 1);
+      const double v = log ? from * std::pow(to / from, f) : from + (to - from) * f;
+      if (integer) add(toml::value<std::int64_t>(static_cast<std::int64_t>(std::llround(v))));
+      else add(toml::value<double>(v));
+    }
+  } else {
+    add(*n);
+  }
+  if (axis.values.empty()) values.fail(key, "at least one value", "an empty list");
+  return axis;
+}
+
+SweepSpec parse_sweep(Section& root) {
+  Section sec = root.table("sweep");
+  SweepSpec s;
+  s.combine = sec.choice("combine", "grid", {"grid", "zip"});
+  s.parallel = static_cast<int>(sec.integer("parallel", 0, 0, 1024));
+  s.plot = sec.choice("plot", "none", {"none", "phase_diagram", "lambda"});
+  s.plot_x = sec.string("plot_x", "");
+  Section values = sec.table("values");
+  if (!values.present() || values.keys().empty())
+    sec.fail("values", "a table [sweep.values] of \"dotted.key\" = [values] or {from, to, steps}", "nothing");
+  for (const auto& key : values.keys()) {
+    if (key.find('.') == std::string::npos && key != "seed" && key != "name")
+      values.fail(key, "a dotted case key such as \"tray.nu\" (quote it)", "\"" + key + "\"");
+    if (key.rfind("sweep.", 0) == 0) values.fail(key, "a key outside [sweep]", "a sweep key");
+    s.axes.push_back(parse_axis(values, key));
+  }
+  if (s.combine == "zip")
+    for (const auto& a : s.axes)
+      if (a.values.size() != s.axes.front().values.size())
+        sec.fail("combine", "lists of equal length for combine = \"zip\"", "lists of different lengths");
+  if (s.plot == "lambda" && s.plot_x.empty()) s.plot_x = s.axes.front().key;
+  values.finish();
+  sec.finish();
+  return s;
+}
+
+}  // namespace
+
+std::vector<std::vector<std::string>> sweep_points(const SweepSpec& sweep) {
+  std::vector<std::vector<std::string>> points;
+  auto assignment = [](const SweepAxis& a, std::size_t i) { return a.key + "=" + a.labels[i]; };
+  if (sweep.combine == "zip") {
+    for (std::size_t i = 0; i < sweep.axes.front().values.size(); ++i) {
+      std::vector<std::string> p;
+      for (const auto& a : sweep.axes) p.push_back(assignment(a, i));
+      points.push_back(p);
+    }
+    return points;
+  }
+  // Grid: the last axis varies fastest (like nested loops written in file order).
+  std::vector<std::size_t> idx(sweep.axes.size(), 0);
+  while (true) {
+    std::vector<std::string> p;
+    for (std::size_t a = 0; a < sweep.axes.size(); ++a) p.push_back(assignment(sweep.axes[a], idx[a]));
+    points.push_back(p);
+    std::size_t a = sweep.axes.size();
+    while (a > 0) {
+      --a;
+      if (++idx[a] < sweep.axes[a].values.size()) break;
+      idx[a] = 0;
+      if (a == 0) return points;
+    }
+    if (sweep.axes.empty()) return points;
+  }
+}
+
+std::pair<int, int> parse_shard(const std::string& spec) {
+  const auto slash = spec.find('/');
+  auto bad = [&](const std::string& why) {
+    throw InputError("--shard " + spec + ": expected i/n with 0 <= i < n (e.g. 0/4), " + why);
+  };
+  if (slash == std::string::npos) bad("found no '/'");
+  int i = 0, n = 0;
+  try {
+    std::size_t pos_i = 0, pos_n = 0;
+    i = std::stoi(spec.substr(0, slash), &pos_i);
+    n = std::stoi(spec.substr(slash + 1), &pos_n);
+    if (pos_i != slash || pos_n != spec.size() - slash - 1) bad("found extra characters");
+  } catch (const std::logic_error&) {
+    bad("found non-numbers");
+  }
+  if (n < 1) bad("found n < 1");
+  if (i < 0 || i >= n) bad("found i outside [0, n)");
+  return {i, n};
+}
+
+CaseSpec load_case(const std::string& path, const std::vector<std::string>& overrides, bool ignore_sweep) {
+  CaseSpec spec;
+  spec.file = path;
+  spec.dir = fs::path(path).parent_path().string();
+  if (spec.dir.empty()) spec.dir = ".";
+  spec.doc = schema::parse_toml_file(path);
+  for (const auto& o : overrides) schema::apply_override(spec.doc, o);
+  if (ignore_sweep) spec.doc.erase("sweep");
+  spec.resolved_text = toml_text(spec.doc);
+  spec.hash = fnv1a64(spec.resolved_text);
+
+  Section root(&spec.doc, "", std::make_shared<const std::string>(path));
+  spec.name = root.string("name", fs::path(path).stem().string());
+  if (spec.name.empty() || spec.name.find_first_of("/\\") != std::string::npos)
+    root.fail("name", "a non-empty name without slashes", "\"" + spec.name + "\"");
+  spec.seed = static_cast<std::uint64_t>(root.integer("seed", 1, 0));
+  root.string("description", "");  // free text shown in the report
+
+  Section species = root.table("species");
+  spec.species_names = species.table_keys();
+
+  const bool has_dem = root.has("dem");
+  const bool has_model = root.has("model");
+  const bool has_analysis = root.has("analysis");
+  const bool has_compare = root.has("compare");
+  const bool has_sweep = root.has("sweep");
+  if (!has_dem && !has_model && !has_analysis && !has_compare && !has_sweep)
+    throw InputError(path + ": the case has none of [dem], [model], [analysis], [compare], [sweep]: nothing to run");
+
+  const bool needs_particles = has_dem;
+  if (needs_particles) {
+    spec.dem = parse_dem(root);
+    spec.dem->seed = spec.seed;
+  } else {
+    root.table("species");   // species/contact belong to the DEM: allowed (shared scenes) but unused
+    root.table("contact");
+  }
+  // [tray] is shared by the DEM (which validates all of it) and the model (which takes the drive
+  // U = 2 pi A nu from it); every key is read here too so finish() knows them all.
+  Section tray = root.table("tray");
+  TrayDefaults tray_defaults;
+  tray_defaults.A = tray.number("A", 0.0, Range::nonnegative());
+  tray_defaults.nu = tray.number("nu", 0.0, Range::nonnegative());
+  for (const char* k : {"Lx", "Ly", "theta", "g"}) tray.number(k, 0.0);
+  if (has_model) {
+    spec.model = parse_model(root, tray_defaults);
+  }
+  if (has_analysis) {
+    spec.analysis = parse_analysis(root, spec.species_names);
+    Section a = root.table("analysis");
+    (void)a;
+  }
+  if (has_compare) spec.compare = parse_compare(root);
+  if (has_sweep && !ignore_sweep) spec.sweep = parse_sweep(root);
+  tray.finish();
+  root.finish();
+  return spec;
+}
+
+}  // namespace granmix

@@ -1,0 +1,26 @@
+// Sweeps: a case with [sweep] runs each point as a child `granmix run --sweep-point` in
+// points/<index>/ (one per core), skips points that already finished (resume), runs only its
+// shard with --shard i/n, and summarises all finished points into sweep.csv / sweep.json and a
+// plot (the paper's Fig. 3a phase diagram, or λ against a swept key as in Fig. 3b, c).
+#pragma once
+#include <string>
+#include <vector>
+
+#include "cases/case_spec.hpp"
+#include "cases/runner.hpp"
+
+namespace granmix {
+
+// Runs the sweep of `spec` in the prepared report folder. Returns 0 when every point of this
+// shard finished, 1 otherwise.
+int run_sweep(const CaseSpec& spec, const RunOptions& options, const std::string& folder);
+
+// Writes sweep.csv, sweep.json (and the plot) for the finished points found under `folders`
+// (each a sweep folder or a shard of one, all of the same case) into out_dir.
+// Returns the number of points found. Throws schema::InputError for folders of other cases.
+int summarise_sweep(const std::vector<std::string>& folders, const std::string& out_dir);
+
+// Point folder name: points/0007.
+std::string point_folder_name(std::size_t index);
+
+}  // namespace granmix
