@@ -1,0 +1,375 @@
+// Marker ODEs of the kinematic model (paper Eq. 1) integrated with SUNDIALS CVODE (BDF + Newton +
+// band(1,1) analytic Jacobian, or Adams + fixed point) and with GSL odeiv2 as a cross-check.
+// State layout y = [X0, Y0, X1, Y1, …]; f_2i = Δv(t) tanh(Y_i/δ), f_2i+1 = c sin(k X_i).
+#include "interface/cvode_advector.hpp"
+
+#include <cmath>
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_band.h>
+#include <sunmatrix/sunmatrix_band.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_odeiv2.h>
+
+namespace granmix {
+
+namespace {
+
+// f(t, y) for all markers; returns false if any value is not finite. Cost: N tanh + N sin.
+bool marker_rhs(const KinematicField& f, double t, const double* y, double* ydot, std::size_t n) {
+  const double dv = f.shear(t);
+  bool finite = std::isfinite(dv);
+  for (std::size_t i = 0; i + 1 < n; i += 2) {
+    ydot[i] = dv * std::tanh(y[i + 1] / f.delta);
+    ydot[i + 1] = f.c * std::sin(f.k * y[i]);
+    finite = finite && std::isfinite(ydot[i]) && std::isfinite(ydot[i + 1]);
+  }
+  return finite;
+}
+
+const std::vector<std::string> kMethods = {"bdf", "adams", "rk8pd", "msbdf"};
+
+}  // namespace
+
+const std::vector<std::string>& integrator_methods() { return kMethods; }
+
+std::unique_ptr<MarkerIntegrator> make_integrator(const std::string& method,
+                                                  const KinematicField& field,
+                                                  const IntegratorOptions& options) {
+  if (method == "bdf")
+    return std::make_unique<CvodeAdvector>(field, CvodeAdvector::Method::bdf, options);
+  if (method == "adams")
+    return std::make_unique<CvodeAdvector>(field, CvodeAdvector::Method::adams, options);
+  if (method == "rk8pd")
+    return std::make_unique<GslAdvector>(field, GslAdvector::Method::rk8pd, options);
+  if (method == "msbdf")
+    return std::make_unique<GslAdvector>(field, GslAdvector::Method::msbdf, options);
+  throw std::invalid_argument("unknown integrator '" + method +
+                              "' (expected bdf, adams, rk8pd or msbdf)");
+}
+
+// ---------------------------------------------------------------------------------------------
+// CVODE
+
+namespace {
+struct ContextDeleter {
+  void operator()(SUNContext ctx) const { SUNContext_Free(&ctx); }
+};
+struct VectorDeleter {
+  void operator()(N_Vector v) const { N_VDestroy(v); }
+};
+struct MatrixDeleter {
+  void operator()(SUNMatrix m) const { SUNMatDestroy(m); }
+};
+struct LinSolDeleter {
+  void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); }
+};
+struct NonlinSolDeleter {
+  void operator()(SUNNonlinearSolver s) const { SUNNonlinSolFree(s); }
+};
+struct CvodeDeleter {
+  void operator()(void* mem) const { CVodeFree(&mem); }
+};
+}  // namespace
+
+struct CvodeAdvector::Impl {
+  const KinematicField* field = nullptr;
+  std::size_t n = 0;
+  std::string last_message;  // from CVODE's error handler
+  // Declaration order = reverse destruction order: CVODE memory goes first, the context last.
+  std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter> ctx;
+  std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter> y;
+  std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter> A;
+  std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinSolDeleter> LS;
+  std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>, NonlinSolDeleter> NLS;
+  std::unique_ptr<void, CvodeDeleter> mem;
+
+  void check(int flag, const char* call) const {
+    if (flag < 0) {
+      std::string msg = std::string("CVODE: ") + call + " failed: " + CVodeGetReturnFlagName(flag);
+      if (!last_message.empty()) msg += " (" + last_message + ")";
+      throw IntegrationError(msg);
+    }
+  }
+  template <class P>
+  static P created(P p, const char* call) {
+    if (!p) throw IntegrationError(std::string("CVODE: ") + call + " returned NULL");
+    return p;
+  }
+
+  // The C callbacks: 0 success, > 0 recoverable (CVODE retries with a smaller step), < 0 fatal.
+  // They never throw (the field's evaluation does not throw; anything else is caught).
+  static int rhs(realtype t, N_Vector y, N_Vector ydot, void* user) {
+    try {
+      auto* self = static_cast<Impl*>(user);
+      return marker_rhs(*self->field, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot),
+                        self->n)
+                 ? 0
+                 : 1;
+    } catch (...) {
+      return -1;
+    }
+  }
+  // Band(1,1) Jacobian: only the 2×2 block entries J(2i, 2i+1) and J(2i+1, 2i) are non-zero.
+  static int jac(realtype t, N_Vector y, N_Vector, SUNMatrix J, void* user, N_Vector, N_Vector,
+                 N_Vector) {
+    try {
+      auto* self = static_cast<Impl*>(user);
+      const KinematicField& f = *self->field;
+      const double* yy = N_VGetArrayPointer(y);
+      SUNMatZero(J);
+      const double dv = f.shear(t);
+      for (std::size_t i = 0; i + 1 < self->n; i += 2) {
+        const double th = std::tanh(yy[i + 1] / f.delta);
+        const double a = dv * (1.0 - th * th) / f.delta;
+        const double b = f.c * f.k * std::cos(f.k * yy[i]);
+        if (!std::isfinite(a) || !std::isfinite(b)) return 1;
+        SM_ELEMENT_B(J, i, i + 1) = a;
+        SM_ELEMENT_B(J, i + 1, i) = b;
+      }
+      return 0;
+    } catch (...) {
+      return -1;
+    }
+  }
+  static void error_handler(int, const char* module, const char* function, char* msg,
+                            void* data) {
+    auto* self = static_cast<Impl*>(data);
+    self->last_message = std::string(module ? module : "") + "/" + (function ? function : "") +
+                         ": " + (msg ? msg : "");
+  }
+};
+
+CvodeAdvector::CvodeAdvector(const KinematicField& field, Method method,
+                             const IntegratorOptions& options)
+    : field_(field), method_(method), options_(options) {}
+
+CvodeAdvector::~CvodeAdvector() = default;
+
+IntegratorStats CvodeAdvector::stats() const {
+  IntegratorStats s = done_;
+  if (impl_ && impl_->mem) {
+    long steps = 0, nfe = 0, nfels = 0;
+    CVodeGetNumSteps(impl_->mem.get(), &steps);
+    CVodeGetNumRhsEvals(impl_->mem.get(), &nfe);
+    s.steps += steps;
+    s.rhs_evals += nfe;
+    if (method_ == Method::bdf && CVodeGetNumLinRhsEvals(impl_->mem.get(), &nfels) >= 0)
+      s.rhs_evals += nfels;  // zero with the analytic Jacobian, counted for honesty
+  }
+  return s;
+}
+
+void CvodeAdvector::reset(double t0, const std::vector<double>& y) {
+  if (y.empty() || y.size() % 2 != 0)
+    throw std::invalid_argument("CvodeAdvector: state must hold X,Y pairs");
+  t_ = t0;
+  if (impl_ && impl_->n == y.size()) {
+    std::copy(y.begin(), y.end(), N_VGetArrayPointer(impl_->y.get()));
+    impl_->check(CVodeReInit(impl_->mem.get(), t0, impl_->y.get()), "CVodeReInit");
+    return;
+  }
+  // New size (first call or after remeshing): release the old solver, keep its counts.
+  done_ = stats();
+  impl_.reset();
+  auto im = std::make_unique<Impl>();
+  im->field = &field_;
+  im->n = y.size();
+  SUNContext ctx = nullptr;
+  if (SUNContext_Create(nullptr, &ctx) != 0 || !ctx)
+    throw IntegrationError("CVODE: SUNContext_Create failed");
+  im->ctx.reset(ctx);
+  const auto n = static_cast<sunindextype>(y.size());
+  im->y.reset(Impl::created(N_VNew_Serial(n, ctx), "N_VNew_Serial"));
+  std::copy(y.begin(), y.end(), N_VGetArrayPointer(im->y.get()));
+  im->mem.reset(Impl::created(CVodeCreate(method_ == Method::bdf ? CV_BDF : CV_ADAMS, ctx),
+                              "CVodeCreate"));
+  void* mem = im->mem.get();
+  im->check(CVodeSetErrHandlerFn(mem, &Impl::error_handler, im.get()), "CVodeSetErrHandlerFn");
+  im->check(CVodeInit(mem, &Impl::rhs, t0, im->y.get()), "CVodeInit");
+  im->check(CVodeSetUserData(mem, im.get()), "CVodeSetUserData");
+  im->check(CVodeSStolerances(mem, options_.rtol, options_.atol), "CVodeSStolerances");
+  im->check(CVodeSetMaxNumSteps(mem, options_.max_steps), "CVodeSetMaxNumSteps");
+  if (options_.max_step > 0)
+    im->check(CVodeSetMaxStep(mem, options_.max_step), "CVodeSetMaxStep");
+  if (method_ == Method::bdf) {
+    im->A.reset(Impl::created(SUNBandMatrix(n, 1, 1, ctx), "SUNBandMatrix"));
+    im->LS.reset(Impl::created(SUNLinSol_Band(im->y.get(), im->A.get(), ctx), "SUNLinSol_Band"));
+    im->check(CVodeSetLinearSolver(mem, im->LS.get(), im->A.get()), "CVodeSetLinearSolver");
+    im->check(CVodeSetJacFn(mem, &Impl::jac), "CVodeSetJacFn");
+  } else {
+    im->NLS.reset(Impl::created(SUNNonlinSol_FixedPoint(im->y.get(), 0, ctx),
+                                "SUNNonlinSol_FixedPoint"));
+    im->check(CVodeSetNonlinearSolver(mem, im->NLS.get()), "CVodeSetNonlinearSolver");
+  }
+  impl_ = std::move(im);
+}
+
+void CvodeAdvector::advance(double tout, std::vector<double>& y) {
+  if (!impl_) throw std::logic_error("CvodeAdvector::advance before reset");
+  if (y.size() != impl_->n) y.resize(impl_->n);
+  realtype tret = t_;
+  impl_->last_message.clear();
+  const int flag = CVode(impl_->mem.get(), tout, impl_->y.get(), &tret, CV_NORMAL);
+  const double* yy = N_VGetArrayPointer(impl_->y.get());
+  bool finite = true;
+  for (std::size_t i = 0; i < impl_->n; ++i) finite = finite && std::isfinite(yy[i]);
+  if (flag < 0 || !finite) {
+    // CVODE leaves y at the last step it reached (tret); report that state only if finite.
+    if (finite) {
+      std::copy(yy, yy + impl_->n, y.begin());
+      t_ = tret;
+    }
+    std::string msg = "CVODE " + name() + " failed at t = " + std::to_string(tret) + " s: ";
+    msg += flag < 0 ? CVodeGetReturnFlagName(flag) : "non-finite state";
+    if (!impl_->last_message.empty()) msg += " (" + impl_->last_message + ")";
+    throw IntegrationError(msg);
+  }
+  std::copy(yy, yy + impl_->n, y.begin());
+  t_ = tret;
+}
+
+// ---------------------------------------------------------------------------------------------
+// GSL odeiv2
+
+namespace {
+// GSL's default error handler aborts; inside a call we turn it off and read return codes.
+class GslHandlerOff {
+ public:
+  GslHandlerOff() : old_(gsl_set_error_handler_off()) {}
+  ~GslHandlerOff() { gsl_set_error_handler(old_); }
+  GslHandlerOff(const GslHandlerOff&) = delete;
+  GslHandlerOff& operator=(const GslHandlerOff&) = delete;
+
+ private:
+  gsl_error_handler_t* old_;
+};
+struct DriverDeleter {
+  void operator()(gsl_odeiv2_driver* d) const { gsl_odeiv2_driver_free(d); }
+};
+}  // namespace
+
+struct GslAdvector::Impl {
+  const KinematicField* field = nullptr;
+  std::size_t n = 0;
+  long rhs_evals = 0;
+  long steps = 0;
+  gsl_odeiv2_system sys{};
+  std::unique_ptr<gsl_odeiv2_driver, DriverDeleter> driver;
+  std::vector<double> y;
+
+  static int func(double t, const double y[], double dydt[], void* params) {
+    auto* self = static_cast<Impl*>(params);
+    ++self->rhs_evals;
+    return marker_rhs(*self->field, t, y, dydt, self->n) ? GSL_SUCCESS : GSL_EBADFUNC;
+  }
+  // Dense Jacobian (GSL's interface) filled with the 2×2 blocks; ∂f/∂t by a central difference
+  // of Δv(t) (only the X rows depend on t).
+  static int jacobian(double t, const double y[], double* dfdy, double dfdt[], void* params) {
+    auto* self = static_cast<Impl*>(params);
+    const KinematicField& f = *self->field;
+    const std::size_t n = self->n;
+    std::fill(dfdy, dfdy + n * n, 0.0);
+    const double dv = f.shear(t);
+    const double h = 1e-7 * std::max(1.0, std::fabs(t));
+    const double ddv = (f.shear(t + h) - f.shear(t - h)) / (2 * h);
+    for (std::size_t i = 0; i + 1 < n; i += 2) {
+      const double th = std::tanh(y[i + 1] / f.delta);
+      dfdy[i * n + i + 1] = dv * (1.0 - th * th) / f.delta;
+      dfdy[(i + 1) * n + i] = f.c * f.k * std::cos(f.k * y[i]);
+      dfdt[i] = ddv * th;
+      dfdt[i + 1] = 0.0;
+    }
+    return GSL_SUCCESS;
+  }
+};
+
+GslAdvector::GslAdvector(const KinematicField& field, Method method,
+                         const IntegratorOptions& options)
+    : field_(field), method_(method), options_(options) {}
+
+GslAdvector::~GslAdvector() = default;
+
+void GslAdvector::reset(double t0, const std::vector<double>& y) {
+  if (y.empty() || y.size() % 2 != 0)
+    throw std::invalid_argument("GslAdvector: state must hold X,Y pairs");
+  if (impl_) {
+    stats_.steps += impl_->steps;
+    stats_.rhs_evals += impl_->rhs_evals;
+  }
+  impl_ = std::make_unique<Impl>();
+  impl_->field = &field_;
+  impl_->n = y.size();
+  impl_->y = y;
+  impl_->sys = {&Impl::func, &Impl::jacobian, y.size(), impl_.get()};
+  const gsl_odeiv2_step_type* type =
+      method_ == Method::rk8pd ? gsl_odeiv2_step_rk8pd : gsl_odeiv2_step_msbdf;
+  // Initial step guess: small against the field's fastest rate; the controller adapts it.
+  const double rate = field_.shear.bound() / field_.delta + field_.c * field_.k +
+                      6.283185307179586 * field_.shear.max_frequency();
+  const double h0 = rate > 0 ? 1e-3 / rate : 1e-3;
+  GslHandlerOff guard;
+  impl_->driver.reset(gsl_odeiv2_driver_alloc_y_new(&impl_->sys, type, h0, options_.atol,
+                                                    options_.rtol));
+  if (!impl_->driver) throw IntegrationError("GSL: gsl_odeiv2_driver_alloc_y_new failed");
+  if (options_.max_step > 0) gsl_odeiv2_driver_set_hmax(impl_->driver.get(), options_.max_step);
+  t_ = t0;
+}
+
+void GslAdvector::advance(double tout, std::vector<double>& y) {
+  if (!impl_) throw std::logic_error("GslAdvector::advance before reset");
+  GslHandlerOff guard;
+  gsl_odeiv2_driver* d = impl_->driver.get();
+  double t = t_;
+  std::vector<double> last = impl_->y;  // the last finite accepted state
+  double t_last = t;
+  int rc = GSL_SUCCESS;
+  long taken = 0;
+  std::string why;
+  // One accepted step per successful evolve_apply (it retries rejected steps internally).
+  while (t < tout) {
+    rc = gsl_odeiv2_evolve_apply(d->e, d->c, d->s, &impl_->sys, &t, tout, &d->h,
+                                 impl_->y.data());
+    if (rc != GSL_SUCCESS) {
+      why = gsl_strerror(rc);
+      break;
+    }
+    ++impl_->steps;
+    bool finite = true;
+    for (double v : impl_->y) finite = finite && std::isfinite(v);
+    if (!finite) {
+      why = "non-finite state";
+      break;
+    }
+    last = impl_->y;
+    t_last = t;
+    if (++taken > options_.max_steps) {
+      why = "more than " + std::to_string(options_.max_steps) + " steps in one output interval";
+      break;
+    }
+  }
+  if (!why.empty()) {
+    impl_->y = last;
+    y = last;
+    t_ = t_last;
+    throw IntegrationError("GSL " + name() + " failed at t = " + std::to_string(t_last) +
+                           " s: " + why);
+  }
+  y = impl_->y;
+  t_ = t;
+}
+
+IntegratorStats GslAdvector::stats() const {
+  IntegratorStats s = stats_;
+  if (impl_) {
+    s.steps += impl_->steps;
+    s.rhs_evals += impl_->rhs_evals;
+  }
+  return s;
+}
+
+}  // namespace granmix

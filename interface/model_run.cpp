@@ -1,0 +1,202 @@
+// The model run: advect the marker chain with v_X = Δv(t) tanh(Y/δ), v_Y = c sin(kX) (paper
+// Eq. 1), remesh when segments leave [h_min, h_max] (then re-initialise the integrator), record
+// amplitude rows and snapshots; a step failure or the marker cap stops the run, keeping the output.
+#include "interface/model_run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+#include "interface/cvode_advector.hpp"
+#include "interface/remesh.hpp"
+#include "particles/atomic_file.hpp"
+
+namespace granmix {
+
+namespace {
+constexpr double two_pi = 6.283185307179586476925286766559;
+
+std::vector<double> to_state(const InterfaceCurve& c) {
+  std::vector<double> y(2 * c.size());
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    y[2 * i] = c.X[i];
+    y[2 * i + 1] = c.Y[i];
+  }
+  return y;
+}
+
+void from_state(const std::vector<double>& y, double t, InterfaceCurve* c) {
+  const std::size_t n = y.size() / 2;
+  c->X.resize(n);
+  c->Y.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    c->X[i] = y[2 * i];
+    c->Y[i] = y[2 * i + 1];
+  }
+  c->time = t;
+}
+
+bool finite_row(const AmplitudeRow& r) {
+  return std::isfinite(r.t) && std::isfinite(r.amplitude) && std::isfinite(r.mode_amplitude) &&
+         std::isfinite(r.length);
+}
+}  // namespace
+
+double ModelParams::box_length() const { return L > 0 ? L : two_pi * periods / k; }
+double ModelParams::resolved_h_max() const {
+  return h_max > 0 ? h_max : 2.0 * box_length() / markers;
+}
+double ModelParams::resolved_h_min() const { return h_min > 0 ? h_min : resolved_h_max() / 8.0; }
+
+InterfaceCurve initial_curve(const ModelParams& p) {
+  const double L = p.box_length();
+  if (p.init == "flat") return InterfaceCurve::flat(L, p.markers);
+  if (p.init == "sine")
+    return InterfaceCurve::sine(L, p.markers, p.init_amplitude,
+                                p.init_wavenumber > 0 ? p.init_wavenumber : p.k);
+  if (p.init == "file") return InterfaceCurve::from_file(p.init_file, L);
+  throw std::invalid_argument("model: unknown init '" + p.init + "' (flat, sine or file)");
+}
+
+std::string snapshot_file_name(double t) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6f", t);
+  std::string s = buf;
+  while (!s.empty() && s.back() == '0') s.pop_back();
+  if (!s.empty() && s.back() == '.') s.pop_back();
+  if (s == "-0") s = "0";
+  return "interface_t" + s + ".csv";
+}
+
+void write_curve_csv(const InterfaceCurve& c, const std::string& path) {
+  AtomicFile f(path);
+  f << "X,Y\n";
+  for (std::size_t i = 0; i < c.size(); ++i) f << c.X[i] << ',' << c.Y[i] << '\n';
+  f.commit();
+}
+
+void write_amplitude_csv(const std::vector<AmplitudeRow>& rows, const std::string& path) {
+  AtomicFile f(path);
+  f << "t,amplitude,mode_amplitude,length,markers,steps,rhs_evals\n";
+  for (const AmplitudeRow& r : rows)
+    f << r.t << ',' << r.amplitude << ',' << r.mode_amplitude << ',' << r.length << ','
+      << r.markers << ',' << r.steps << ',' << r.rhs_evals << '\n';
+  f.commit();
+}
+
+ModelResult run_model(const ModelParams& params, const ModelRunOptions& options) {
+  return run_model_from_curve(params, initial_curve(params), options);
+}
+
+ModelResult run_model_from_curve(const ModelParams& params, InterfaceCurve curve,
+                                 const ModelRunOptions& options) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  if (!(params.t_end > 0) || !(params.output_every > 0))
+    throw std::invalid_argument("model: t_end and output_every must be > 0");
+  if (!(curve.L > 0)) curve.L = params.box_length();
+  validate(curve);
+
+  KinematicField field{params.shear, params.c, params.k, params.delta};
+  RemeshOptions ro{params.resolved_h_max(), params.resolved_h_min(), params.max_markers};
+  IntegratorOptions io{params.rtol, params.atol, params.max_steps, 0.0};
+  auto integrator = make_integrator(params.method, field, io);
+
+  const double t0 = curve.time;
+  const double t1 = t0 + params.t_end;
+  // Remesh checks often enough that a segment stretches by at most ~e^0.5 in between: the
+  // largest velocity gradient is |Δv|/δ (shear) or c k (transverse).
+  const double rate = field.shear.bound() / field.delta + field.c * field.k;
+  const double check_dt = params.remesh_every > 0
+                              ? params.remesh_every
+                              : std::min(params.output_every, rate > 0 ? 0.5 / rate : 1e300);
+
+  std::vector<double> outputs, snaps;
+  for (long j = 1;; ++j) {
+    const double t = t0 + j * params.output_every;
+    if (t >= t1 * (1 - 1e-12) || j > 100000000) break;
+    outputs.push_back(t);
+  }
+  outputs.push_back(t1);
+  if (params.snapshots.empty())
+    for (int q = 0; q <= 4; ++q) snaps.push_back(t0 + params.t_end * q / 4.0);
+  else
+    for (double s : params.snapshots)
+      if (s >= 0 && s <= params.t_end) snaps.push_back(t0 + s);
+  std::sort(snaps.begin(), snaps.end());
+  snaps.erase(std::unique(snaps.begin(), snaps.end()), snaps.end());
+
+  ModelResult res;
+  if (!options.out_dir.empty()) std::filesystem::create_directories(options.out_dir);
+  // The mode at the forcing wavenumber k (n = kL/2π, = periods for the default box).
+  const int mode = std::max(1, static_cast<int>(std::lround(params.k * curve.L / two_pi)));
+  auto add_row = [&](const InterfaceCurve& c) {
+    const IntegratorStats st = integrator->stats();
+    AmplitudeRow r{c.time, amplitude(c), mode_amplitude(c, mode), length(c),
+                   static_cast<long>(c.size()), st.steps, st.rhs_evals};
+    if (finite_row(r)) res.rows.push_back(r);
+  };
+  auto add_snapshot = [&](const InterfaceCurve& c) {
+    res.snapshots.push_back(c);
+    if (!options.out_dir.empty())
+      write_curve_csv(c, options.out_dir + "/" + snapshot_file_name(c.time));
+    if (options.on_snapshot) options.on_snapshot(c);
+  };
+
+  std::size_t next_out = 0, next_snap = 0;
+  std::vector<double> y;
+  try {
+    if (params.remesh && needs_remesh(curve, ro)) curve = remesh(curve, ro);
+    y = to_state(curve);
+    integrator->reset(t0, y);
+    add_row(curve);
+    while (next_snap < snaps.size() && snaps[next_snap] <= t0) add_snapshot(curve), ++next_snap;
+
+    double t = t0;
+    while (t < t1) {
+      double target = std::min(outputs[next_out], t + check_dt);
+      if (next_snap < snaps.size()) target = std::min(target, snaps[next_snap]);
+      integrator->advance(target, y);
+      t = target;
+      from_state(y, t, &curve);
+      if (params.remesh && needs_remesh(curve, ro)) {
+        curve = remesh(curve, ro);
+        y = to_state(curve);
+        integrator->reset(t, y);  // new marker set: CVODE starts afresh (order 1, new history)
+      }
+      const bool at_output = t >= outputs[next_out];
+      if (at_output) {
+        add_row(curve);
+        ++next_out;
+        if (options.on_progress) options.on_progress(t - t0, params.t_end);
+      }
+      while (next_snap < snaps.size() && snaps[next_snap] <= t) add_snapshot(curve), ++next_snap;
+      if (next_out >= outputs.size()) break;
+    }
+    res.completed = true;
+  } catch (const IntegrationError& e) {
+    res.stop_reason = e.what();
+  } catch (const MarkerCapError& e) {
+    res.stop_reason = e.what();
+  }
+  if (!res.completed) {
+    // Keep what was computed: the last good state as a final row and snapshot.
+    // A failed advance leaves y at the integrator's last good (finite) state.
+    if (y.size() == 2 * curve.size() && integrator->time() > curve.time) {
+      bool finite = true;
+      for (double v : y) finite = finite && std::isfinite(v);
+      if (finite) from_state(y, integrator->time(), &curve);
+    }
+    res.stop_reason += " — stopped at t = " + std::to_string(curve.time) + " s of " +
+                       std::to_string(t1) + " s; output up to there is kept";
+    if (res.rows.empty() || res.rows.back().t < curve.time) add_row(curve);
+    add_snapshot(curve);
+  }
+  if (!options.out_dir.empty()) write_amplitude_csv(res.rows, options.out_dir + "/amplitude.csv");
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return res;
+}
+
+}  // namespace granmix

@@ -1,0 +1,52 @@
+// One run of the kinematic interface model (paper Eq. 1): a periodic marker chain advected by
+// v_X = Δv(t) tanh(Y/δ), v_Y = c sin(kX) with CVODE (or GSL), remeshed as it stretches; writes
+// model/amplitude.csv and model/interface_t<time>.csv snapshots.
+#pragma once
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "interface/interface_curve.hpp"
+#include "interface/model_params.hpp"
+
+namespace granmix {
+
+struct AmplitudeRow {
+  double t = 0;               // s
+  double amplitude = 0;       // cm, (max Y − min Y)/2
+  double mode_amplitude = 0;  // cm, fundamental mode k = 2π/L
+  double length = 0;          // cm
+  long markers = 0;
+  long steps = 0;             // integrator steps so far
+  long rhs_evals = 0;         // right-hand-side evaluations so far
+};
+
+struct ModelRunOptions {
+  std::string out_dir;  // the model/ folder; "" → write nothing
+  std::function<void(const InterfaceCurve&)> on_snapshot;
+  std::function<void(double t, double t_end)> on_progress;
+};
+
+struct ModelResult {
+  std::vector<AmplitudeRow> rows;
+  std::vector<InterfaceCurve> snapshots;  // at the requested times, plus the last state if stopped
+  std::string stop_reason;                // "" or why the run stopped early
+  bool completed = false;
+  double wall_s = 0;
+};
+
+// The initial chain described by params (flat, sine or file).
+InterfaceCurve initial_curve(const ModelParams& params);
+
+ModelResult run_model(const ModelParams& params, const ModelRunOptions& options = {});
+// Starts from `initial` (e.g. the interface measured from a DEM frame); time runs from
+// initial.time to initial.time + t_end and the snapshot times are relative to initial.time.
+ModelResult run_model_from_curve(const ModelParams& params, InterfaceCurve initial,
+                                 const ModelRunOptions& options = {});
+
+// "interface_t<time>.csv" with the time in plain decimals (no exponent, trailing zeros dropped).
+std::string snapshot_file_name(double t);
+void write_curve_csv(const InterfaceCurve& c, const std::string& path);
+void write_amplitude_csv(const std::vector<AmplitudeRow>& rows, const std::string& path);
+
+}  // namespace granmix
