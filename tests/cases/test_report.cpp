@@ -1,0 +1,95 @@
+// Report folder rules and atomic writes.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "cases/report.hpp"
+#include "cases/schema.hpp"
+#include "particles/atomic_file.hpp"
+
+namespace fs = std::filesystem;
+using namespace granmix;
+
+namespace {
+fs::path fresh_dir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("granmix-test-report-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+}  // namespace
+
+TEST_CASE("an atomic file is invisible until committed and removed if abandoned") {
+  const fs::path dir = fresh_dir("atomic");
+  const fs::path target = dir / "series.csv";
+  {
+    AtomicFile f(target.string());
+    f << "t,dv\n0,1\n";
+    CHECK_FALSE(fs::exists(target));           // not yet committed
+    CHECK(fs::exists(dir / "series.csv.part"));
+  }  // abandoned: as if the run was interrupted
+  CHECK_FALSE(fs::exists(target));
+  CHECK_FALSE(fs::exists(dir / "series.csv.part"));
+  write_file_atomic(target.string(), "old\n");
+  {
+    AtomicFile f(target.string());
+    f << "new, never committed\n";
+  }
+  CHECK(slurp(target) == "old\n");  // an interrupted rewrite leaves the complete old file
+  write_file_atomic(target.string(), "new\n");
+  CHECK(slurp(target) == "new\n");
+}
+
+TEST_CASE("runs without -o get numbered folders and never overwrite an earlier run") {
+  const fs::path root = fresh_dir("numbering");
+  FolderOptions o;
+  o.runs_root = root.string();
+  const auto a = prepare_report_folder("scene", o, "name = 'scene'\n", 42);
+  write_summary(a.path, nlohmann::json{{"done", true}});
+  const auto b = prepare_report_folder("scene", o, "name = 'scene'\n", 42);
+  CHECK(fs::path(a.path).filename() == "scene");
+  CHECK(fs::path(b.path).filename() == "scene-2");
+  CHECK(fs::exists(fs::path(a.path) / "summary.json"));
+}
+
+TEST_CASE("-o into another run needs --resume or --force; resume checks the case") {
+  const fs::path root = fresh_dir("guard");
+  FolderOptions o;
+  o.out_dir = (root / "run").string();
+  prepare_report_folder("scene", o, "a = 1\n", 1);
+  write_file_atomic((root / "run" / "keep.csv").string(), "x\n");
+  CHECK_THROWS_AS(prepare_report_folder("scene", o, "a = 1\n", 1), schema::InputError);
+  CHECK(slurp(root / "run" / "keep.csv") == "x\n");  // nothing touched by the refusal
+  o.resume = true;
+  CHECK_THROWS_AS(prepare_report_folder("scene", o, "a = 2\n", 2), schema::InputError);  // other case
+  const auto r = prepare_report_folder("scene", o, "a = 1\n", 1);
+  CHECK(r.resuming);
+  o.resume = false;
+  o.force = true;
+  write_file_atomic((root / "run" / "summary.json").string(), "{}\n");
+  const auto f = prepare_report_folder("scene", o, "a = 1\n", 1);
+  CHECK_FALSE(f.resuming);
+  CHECK_FALSE(fs::exists(root / "run" / "summary.json"));  // the earlier run's results are gone
+}
+
+TEST_CASE("--force refuses to delete a folder that is not a granmix run") {
+  const fs::path root = fresh_dir("foreign");
+  write_file_atomic((root / "thesis.tex").string(), "precious\n");
+  FolderOptions o;
+  o.out_dir = root.string();
+  o.force = true;
+  CHECK_THROWS_AS(prepare_report_folder("scene", o, "a = 1\n", 1), schema::InputError);
+  CHECK(slurp(root / "thesis.tex") == "precious\n");
+}
+
+TEST_CASE("summary numbers are never NaN") {
+  CHECK(finite_or_null(std::nan("")).is_null());
+  CHECK(finite_or_null(1.0 / 0.0).is_null());
+  CHECK(finite_or_null(2.5).get<double>() == 2.5);
+}
