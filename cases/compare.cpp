@@ -1,0 +1,137 @@
+#include "cases/compare.hpp"
+
+#include <gsl/gsl_blas.h>
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_multifit_nlinear.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+
+namespace granmix {
+
+double interpolate(const Curve& c, double t) {
+  if (c.t.empty()) return std::numeric_limits<double>::quiet_NaN();
+  if (t <= c.t.front()) return c.a.front();
+  if (t >= c.t.back()) return c.a.back();
+  const auto it = std::upper_bound(c.t.begin(), c.t.end(), t);
+  const std::size_t j = static_cast<std::size_t>(it - c.t.begin());
+  const double f = (t - c.t[j - 1]) / (c.t[j] - c.t[j - 1]);
+  return c.a[j - 1] + f * (c.a[j] - c.a[j - 1]);
+}
+
+Curve normalise(const Curve& c, double t0, double t1) {
+  double peak = 0;
+  for (std::size_t i = 0; i < c.t.size(); ++i)
+    if (c.t[i] >= t0 && c.t[i] <= t1 && std::isfinite(c.a[i])) peak = std::max(peak, std::fabs(c.a[i]));
+  Curve out = c;
+  if (peak > 0)
+    for (auto& v : out.a) v /= peak;
+  return out;
+}
+
+double rms_difference(const Curve& ref, const Curve& other, double t0, double t1) {
+  double sum = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < ref.t.size(); ++i) {
+    if (ref.t[i] < t0 || ref.t[i] > t1) continue;
+    const double d = ref.a[i] - interpolate(other, ref.t[i]);
+    if (!std::isfinite(d)) continue;
+    sum += d * d;
+    ++n;
+  }
+  return n ? std::sqrt(sum / static_cast<double>(n)) : std::numeric_limits<double>::quiet_NaN();
+}
+
+namespace {
+
+struct FitData {
+  const std::function<bool(const std::vector<double>&, std::vector<double>&)>* residuals;
+  std::vector<double> p, r;
+};
+
+int fit_f(const gsl_vector* x, void* data, gsl_vector* f) {
+  auto* d = static_cast<FitData*>(data);
+  for (std::size_t i = 0; i < d->p.size(); ++i) d->p[i] = std::exp(gsl_vector_get(x, i));
+  if (!(*d->residuals)(d->p, d->r)) return GSL_EDOM;  // GSL rejects the step and shrinks it
+  for (std::size_t i = 0; i < d->r.size(); ++i) {
+    if (!std::isfinite(d->r[i])) return GSL_EDOM;
+    gsl_vector_set(f, i, d->r[i]);
+  }
+  return GSL_SUCCESS;
+}
+
+struct WorkspaceDeleter {
+  void operator()(gsl_multifit_nlinear_workspace* w) const { gsl_multifit_nlinear_free(w); }
+};
+struct MatrixDeleter {
+  void operator()(gsl_matrix* m) const { gsl_matrix_free(m); }
+};
+
+}  // namespace
+
+ParameterFit fit_positive_parameters(
+    const std::function<bool(const std::vector<double>&, std::vector<double>&)>& residuals,
+    const std::vector<double>& initial, std::size_t n_residuals, int max_iterations) {
+  ParameterFit fit;
+  const std::size_t np = initial.size();
+  if (np == 0 || n_residuals < np) {
+    fit.message = "fewer data points than parameters";
+    return fit;
+  }
+  for (double v : initial)
+    if (!(v > 0) || !std::isfinite(v)) {
+      fit.message = "initial parameters must be positive";
+      return fit;
+    }
+  FitData data{&residuals, std::vector<double>(np), std::vector<double>(n_residuals)};
+  gsl_multifit_nlinear_fdf fdf{};
+  fdf.f = fit_f;
+  fdf.df = nullptr;  // finite-difference Jacobian: each residual evaluation is a model run
+  fdf.n = n_residuals;
+  fdf.p = np;
+  fdf.params = &data;
+  gsl_multifit_nlinear_parameters params = gsl_multifit_nlinear_default_parameters();
+  std::unique_ptr<gsl_multifit_nlinear_workspace, WorkspaceDeleter> w(
+      gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &params, n_residuals, np));
+  gsl_vector* x0 = gsl_vector_alloc(np);
+  for (std::size_t i = 0; i < np; ++i) gsl_vector_set(x0, i, std::log(initial[i]));
+  gsl_error_handler_t* old = gsl_set_error_handler_off();
+  int status = gsl_multifit_nlinear_init(x0, &fdf, w.get());
+  gsl_vector_free(x0);
+  int info = 0;
+  if (status == GSL_SUCCESS)
+    status = gsl_multifit_nlinear_driver(static_cast<std::size_t>(max_iterations), 1e-10, 1e-10, 1e-12, nullptr,
+                                         nullptr, &info, w.get());
+  if (status != GSL_SUCCESS && status != GSL_EMAXITER) {
+    gsl_set_error_handler(old);
+    fit.message = std::string("GSL nonlinear fit failed: ") + gsl_strerror(status);
+    return fit;
+  }
+  const gsl_vector* x = gsl_multifit_nlinear_position(w.get());
+  const gsl_vector* f = gsl_multifit_nlinear_residual(w.get());
+  const gsl_matrix* J = gsl_multifit_nlinear_jac(w.get());
+  std::unique_ptr<gsl_matrix, MatrixDeleter> cov(gsl_matrix_alloc(np, np));
+  gsl_multifit_nlinear_covar(J, 0.0, cov.get());
+  gsl_set_error_handler(old);
+  double chisq = 0;
+  gsl_blas_ddot(f, f, &chisq);
+  const double dof = static_cast<double>(n_residuals - np);
+  const double scale = dof > 0 ? std::sqrt(chisq / dof) : 0.0;
+  fit.iterations = static_cast<int>(gsl_multifit_nlinear_niter(w.get()));
+  fit.rms = std::sqrt(chisq / static_cast<double>(n_residuals));
+  for (std::size_t i = 0; i < np; ++i) {
+    const double p = std::exp(gsl_vector_get(x, i));
+    const double err_log = scale * std::sqrt(std::max(0.0, gsl_matrix_get(cov.get(), i, i)));
+    fit.values.push_back(p);
+    fit.errors.push_back(p * err_log);  // d p = p d(log p)
+  }
+  fit.ok = std::all_of(fit.values.begin(), fit.values.end(), [](double v) { return std::isfinite(v); }) &&
+           std::all_of(fit.errors.begin(), fit.errors.end(), [](double v) { return std::isfinite(v); });
+  if (!fit.ok) fit.message = "fit produced non-finite values";
+  if (status == GSL_EMAXITER) fit.message = "stopped at the iteration limit";
+  return fit;
+}
+
+}  // namespace granmix

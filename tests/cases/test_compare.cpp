@@ -1,0 +1,61 @@
+// The comparison metric and the parameter fit, on synthetic curves with known answers.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "cases/compare.hpp"
+
+using namespace granmix;
+
+TEST_CASE("normalised curves of the same shape have zero RMS difference") {
+  Curve a, b;
+  for (int i = 0; i <= 100; ++i) {
+    const double t = 0.1 * i;
+    a.t.push_back(t);
+    a.a.push_back(0.3 * std::sinh(0.4 * t));
+  }
+  for (int i = 0; i <= 67; ++i) {  // other sampling (0.15 s), same peak time 9 s in the window
+    const double t = 0.15 * i;
+    b.t.push_back(t);
+    b.a.push_back(7.0 * std::sinh(0.4 * t));
+  }
+  const double rms = rms_difference(normalise(a, 0, 9), normalise(b, 0, 9), 0, 9);
+  // Linear interpolation on a 0.15 s grid: error <= h²/8 · max|f''| / max f = 0.15²/8 · 0.16 ≈ 4.5e-4.
+  CHECK(rms < 5e-4);
+}
+
+TEST_CASE("RMS difference of a known offset is the offset") {
+  Curve a{{0, 1, 2, 3}, {1, 2, 3, 4}}, b{{0, 1, 2, 3}, {1.5, 2.5, 3.5, 4.5}};
+  CHECK(rms_difference(a, b, 0, 3) == Approx(0.5).epsilon(1e-12));
+  CHECK(std::isnan(rms_difference(a, b, 10, 20)));  // no overlap: the caller must say so
+}
+
+TEST_CASE("the fit recovers c from linearised hyperbolic growth a = a0 sinh(sigma t), sigma = sqrt(dv c k / delta)") {
+  const double dv = 2.0, k = 5.0, delta = 1.0, c_true = 0.137, a0 = 0.01;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 1e-4);
+  std::vector<double> t, data;
+  for (int i = 1; i <= 60; ++i) {
+    t.push_back(0.05 * i);
+    data.push_back(a0 * std::sinh(std::sqrt(dv * c_true * k / delta) * t.back()) + noise(rng));
+  }
+  auto residuals = [&](const std::vector<double>& p, std::vector<double>& r) {
+    const double sigma = std::sqrt(dv * p[0] * k / delta);
+    for (std::size_t i = 0; i < t.size(); ++i) r[i] = a0 * std::sinh(sigma * t[i]) - data[i];
+    return true;
+  };
+  const ParameterFit fit = fit_positive_parameters(residuals, {0.05}, t.size());
+  REQUIRE(fit.ok);
+  // Noise 1e-4 on signals up to ~0.05: c is determined to a few 1e-4 relative; 1 % is generous.
+  CHECK(fit.values[0] == Approx(c_true).epsilon(0.01));
+  CHECK(fit.errors[0] > 0);
+  CHECK(std::fabs(fit.values[0] - c_true) < 5 * fit.errors[0]);  // the error bar covers the truth
+}
+
+TEST_CASE("the fit reports failure instead of returning NaN") {
+  auto never = [](const std::vector<double>&, std::vector<double>&) { return false; };
+  const ParameterFit fit = fit_positive_parameters(never, {0.1}, 10);
+  CHECK_FALSE(fit.ok);
+  CHECK_FALSE(fit.message.empty());
+}
