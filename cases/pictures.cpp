@@ -44,7 +44,7 @@ std::string time_label(double t) {
 
 std::string number(double v) {
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%g", v);
+  std::snprintf(buf, sizeof buf, "%.4g", v);
   return buf;
 }
 
@@ -143,29 +143,74 @@ void validate(const Configuration& c, const SnapshotStyle& st) {
     throw PlotError("configuration arrays x, y, radius, species differ in length");
 }
 
+struct SpeciesInfo {
+  std::vector<Rgb> colors;
+  std::vector<std::string> legend;  // "name (heavy), N = 12"
+};
+
+SpeciesInfo species_info(const Configuration& c, const SnapshotStyle& st) {
+  int n = static_cast<int>(c.species_names.size());
+  for (int s : c.species) n = std::max(n, s + 1);
+  std::vector<std::size_t> count(n, 0);
+  for (int s : c.species)
+    if (s >= 0) ++count[s];
+  SpeciesInfo info{species_colors(n, st.heavy_species), {}};
+  for (int s = 0; s < n; ++s) {
+    std::string name = s < static_cast<int>(c.species_names.size()) && !c.species_names[s].empty()
+                           ? c.species_names[s]
+                           : "species " + std::to_string(s);
+    if (s == st.heavy_species) name += " (heavy)";
+    info.legend.push_back(name + ", N = " + std::to_string(count[s]));
+  }
+  return info;
+}
+
+std::string snapshot_title(const SnapshotStyle& st) {
+  return st.title.empty() ? "Granular mixture" : st.title;
+}
+
+std::string snapshot_facts(const Configuration& c, const SnapshotStyle& st) {
+  return "N = " + std::to_string(c.size()) + " grains \u00b7 tray " + number(c.Lx) + " \u00d7 " +
+         number(c.Ly) + " cm, periodic in x \u00b7 " + std::to_string(st.strips) +
+         (st.strips == 1 ? " strip" : " strips of " + number(c.Lx / st.strips) + " cm");
+}
+
+// Width the header and the legend need, px.
+double text_block_width(const Configuration& c, const SnapshotStyle& st) {
+  Canvas scratch(16, 16);
+  cairo_t* cr = scratch.cr();
+  double legend = 0;
+  for (const auto& name : species_info(c, st).legend) legend += 18 + text_width(cr, name, 12) + 24;
+  const double header =
+      text_width(cr, snapshot_title(st), 16, true) + 40 + text_width(cr, time_label(c.time), 16, true);
+  return 2 * kSide + std::max({legend, header, text_width(cr, snapshot_facts(c, st), 12)});
+}
+
 void draw_configuration(cairo_t* cr, const Configuration& c, const SnapshotStyle& st,
                         const SnapshotLayout& lay) {
   const double ppcm = lay.pixels_per_cm, Ls = lay.strip_length;
   const double sw = Ls * ppcm, sh = c.Ly * ppcm;
-  int nspecies = static_cast<int>(c.species_names.size());
-  for (int s : c.species) nspecies = std::max(nspecies, s + 1);
-  const auto colors = species_colors(nspecies, st.heavy_species);
-  std::vector<std::size_t> count(nspecies, 0);
-  for (int s : c.species)
-    if (s >= 0) ++count[s];
+  const SpeciesInfo info = species_info(c, st);
+  const auto& colors = info.colors;
+  const int nspecies = static_cast<int>(colors.size());
 
   // Header: title, time, a line of facts.
   set_color(cr, Rgb{0, 0, 0});
-  draw_text(cr, st.title.empty() ? "Granular mixture" : st.title, kSide, 12, 16, 0, 0, true);
+  draw_text(cr, snapshot_title(st), kSide, 12, 16, 0, 0, true);
   draw_text(cr, time_label(c.time), lay.width - kSide, 12, 16, 1, 0, true);
   set_color(cr, hex_rgb(0x555555));
-  draw_text(cr,
-            "N = " + std::to_string(c.size()) + " grains \u00b7 tray " + number(c.Lx) + " \u00d7 " +
-                number(c.Ly) + " cm, periodic in x \u00b7 " + std::to_string(lay.strips) +
-                (lay.strips == 1 ? " strip" : " strips of " + number(Ls) + " cm"),
-            kSide, 36, 12, 0, 0);
+  draw_text(cr, snapshot_facts(c, st), kSide, 36, 12, 0, 0);
 
-  const bool outline = ppcm * 0.5 >= 2.5;  // outlines only where grains are a few px across
+  // Outlines only where grains are a few px across (median radius).
+  std::vector<double> radii;
+  for (double r : c.radius)
+    if (std::isfinite(r) && r > 0) radii.push_back(r);
+  double r_med = 0;
+  if (!radii.empty()) {
+    std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
+    r_med = radii[radii.size() / 2];
+  }
+  const bool outline = r_med * ppcm >= 2.5;
   for (int k = 0; k < lay.strips; ++k) {
     const double x0 = lay.left, y0 = lay.top + k * lay.strip_pitch;
     set_color(cr, hex_rgb(0x666666));
@@ -235,16 +280,11 @@ void draw_configuration(cairo_t* cr, const Configuration& c, const SnapshotStyle
   double lx = kSide;
   const double ly = lay.height - kFooter / 2;
   for (int s = 0; s < nspecies; ++s) {
-    std::string name = s < static_cast<int>(c.species_names.size()) && !c.species_names[s].empty()
-                           ? c.species_names[s]
-                           : "species " + std::to_string(s);
-    if (s == st.heavy_species) name += " (heavy)";
-    name += ", N = " + std::to_string(count[s]);
     draw_marker(cr, Marker::Circle, lx + 6, ly, 6, colors[s],
                 Rgb{0.55 * colors[s].r, 0.55 * colors[s].g, 0.55 * colors[s].b});
     set_color(cr, hex_rgb(0x222222));
-    draw_text(cr, name, lx + 18, ly, 12, 0, 0.5);
-    lx += 18 + text_width(cr, name, 12) + 24;
+    draw_text(cr, info.legend[s], lx + 18, ly, 12, 0, 0.5);
+    lx += 18 + text_width(cr, info.legend[s], 12) + 24;
   }
 }
 
@@ -298,7 +338,7 @@ SnapshotLayout snapshot_layout(const Configuration& c, const SnapshotStyle& st) 
   l.strip_length = c.Lx / st.strips;
   l.pixels_per_cm = st.pixels_per_cm;
   const double sw = l.strip_length * st.pixels_per_cm, sh = c.Ly * st.pixels_per_cm;
-  const double w = std::max(kMinWidth, std::ceil(sw) + 2 * kSide);
+  const double w = std::max({kMinWidth, std::ceil(sw) + 2 * kSide, std::ceil(text_block_width(c, st))});
   const double h = kHeader + st.strips * (kStripLabel + sh) + (st.strips - 1) * kStripGap + kFooter;
   if (w > 16384 || h > 16384)
     throw PlotError("snapshot would be " + number(std::ceil(w)) + " x " + number(std::ceil(h)) +

@@ -119,6 +119,77 @@ void draw_text(cairo_t* cr, const std::string& text, double x, double y, double 
   cairo_restore(cr);
 }
 
+namespace {
+struct RichPiece {
+  std::string text;
+  int level;  // -1 subscript, 0 normal, +1 superscript
+};
+
+std::vector<RichPiece> parse_rich(const std::string& t) {
+  std::vector<RichPiece> out{{"", 0}};
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const char c = t[i];
+    if ((c == '_' || c == '^') && i + 1 < t.size()) {
+      const int level = c == '_' ? -1 : 1;
+      std::string piece;
+      if (t[i + 1] == '{') {
+        const std::size_t close = t.find('}', i + 2);
+        if (close == std::string::npos) {  // unbalanced: keep the text as it is
+          out.back().text += c;
+          continue;
+        }
+        piece = t.substr(i + 2, close - i - 2);
+        i = close;
+      } else {
+        // One UTF-8 character.
+        std::size_t len = 1;
+        const unsigned char u = static_cast<unsigned char>(t[i + 1]);
+        if (u >= 0xf0) len = 4; else if (u >= 0xe0) len = 3; else if (u >= 0xc0) len = 2;
+        piece = t.substr(i + 1, len);
+        i += len;
+      }
+      out.push_back({piece, level});
+      out.push_back({"", 0});
+    } else {
+      out.back().text += c;
+    }
+  }
+  return out;
+}
+}  // namespace
+
+double rich_text_width(cairo_t* cr, const std::string& text, double size, bool bold) {
+  double w = 0;
+  for (const auto& p : parse_rich(text)) w += text_width(cr, p.text, p.level == 0 ? size : 0.72 * size, bold);
+  return w;
+}
+
+void draw_rich_text(cairo_t* cr, const std::string& text, double x, double y, double size,
+                    double halign, double valign, bool bold, double angle) {
+  if (text.empty()) return;
+  cairo_save(cr);
+  cairo_translate(cr, x, y);
+  cairo_rotate(cr, angle);
+  const auto pieces = parse_rich(text);
+  const double small = 0.72 * size;
+  const double w = rich_text_width(cr, text, size, bold);
+  select_font(cr, size, bold);
+  cairo_font_extents_t fe;
+  cairo_font_extents(cr, &fe);
+  const double baseline = fe.ascent - valign * (fe.ascent + fe.descent);
+  double cx = -halign * w;
+  for (const auto& p : pieces) {
+    if (p.text.empty()) continue;
+    const double sz = p.level == 0 ? size : small;
+    const double dy = p.level < 0 ? 0.22 * size : (p.level > 0 ? -0.4 * size : 0.0);
+    select_font(cr, sz, bold);
+    cairo_move_to(cr, cx, baseline + dy);
+    cairo_show_text(cr, p.text.c_str());
+    cx += text_width(cr, p.text, sz, bold);
+  }
+  cairo_restore(cr);
+}
+
 void draw_marker(cairo_t* cr, Marker m, double x, double y, double r, Rgb fill, Rgb stroke,
                  bool open) {
   cairo_new_path(cr);
@@ -254,8 +325,8 @@ void check_limit(const std::optional<double>& v, bool log, const char* name) {
   if (log && !(*v > 0)) throw PlotError(std::string(name) + " must be > 0 on a log axis");
 }
 
-// Range of an axis from its usable data values and optional limits; unset ends are rounded
-// outwards to a tick (linear) or a decade (log).
+// Range of an axis from its usable data values and optional limits; unset ends get a 3% margin
+// (linear) or are rounded outwards to a decade (log).
 Range axis_range(const std::vector<double>& vals, bool log, std::optional<double> gmin,
                  std::optional<double> gmax, const char* axis) {
   const std::string a(axis);
@@ -288,12 +359,10 @@ Range axis_range(const std::vector<double>& vals, bool log, std::optional<double
     if (!gmin) lo = std::floor(lo + 1e-9);
     if (!gmax) hi = std::ceil(hi - 1e-9);
   } else {
-    auto t = nice_ticks(lo, hi, 8);
-    if (t.size() >= 2) {
-      const double step = t[1] - t[0];
-      if (!gmin) lo = std::floor(lo / step + 1e-9) * step;
-      if (!gmax) hi = std::ceil(hi / step - 1e-9) * step;
-    }
+    // A 3% margin keeps markers and lines at the extremes off the frame.
+    const double pad = 0.03 * (hi - lo);
+    if (!gmin) lo -= pad;
+    if (!gmax) hi += pad;
   }
   return {gmin ? *gmin : inv(lo), gmax ? *gmax : inv(hi)};
 }
@@ -315,10 +384,12 @@ Axis make_axis(double lo, double hi, bool log, int max_ticks) {
       s = c;
       if ((k1 - k0) / c + 1 <= max_ticks) break;
     }
+    // Plain numbers while every label is short (0.001 ... 10000), else all as powers of ten.
+    const bool plain = k0 >= -3 && k1 <= 4;
     for (long k = k0; k <= k1; ++k) {
       if (k % s != 0) continue;
       const double v = std::pow(10.0, static_cast<double>(k));
-      if (k >= -3 && k <= 4)
+      if (plain)
         ax.major.push_back({v, fmt("%g", v), ""});
       else
         ax.major.push_back({v, "10", (k < 0 ? "\u2212" : "") + std::to_string(std::labs(k))});
@@ -413,12 +484,12 @@ void draw_axes(cairo_t* cr, const PlotFrame& f, const Axis& xa, const Axis& ya,
     draw_tick_label(cr, t, f.left - 9, f.py(t.v), ts, 1, 0.5);
     widest = std::max(widest, tick_label_width(cr, t, ts));
   }
-  draw_text(cr, xlabel, 0.5 * (f.left + f.right), f.bottom + 32, 14, 0.5, 0);
+  draw_rich_text(cr, xlabel, 0.5 * (f.left + f.right), f.bottom + 32, 14, 0.5, 0);
   const double ylx = std::max(4.0, f.left - 9 - widest - 8 - 17);
-  draw_text(cr, ylabel, ylx, 0.5 * (f.top + f.bottom), 14, 0.5, 0, false, -M_PI / 2);
+  draw_rich_text(cr, ylabel, ylx, 0.5 * (f.top + f.bottom), 14, 0.5, 0, false, -M_PI / 2);
   if (!title.empty()) {
     set_color(cr, black);
-    draw_text(cr, title, 0.5 * canvas_width, 14, 16, 0.5, 0, true);
+    draw_rich_text(cr, title, 0.5 * canvas_width, 14, 16, 0.5, 0, true);
   }
 }
 
@@ -636,7 +707,7 @@ void write_line_plot(const PlotSpec& spec, const std::string& png_path) {
     return spec.series[k].label + (runs[k].empty() ? " (no data)" : "");
   };
   double tw = 0;
-  for (auto k : entries) tw = std::max(tw, text_width(cr, entry_text(k), fs));
+  for (auto k : entries) tw = std::max(tw, rich_text_width(cr, entry_text(k), fs));
   const Box b = emptiest_corner(f, swatch + tw + 24, row * entries.size() + 10, all);
   legend_frame(cr, b);
   for (std::size_t e = 0; e < entries.size(); ++e) {
@@ -652,7 +723,7 @@ void write_line_plot(const PlotSpec& spec, const std::string& png_path) {
     }
     if (s.style != Series::Line) draw_marker(cr, Marker::Circle, x + (swatch - 6) / 2, y, 3.5, c, darker(c));
     set_color(cr, hex_rgb(0x222222));
-    draw_text(cr, entry_text(entries[e]), x + swatch, y, fs, 0, 0.5);
+    draw_rich_text(cr, entry_text(entries[e]), x + swatch, y, fs, 0, 0.5);
   }
   canvas.save_png(png_path);
 }
@@ -718,28 +789,50 @@ void phase_marker(cairo_t* cr, PhaseKind k, double x, double y, double r) {
 
 }  // namespace
 
-void write_phase_diagram(const std::vector<PhasePoint>& points, const std::string& png_path) {
-  const int width = 880, height = 660;
-  std::vector<const PhasePoint*> pts;
+namespace {
+constexpr int kPhaseWidth = 880, kPhaseHeight = 660;
+
+struct PhaseGeometry {
+  PlotFrame frame;
+  std::vector<const PhasePoint*> pts;  // the finite ones
+  double db, ds;                       // sweep grid steps in phi_b, phi_s
+};
+
+PhaseGeometry phase_geometry(const std::vector<PhasePoint>& points) {
+  PhaseGeometry g;
   std::vector<double> bs, ss;
   for (const auto& p : points)
     if (std::isfinite(p.phi_b) && std::isfinite(p.phi_s)) {
-      pts.push_back(&p);
+      g.pts.push_back(&p);
       bs.push_back(p.phi_b);
       ss.push_back(p.phi_s);
     }
-  const double db = grid_step(bs, 0.05), ds = grid_step(ss, 0.05);
-  const Range xr = padded_range(bs, db), yr = padded_range(ss, ds);
-
-  PlotFrame f;
+  g.db = grid_step(bs, 0.05);
+  g.ds = grid_step(ss, 0.05);
+  const Range xr = padded_range(bs, g.db), yr = padded_range(ss, g.ds);
+  PlotFrame& f = g.frame;
   f.left = kLeft;
-  f.right = width - 250;
+  f.right = kPhaseWidth - 250;
   f.top = kTopTitled;
-  f.bottom = height - kBottom;
+  f.bottom = kPhaseHeight - kBottom;
   f.x0 = xr.lo;
   f.x1 = xr.hi;
   f.y0 = yr.lo;
   f.y1 = yr.hi;
+  return g;
+}
+}  // namespace
+
+PlotFrame phase_diagram_frame(const std::vector<PhasePoint>& points) {
+  return phase_geometry(points).frame;
+}
+
+void write_phase_diagram(const std::vector<PhasePoint>& points, const std::string& png_path) {
+  const int width = kPhaseWidth, height = kPhaseHeight;
+  const PhaseGeometry g = phase_geometry(points);
+  const PlotFrame& f = g.frame;
+  const auto& pts = g.pts;
+  const double db = g.db, ds = g.ds;
   Canvas canvas(width, height);
   cairo_t* cr = canvas.cr();
   const Rgb shade = hex_rgb(0xd4d4d4);
@@ -809,7 +902,7 @@ void write_phase_diagram(const std::vector<PhasePoint>& points, const std::strin
   const char* notes[] = {"x: \u03c6_b, big (heavy) grains", "y: \u03c6_s, small (light) grains",
                          "as in Pica Ciamarra et al.,", "PRL 2005, Fig. 3a"};
   for (const char* n : notes) {
-    draw_text(cr, n, lx, y, 12, 0, 0.5);
+    draw_rich_text(cr, n, lx, y, 12, 0, 0.5);
     y += 18;
   }
   const std::string count = std::to_string(pts.size()) + " state point" + (pts.size() == 1 ? "" : "s");

@@ -29,13 +29,15 @@ struct Series {
   bool dashed = false;
 };
 
+// Titles, axis labels and legend labels may use "_b" / "_{ab}" for subscripts and "^2" / "^{-1}"
+// for superscripts (a '_' or '^' at the very end is kept as it is).
 struct PlotSpec {
   std::string title, xlabel, ylabel;
   bool log_x = false, log_y = false;
   int width = 900, height = 600;  // px
   std::vector<Series> series;
-  // Axis limits; unset limits come from the data, rounded outwards to a tick (a decade on a log
-  // axis). Points outside the limits are clipped.
+  // Axis limits; unset limits come from the data with a 3% margin (rounded outwards to a decade
+  // on a log axis). Points outside the limits are clipped.
   std::optional<double> xmin, xmax, ymin, ymax;
 };
 
@@ -66,6 +68,7 @@ struct PlotFrame {
   double py(double y) const;
 };
 PlotFrame plot_frame(const PlotSpec& spec);
+PlotFrame phase_diagram_frame(const std::vector<PhasePoint>& points);  // x = phi_b, y = phi_s
 
 // 1-2-5 tick values covering [lo, hi] with at most max_ticks ticks (lo < hi, both finite).
 std::vector<double> nice_ticks(double lo, double hi, int max_ticks = 8);
@@ -104,6 +107,10 @@ void set_color(_cairo* cr, Rgb c, double alpha = 1.0);
 void draw_text(_cairo* cr, const std::string& text, double x, double y, double size,
                double halign, double valign, bool bold = false, double angle = 0.0);
 double text_width(_cairo* cr, const std::string& text, double size, bool bold = false);
+// Like draw_text, with "_b" / "_{ab}" subscripts and "^2" / "^{-1}" superscripts.
+void draw_rich_text(_cairo* cr, const std::string& text, double x, double y, double size,
+                    double halign, double valign, bool bold = false, double angle = 0.0);
+double rich_text_width(_cairo* cr, const std::string& text, double size, bool bold = false);
 
 enum class Marker { Circle, Square, Star, Cross, Diamond };
 // A marker of the given radius (px); filled with fill unless open, outlined with stroke.

@@ -317,3 +317,24 @@ TEST_CASE("interface panels: line, tints, periodic wrap", "[plot]") {
     CHECK(near_somewhere(p, q.x, q.y, 0x000000));
   }
 }
+
+TEST_CASE("phase diagram shades the stripes cells and marks the phases", "[plot]") {
+  TempDir d;
+  std::vector<PhasePoint> pts;
+  for (int i = 1; i <= 4; ++i)
+    for (int j = 1; j <= 4; ++j)
+      pts.push_back({0.1 * i, 0.1 * j, i + j <= 4 ? "mixed-fluid" : (i >= 3 ? "stripes-crystal" : "stripes-fluid")});
+  const std::string path = d.file("phase.png");
+  write_phase_diagram(pts, path);
+  const PlotFrame f = phase_diagram_frame(pts);
+  Png p(path);
+  // A quarter cell away from a point: shaded for stripes, white otherwise.
+  auto off = [&](double b, double s) { return Pixel{f.px(b + 0.025), f.py(s + 0.025)}; };
+  const Pixel stripes = off(0.2, 0.4), mixed = off(0.1, 0.1), crystal = off(0.4, 0.4);
+  CHECK(near(p.at(stripes.x, stripes.y), 0xd4d4d4, 10));
+  CHECK(near(p.at(crystal.x, crystal.y), 0xd4d4d4, 10));
+  CHECK(near(p.at(mixed.x, mixed.y), kWhite, 10));
+  // Squares (crystal) are filled dark at their centre, circles (fluid) are open.
+  CHECK(near(p.at(f.px(0.4), f.py(0.4)), 0x111111, 30));
+  CHECK(near(p.at(f.px(0.1), f.py(0.1)), kWhite, 10));
+}
