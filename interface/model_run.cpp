@@ -154,10 +154,16 @@ ModelResult run_model_from_curve(const ModelParams& params, InterfaceCurve curve
     add_row(curve);
     while (next_snap < snaps.size() && snaps[next_snap] <= t0) add_snapshot(curve), ++next_snap;
 
+    // Events closer than eps count as reached, so float round-off in the output and snapshot
+    // grids never asks CVODE for a vanishing step (CV_TOO_CLOSE).
+    const double eps = 1e-9 * std::max(params.t_end, std::fabs(t1));
     double t = t0;
-    while (t < t1) {
-      double target = std::min(outputs[next_out], t + check_dt);
-      if (next_snap < snaps.size()) target = std::min(target, snaps[next_snap]);
+    while (next_out < outputs.size()) {
+      double next_event = outputs[next_out];
+      if (next_snap < snaps.size()) next_event = std::min(next_event, snaps[next_snap]);
+      // Step by check_dt, but never leave a sliver of less than check_dt/4 before an event.
+      const double target = t + check_dt >= next_event - 0.25 * check_dt ? next_event
+                                                                          : t + check_dt;
       integrator->advance(target, y);
       t = target;
       from_state(y, t, &curve);
@@ -166,14 +172,12 @@ ModelResult run_model_from_curve(const ModelParams& params, InterfaceCurve curve
         y = to_state(curve);
         integrator->reset(t, y);  // new marker set: CVODE starts afresh (order 1, new history)
       }
-      const bool at_output = t >= outputs[next_out];
-      if (at_output) {
+      while (next_snap < snaps.size() && snaps[next_snap] <= t + eps) add_snapshot(curve), ++next_snap;
+      if (t >= outputs[next_out] - eps) {
         add_row(curve);
         ++next_out;
         if (options.on_progress) options.on_progress(t - t0, params.t_end);
       }
-      while (next_snap < snaps.size() && snaps[next_snap] <= t) add_snapshot(curve), ++next_snap;
-      if (next_out >= outputs.size()) break;
     }
     res.completed = true;
   } catch (const IntegrationError& e) {
