@@ -1,0 +1,132 @@
+// The bad-input catalogue (tests/bad_cases/*.toml): every case must be refused with exit code 2,
+// a message that contains the case's "# expect:" text and names the file, and no change to an
+// existing report folder (each is run with -o <finished run> --force, so a case that slipped
+// through validation would visibly replace that run).
+#include <catch2/catch.hpp>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code = -1;
+  std::string output;
+};
+
+Result run(const std::string& command) {
+  Result r;
+  FILE* p = popen((command + " 2>&1").c_str(), "r");
+  REQUIRE(p != nullptr);
+  std::array<char, 4096> buf{};
+  std::size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+std::map<std::string, std::string> snapshot(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) files[fs::relative(e.path(), dir).string()] = slurp(e.path());
+  return files;
+}
+
+std::string header_value(const std::string& text, const std::string& tag) {
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind(tag, 0) == 0) return line.substr(tag.size());
+  return "";
+}
+
+void replace_all(std::string& s, const std::string& from, const std::string& to) {
+  for (std::size_t pos = 0; (pos = s.find(from, pos)) != std::string::npos; pos += to.size()) s.replace(pos, from.size(), to);
+}
+
+}  // namespace
+
+TEST_CASE("every bad case exits 2 with a clear message and leaves an existing run untouched") {
+  const fs::path bad_dir = fs::path(GRANMIX_SOURCE_DIR) / "tests" / "bad_cases";
+  const std::string exe = GRANMIX_BINARY;
+  const fs::path work = fs::temp_directory_path() / ("granmix-bad-cases-" + std::to_string(::getpid()));
+  fs::remove_all(work);
+  fs::create_directories(work);
+
+  // A finished run to protect: a tiny model-only case.
+  const fs::path good = work / "good.toml";
+  std::ofstream(good) << "name = \"good\"\n[model]\nt_end = 0.2\nmarkers = 32\noutput_every = 0.1\n"
+                         "[model.shear]\nprotocol = \"constant\"\ndv0 = 1.0\n";
+  const fs::path existing = work / "existing-run";
+  const Result made = run(exe + " run " + good.string() + " -o " + existing.string() + " --quiet");
+  INFO(made.output);
+  REQUIRE(made.code == 0);
+  REQUIRE(fs::exists(existing / "summary.json"));
+  const auto before = snapshot(existing);
+
+  int count = 0;
+  for (const auto& e : fs::directory_iterator(bad_dir)) {
+    if (e.path().extension() != ".toml") continue;
+    ++count;
+    const std::string text = slurp(e.path());
+    const std::string expect = header_value(text, "# expect: ");
+    std::string args = header_value(text, "# args: ");
+    std::string case_path = e.path().string();
+    if (args.find("@MISSING_CASE@") != std::string::npos) {
+      case_path = (bad_dir / "there_is_no_such_case.toml").string();
+      replace_all(args, "@MISSING_CASE@", "");
+    }
+    replace_all(args, "@EXISTING_RUN@", existing.string());
+    if (args.find("-o ") == std::string::npos) args += " -o " + existing.string() + " --force";
+    const Result r = run(exe + " run " + case_path + " --quiet " + args);
+    INFO("case " << e.path().filename().string() << "\n" << r.output);
+    CHECK(r.code == 2);
+    CHECK_FALSE(expect.empty());
+    CHECK(r.output.find(expect) != std::string::npos);
+    CHECK(r.output.find("granmix: error: ") != std::string::npos);
+    // One message, naming the file it is about (the case, or the input file it refers to).
+    CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
+    CHECK(r.output.find("nan") == std::string::npos);
+    CHECK(snapshot(existing) == before);
+  }
+  CHECK(count >= 30);
+  fs::remove_all(work);
+}
+
+TEST_CASE("granmix check accepts every shipped case") {
+  const fs::path cases = fs::path(GRANMIX_SOURCE_DIR) / "cases";
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(cases)) {
+    if (e.path().extension() != ".toml") continue;
+    ++n;
+    const Result r = run(std::string(GRANMIX_BINARY) + " check " + e.path().string());
+    INFO(e.path().filename().string() << "\n" << r.output);
+    CHECK(r.code == 0);
+    CHECK(r.output.find("modules:") != std::string::npos);
+  }
+  CHECK(n >= 7);
+}
+
+TEST_CASE("command-line errors exit 2; --help exits 0") {
+  CHECK(run(std::string(GRANMIX_BINARY) + " run").code == 2);              // missing case
+  CHECK(run(std::string(GRANMIX_BINARY) + " frobnicate").code == 2);       // unknown command
+  CHECK(run(std::string(GRANMIX_BINARY) + " run x.toml --threads 0").code == 2);
+  CHECK(run(std::string(GRANMIX_BINARY) + " --help").code == 0);
+}
