@@ -16,6 +16,7 @@ function(granmix_test_folder folder)
   target_compile_definitions(${exe} PRIVATE
     GRANMIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     GRANMIX_BINARY="$<TARGET_FILE:granmix>")
+  add_dependencies(${exe} granmix)  # end-to-end tests run the program
   catch_discover_tests(${exe} TEST_PREFIX "${folder}: " PROPERTIES TIMEOUT 900)
 endfunction()
 
