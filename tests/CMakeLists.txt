@@ -25,3 +25,11 @@ granmix_test_folder(continuum LIBS granmix_continuum)
 granmix_test_folder(interface LIBS granmix_interface)
 granmix_test_folder(analysis LIBS granmix_analysis)
 granmix_test_folder(cases LIBS granmix_cases)
+
+# libFuzzer target for the case parser (clang only): cmake -DGRANMIX_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++
+if(GRANMIX_FUZZ)
+  add_executable(fuzz_case_parser fuzz/fuzz_case_parser.cpp)
+  target_compile_options(fuzz_case_parser PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_case_parser PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_case_parser PRIVATE granmix_cases)
+endif()

@@ -185,12 +185,28 @@ std::pair<int, int> parse_shard(const std::string& spec) {
   return {i, n};
 }
 
+namespace {
+CaseSpec load_case_document(toml::table doc, const std::string& path, const std::string& dir,
+                            const std::vector<std::string>& overrides, bool ignore_sweep);
+}
+
 CaseSpec load_case(const std::string& path, const std::vector<std::string>& overrides, bool ignore_sweep) {
+  std::string dir = fs::path(path).parent_path().string();
+  return load_case_document(schema::parse_toml_file(path), path, dir.empty() ? "." : dir, overrides, ignore_sweep);
+}
+
+CaseSpec load_case_text(const std::string& text, const std::string& name, const std::string& dir,
+                        const std::vector<std::string>& overrides, bool ignore_sweep) {
+  return load_case_document(schema::parse_toml_string(text, name), name, dir, overrides, ignore_sweep);
+}
+
+namespace {
+CaseSpec load_case_document(toml::table doc, const std::string& path, const std::string& dir,
+                            const std::vector<std::string>& overrides, bool ignore_sweep) {
   CaseSpec spec;
   spec.file = path;
-  spec.dir = fs::path(path).parent_path().string();
-  if (spec.dir.empty()) spec.dir = ".";
-  spec.doc = schema::parse_toml_file(path);
+  spec.dir = dir;
+  spec.doc = std::move(doc);
   for (const auto& o : overrides) schema::apply_override(spec.doc, o);
   if (ignore_sweep) spec.doc.erase("sweep");
   spec.resolved_text = toml_text(spec.doc);
@@ -242,6 +258,105 @@ CaseSpec load_case(const std::string& path, const std::vector<std::string>& over
   tray.finish();
   root.finish();
   return spec;
+}
+}  // namespace
+
+}  // namespace granmix
+
+namespace granmix {
+
+std::string describe_plan(const CaseSpec& spec) {
+  std::ostringstream s;
+  s.precision(6);
+  s << "case " << spec.name << " (" << spec.file << "), seed " << spec.seed << "\n";
+  std::vector<std::string> modules;
+  if (spec.sweep) modules.push_back("sweep");
+  if (spec.dem) modules.push_back("dem");
+  if (spec.analysis) modules.push_back("analysis");
+  if (spec.model) modules.push_back("model");
+  if (spec.compare) modules.push_back("compare");
+  s << "modules:";
+  for (const auto& m : modules) s << " " << m;
+  s << "\n";
+  std::vector<std::string> files = {"case.toml", "report.md", "summary.json"};
+  if (spec.sweep) {
+    const auto points = sweep_points(*spec.sweep);
+    s << "\n[sweep] " << points.size() << " points (" << spec.sweep->combine << ") over:";
+    for (const auto& a : spec.sweep->axes) s << " " << a.key << " (" << a.values.size() << " values)";
+    s << "\n  each point runs as: granmix run " << spec.file << " --sweep-point --set ... in points/NNNN/\n";
+    files.insert(files.end(), {"sweep.csv", "sweep.json", "points/NNNN/..."});
+    if (spec.sweep->plot == "phase_diagram") files.push_back("phase_diagram.png");
+    if (spec.sweep->plot == "lambda") files.push_back("lambda.png");
+  }
+  if (spec.dem) {
+    const DemParams& p = *spec.dem;
+    s << "\n[dem] particles\n";
+    s << "  tray: Lx = " << p.tray.Lx << " cm, Ly = " << p.tray.Ly << " cm (periodic in x, elastic walls at y = 0, Ly)\n";
+    s << "  drive: A = " << p.tray.A << " cm, nu = " << p.tray.nu
+      << " Hz (v_tray = 2 pi A nu sin(2 pi nu t), peak " << 2 * M_PI * p.tray.A * p.tray.nu << " cm/s), theta = "
+      << p.tray.theta_deg << " deg, g = " << p.tray.g << " cm/s^2\n";
+    for (std::size_t i = 0; i < p.species.size(); ++i) {
+      const auto& sp = p.species[i];
+      s << "  species " << sp.name << ": mass " << sp.mass << " g, D = " << sp.diameter << " cm, polydispersity "
+        << sp.polydispersity << ", mu = " << sp.mu << " g/s (tau = m/mu = "
+        << (sp.mu > 0 ? sp.mass / sp.mu : INFINITY) << " s), ";
+      if (sp.count > 0) s << "count " << sp.count << "\n";
+      else s << "area fraction " << sp.area_fraction << "\n";
+    }
+    s << "  contact: kn = " << p.contact.kn << " g/s^2, restitution";
+    for (std::size_t a = 0; a < p.species.size(); ++a)
+      for (std::size_t b = a; b < p.species.size(); ++b)
+        s << " " << p.species[a].name << "-" << p.species[b].name << " = " << restitution(p, a, b);
+    s << (p.contact.clip_attractive ? ", attractive dashpot clipped" : ", force law as in the paper (no clipping)") << "\n";
+    const double tc = min_contact_time(p), dt = resolved_dt(p);
+    s << "  time step: dt = " << dt << " s" << (p.dt_auto ? " (auto = t_c,min/50)" : "") << ", t_c,min = " << tc
+      << " s (dt = t_c,min/" << tc / dt << ")\n";
+    s << "  run: t_end = " << p.t_end << " s = " << static_cast<long long>(std::llround(p.t_end / dt)) << " steps, init "
+      << p.init << (p.init == "file" ? " (" + p.init_file + ")" : std::string()) << ", noise Gamma = " << p.noise_gamma
+      << " g^2 cm^2 s^-3 (" << p.noise << "), integrator " << p.integrator << "\n";
+    s << "  output: frames every " << p.dump_every << " s, series every " << p.series_every << " s, checkpoint "
+      << (p.checkpoint_every > 0 ? "every " + std::to_string(p.checkpoint_every) + " s" : std::string("at the end/signal"))
+      << ", snapshots at";
+    for (double t : p.snapshots) s << " " << t;
+    s << " s\n";
+    files.insert(files.end(), {"dem/frames.xyz", "dem/series.csv", "dem/checkpoint.bin", "dem/snapshot_t*.png",
+                               "dem/velocities.png"});
+  }
+  if (spec.analysis) {
+    const AnalysisParams& a = *spec.analysis;
+    s << "\n[analysis] of " << (spec.analysis_dem_run.empty() ? std::string("this case's DEM frames") : spec.analysis_dem_run)
+      << "\n  heavy species " << (a.heavy_species < static_cast<int>(spec.species_names.size())
+                                       ? spec.species_names[static_cast<std::size_t>(a.heavy_species)]
+                                       : std::to_string(a.heavy_species))
+      << ", kernel width " << a.kernel_width << " cm, grid cell " << a.cell << " cm, modes 1.." << a.modes
+      << ", fit window " << a.window << ", g(r) to " << a.gr_r_max << " cm in bins of " << a.gr_bin << " cm\n";
+    files.insert(files.end(), {"analysis/modes.csv", "analysis/growth.csv", "analysis/stripes.csv",
+                               "analysis/spectrum_final.csv", "analysis/gr.csv", "analysis/*.png"});
+  }
+  if (spec.model) {
+    const ModelParams& m = *spec.model;
+    s << "\n[model] interface: v_X = dv(t) tanh(Y/delta), v_Y = c sin(k X)\n";
+    s << "  c = " << m.c << " cm/s, k = " << m.k << " 1/cm, delta = " << m.delta << " cm, L = " << m.box_length()
+      << " cm, markers " << m.markers << " (h in [" << m.resolved_h_min() << ", " << m.resolved_h_max() << "] cm, cap "
+      << m.max_markers << ")\n";
+    s << "  shear: " << (m.shear_from_dem ? "measured from the DEM (series.csv, " + m.shear_column + ")"
+                                          : std::to_string(m.shear.term_count()) + " term(s), |dv| <= " +
+                                                std::to_string(m.shear.bound()) + " cm/s")
+      << "\n  integrator " << m.method << ", rtol " << m.rtol << ", atol " << m.atol << " cm, t_end " << m.t_end
+      << " s, init " << m.init << "\n";
+    files.insert(files.end(), {"model/amplitude.csv", "model/interface_t*.csv", "model/amplitude.png",
+                               "model/interface.png"});
+  }
+  if (spec.compare) {
+    const CompareParams& c = *spec.compare;
+    s << "\n[compare] DEM against model, shear " << c.shear << ", fit:" << (c.fit_c ? " c" : "")
+      << (c.fit_delta ? " delta" : "") << (c.fit_k ? " k" : "") << "\n";
+    files.insert(files.end(), {"compare/amplitudes.csv", "compare/fit.csv", "compare/amplitudes.png",
+                               "compare/overlay.png"});
+  }
+  s << "\noutputs (in the report folder):\n";
+  for (const auto& f : files) s << "  " << f << "\n";
+  return s.str();
 }
 
 }  // namespace granmix

@@ -63,6 +63,11 @@ struct CaseSpec {
 // ignore_sweep: parse a sweep point (the [sweep] section is skipped, not validated again).
 CaseSpec load_case(const std::string& path, const std::vector<std::string>& overrides, bool ignore_sweep = false);
 
+// The same from TOML text (`name` stands for the file in messages; relative paths resolve against
+// `dir`). Used by the fuzzer and by tests.
+CaseSpec load_case_text(const std::string& text, const std::string& name, const std::string& dir,
+                        const std::vector<std::string>& overrides, bool ignore_sweep = false);
+
 // Expands a sweep into its points: each point is a list of "key=value" overrides.
 std::vector<std::vector<std::string>> sweep_points(const SweepSpec& sweep);
 

@@ -1,0 +1,742 @@
+// The case runner (see runner.hpp). Pictures and plots are drawn here from the modules' plain
+// results; the modules themselves write only their CSV/XYZ/checkpoint files.
+#include "cases/runner.hpp"
+
+#include <signal.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "analysis/analyze_run.hpp"
+#include "cases/compare.hpp"
+#include "cases/pictures.hpp"
+#include "cases/plot.hpp"
+#include "cases/progress.hpp"
+#include "cases/report.hpp"
+#include "cases/sweep.hpp"
+#include "continuum/coarse_grain.hpp"
+#include "interface/extract.hpp"
+#include "interface/model_run.hpp"
+#include "particles/dem_run.hpp"
+#include "particles/frames_io.hpp"
+
+namespace granmix {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+extern "C" void stop_signal_handler(int) { request_stop(); }
+
+void install_stop_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = stop_signal_handler;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string time_label(double t) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g", std::round(t * 1000.0) / 1000.0);
+  return buf;
+}
+
+json toml_to_json(const toml::node& n) {
+  if (auto t = n.as_table()) {
+    json j = json::object();
+    for (auto&& [k, v] : *t) j[std::string(k.str())] = toml_to_json(v);
+    return j;
+  }
+  if (auto a = n.as_array()) {
+    json j = json::array();
+    for (auto&& v : *a) j.push_back(toml_to_json(v));
+    return j;
+  }
+  if (auto s = n.as_string()) return s->get();
+  if (auto i = n.as_integer()) return i->get();
+  if (auto f = n.as_floating_point()) return finite_or_null(f->get());
+  if (auto b = n.as_boolean()) return b->get();
+  std::ostringstream s;
+  s << n;
+  return s.str();
+}
+
+// A CSV with a header row → columns by name (numbers only; empty cells are NaN).
+std::map<std::string, std::vector<double>> read_csv_columns(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  {
+    std::stringstream s(line);
+    std::string cell;
+    while (std::getline(s, cell, ',')) names.push_back(cell);
+  }
+  std::map<std::string, std::vector<double>> cols;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::stringstream s(line);
+    std::string cell;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (!std::getline(s, cell, ',')) cell.clear();
+      cols[names[i]].push_back(cell.empty() ? std::nan("") : std::strtod(cell.c_str(), nullptr));
+    }
+  }
+  return cols;
+}
+
+struct Report {
+  std::string folder;
+  std::vector<Figure> figures;
+  void add(const std::string& rel, const std::string& caption) { figures.push_back({rel, caption}); }
+  std::string path(const std::string& rel) const { return (fs::path(folder) / rel).string(); }
+};
+
+// The interface of one DEM frame: heights h(x) on the analysis grid.
+MeasuredInterface interface_of(const Configuration& c, const AnalysisParams& a) {
+  const ConcentrationField field = coarse_grain(c, a.heavy_species, a.kernel_width, a.cell);
+  return extract_interface(field, a.heavy_below);
+}
+
+// ---------------------------------------------------------------- DEM
+
+struct DemOutcome {
+  bool ran = false, interrupted = false;
+  std::string dir;
+  std::vector<Configuration> frames;
+};
+
+DemOutcome run_dem_module(const CaseSpec& spec, const RunOptions& opt, bool resuming, Report& report,
+                          json& results, json& wall) {
+  DemOutcome out;
+  out.dir = module_folder(report.folder, "dem");
+  DemParams p = *spec.dem;
+  if (opt.threads > 0) p.threads = opt.threads;
+  SnapshotStyle style;
+  style.heavy_species = spec.analysis ? spec.analysis->heavy_species : 0;
+  style.strips = p.tray.Lx > 100 ? 4 : (p.tray.Lx > 40 ? 2 : 1);
+  DemRunOptions o;
+  o.out_dir = out.dir;
+  o.resume = resuming;
+  o.case_hash = spec.hash;
+  Progress progress("dem " + spec.name, opt.quiet);
+  o.on_progress = [&](double t, double t_end, double rate) { progress.update(t, t_end, rate, "steps/s"); };
+  o.on_snapshot = [&](const Configuration& c) {
+    const std::string rel = "dem/snapshot_t" + time_label(c.time) + ".png";
+    style.title = spec.name + ", DEM, t = " + time_label(c.time) + " s";
+    write_configuration_png(c, style, report.path(rel));
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  const DemRunResult r = run_dem(p, o);
+  progress.done();
+  wall["dem"] = seconds_since(t0);
+  if (r.interrupted) {
+    out.interrupted = true;
+    return out;
+  }
+  out.ran = true;
+  for (double t : p.snapshots) {
+    const std::string rel = "dem/snapshot_t" + time_label(t) + ".png";
+    if (fs::exists(report.path(rel)))
+      report.add(rel, "DEM snapshot at t = " + time_label(t) + " s (heavy grains red, light blue; the tray cut into " +
+                          std::to_string(style.strips) + " strips)");
+  }
+  // Series plot: the bulk relative velocity that drives the model.
+  const auto series = read_csv_columns(out.dir + "/series.csv");
+  if (series.count("t") && series.count("delta_v")) {
+    PlotSpec plot;
+    plot.title = "bulk velocities of the species";
+    plot.xlabel = "t (s)";
+    plot.ylabel = "velocity (cm/s)";
+    Series dv{"delta_v = <vx>_" + p.species[0].name + " - <vx>_" + (p.species.size() > 1 ? p.species[1].name : "?"),
+              series.at("t"), series.at("delta_v")};
+    plot.series.push_back(dv);
+    for (const auto& s : p.species) {
+      const std::string col = "vx_" + s.name;
+      if (series.count(col)) plot.series.push_back(Series{"<vx> " + s.name, series.at("t"), series.at(col)});
+    }
+    // Oscillating trays: the last few periods are readable, 320 s of 12 Hz are not.
+    if (p.tray.nu > 0 && p.t_end * p.tray.nu > 20) plot.xmin = p.t_end - 10.0 / p.tray.nu;
+    write_line_plot(plot, report.path("dem/velocities.png"));
+    report.add("dem/velocities.png", "Mean x-velocity per species and their difference delta_v(t) (series.csv)");
+  }
+  out.frames = read_xyz_frames(out.dir + "/frames.xyz");
+  json& d = results["dem"];
+  d["grains"] = out.frames.empty() ? 0 : out.frames.back().size();
+  d["steps"] = r.steps;
+  d["wall_s"] = r.wall_s;
+  d["particle_steps_per_s"] = finite_or_null(r.wall_s > 0 && !out.frames.empty()
+                                                 ? static_cast<double>(r.steps) * out.frames.back().size() / r.wall_s
+                                                 : std::nan(""));
+  d["frames"] = out.frames.size();
+  if (series.count("delta_v")) {
+    double m = 0;
+    for (double v : series.at("delta_v"))
+      if (std::isfinite(v)) m = std::max(m, std::fabs(v));
+    d["delta_v_max"] = m;
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- analysis
+
+json analysis_summary(const AnalysisResult& a) {
+  json j;
+  j["dominant_mode"] = a.dominant_mode;
+  if (a.dominant_ok) {
+    j["dominant_wavelength"] = finite_or_null(a.dominant_wavelength);
+    j["growth_rate"] = finite_or_null(a.dominant_sigma);
+    j["growth_rate_err"] = finite_or_null(a.dominant_sigma_err);
+  }
+  j["final_largest_mode"] = a.final_largest_mode;
+  if (!a.stripes.empty() && a.stripes.back().ok) {
+    j["lambda_peak"] = finite_or_null(a.stripes.back().lambda_peak);
+    j["lambda_mean"] = finite_or_null(a.stripes.back().lambda_mean);
+    j["stripe_contrast"] = finite_or_null(a.stripes.back().contrast);
+  }
+  if (a.has_phase) j["phase"] = a.phase.phase;
+  return j;
+}
+
+void analysis_plots(const AnalysisResult& a, Report& report, const std::string& who) {
+  PlotSpec modes;
+  modes.title = who + ": interface mode amplitudes |h_m|(t) and growth fits";
+  modes.xlabel = "t (s)";
+  modes.ylabel = "|h_m| (cm)";
+  modes.log_y = true;
+  const int shown = std::min(a.modes, 6);
+  for (int m = 1; m <= shown; ++m) {
+    Series s;
+    s.label = "m = " + std::to_string(m);
+    s.color = m - 1;
+    for (std::size_t f = 0; f < a.times.size(); ++f) {
+      s.x.push_back(a.times[f]);
+      s.y.push_back(a.amplitudes[f][static_cast<std::size_t>(m - 1)]);
+    }
+    modes.series.push_back(s);
+    const GrowthFit& g = a.fits[static_cast<std::size_t>(m - 1)];
+    if (g.ok) {
+      Series fit;
+      fit.label = "fit m = " + std::to_string(m) + ", sigma = " + time_label(g.sigma) + "/s";
+      fit.color = m - 1;
+      fit.dashed = true;
+      for (double t : {g.t_begin, g.t_end}) {
+        fit.x.push_back(t);
+        fit.y.push_back(std::exp(g.intercept + g.sigma * t));
+      }
+      modes.series.push_back(fit);
+    }
+  }
+  write_line_plot(modes, report.path("analysis/modes.png"));
+  report.add("analysis/modes.png", "Interface mode amplitudes on a log axis, with the exponential fits (dashed) over their windows");
+
+  if (!a.spectrum_k.empty()) {
+    PlotSpec s;
+    s.title = who + ": final stripe spectrum S(k)";
+    s.xlabel = "k (1/cm)";
+    s.ylabel = "S(k)";
+    s.series.push_back(Series{"S(k)", a.spectrum_k, a.spectrum_S, Series::LinePoints});
+    write_line_plot(s, report.path("analysis/spectrum.png"));
+    report.add("analysis/spectrum.png", "Stripe spectrum of the heavy fraction c(x) in the last frame");
+  }
+  PlotSpec l;
+  l.title = who + ": stripe wavelength";
+  l.xlabel = "t (s)";
+  l.ylabel = "lambda (cm)";
+  Series peak{"lambda at the peak of S(k)", {}, {}, Series::LinePoints};
+  Series mean{"lambda = 2 pi / <k>", {}, {}, Series::LinePoints};
+  for (const auto& r : a.stripes)
+    if (r.ok) {
+      peak.x.push_back(r.t);
+      peak.y.push_back(r.lambda_peak);
+      mean.x.push_back(r.t);
+      mean.y.push_back(r.lambda_mean);
+    }
+  l.series = {peak, mean};
+  write_line_plot(l, report.path("analysis/lambda.png"));
+  report.add("analysis/lambda.png", "Stripe wavelength lambda(t), at the spectral peak and from the first moment");
+  if (!a.gr_r.empty()) {
+    PlotSpec g;
+    g.title = who + ": pair distribution g(r) (last frames)";
+    g.xlabel = "r (cm)";
+    g.ylabel = "g(r)";
+    g.series.push_back(Series{"g(r)", a.gr_r, a.gr_g});
+    write_line_plot(g, report.path("analysis/gr.png"));
+    report.add("analysis/gr.png", "g(r) of the analysed species: fluid = peaks at D, 2D; crystal = a peak at sqrt(3) D");
+  }
+}
+
+// ---------------------------------------------------------------- model
+
+json model_summary(const ModelResult& r) {
+  json j;
+  j["completed"] = r.completed;
+  if (!r.stop_reason.empty()) j["stop_reason"] = r.stop_reason;
+  if (!r.rows.empty()) {
+    j["final_amplitude"] = finite_or_null(r.rows.back().amplitude);
+    j["final_mode_amplitude"] = finite_or_null(r.rows.back().mode_amplitude);
+    j["final_length"] = finite_or_null(r.rows.back().length);
+    j["markers"] = r.rows.back().markers;
+    j["steps"] = r.rows.back().steps;
+    j["rhs_evals"] = r.rows.back().rhs_evals;
+  }
+  j["wall_s"] = r.wall_s;
+  return j;
+}
+
+void model_pictures(const ModelParams& p, const ModelResult& r, Report& report, const std::string& dir_rel,
+                    const std::string& what) {
+  PlotSpec a;
+  a.title = what + ": interface amplitude";
+  a.xlabel = "t (s)";
+  a.ylabel = "amplitude (cm)";
+  a.log_y = true;
+  Series total{"(max Y - min Y)/2", {}, {}}, mode{"fundamental mode", {}, {}};
+  mode.dashed = true;
+  for (const auto& row : r.rows) {
+    total.x.push_back(row.t);
+    total.y.push_back(row.amplitude);
+    mode.x.push_back(row.t);
+    mode.y.push_back(row.mode_amplitude);
+  }
+  a.series = {total, mode};
+  write_line_plot(a, report.path(dir_rel + "/amplitude.png"));
+  report.add(dir_rel + "/amplitude.png", what + ": amplitude of the interface against time (amplitude.csv)");
+  std::vector<CurvePanel> panels;
+  double ymin = 0, ymax = 0;
+  for (const auto& c : r.snapshots) {
+    panels.push_back({"t = " + time_label(c.time) + " s", c.X, c.Y});
+    for (double y : c.Y)
+      if (std::isfinite(y)) {
+        ymin = std::min(ymin, y);
+        ymax = std::max(ymax, y);
+      }
+  }
+  if (!panels.empty()) {
+    const double pad = std::max(0.05 * (ymax - ymin), 1e-3);
+    write_interface_panels_png(panels, p.box_length(), ymin - pad, ymax + pad, report.path(dir_rel + "/interface.png"));
+    report.add(dir_rel + "/interface.png", what + ": the interface at the snapshot times (like the paper's upper small panels)");
+  }
+}
+
+// ---------------------------------------------------------------- compare
+
+// The model's curves sampled at the DEM frame times: total amplitude and mode-m amplitude.
+struct ModelCurves {
+  bool ok = false;
+  std::string stop_reason;
+  Curve total, mode;
+  std::vector<InterfaceCurve> snapshots;
+};
+
+ModelCurves model_curves(ModelParams mp, const InterfaceCurve& initial, const std::vector<double>& times,
+                         int m, const AnalysisParams& aparams) {
+  ModelCurves out;
+  mp.snapshots.clear();
+  for (double t : times) mp.snapshots.push_back(t - initial.time);
+  mp.t_end = times.back() - initial.time;
+  mp.output_every = mp.t_end / std::max<std::size_t>(1, times.size() - 1);
+  ModelResult r;
+  try {
+    r = run_model_from_curve(mp, initial, {});
+  } catch (const std::exception& e) {
+    out.stop_reason = e.what();
+    return out;
+  }
+  out.stop_reason = r.stop_reason;
+  std::vector<double> ts;
+  std::vector<std::vector<double>> xs, ys;
+  for (const auto& c : r.snapshots) {
+    if (c.X.empty()) continue;
+    double lo = c.Y.front(), hi = c.Y.front();
+    for (double y : c.Y) {
+      lo = std::min(lo, y);
+      hi = std::max(hi, y);
+    }
+    out.total.t.push_back(c.time);
+    out.total.a.push_back(0.5 * (hi - lo));
+    ts.push_back(c.time);
+    xs.push_back(c.X);
+    ys.push_back(c.Y);
+  }
+  out.snapshots = r.snapshots;
+  if (ts.size() < 2) return out;
+  AnalysisParams ap = aparams;
+  ap.modes = std::max(ap.modes, m);
+  const AnalysisResult ar = analyze_curves(ts, xs, ys, initial.L, ap, "", "");
+  for (std::size_t i = 0; i < ar.times.size(); ++i) {
+    out.mode.t.push_back(ar.times[i]);
+    out.mode.a.push_back(ar.amplitudes[i][static_cast<std::size_t>(m - 1)]);
+  }
+  out.ok = true;
+  return out;
+}
+
+// The prescribed drive when [model.shear] does not give one: the paper's choices, from the tray.
+ShearProtocol prescribed_shear(const DemParams& p) {
+  ShearProtocol s;
+  if (p.tray.A > 0 && p.tray.nu > 0) s += ShearProtocol::oscillating(2 * M_PI * p.tray.A * p.tray.nu, p.tray.nu);
+  if (p.tray.theta_deg > 0 && p.species.size() >= 2) {
+    // Terminal velocities g tau sin(theta) of free grains: Delta v0 = v_b - v_s (paper, Fig. 2).
+    const double tau0 = p.species[0].mu > 0 ? p.species[0].mass / p.species[0].mu : 0.0;
+    const double tau1 = p.species[1].mu > 0 ? p.species[1].mass / p.species[1].mu : 0.0;
+    s += ShearProtocol::constant(p.tray.g * std::sin(p.tray.theta_deg * M_PI / 180.0) * (tau0 - tau1));
+  }
+  if (s.empty()) s += ShearProtocol::constant(0.0);
+  return s;
+}
+
+json run_compare(const CaseSpec& spec, const DemOutcome& dem, const AnalysisResult& dem_analysis,
+                 const AnalysisParams& aparams, const ModelParams& base_model, Report& report) {
+  const CompareParams& cp = *spec.compare;
+  const auto& frames = dem.frames;
+  const double t_last = frames.back().time;
+  const double t0 = cp.t0, t1 = cp.t1 > 0 ? std::min(cp.t1, t_last) : t_last;
+  std::size_t first = 0;
+  while (first < frames.size() && frames[first].time < t0) ++first;
+  std::vector<double> times;
+  Curve dem_total, dem_mode;
+  int m = cp.mode > 0 ? cp.mode : dem_analysis.dominant_mode;
+  if (m <= 0) m = dem_analysis.final_largest_mode;
+  if (m <= 0) m = 1;
+  m = std::min(m, dem_analysis.modes);
+  std::vector<MeasuredInterface> interfaces;
+  for (std::size_t f = first; f < frames.size() && frames[f].time <= t1 + 1e-12; ++f) {
+    MeasuredInterface mi = interface_of(frames[f], aparams);
+    double lo = INFINITY, hi = -INFINITY;
+    for (double h : mi.h)
+      if (std::isfinite(h)) {
+        lo = std::min(lo, h);
+        hi = std::max(hi, h);
+      }
+    times.push_back(frames[f].time);
+    dem_total.t.push_back(frames[f].time);
+    dem_total.a.push_back(hi >= lo ? 0.5 * (hi - lo) : 0.0);
+    dem_mode.t.push_back(frames[f].time);
+    dem_mode.a.push_back(dem_analysis.amplitudes[f][static_cast<std::size_t>(m - 1)]);
+    interfaces.push_back(std::move(mi));
+  }
+  if (times.size() < 3)
+    throw schema::InputError(spec.file + ": compare.window holds fewer than 3 DEM frames");
+
+  // The model starts from the measured interface of the first frame, Y relative to its mean, in
+  // a periodic box of the tray's length; k is set to the compared mode, k = 2 pi m / Lx, since the
+  // chain is periodic over Lx.
+  const MeasuredInterface& mi0 = interfaces.front();
+  double mean_h = 0;
+  std::size_t nh = 0;
+  for (double h : mi0.h)
+    if (std::isfinite(h)) {
+      mean_h += h;
+      ++nh;
+    }
+  mean_h = nh ? mean_h / static_cast<double>(nh) : 0.0;
+  InterfaceCurve initial;
+  initial.L = frames.front().Lx;
+  initial.time = times.front();
+  for (std::size_t i = 0; i < mi0.x.size(); ++i)
+    if (std::isfinite(mi0.h[i])) {
+      initial.X.push_back(mi0.x[i]);
+      initial.Y.push_back(mi0.h[i] - mean_h);
+    }
+  ModelParams mp = base_model;
+  mp.L = initial.L;
+  mp.k = 2 * M_PI * m / initial.L;
+  mp.init = "file";
+  mp.markers = static_cast<int>(initial.X.size());
+
+  const DemParams& dp = *spec.dem;  // present: a stored run is re-read through its case
+  ShearProtocol prescribed = (spec.model && !base_model.shear_from_dem && !base_model.shear.empty())
+                                 ? base_model.shear
+                                 : prescribed_shear(dp);
+  ShearProtocol measured = ShearProtocol::from_csv(dem.dir + "/series.csv", "delta_v");
+
+  json out;
+  out["mode"] = m;
+  out["k"] = mp.k;
+  out["window"] = {times.front(), times.back()};
+  const Curve dem_total_n = normalise(dem_total, times.front(), times.back());
+  const Curve dem_mode_n = normalise(dem_mode, times.front(), times.back());
+
+  struct Variant {
+    std::string name;
+    ShearProtocol shear;
+    ModelCurves curves;
+  };
+  std::vector<Variant> variants;
+  if (cp.shear != "prescribed") variants.push_back({"measured", measured, {}});
+  if (cp.shear != "measured") variants.push_back({"prescribed", prescribed, {}});
+
+  // Fit c (and delta) to the DEM's early growth of the total amplitude, in cm.
+  const double fit_end = cp.fit_t1 > 0 ? cp.fit_t1 : times.front() + (times.back() - times.front()) / 3.0;
+  std::vector<double> fit_times;
+  std::vector<double> fit_data;
+  for (std::size_t i = 0; i < times.size(); ++i)
+    if (times[i] <= fit_end + 1e-12) {
+      fit_times.push_back(times[i]);
+      fit_data.push_back(dem_total.a[i]);
+    }
+  json fit_json;
+  if ((cp.fit_c || cp.fit_delta) && fit_times.size() >= 3) {
+    ModelParams fp = mp;
+    fp.shear = variants.front().shear;
+    fp.rtol = std::max(fp.rtol, 1e-6);  // a fit needs tens of model runs; 1e-6 is far below the DEM's noise
+    std::vector<double> initial_p;
+    if (cp.fit_c) initial_p.push_back(mp.c);
+    if (cp.fit_delta) initial_p.push_back(mp.delta);
+    auto residuals = [&](const std::vector<double>& p, std::vector<double>& r) {
+      ModelParams q = fp;
+      std::size_t i = 0;
+      if (cp.fit_c) q.c = p[i++];
+      if (cp.fit_delta) q.delta = p[i++];
+      const ModelCurves mc = model_curves(q, initial, fit_times, m, aparams);
+      if (mc.total.a.size() != fit_times.size()) return false;
+      for (std::size_t j = 0; j < fit_times.size(); ++j) r[j] = mc.total.a[j] - fit_data[j];
+      return true;
+    };
+    const ParameterFit fit = fit_positive_parameters(residuals, initial_p, fit_times.size(), 40);
+    fit_json["ok"] = fit.ok;
+    fit_json["shear"] = variants.front().name;
+    fit_json["window"] = {fit_times.front(), fit_times.back()};
+    if (!fit.message.empty()) fit_json["message"] = fit.message;
+    std::ostringstream csv;
+    csv << "parameter,value,error\n";
+    std::size_t i = 0;
+    if (fit.ok) {
+      if (cp.fit_c) {
+        fit_json["c"] = fit.values[i];
+        fit_json["c_err"] = fit.errors[i];
+        csv << "c," << fit.values[i] << "," << fit.errors[i] << "\n";
+        mp.c = fit.values[i++];
+      }
+      if (cp.fit_delta) {
+        fit_json["delta"] = fit.values[i];
+        fit_json["delta_err"] = fit.errors[i];
+        csv << "delta," << fit.values[i] << "," << fit.errors[i] << "\n";
+        mp.delta = fit.values[i++];
+      }
+      fit_json["rms_cm"] = fit.rms;
+    }
+    write_file_atomic(report.path("compare/fit.csv"), csv.str());
+  } else {
+    fit_json["ok"] = false;
+    fit_json["message"] = "no fit asked, or fewer than 3 frames in the fit window";
+  }
+  out["fit"] = fit_json;
+
+  // The comparison runs with the fitted parameters.
+  for (auto& v : variants) {
+    ModelParams q = mp;
+    q.shear = v.shear;
+    v.curves = model_curves(q, initial, times, m, aparams);
+    json& j = out[v.name];
+    if (!v.curves.ok) {
+      j["ok"] = false;
+      j["message"] = v.curves.stop_reason.empty() ? "model run failed" : v.curves.stop_reason;
+      continue;
+    }
+    j["ok"] = true;
+    if (!v.curves.stop_reason.empty()) j["stop_reason"] = v.curves.stop_reason;
+    j["rms_total"] = finite_or_null(rms_difference(dem_total_n, normalise(v.curves.total, times.front(), times.back()),
+                                                   times.front(), times.back()));
+    j["rms_mode"] = finite_or_null(rms_difference(dem_mode_n, normalise(v.curves.mode, times.front(), times.back()),
+                                                  times.front(), times.back()));
+  }
+
+  // CSV: every curve at the DEM frame times, raw (cm) and normalised.
+  std::ostringstream csv;
+  csv.precision(10);
+  csv << "t,dem_amplitude,dem_mode_amplitude,dem_amplitude_norm,dem_mode_norm";
+  for (const auto& v : variants)
+    csv << ",model_" << v.name << "_amplitude,model_" << v.name << "_mode_amplitude,model_" << v.name
+        << "_amplitude_norm,model_" << v.name << "_mode_norm";
+  csv << "\n";
+  auto cell = [](double x) { return std::isfinite(x) ? std::to_string(x) : std::string(); };
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    csv << times[i] << "," << cell(dem_total.a[i]) << "," << cell(dem_mode.a[i]) << "," << cell(dem_total_n.a[i]) << ","
+        << cell(dem_mode_n.a[i]);
+    for (const auto& v : variants) {
+      if (!v.curves.ok) {
+        csv << ",,,,";
+        continue;
+      }
+      const Curve tn = normalise(v.curves.total, times.front(), times.back());
+      const Curve mn = normalise(v.curves.mode, times.front(), times.back());
+      csv << "," << cell(interpolate(v.curves.total, times[i])) << "," << cell(interpolate(v.curves.mode, times[i])) << ","
+          << cell(interpolate(tn, times[i])) << "," << cell(interpolate(mn, times[i]));
+    }
+    csv << "\n";
+  }
+  module_folder(report.folder, "compare");
+  write_file_atomic(report.path("compare/amplitudes.csv"), csv.str());
+
+  PlotSpec plot;
+  plot.title = "interface growth: DEM and model (each normalised to 1 in the window)";
+  plot.xlabel = "t (s)";
+  plot.ylabel = "normalised amplitude";
+  plot.series.push_back(Series{"DEM total", dem_total_n.t, dem_total_n.a, Series::LinePoints, 0});
+  plot.series.push_back(Series{"DEM mode m = " + std::to_string(m), dem_mode_n.t, dem_mode_n.a, Series::LinePoints, 1});
+  int color = 2;
+  for (const auto& v : variants) {
+    if (!v.curves.ok) continue;
+    const Curve tn = normalise(v.curves.total, times.front(), times.back());
+    const Curve mn = normalise(v.curves.mode, times.front(), times.back());
+    Series a{"model (" + v.name + " shear) total", tn.t, tn.a, Series::Line, color};
+    Series b{"model (" + v.name + " shear) mode", mn.t, mn.a, Series::Line, color++};
+    b.dashed = true;
+    plot.series.push_back(a);
+    plot.series.push_back(b);
+  }
+  write_line_plot(plot, report.path("compare/amplitudes.png"));
+  report.add("compare/amplitudes.png", "Growth of the interface modulation: DEM against the model (normalised)");
+
+  // The last DEM frame with the model interface (first variant) drawn over it.
+  for (const auto& v : variants) {
+    if (!v.curves.ok || v.curves.snapshots.empty()) continue;
+    const InterfaceCurve& c = v.curves.snapshots.back();
+    std::vector<double> cy(c.Y);
+    for (auto& y : cy) y += mean_h;
+    std::size_t f = first;
+    for (std::size_t i = first; i < frames.size(); ++i)
+      if (std::fabs(frames[i].time - c.time) < std::fabs(frames[f].time - c.time)) f = i;
+    SnapshotStyle style;
+    style.heavy_species = aparams.heavy_species;
+    style.strips = frames[f].Lx > 100 ? 4 : (frames[f].Lx > 40 ? 2 : 1);
+    style.title = "DEM at t = " + time_label(frames[f].time) + " s with the model interface (" + v.name + " shear)";
+    write_configuration_with_curve_png(frames[f], c.X, cy, style, report.path("compare/overlay.png"));
+    report.add("compare/overlay.png", "DEM snapshot with the model interface (black) at the same time");
+    break;
+  }
+  return out;
+}
+
+}  // namespace
+
+int run_case(const CaseSpec& spec, const RunOptions& opt) {
+  FolderOptions fo;
+  fo.out_dir = opt.out_dir;
+  fo.resume = opt.resume;
+  fo.force = opt.force;
+  const ReportFolder folder = prepare_report_folder(spec.name, fo, spec.resolved_text, spec.hash);
+  const auto start = std::chrono::steady_clock::now();
+  json summary;
+  summary["case"] = spec.name;
+  summary["case_file"] = spec.file;
+  summary["granmix_version"] = GRANMIX_VERSION;
+  summary["git_commit"] = GRANMIX_GIT_COMMIT;
+  summary["seed"] = spec.seed;
+  summary["parameters"] = toml_to_json(spec.doc);
+  json modules = json::array(), wall = json::object(), results = json::object();
+  Report report{folder.path, {}};
+
+  if (spec.sweep && !opt.sweep_point) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const int rc = run_sweep(spec, opt, folder.path);
+    wall["sweep"] = seconds_since(t0);
+    modules.push_back("sweep");
+    if (rc != 0) return rc;  // no summary.json: the sweep is not finished
+    if (fs::exists(report.path("phase_diagram.png")))
+      report.add("phase_diagram.png", "Late-stage states in the (phi_b, phi_s) plane, drawn like the paper's Fig. 3a");
+    if (fs::exists(report.path("lambda.png")))
+      report.add("lambda.png", "Stripe wavelength at late times against the swept parameter (Fig. 3b, c)");
+    results["sweep"]["points"] = sweep_points(*spec.sweep).size();
+  } else {
+    install_stop_handlers();
+    DemOutcome dem;
+    if (spec.dem) {
+      modules.push_back("dem");
+      dem = run_dem_module(spec, opt, folder.resuming, report, results, wall);
+      if (dem.interrupted) {
+        std::cerr << "granmix: interrupted; checkpoint written. Continue with: granmix run " << spec.file
+                  << " -o " << folder.path << " --resume\n";
+        return 1;
+      }
+    } else {
+      std::string stored = spec.analysis_dem_run;
+      if (stored.empty() && spec.compare) stored = spec.compare->dem_run;
+      if (!stored.empty()) {
+        dem.dir = (fs::path(stored) / "dem").string();
+        dem.frames = read_xyz_frames(dem.dir + "/frames.xyz");
+      }
+    }
+
+    AnalysisParams aparams = spec.analysis ? *spec.analysis : AnalysisParams{};
+    AnalysisResult dem_analysis;
+    bool have_dem_analysis = false;
+    if ((spec.analysis || spec.compare) && !dem.frames.empty()) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const std::string dir = spec.analysis ? module_folder(folder.path, "analysis") : std::string();
+      dem_analysis = analyze_frames(dem.frames, aparams, dir);
+      have_dem_analysis = true;
+      if (spec.analysis) {
+        modules.push_back("analysis");
+        wall["analysis"] = seconds_since(t0);
+        results["analysis"] = analysis_summary(dem_analysis);
+        analysis_plots(dem_analysis, report, "DEM");
+      }
+    }
+
+    ModelParams mparams;
+    if (spec.model) {
+      modules.push_back("model");
+      mparams = *spec.model;
+      if (mparams.shear_from_dem) {
+        if (dem.dir.empty())
+          throw schema::InputError(spec.file + ": model.shear.protocol = \"dem\" needs a [dem] section (or compare.dem_run)");
+        mparams.shear = ShearProtocol::from_csv(dem.dir + "/series.csv", mparams.shear_column);
+      }
+      const std::string dir = module_folder(folder.path, "model");
+      ModelRunOptions mo;
+      mo.out_dir = dir;
+      Progress progress("model " + spec.name, opt.quiet);
+      mo.on_progress = [&](double t, double t_end) { progress.update(t, t_end, 0.0, ""); };
+      const auto t0 = std::chrono::steady_clock::now();
+      const ModelResult r = run_model(mparams, mo);
+      progress.done();
+      wall["model"] = seconds_since(t0);
+      results["model"] = model_summary(r);
+      model_pictures(mparams, r, report, "model", "model");
+      if (!r.completed) std::cerr << "granmix: model stopped early: " << r.stop_reason << "\n";
+    }
+
+    if (spec.compare) {
+      modules.push_back("compare");
+      if (!have_dem_analysis || dem.frames.size() < 3)
+        throw schema::InputError(spec.file + ": [compare] needs a DEM run with at least 3 frames (set dem.dump_every)");
+      const auto t0 = std::chrono::steady_clock::now();
+      results["compare"] = run_compare(spec, dem, dem_analysis, aparams, mparams, report);
+      wall["compare"] = seconds_since(t0);
+    }
+  }
+
+  wall["total"] = seconds_since(start);
+  summary["modules"] = modules;
+  summary["wall_s"] = wall;
+  summary["results"] = results;
+  write_report_md(folder.path, "granmix report: " + spec.name, summary, report.figures);
+  write_summary(folder.path, summary);  // last: its presence means the run finished
+  std::cout << "report: " << folder.path << "/report.md\n";
+  return 0;
+}
+
+int gather_sweeps(const std::vector<std::string>& dirs, const std::string& out_dir, bool quiet) {
+  const int n = summarise_sweep(dirs, out_dir);
+  if (!quiet) std::cerr << "gathered " << n << " finished points into " << out_dir << "\n";
+  std::cout << "sweep summary: " << out_dir << "/sweep.csv\n";
+  return 0;
+}
+
+}  // namespace granmix
