@@ -71,13 +71,27 @@ std::vector<std::vector<Pt>> unwrap_runs(const std::vector<double>& x, const std
       runs.back().push_back({wrap(x[i], L), y[i]});
     } else {
       double dx = x[i] - prev;
-      dx -= L * std::round(dx / L);
+      dx -= L * std::ceil(dx / L - 0.5);  // minimum image; a step of exactly L/2 goes forward
       runs.back().push_back({runs.back().back().x + dx, y[i]});
     }
     prev = x[i];
   }
   if (runs.back().empty()) runs.pop_back();
   return runs;
+}
+
+// A run whose net travel is one period, up to a last step no longer than its longest step,
+// is a closed periodic curve: `closed` gets it with the closing point (start + L) appended.
+bool close_periodic(const std::vector<Pt>& r, double L, std::vector<Pt>& closed) {
+  if (r.size() < 2) return false;
+  double step = 0;
+  for (std::size_t i = 1; i < r.size(); ++i) step = std::max(step, std::fabs(r[i].x - r[i - 1].x));
+  const double net = r.back().x - r.front().x, sign = net > 0 ? 1 : -1;
+  const double rest = std::fabs(r.front().x + sign * L - r.back().x);
+  if (!(std::fabs(net) > 0.5 * L && rest <= std::max(1.5 * step, 1e-9 * L))) return false;
+  closed = r;
+  if (rest > 1e-9 * L) closed.push_back({r.front().x + sign * L, r.front().y});
+  return true;
 }
 
 // Shifts m (in units of L) for which the run, moved by m L, overlaps [lo, hi].
@@ -141,6 +155,10 @@ void validate(const Configuration& c, const SnapshotStyle& st) {
   const std::size_t n = c.x.size();
   if (c.y.size() != n || c.radius.size() != n || c.species.size() != n)
     throw PlotError("configuration arrays x, y, radius, species differ in length");
+  for (int s : c.species)
+    if (s >= static_cast<int>(c.species_names.size()) + 256)
+      throw PlotError("species id " + std::to_string(s) + " is far beyond the " +
+                      std::to_string(c.species_names.size()) + " species names");
 }
 
 struct SpeciesInfo {
@@ -211,6 +229,8 @@ void draw_configuration(cairo_t* cr, const Configuration& c, const SnapshotStyle
     r_med = radii[radii.size() / 2];
   }
   const bool outline = r_med * ppcm >= 2.5;
+  std::vector<std::vector<std::size_t>> by_species(nspecies + 1);  // [0]: invalid ids, grey
+  for (std::size_t i = 0; i < c.size(); ++i) by_species[c.species[i] < 0 ? 0 : c.species[i] + 1].push_back(i);
   for (int k = 0; k < lay.strips; ++k) {
     const double x0 = lay.left, y0 = lay.top + k * lay.strip_pitch;
     set_color(cr, hex_rgb(0x666666));
@@ -227,8 +247,7 @@ void draw_configuration(cairo_t* cr, const Configuration& c, const SnapshotStyle
     for (int s = -1; s < nspecies; ++s) {
       cairo_new_path(cr);
       bool any = false;
-      for (std::size_t i = 0; i < c.size(); ++i) {
-        if (c.species[i] != s && !(s == -1 && c.species[i] < 0)) continue;
+      for (std::size_t i : by_species[s + 1]) {
         const double r = c.radius[i];
         if (!std::isfinite(c.x[i]) || !std::isfinite(c.y[i]) || !std::isfinite(r) || r <= 0)
           continue;
@@ -290,7 +309,9 @@ void draw_configuration(cairo_t* cr, const Configuration& c, const SnapshotStyle
 
 void draw_curve_on_tray(cairo_t* cr, const Configuration& c, const SnapshotLayout& lay,
                         const std::vector<double>& cx, const std::vector<double>& cy) {
-  const auto runs = unwrap_runs(cx, cy, c.Lx);
+  auto runs = unwrap_runs(cx, cy, c.Lx);
+  std::vector<Pt> closed;
+  if (runs.size() == 1 && close_periodic(runs.front(), c.Lx, closed)) runs.front() = closed;
   const double ppcm = lay.pixels_per_cm, Ls = lay.strip_length;
   for (int k = 0; k < lay.strips; ++k) {
     const double x0 = lay.left, y0 = lay.top + k * lay.strip_pitch;
@@ -423,21 +444,9 @@ void write_interface_panels_png(const std::vector<CurvePanel>& panels, double L,
     cairo_rectangle(cr, o.x, o.y, pw, ph);
     cairo_clip(cr);
     const auto* runs = k < static_cast<int>(curves.size()) ? &curves[k] : nullptr;
-    // A single run whose net travel is one period (up to its last step) closes: tint both sides.
-    bool closes = false;
+    // A single run that closes over one period: tint both sides.
     std::vector<Pt> closed;
-    if (runs && runs->size() == 1 && runs->front().size() >= 2) {
-      const auto& r = runs->front();
-      double step = 0;
-      for (std::size_t i = 1; i < r.size(); ++i) step = std::max(step, std::fabs(r[i].x - r[i - 1].x));
-      const double net = r.back().x - r.front().x, sign = net > 0 ? 1 : -1;
-      const double rest = std::fabs(r.front().x + sign * L - r.back().x);
-      if (std::fabs(net) > 0.5 * L && rest <= std::max(3 * step, 1e-9 * L)) {
-        closes = true;
-        closed = r;
-        if (rest > 1e-9 * L) closed.push_back({r.front().x + sign * L, r.front().y});
-      }
-    }
+    const bool closes = runs && runs->size() == 1 && close_periodic(runs->front(), L, closed);
     if (closes) {
       set_color(cr, upper);
       cairo_paint(cr);
@@ -459,7 +468,10 @@ void write_interface_panels_png(const std::vector<CurvePanel>& panels, double L,
       cairo_fill(cr);
     }
     cairo_new_path(cr);
-    if (runs)
+    if (closes) {  // with its closing step, so the line has no gap where it meets itself
+      const auto [a, b] = image_range(closed, L, 0, L);
+      for (long m = a; m <= b; ++m) add_run(cr, closed, m * L, map);
+    } else if (runs)
       for (const auto& run : *runs) {
         const auto [a, b] = image_range(run, L, 0, L);
         for (long m = a; m <= b; ++m) add_run(cr, run, m * L, map);

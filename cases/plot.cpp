@@ -264,7 +264,7 @@ double PlotFrame::py(double y) const {
 
 std::vector<double> nice_ticks(double lo, double hi, int max_ticks) {
   std::vector<double> ticks;
-  if (!(lo < hi) || !std::isfinite(lo) || !std::isfinite(hi)) return ticks;
+  if (!(lo < hi) || !std::isfinite(hi - lo)) return ticks;
   max_ticks = std::max(2, max_ticks);
   const double raw = (hi - lo) / (max_ticks - 1);
   const double mag = std::pow(10.0, std::floor(std::log10(raw)));
@@ -364,7 +364,10 @@ Range axis_range(const std::vector<double>& vals, bool log, std::optional<double
     if (!gmin) lo -= pad;
     if (!gmax) hi += pad;
   }
-  return {gmin ? *gmin : inv(lo), gmax ? *gmax : inv(hi)};
+  const Range r{gmin ? *gmin : inv(lo), gmax ? *gmax : inv(hi)};
+  if (!std::isfinite(r.hi - r.lo) || !(r.lo < r.hi))
+    throw PlotError(a + " range [" + fmt("%g", r.lo) + ", " + fmt("%g", r.hi) + "] cannot be drawn");
+  return r;
 }
 
 Axis make_axis(double lo, double hi, bool log, int max_ticks) {
