@@ -29,6 +29,13 @@ void AtomicFile::commit() {
   committed_ = true;
 }
 
+void AtomicFile::release() {
+  out_.flush();
+  if (!out_) throw IoError("write failed for " + part_);
+  out_.close();
+  committed_ = true;  // nothing left for the destructor to remove
+}
+
 void write_file_atomic(const std::string& path, const std::string& content) {
   AtomicFile f(path);
   f.stream() << content;

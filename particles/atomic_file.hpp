@@ -20,6 +20,8 @@ class AtomicFile {
     return *this;
   }
   void commit();  // flush, check the stream, rename onto the final path; throws IoError
+  // Flushes and closes, leaving "<path>.part" in place (a resumable, unfinished output).
+  void release();
   const std::string& path() const { return path_; }
 
  private:
