@@ -177,7 +177,7 @@ SpeciesInfo species_info(const Configuration& c, const SnapshotStyle& st) {
     std::string name = s < static_cast<int>(c.species_names.size()) && !c.species_names[s].empty()
                            ? c.species_names[s]
                            : "species " + std::to_string(s);
-    if (s == st.heavy_species) name += " (heavy)";
+    if (s == st.heavy_species && name.find("heavy") == std::string::npos) name += " (heavy)";
     info.legend.push_back(name + ", N = " + std::to_string(count[s]));
   }
   return info;

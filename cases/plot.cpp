@@ -672,13 +672,23 @@ void write_line_plot(const PlotSpec& spec, const std::string& png_path) {
   const Axis xa = make_axis(f.x0, f.x1, f.log_x, xt), ya = make_axis(f.y0, f.y1, f.log_y, yt);
   draw_axes(cr, f, xa, ya, spec.title, spec.xlabel, spec.ylabel, spec.width);
 
+  // `all`: the drawn pixels (points, and samples every ~8 px along lines) for placing the legend.
   std::vector<std::vector<std::vector<Pt>>> runs;
   std::vector<Pt> all;
   for (const auto& s : spec.series) {
     runs.push_back(pixel_runs(s, f));
     for (const auto& r : runs.back())
-      for (const auto& p : r)
-        if (inside(p, f, 0)) all.push_back(p);
+      for (std::size_t i = 0; i < r.size(); ++i) {
+        if (inside(r[i], f, 0)) all.push_back(r[i]);
+        if (s.style == Series::Points || i + 1 == r.size()) continue;
+        const double len = std::hypot(r[i + 1].x - r[i].x, r[i + 1].y - r[i].y);
+        const int n = static_cast<int>(std::min(200.0, len / 8));
+        for (int j = 1; j <= n; ++j) {
+          const double t = j / (n + 1.0);
+          const Pt q{r[i].x + t * (r[i + 1].x - r[i].x), r[i].y + t * (r[i + 1].y - r[i].y)};
+          if (inside(q, f, 0)) all.push_back(q);
+        }
+      }
   }
 
   cairo_save(cr);

@@ -165,7 +165,7 @@ TEST_CASE("log-y plot of y = 10^x is a straight diagonal", "[plot]") {
     // 25 px off the diagonal is background, so the drawn line is not curved.
     CHECK(near(p.at(x, y + 25), kWhite, 30));
   }
-  // A linear axis would have put x = 2 (y = 100) at 1% of the height: check that it is not.
+  // 100 is two of the four decades up: half way (a linear mapping would put it at 1%).
   CHECK(f.py(100) == Approx(0.5 * (f.top + f.bottom)));
 }
 
@@ -337,4 +337,29 @@ TEST_CASE("phase diagram shades the stripes cells and marks the phases", "[plot]
   // Squares (crystal) are filled dark at their centre, circles (fluid) are open.
   CHECK(near(p.at(f.px(0.4), f.py(0.4)), 0x111111, 30));
   CHECK(near(p.at(f.px(0.1), f.py(0.1)), kWhite, 10));
+}
+
+TEST_CASE("the legend goes to a corner the data leave empty", "[plot]") {
+  TempDir d;
+  PlotSpec s;
+  s.width = 600;
+  s.height = 400;
+  s.xmax = 1.0;
+  s.ymax = 1.2;
+  Series a;  // a line along the top, its end off the plot: the legend must go to a bottom corner
+  a.label = "top line";
+  a.x = {0, 3};
+  a.y = {1.1, 1.1};
+  s.series.push_back(a);
+  Series b;  // the bottom-left point keeps the range down to 0
+  b.x = {0};
+  b.y = {0};
+  b.style = Series::Points;
+  s.series.push_back(b);
+  const std::string path = d.file("legend.png");
+  write_line_plot(s, path);
+  const PlotFrame f = plot_frame(s);
+  Png p(path);
+  // The line is drawn unbroken across the top right, where a legend box would have hidden it.
+  for (double x : {0.6, 0.8, 0.95}) CHECK(near_somewhere(p, f.px(x), f.py(1.1), kBlue));
 }
