@@ -105,6 +105,18 @@ ModelParams parse_model(schema::Section& root, const TrayDefaults& tray) {
   p.remesh_every = m.number("remesh_every", 0.0, Range::nonnegative());
   p.max_steps = m.integer("max_steps", p.max_steps, 100, std::int64_t(1) << 40);
 
+  Section wp = m.table("work_precision");
+  if (wp.present()) {
+    p.wp_methods = wp.strings("methods", {"bdf", "adams", "rk8pd"});
+    for (const auto& name : p.wp_methods)
+      if (name != "bdf" && name != "adams" && name != "rk8pd" && name != "msbdf")
+        wp.fail("methods", "methods are bdf, adams, rk8pd or msbdf, found \"" + name + "\"");
+    p.wp_rtols = wp.numbers("rtols", {1e-4, 1e-6, 1e-8, 1e-10}, Range::open(0.0, 1.0));
+    if (p.wp_methods.empty() || p.wp_rtols.empty())
+      wp.fail("rtols", "work_precision needs at least one method and one rtol");
+    wp.finish();
+  }
+
   Section s = m.table("shear");
   const std::string fallback = (tray.A > 0 && tray.nu > 0) ? "oscillating" : "constant";
   const std::string protocol =

@@ -35,6 +35,9 @@ struct ModelParams {
   bool remesh = true;          // false: markers are only advected (work-precision runs)
   double remesh_every = 0;     // s between remesh checks; 0 → min(output_every, 0.5/rate)
   long max_steps = 1000000;    // integrator steps allowed per remesh/output interval
+  // [model.work_precision]: when wp_methods is non-empty the runner also runs work_precision().
+  std::vector<std::string> wp_methods;
+  std::vector<double> wp_rtols;
 
   double box_length() const;    // L or 2π·periods/k
   double resolved_h_max() const;

@@ -67,3 +67,22 @@ TEST_CASE("model input errors name file, line and key", "[section_model]") {
       parse("[model]\n[model.shear]\nprotocol = \"table\"\ntable = \"granmix_model_text.csv\"\n"),
       Contains("granmix_model_text.csv:3"));
 }
+
+TEST_CASE("the shipped model_*.toml cases parse", "[section_model]") {
+  for (const char* name : {"model_constant_shear", "model_oscillating", "model_work_precision",
+                           "model_extreme_dv", "model_extreme_k", "model_extreme_nu"}) {
+    const std::string file = std::string(GRANMIX_SOURCE_DIR) + "/cases/" + name + ".toml";
+    toml::table doc = schema::parse_toml_file(file);
+    schema::Section root(&doc, "", std::make_shared<const std::string>(file));
+    schema::Section tray = root.table("tray");
+    const TrayDefaults td{tray.number("A", 0.0), tray.number("nu", 0.0)};
+    INFO(name);
+    const ModelParams p = parse_model(root, td);
+    CHECK(p.t_end > 0);
+    CHECK_FALSE(p.shear.empty());
+  }
+  const std::string wpf = std::string(GRANMIX_SOURCE_DIR) + "/cases/model_work_precision.toml";
+  toml::table doc = schema::parse_toml_file(wpf);
+  schema::Section root(&doc, "", std::make_shared<const std::string>(wpf));
+  CHECK(parse_model(root, {}).wp_methods.size() == 4);
+}
