@@ -101,7 +101,8 @@ std::pair<long, long> image_range(const std::vector<Pt>& run, double L, double l
     mn = std::min(mn, p.x);
     mx = std::max(mx, p.x);
   }
-  long a = static_cast<long>(std::floor((lo - mx) / L)), b = static_cast<long>(std::ceil((hi - mn) / L));
+  long a = static_cast<long>(std::floor((lo - mx) / L)),
+       b = static_cast<long>(std::ceil((hi - mn) / L));
   if (b - a > 1000) b = a + 1000;  // a curve winding more than 1000 periods: draw the first ones
   return {a, b};
 }
@@ -199,8 +200,8 @@ double text_block_width(const Configuration& c, const SnapshotStyle& st) {
   cairo_t* cr = scratch.cr();
   double legend = 0;
   for (const auto& name : species_info(c, st).legend) legend += 18 + text_width(cr, name, 12) + 24;
-  const double header =
-      text_width(cr, snapshot_title(st), 16, true) + 40 + text_width(cr, time_label(c.time), 16, true);
+  const double header = text_width(cr, snapshot_title(st), 16, true) + 40 +
+                        text_width(cr, time_label(c.time), 16, true);
   return 2 * kSide + std::max({legend, header, text_width(cr, snapshot_facts(c, st), 12)});
 }
 
@@ -230,12 +231,13 @@ void draw_configuration(cairo_t* cr, const Configuration& c, const SnapshotStyle
   }
   const bool outline = r_med * ppcm >= 2.5;
   std::vector<std::vector<std::size_t>> by_species(nspecies + 1);  // [0]: invalid ids, grey
-  for (std::size_t i = 0; i < c.size(); ++i) by_species[c.species[i] < 0 ? 0 : c.species[i] + 1].push_back(i);
+  for (std::size_t i = 0; i < c.size(); ++i)
+    by_species[c.species[i] < 0 ? 0 : c.species[i] + 1].push_back(i);
   for (int k = 0; k < lay.strips; ++k) {
     const double x0 = lay.left, y0 = lay.top + k * lay.strip_pitch;
     set_color(cr, hex_rgb(0x666666));
-    draw_text(cr, "x = " + number(k * Ls) + " \u2013 " + number((k + 1) * Ls) + " cm", x0,
-              y0 - 3, 11, 0, 1);
+    draw_text(cr, "x = " + number(k * Ls) + " \u2013 " + number((k + 1) * Ls) + " cm", x0, y0 - 3,
+              11, 0, 1);
     set_color(cr, hex_rgb(0xfafafa));
     cairo_rectangle(cr, x0, y0, sw, sh);
     cairo_fill(cr);
@@ -359,7 +361,8 @@ SnapshotLayout snapshot_layout(const Configuration& c, const SnapshotStyle& st) 
   l.strip_length = c.Lx / st.strips;
   l.pixels_per_cm = st.pixels_per_cm;
   const double sw = l.strip_length * st.pixels_per_cm, sh = c.Ly * st.pixels_per_cm;
-  const double w = std::max({kMinWidth, std::ceil(sw) + 2 * kSide, std::ceil(text_block_width(c, st))});
+  const double w =
+      std::max({kMinWidth, std::ceil(sw) + 2 * kSide, std::ceil(text_block_width(c, st))});
   const double h = kHeader + st.strips * (kStripLabel + sh) + (st.strips - 1) * kStripGap + kFooter;
   if (w > 16384 || h > 16384)
     throw PlotError("snapshot would be " + number(std::ceil(w)) + " x " + number(std::ceil(h)) +
@@ -413,8 +416,8 @@ PanelsLayout interface_panels_layout(int panels, double L, double ymin, double y
   l.label_height = kPanelLabel;
   l.gap = kPanelGap;
   const double w = 2 * kPanelMargin + l.columns * kPanelWidth + (l.columns - 1) * kPanelGap;
-  const double h = kPanelMargin + rows * (kPanelLabel + l.panel_height) + (rows - 1) * kPanelGap +
-                   kPanelFooter;
+  const double h =
+      kPanelMargin + rows * (kPanelLabel + l.panel_height) + (rows - 1) * kPanelGap + kPanelFooter;
   if (h > 16384) throw PlotError("too many interface panels for one image");
   l.width = static_cast<int>(w);
   l.height = static_cast<int>(h);

@@ -48,13 +48,13 @@ struct Pixel {
 };
 
 struct SnapshotLayout {
-  int width = 0, height = 0;    // image size, px
+  int width = 0, height = 0;  // image size, px
   int strips = 1;
-  double Lx = 0, Ly = 0;        // cm
-  double strip_length = 0;      // cm, Lx / strips
+  double Lx = 0, Ly = 0;    // cm
+  double strip_length = 0;  // cm, Lx / strips
   double pixels_per_cm = 8;
-  double left = 0, top = 0;     // px, top-left corner of strip 0
-  double strip_pitch = 0;       // px from the top of one strip to the next
+  double left = 0, top = 0;  // px, top-left corner of strip 0
+  double strip_pitch = 0;    // px from the top of one strip to the next
   // Pixel of tray point (x, y); x is wrapped into [0, Lx) and placed in the strip that holds it.
   Pixel to_pixel(double x, double y) const;
 };

@@ -100,8 +100,8 @@ double text_width(cairo_t* cr, const std::string& text, double size, bool bold) 
   return te.x_advance;
 }
 
-void draw_text(cairo_t* cr, const std::string& text, double x, double y, double size,
-               double halign, double valign, bool bold, double angle) {
+void draw_text(cairo_t* cr, const std::string& text, double x, double y, double size, double halign,
+               double valign, bool bold, double angle) {
   if (text.empty()) return;
   select_font(cr, size, bold);
   cairo_font_extents_t fe;
@@ -144,7 +144,12 @@ std::vector<RichPiece> parse_rich(const std::string& t) {
         // One UTF-8 character.
         std::size_t len = 1;
         const unsigned char u = static_cast<unsigned char>(t[i + 1]);
-        if (u >= 0xf0) len = 4; else if (u >= 0xe0) len = 3; else if (u >= 0xc0) len = 2;
+        if (u >= 0xf0)
+          len = 4;
+        else if (u >= 0xe0)
+          len = 3;
+        else if (u >= 0xc0)
+          len = 2;
         piece = t.substr(i + 1, len);
         i += len;
       }
@@ -160,7 +165,8 @@ std::vector<RichPiece> parse_rich(const std::string& t) {
 
 double rich_text_width(cairo_t* cr, const std::string& text, double size, bool bold) {
   double w = 0;
-  for (const auto& p : parse_rich(text)) w += text_width(cr, p.text, p.level == 0 ? size : 0.72 * size, bold);
+  for (const auto& p : parse_rich(text))
+    w += text_width(cr, p.text, p.level == 0 ? size : 0.72 * size, bold);
   return w;
 }
 
@@ -247,8 +253,8 @@ using namespace plot_detail;
 double PlotFrame::px(double x) const {
   if (log_x) {
     if (!(x > 0)) return std::numeric_limits<double>::quiet_NaN();
-    return left + (std::log10(x) - std::log10(x0)) / (std::log10(x1) - std::log10(x0)) *
-                      (right - left);
+    return left +
+           (std::log10(x) - std::log10(x0)) / (std::log10(x1) - std::log10(x0)) * (right - left);
   }
   return left + (x - x0) / (x1 - x0) * (right - left);
 }
@@ -256,8 +262,8 @@ double PlotFrame::px(double x) const {
 double PlotFrame::py(double y) const {
   if (log_y) {
     if (!(y > 0)) return std::numeric_limits<double>::quiet_NaN();
-    return bottom - (std::log10(y) - std::log10(y0)) / (std::log10(y1) - std::log10(y0)) *
-                        (bottom - top);
+    return bottom -
+           (std::log10(y) - std::log10(y0)) / (std::log10(y1) - std::log10(y0)) * (bottom - top);
   }
   return bottom - (y - y0) / (y1 - y0) * (bottom - top);
 }
@@ -366,7 +372,8 @@ Range axis_range(const std::vector<double>& vals, bool log, std::optional<double
   }
   const Range r{gmin ? *gmin : inv(lo), gmax ? *gmax : inv(hi)};
   if (!std::isfinite(r.hi - r.lo) || !(r.lo < r.hi))
-    throw PlotError(a + " range [" + fmt("%g", r.lo) + ", " + fmt("%g", r.hi) + "] cannot be drawn");
+    throw PlotError(a + " range [" + fmt("%g", r.lo) + ", " + fmt("%g", r.hi) +
+                    "] cannot be drawn");
   return r;
 }
 
@@ -379,7 +386,8 @@ Axis make_axis(double lo, double hi, bool log, int max_ticks) {
     return ax;
   }
   const double l0 = std::log10(lo), l1 = std::log10(hi);
-  const long k0 = static_cast<long>(std::ceil(l0 - 1e-9)), k1 = static_cast<long>(std::floor(l1 + 1e-9));
+  const long k0 = static_cast<long>(std::ceil(l0 - 1e-9)),
+             k1 = static_cast<long>(std::floor(l1 + 1e-9));
   if (k1 - k0 + 1 >= 2) {
     long s = 1;
     const long steps[] = {1, 2, 5, 10, 20, 50, 100};
@@ -568,8 +576,7 @@ void stroke_runs(cairo_t* cr, const std::vector<std::vector<Pt>>& runs, const Pl
 }
 
 bool inside(const Pt& p, const PlotFrame& f, double pad) {
-  return p.x >= f.left - pad && p.x <= f.right + pad && p.y >= f.top - pad &&
-         p.y <= f.bottom + pad;
+  return p.x >= f.left - pad && p.x <= f.right + pad && p.y >= f.top - pad && p.y <= f.bottom + pad;
 }
 
 void draw_no_data(cairo_t* cr, const PlotFrame& f) {
@@ -734,7 +741,8 @@ void write_line_plot(const PlotSpec& spec, const std::string& png_path) {
       cairo_stroke(cr);
       cairo_set_dash(cr, nullptr, 0, 0);
     }
-    if (s.style != Series::Line) draw_marker(cr, Marker::Circle, x + (swatch - 6) / 2, y, 3.5, c, darker(c));
+    if (s.style != Series::Line)
+      draw_marker(cr, Marker::Circle, x + (swatch - 6) / 2, y, 3.5, c, darker(c));
     set_color(cr, hex_rgb(0x222222));
     draw_rich_text(cr, entry_text(entries[e]), x + swatch, y, fs, 0, 0.5);
   }
@@ -872,8 +880,8 @@ void write_phase_diagram(const std::vector<PhasePoint>& points, const std::strin
             "\u03c6_b  (area fraction of big grains)", "\u03c6_s  (area fraction of small grains)",
             width, false);
 
-  const double cell = std::min(std::fabs(f.px(f.x0 + db) - f.px(f.x0)),
-                               std::fabs(f.py(f.y0 + ds) - f.py(f.y0)));
+  const double cell =
+      std::min(std::fabs(f.px(f.x0 + db) - f.px(f.x0)), std::fabs(f.py(f.y0 + ds) - f.py(f.y0)));
   const double r = std::clamp(cell / 3.2, 4.0, 10.0);
   std::map<std::string, int> others;
   for (const auto* p : pts) {
@@ -918,7 +926,8 @@ void write_phase_diagram(const std::vector<PhasePoint>& points, const std::strin
     draw_rich_text(cr, n, lx, y, 12, 0, 0.5);
     y += 18;
   }
-  const std::string count = std::to_string(pts.size()) + " state point" + (pts.size() == 1 ? "" : "s");
+  const std::string count =
+      std::to_string(pts.size()) + " state point" + (pts.size() == 1 ? "" : "s");
   draw_text(cr, count, lx, y + 8, 12, 0, 0.5);
   canvas.save_png(png_path);
 }

@@ -78,7 +78,7 @@ namespace plot_detail {
 struct Rgb {
   double r, g, b;
 };
-Rgb hex_rgb(unsigned hex);  // 0xRRGGBB
+Rgb hex_rgb(unsigned hex);     // 0xRRGGBB
 Rgb palette_color(int index);  // 10 colours distinguishable on white (Tableau 10), cycled
 Rgb heavy_red();               // #d62728
 Rgb light_blue();              // #1f77b4
@@ -104,8 +104,8 @@ class Canvas {
 void set_color(_cairo* cr, Rgb c, double alpha = 1.0);
 // Text anchored at (x, y): halign 0 left, 0.5 centre, 1 right; valign 0 top, 0.5 middle,
 // 1 bottom (of the font's ascent box). angle in radians, counter-clockwise rotation is negative.
-void draw_text(_cairo* cr, const std::string& text, double x, double y, double size,
-               double halign, double valign, bool bold = false, double angle = 0.0);
+void draw_text(_cairo* cr, const std::string& text, double x, double y, double size, double halign,
+               double valign, bool bold = false, double angle = 0.0);
 double text_width(_cairo* cr, const std::string& text, double size, bool bold = false);
 // Like draw_text, with "_b" / "_{ab}" subscripts and "^2" / "^{-1}" superscripts.
 void draw_rich_text(_cairo* cr, const std::string& text, double x, double y, double size,

@@ -94,10 +94,10 @@ Configuration two_species_tray() {
     c.radius.push_back(r);
     c.mass.push_back(1);
   };
-  add(0, 3.0, 2.0, 0.6);    // heavy, strip 0
-  add(1, 23.0, 7.0, 0.6);   // light, strip 2
-  add(0, 9.8, 5.0, 0.6);    // heavy, crossing the end of strip 0 into strip 1
-  add(1, 39.8, 5.0, 0.6);   // light, crossing the periodic end into the start of strip 0
+  add(0, 3.0, 2.0, 0.6);   // heavy, strip 0
+  add(1, 23.0, 7.0, 0.6);  // light, strip 2
+  add(0, 9.8, 5.0, 0.6);   // heavy, crossing the end of strip 0 into strip 1
+  add(1, 39.8, 5.0, 0.6);  // light, crossing the periodic end into the start of strip 0
   return c;
 }
 
@@ -203,10 +203,11 @@ TEST_CASE("non-finite and non-positive values are skipped", "[plot]") {
   Configuration c = two_species_tray();
   c.x[1] = nan;
   SnapshotStyle st;
-  REQUIRE_NOTHROW(write_configuration_with_curve_png(c, {0, 10, nan, 30, inf}, {5, 6, 5, 4, 5},
-                                                     st, d.file("snap_nan.png")));
-  REQUIRE_NOTHROW(write_interface_panels_png({{"t = 1 s", {0, nan, 2}, {0, 1, inf}}, {"empty", {}, {}}},
-                                             6.0, -1, 1, d.file("panels_nan.png")));
+  REQUIRE_NOTHROW(write_configuration_with_curve_png(c, {0, 10, nan, 30, inf}, {5, 6, 5, 4, 5}, st,
+                                                     d.file("snap_nan.png")));
+  REQUIRE_NOTHROW(
+      write_interface_panels_png({{"t = 1 s", {0, nan, 2}, {0, 1, inf}}, {"empty", {}, {}}}, 6.0,
+                                 -1, 1, d.file("panels_nan.png")));
   CHECK(fs::exists(d.file("panels_nan.png")));
 }
 
@@ -323,7 +324,8 @@ TEST_CASE("phase diagram shades the stripes cells and marks the phases", "[plot]
   std::vector<PhasePoint> pts;
   for (int i = 1; i <= 4; ++i)
     for (int j = 1; j <= 4; ++j)
-      pts.push_back({0.1 * i, 0.1 * j, i + j <= 4 ? "mixed-fluid" : (i >= 3 ? "stripes-crystal" : "stripes-fluid")});
+      pts.push_back({0.1 * i, 0.1 * j,
+                     i + j <= 4 ? "mixed-fluid" : (i >= 3 ? "stripes-crystal" : "stripes-fluid")});
   const std::string path = d.file("phase.png");
   write_phase_diagram(pts, path);
   const PlotFrame f = phase_diagram_frame(pts);
