@@ -1,0 +1,162 @@
+// Segregation order parameters, stationarity and the phase label of a run (see phases.hpp).
+// Cost per frame: one cell-list pass at the contact cutoff and one 1D kernel sum; g(r) and psi6
+// only over the final frames.
+#include "analysis/phases.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <gsl/gsl_fit.h>
+
+#include "analysis/neighbours.hpp"
+#include "continuum/coarse_grain.hpp"
+
+namespace granmix {
+
+SegregationMeasure segregation(const Configuration& c, const PhaseParams& p) {
+  SegregationMeasure s;
+  const std::size_t n = c.size();
+  if (n < 2) return s;
+  double r_max = 0.0;
+  int n_species = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    r_max = std::max(r_max, c.radius[i]);
+    n_species = std::max(n_species, c.species[i] + 1);
+  }
+  std::vector<double> count(static_cast<std::size_t>(n_species), 0.0);
+  for (std::size_t i = 0; i < n; ++i) count[c.species[i]] += 1.0;
+  const double dn = static_cast<double>(n);
+  for (double ns : count) s.random_like_fraction += ns * (ns - 1.0) / (dn * (dn - 1.0));
+
+  long long like = 0, pairs = 0;
+  const auto all = grains_of(c, -1);
+  for_each_pair(c, all, p.neighbour_factor * 2.0 * r_max, [&](int i, int j, double, double, double r) {
+    if (r >= p.neighbour_factor * (c.radius[i] + c.radius[j])) return;
+    ++pairs;
+    if (c.species[i] == c.species[j]) ++like;
+  });
+  s.pairs = static_cast<int>(pairs);
+  if (pairs > 0) {
+    s.like_fraction = static_cast<double>(like) / pairs;
+    if (s.random_like_fraction < 1.0)
+      s.order = (s.like_fraction - s.random_like_fraction) / (1.0 - s.random_like_fraction);
+  }
+
+  const int nx = std::max(2, static_cast<int>(std::lround(c.Lx / p.cell)));
+  const StripeProfile prof = stripe_profile(c, p.heavy_species, p.kernel_width, nx);
+  double mean = 0.0, noise = 0.0;
+  for (int j = 0; j < nx; ++j) {
+    mean += prof.c[j];
+    noise += prof.noise_var[j];
+  }
+  mean /= nx;
+  noise /= nx;
+  double var = 0.0;
+  for (int j = 0; j < nx; ++j) var += (prof.c[j] - mean) * (prof.c[j] - mean);
+  var /= nx;
+  const double q = mean * (1.0 - mean);
+  if (q > 1e-12) {
+    s.contrast_raw = std::sqrt(var / q);
+    s.contrast = std::sqrt(std::max(0.0, var - noise) / q);
+  }
+  const StripeSpectrum spec = stripe_spectrum(prof.c, c.Lx);
+  s.lambda_ok = spec.ok;
+  s.lambda_peak = spec.lambda_peak;
+  s.lambda_mean = spec.lambda_mean;
+  return s;
+}
+
+StationarityResult stationarity(const std::vector<double>& t, const std::vector<double>& v,
+                                const PhaseParams& p) {
+  if (t.size() != v.size()) throw std::invalid_argument("stationarity: t and value lengths differ");
+  StationarityResult r;
+  if (t.size() < 2) return r;
+  const double t_start = t.back() - p.drift_window * (t.back() - t.front());
+  std::vector<double> tw, vw;
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (t[i] >= t_start) {
+      tw.push_back(t[i]);
+      vw.push_back(v[i]);
+    }
+  if (static_cast<int>(tw.size()) < std::max(3, p.drift_min_frames)) return r;
+  double a, b, c00, c01, c11, sumsq;
+  if (gsl_fit_linear(tw.data(), 1, vw.data(), 1, tw.size(), &a, &b, &c00, &c01, &c11, &sumsq) != 0)
+    return r;
+  r.tested = true;
+  r.t_begin = tw.front();
+  r.t_end = tw.back();
+  r.slope = b;
+  r.slope_err = std::sqrt(std::max(0.0, c11));
+  r.drift = std::abs(b) * (r.t_end - r.t_begin);
+  r.noise = std::sqrt(sumsq / static_cast<double>(tw.size() - 2));
+  const bool significant = std::abs(b) > p.drift_sigmas * r.slope_err;
+  const bool larger_than_noise = r.drift > p.drift_noise_factor * r.noise;
+  r.stationary = !(significant && larger_than_noise);
+  return r;
+}
+
+PhaseResult classify_run(const std::vector<Configuration>& frames, const PhaseParams& p) {
+  if (frames.empty()) throw std::invalid_argument("classify_run: no frames");
+  for (std::size_t f = 1; f < frames.size(); ++f)
+    if (frames[f].time < frames[f - 1].time)
+      throw std::invalid_argument("classify_run: frames are not in time order");
+  PhaseResult out;
+  const std::size_t nf = frames.size();
+  const std::size_t n_final = std::max<std::size_t>(
+      1, static_cast<std::size_t>(std::ceil(p.final_fraction * static_cast<double>(nf))));
+  RdfAccumulator rdf(p.crystal_species, p.gr_r_max, p.gr_bin);
+  SegregationMeasure sum;
+  int lambda_frames = 0;
+  for (std::size_t f = 0; f < nf; ++f) {
+    const SegregationMeasure s = segregation(frames[f], p);
+    out.times.push_back(frames[f].time);
+    out.order.push_back(s.order);
+    out.contrast.push_back(s.contrast);
+    if (f + n_final < nf) continue;
+    // Final state: averages over the last n_final frames.
+    sum.like_fraction += s.like_fraction;
+    sum.random_like_fraction += s.random_like_fraction;
+    sum.order += s.order;
+    sum.pairs += s.pairs;
+    sum.contrast_raw += s.contrast_raw;
+    sum.contrast += s.contrast;
+    if (s.lambda_ok) {
+      sum.lambda_peak += s.lambda_peak;
+      sum.lambda_mean += s.lambda_mean;
+      ++lambda_frames;
+    }
+    rdf.add(frames[f]);
+    const Psi6 psi = hexatic_order(frames[f], p.crystal_species, p.psi6_cutoff);
+    out.psi6.local += psi.local / n_final;
+    out.psi6.global += psi.global / n_final;
+    out.psi6.ordered_fraction += psi.ordered_fraction / n_final;
+  }
+  const double k = static_cast<double>(n_final);
+  out.final_state.like_fraction = sum.like_fraction / k;
+  out.final_state.random_like_fraction = sum.random_like_fraction / k;
+  out.final_state.order = sum.order / k;
+  out.final_state.pairs = static_cast<int>(sum.pairs / k);
+  out.final_state.contrast_raw = sum.contrast_raw / k;
+  out.final_state.contrast = sum.contrast / k;
+  out.final_state.lambda_ok = lambda_frames > 0;
+  if (lambda_frames > 0) {
+    out.final_state.lambda_peak = sum.lambda_peak / lambda_frames;
+    out.final_state.lambda_mean = sum.lambda_mean / lambda_frames;
+  }
+  out.gr = rdf.result();
+  out.structure = classify_structure(out.gr, p.gr_min_prominence);
+  out.crystal = out.structure.crystal;
+  out.stripes = out.final_state.contrast >= p.contrast_min &&
+                out.final_state.order >= p.segregation_min;
+  out.drift = stationarity(out.times, out.order, p);
+  if (out.drift.tested && !out.drift.stationary)
+    out.label = "glassy";
+  else if (out.stripes)
+    out.label = out.crystal ? "stripes-crystal" : "stripes-fluid";
+  else
+    out.label = out.crystal ? "mixed-crystal" : "mixed-fluid";
+  return out;
+}
+
+}  // namespace granmix
