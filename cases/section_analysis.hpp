@@ -1,0 +1,20 @@
+// [analysis] of a case file -> AnalysisParams for the analysis of DEM frames and model curves
+// (coarse-graining, interface modes, growth-rate fits, stripes, g(r), phase thresholds). All
+// validation of these keys lives here; errors are schema::InputError with file, line and key.
+// Keys, units, defaults and ranges: docs/cases-analysis.md.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "analysis/analyze_run.hpp"
+#include "cases/schema.hpp"
+
+namespace granmix {
+
+// Reads root.table("analysis") (absent -> defaults). species_names are the case's species in
+// index order (heavy and gr_species are given by name). heavy_below_default is the value of
+// heavy_below when the key is absent (the runner passes what the initial state implies).
+AnalysisParams parse_analysis(schema::Section& root, const std::vector<std::string>& species_names,
+                              bool heavy_below_default = true);
+
+}  // namespace granmix
