@@ -128,6 +128,7 @@ AnalysisResult analyze_frames(const std::vector<Configuration>& frames, const An
       r.final_x = mi.x;
       r.final_h = mi.h;
       r.final_mixing_width = mi.mixing_width;
+      r.final_crossings = mi.crossings;
     }
     r.stripes.push_back(row);
   }
@@ -177,14 +178,11 @@ AnalysisResult analyze_frames(const std::vector<Configuration>& frames, const An
     f.commit();
   }
   {
-    const ConcentrationField field =
-        coarse_grain(frames.back(), p.heavy_species, p.kernel_width, p.cell);
-    const MeasuredInterface mi = extract_interface(field, p.heavy_below);
     AtomicFile f(iface);
     f << "x,h,mixing_width,crossings\n";
-    for (std::size_t i = 0; i < mi.x.size(); ++i)
-      f << num(mi.x[i]) << "," << num(mi.h[i]) << "," << num(mi.mixing_width[i]) << ","
-        << mi.crossings[i] << "\n";
+    for (std::size_t i = 0; i < r.final_x.size(); ++i)
+      f << num(r.final_x[i]) << "," << num(r.final_h[i]) << "," << num(r.final_mixing_width[i])
+        << "," << r.final_crossings[i] << "\n";
     f.commit();
   }
   r.files = {modes, growth, stripes, spectrum, gr, iface};

@@ -53,7 +53,8 @@ struct AnalysisResult {
   std::vector<StripeRow> stripes;                // per frame
   std::vector<double> spectrum_k, spectrum_S;    // final stripe spectrum
   std::vector<double> gr_r, gr_g;                // over the final frames
-  std::vector<double> final_x, final_h, final_mixing_width;  // last interface
+  std::vector<double> final_x, final_h, final_mixing_width;  // last interface (cm)
+  std::vector<int> final_crossings;
   bool has_phase = false;
   PhaseResult phase;
   std::vector<std::string> files;                // paths written

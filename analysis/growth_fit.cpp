@@ -198,7 +198,22 @@ GrowthFit fit_exponential_auto(const std::vector<double>& t, const std::vector<d
                                const WindowCriteria& criteria) {
   check_series(t, A, "fit_exponential_auto");
   const std::size_t min_n = static_cast<std::size_t>(std::max(3, criteria.min_points));
-  const auto runs = positive_runs(t, A);
+  auto runs = positive_runs(t, A);
+  // Long series are searched on every stride-th sample (at most kMaxSearch per run) and the chosen
+  // window is then fitted on all its samples: the search is O(n^3) at worst.
+  constexpr std::size_t kMaxSearch = 300;
+  bool decimated = false;
+  for (auto& r : runs) {
+    if (r.first.size() <= kMaxSearch) continue;
+    const std::size_t stride = (r.first.size() + kMaxSearch - 1) / kMaxSearch;
+    std::vector<double> tt, yy;
+    for (std::size_t i = 0; i < r.first.size(); i += stride) {
+      tt.push_back(r.first[i]);
+      yy.push_back(r.second[i]);
+    }
+    r = {tt, yy};
+    decimated = true;
+  }
   std::size_t longest = 0;
   for (const auto& r : runs) longest = std::max(longest, r.first.size());
   // From the longest length down; among windows of the best length keep the smallest residual.
@@ -221,6 +236,7 @@ GrowthFit fit_exponential_auto(const std::vector<double>& t, const std::vector<d
     }
     if (best.ok) {
       std::vector<double> tw(best_t->begin() + best_i, best_t->begin() + best_i + len);
+      if (decimated) return fit_exponential(t, A, tw.front(), tw.back());
       return to_growth(best, tw, len);
     }
   }

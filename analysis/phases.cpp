@@ -159,4 +159,32 @@ PhaseResult classify_run(const std::vector<Configuration>& frames, const PhasePa
   return out;
 }
 
+std::vector<std::pair<std::string, double>> phase_numbers(const PhaseResult& r) {
+  const auto& f = r.final_state;
+  std::vector<std::pair<std::string, double>> v = {
+      {"segregation_order", f.order},
+      {"like_fraction", f.like_fraction},
+      {"random_like_fraction", f.random_like_fraction},
+      {"contrast", f.contrast},
+      {"contrast_raw", f.contrast_raw}};
+  if (f.lambda_ok) {
+    v.emplace_back("lambda_peak", f.lambda_peak);
+    v.emplace_back("lambda_mean", f.lambda_mean);
+  }
+  v.emplace_back("stripes", r.stripes ? 1.0 : 0.0);
+  v.emplace_back("crystal", r.crystal ? 1.0 : 0.0);
+  v.emplace_back("peak_at_sqrt3D", r.structure.peak_at_sqrt3D ? 1.0 : 0.0);
+  v.emplace_back("psi6_local", r.psi6.local);
+  v.emplace_back("psi6_global", r.psi6.global);
+  v.emplace_back("drift_tested", r.drift.tested ? 1.0 : 0.0);
+  v.emplace_back("stationary", r.drift.stationary ? 1.0 : 0.0);
+  if (r.drift.tested) {
+    v.emplace_back("drift_slope", r.drift.slope);
+    v.emplace_back("drift_slope_err", r.drift.slope_err);
+    v.emplace_back("drift", r.drift.drift);
+    v.emplace_back("drift_noise", r.drift.noise);
+  }
+  return v;
+}
+
 }  // namespace granmix

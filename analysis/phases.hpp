@@ -9,6 +9,7 @@
 //   crystal = g(r) of the large species has a peak at sqrt(3) D (structure.hpp).
 #pragma once
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "analysis/spectrum.hpp"
@@ -72,5 +73,11 @@ struct PhaseResult {
 
 // frames in time order (throws std::invalid_argument if empty or out of order).
 PhaseResult classify_run(const std::vector<Configuration>& frames, const PhaseParams& params);
+
+// The numbers behind a label as (name, value) pairs in a fixed order, for summary.json:
+// segregation_order, like_fraction, random_like_fraction, contrast, contrast_raw, lambda_peak and
+// lambda_mean (only when defined), stripes, crystal, peak_at_sqrt3D (0/1), psi6_local,
+// psi6_global, drift_tested, stationary (0/1), drift_slope, drift_slope_err, drift, drift_noise.
+std::vector<std::pair<std::string, double>> phase_numbers(const PhaseResult& phase);
 
 }  // namespace granmix

@@ -116,6 +116,59 @@ StripeSpectrum stripe_spectrum(const std::vector<double>& c, double L) {
   return s;
 }
 
+StructureFactor2D structure_factor_2d(const std::vector<double>& c, int nx, int ny, double Lx,
+                                      double Ly) {
+  if (nx < 2 || ny < 2 || c.size() != static_cast<std::size_t>(nx) * ny || !(Lx > 0) || !(Ly > 0))
+    throw std::invalid_argument("structure_factor_2d: need an nx x ny field with nx, ny >= 2");
+  StructureFactor2D out;
+  out.nkx = nx / 2 + 1;
+  out.nky = ny;
+  const std::size_t nin = static_cast<std::size_t>(nx) * ny, nout = static_cast<std::size_t>(ny) * out.nkx;
+  struct Buffers {  // one owner for the plan and its arrays
+    double* in = nullptr;
+    fftw_complex* out = nullptr;
+    fftw_plan plan = nullptr;
+    ~Buffers() {
+      std::lock_guard<std::mutex> lock(planner_mutex());
+      if (plan) fftw_destroy_plan(plan);
+      if (in) fftw_free(in);
+      if (out) fftw_free(out);
+    }
+  } b;
+  {
+    std::lock_guard<std::mutex> lock(planner_mutex());
+    b.in = fftw_alloc_real(nin);
+    b.out = fftw_alloc_complex(nout);
+    // Row-major [iy][ix]: FFTW's first dimension is y, the last (halved) is x.
+    if (b.in && b.out) b.plan = fftw_plan_dft_r2c_2d(ny, nx, b.in, b.out, FFTW_ESTIMATE);
+  }
+  if (!b.plan) throw std::runtime_error("structure_factor_2d: FFTW could not make a plan");
+  double mean = 0.0;
+  for (double v : c) mean += v;
+  mean /= static_cast<double>(nin);
+  for (std::size_t k = 0; k < nin; ++k) b.in[k] = c[k] - mean;
+  fftw_execute(b.plan);
+  out.kx.resize(out.nkx);
+  out.ky.resize(ny);
+  for (int i = 0; i < out.nkx; ++i) out.kx[i] = 2.0 * kPi * i / Lx;
+  for (int j = 0; j < ny; ++j) out.ky[j] = 2.0 * kPi * (j <= ny / 2 ? j : j - ny) / Ly;
+  out.S.resize(nout);
+  const double norm = 1.0 / static_cast<double>(nin);
+  double best = -1.0;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < out.nkx; ++i) {
+      const std::size_t k = static_cast<std::size_t>(j) * out.nkx + i;
+      const double re = b.out[k][0] * norm, im = b.out[k][1] * norm;
+      out.S[k] = re * re + im * im;
+      if ((i != 0 || j != 0) && out.S[k] > best) {
+        best = out.S[k];
+        out.peak_kx = out.kx[i];
+        out.peak_ky = out.ky[j];
+      }
+    }
+  return out;
+}
+
 std::vector<double> resample_periodic(const std::vector<double>& x, const std::vector<double>& h,
                                       double L, int n) {
   if (x.size() != h.size() || x.empty())

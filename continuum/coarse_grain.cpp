@@ -116,6 +116,8 @@ StripeProfile stripe_profile(const Configuration& config, int heavy_species, dou
   const double dx = config.Lx / nx, w = kernel_width, reach = kCutoff * w;
   std::vector<double> sum_w(nx, 0.0), sum_wh(nx, 0.0), sum_w2(nx, 0.0);
   double area_heavy = 0.0, area_total = 0.0;
+  std::vector<double> wcol(nx, 0.0);  // one grain's weights per column, reset after use
+  std::vector<int> touched;
   for (std::size_t i = 0; i < config.size(); ++i) {
     const double xi = config.x[i] - std::floor(config.x[i] / config.Lx) * config.Lx;
     const double area = kPi * config.radius[i] * config.radius[i];
@@ -125,8 +127,7 @@ StripeProfile stripe_profile(const Configuration& config, int heavy_species, dou
     // Weights of one grain in one column add over its periodic images before squaring.
     const int ix0 = static_cast<int>(std::floor((xi - reach) / dx - 0.5));
     const int ix1 = static_cast<int>(std::ceil((xi + reach) / dx - 0.5));
-    std::vector<double> wcol(nx, 0.0);
-    std::vector<int> touched;
+    touched.clear();
     for (int ix = ix0; ix <= ix1; ++ix) {
       const int j = ((ix % nx) + nx) % nx;
       if (wcol[j] == 0.0) touched.push_back(j);
@@ -136,6 +137,7 @@ StripeProfile stripe_profile(const Configuration& config, int heavy_species, dou
       sum_w[j] += wcol[j];
       sum_w2[j] += wcol[j] * wcol[j];
       if (is_heavy) sum_wh[j] += wcol[j];
+      wcol[j] = 0.0;
     }
   }
   p.mean_fraction = area_total > 0.0 ? area_heavy / area_total : 0.5;

@@ -119,3 +119,35 @@ TEST_CASE("linear growth fit with parameter errors", "[growth][nlinear]") {
   CHECK(f.b_err < 2e-3);
   CHECK(f.r2 > 0.999);
 }
+
+TEST_CASE("logistic saturation: the automatic window stops before the plateau", "[growth]") {
+  const double K = 2.0, A0 = 1e-3, sigma = 3.0;
+  std::vector<double> t, A;
+  for (int i = 0; i <= 200; ++i) {
+    t.push_back(0.02 * i);  // 0 .. 4 s; A reaches K/2 at t = ln(K/A0)/sigma = 2.53 s
+    A.push_back(K / (1.0 + (K - A0) / A0 * std::exp(-sigma * t.back())));
+  }
+  WindowCriteria crit;
+  crit.tolerance = 0.05;
+  const auto g = fit_exponential_auto(t, A, crit);
+  REQUIRE(g.ok);
+  // log A departs from the exponential by -log(1 + A/K), so a 0.05 tolerance lets the window run
+  // to A ~ 0.15 K (t ~ 1.9 s); the fitted rate is biased low by a few percent, 5 % bounds it.
+  CHECK(g.t_end < 2.53);
+  CHECK(g.sigma == Approx(sigma).epsilon(0.05));
+}
+
+TEST_CASE("long series are searched decimated and fitted in full", "[growth]") {
+  std::vector<double> t, A;
+  for (int i = 0; i <= 2000; ++i) {
+    t.push_back(0.005 * i);  // 0 .. 10 s, growth until 6 s then flat
+    A.push_back(0.01 * std::exp(0.9 * std::min(t.back(), 6.0)));
+  }
+  WindowCriteria crit;
+  crit.tolerance = 0.02;
+  const auto g = fit_exponential_auto(t, A, crit);
+  REQUIRE(g.ok);
+  CHECK(g.sigma == Approx(0.9).epsilon(1e-3));  // exact exponential up to the kink
+  CHECK(g.t_end <= 6.0 + 0.035);                // one decimated step (7 samples) past the kink
+  CHECK(g.points > 1000);                        // the final fit uses every sample
+}

@@ -34,6 +34,10 @@ TEST_CASE("a random dilute gas is fluid and mixed", "[phases]") {
   CHECK(std::abs(r.final_state.order) < 0.15);  // ~700 touching pairs: sd of Phi ~ 0.04
   CHECK(r.final_state.contrast < 0.3);
   CHECK_FALSE(r.drift.tested);  // one frame: stationarity cannot be judged
+  const auto nums = phase_numbers(r);
+  REQUIRE(!nums.empty());
+  CHECK(nums.front().first == "segregation_order");
+  for (const auto& kv : nums) CHECK(std::isfinite(kv.second));
 }
 
 TEST_CASE("a dense random packing in stripes is stripes-fluid", "[phases]") {

@@ -105,3 +105,19 @@ TEST_CASE("periodic resampling of scattered markers", "[spectrum]") {
   // x = 0 lies between the last marker (9.85 -> 0.15) and the first (0.1 -> 0.1): wraps.
   CHECK(u[0] == Approx(0.1 + (0.15 - 0.1) * (0.1 / 0.25)).margin(1e-12));
 }
+
+TEST_CASE("2D structure factor of stripes peaks at (2 pi / lambda, 0)", "[spectrum]") {
+  const int nx = 128, ny = 32;
+  const double Lx = 64.0, Ly = 16.0;
+  std::vector<double> c(static_cast<std::size_t>(nx) * ny);
+  for (int iy = 0; iy < ny; ++iy)
+    for (int ix = 0; ix < nx; ++ix)
+      c[static_cast<std::size_t>(iy) * nx + ix] =
+          0.5 + 0.4 * std::cos(2 * kPi * 4 * (ix + 0.5) / nx) + 0.1 * std::cos(2 * kPi * 2 * iy / ny);
+  const auto s = structure_factor_2d(c, nx, ny, Lx, Ly);
+  CHECK(s.peak_kx == Approx(2 * kPi * 4 / Lx));
+  CHECK(s.peak_ky == 0.0);
+  // A cosine of amplitude a puts (a/2)^2 at +k (the -k half is not stored for kx > 0).
+  CHECK(s.S[4] == Approx(0.04).epsilon(1e-10));
+  CHECK(s.S[2 * s.nkx] == Approx(0.0025).epsilon(1e-10));  // the y mode at j = 2
+}
