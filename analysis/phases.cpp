@@ -154,6 +154,8 @@ PhaseResult classify_run(const std::vector<Configuration>& frames, const PhasePa
     out.label = "glassy";
   else if (out.stripes)
     out.label = out.crystal ? "stripes-crystal" : "stripes-fluid";
+  else if (out.final_state.order >= p.segregation_min)
+    out.label = out.crystal ? "bands-crystal" : "bands-fluid";
   else
     out.label = out.crystal ? "mixed-crystal" : "mixed-fluid";
   return out;

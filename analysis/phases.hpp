@@ -59,8 +59,10 @@ StationarityResult stationarity(const std::vector<double>& t, const std::vector<
                                 const PhaseParams& params);
 
 struct PhaseResult {
-  // "mixed-fluid", "stripes-fluid", "stripes-crystal", "glassy"; "mixed-crystal" if the large
-  // grains crystallise without stripes (not seen in the paper, reported rather than hidden).
+  // The paper's "mixed-fluid", "stripes-fluid", "stripes-crystal", "glassy"; and two states
+  // outside its diagram, reported rather than forced into it: "bands-fluid" / "bands-crystal"
+  // (segregated, Phi >= segregation_min, but not in stripes across x: the bands parallel to the
+  // drive of the initial state of Fig. 1a) and "mixed-crystal".
   std::string label;
   bool stripes = false, crystal = false;
   SegregationMeasure final_state;  // averaged over the final frames

@@ -63,6 +63,16 @@ TEST_CASE("crystalline stripes are stripes-crystal", "[phases]") {
   CHECK(r.psi6.local > 0.7);
 }
 
+TEST_CASE("bands parallel to the drive are segregated but not stripes", "[phases]") {
+  const double Lx = 128.0, Ly = 16.0, D = 1.0;
+  auto c = testing::make_config(testing::rsa_gas(Lx, Ly, D, 0.45, 9), Lx, Ly, D,
+                                [](double, double y) { return y < 8.0; });
+  const auto r = classify_run({c}, params());
+  CHECK(r.label == "bands-fluid");
+  CHECK(r.final_state.order > 0.6);    // only the pairs across y = 8 are unlike
+  CHECK(r.final_state.contrast < 0.1);  // c(x) = 1/2 in every column
+}
+
 TEST_CASE("stationarity: a drifting order parameter is glassy, a noisy constant is not", "[phases]") {
   std::vector<double> t, drifting, steady;
   std::mt19937 rng(8);
