@@ -35,8 +35,7 @@ std::string value_text(const toml::node& n) {
   }
   if (auto i = n.as_integer()) return std::to_string(i->get());
   if (auto b = n.as_boolean()) return b->get() ? "true" : "false";
-  s << n;
-  return s.str();
+  return "?";
 }
 
 CompareParams parse_compare(Section& root) {

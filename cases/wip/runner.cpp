@@ -24,7 +24,9 @@
 #include "continuum/coarse_grain.hpp"
 #include "interface/extract.hpp"
 #include "interface/model_run.hpp"
+#include "interface/work_precision.hpp"
 #include "particles/dem_run.hpp"
+#include "particles/atomic_file.hpp"
 #include "particles/frames_io.hpp"
 
 namespace granmix {
@@ -68,9 +70,7 @@ json toml_to_json(const toml::node& n) {
   if (auto i = n.as_integer()) return i->get();
   if (auto f = n.as_floating_point()) return finite_or_null(f->get());
   if (auto b = n.as_boolean()) return b->get();
-  std::ostringstream s;
-  s << n;
-  return s.str();
+  return "?";  // dates and times do not occur in case files
 }
 
 // A CSV with a header row → columns by name (numbers only; empty cells are NaN).
@@ -207,7 +207,10 @@ json analysis_summary(const AnalysisResult& a) {
     j["lambda_mean"] = finite_or_null(a.stripes.back().lambda_mean);
     j["stripe_contrast"] = finite_or_null(a.stripes.back().contrast);
   }
-  if (a.has_phase) j["phase"] = a.phase.phase;
+  if (a.has_phase) {
+    j["phase"] = a.phase.label;
+    for (const auto& [name, value] : phase_numbers(a.phase)) j["phase_numbers"][name] = finite_or_null(value);
+  }
   return j;
 }
 
@@ -623,6 +626,28 @@ json run_compare(const CaseSpec& spec, const DemOutcome& dem, const AnalysisResu
   return out;
 }
 
+void work_precision_plot(const std::vector<WorkPrecisionRow>& rows, Report& report) {
+  PlotSpec plot;
+  plot.title = "model work-precision: error against run time";
+  plot.xlabel = "wall time (s)";
+  plot.ylabel = rows.empty() || rows.front().error_kind == "psi" ? "max psi drift / (c/k)" : "error (cm)";
+  plot.log_x = plot.log_y = true;
+  std::vector<std::string> methods;
+  for (const auto& r : rows)
+    if (std::find(methods.begin(), methods.end(), r.method) == methods.end()) methods.push_back(r.method);
+  for (const auto& m : methods) {
+    Series s{m, {}, {}, Series::LinePoints};
+    for (const auto& r : rows)
+      if (r.method == m && r.error > 0 && r.wall_s > 0) {
+        s.x.push_back(r.wall_s);
+        s.y.push_back(r.error);
+      }
+    plot.series.push_back(s);
+  }
+  write_line_plot(plot, report.path("model/work_precision.png"));
+  report.add("model/work_precision.png", "Work-precision of the marker integrators (one point per rtol)");
+}
+
 }  // namespace
 
 int run_case(const CaseSpec& spec, const RunOptions& opt) {
@@ -710,6 +735,20 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
       results["model"] = model_summary(r);
       model_pictures(mparams, r, report, "model", "model");
       if (!r.completed) std::cerr << "granmix: model stopped early: " << r.stop_reason << "\n";
+      if (!mparams.wp_methods.empty()) {
+        const auto tw = std::chrono::steady_clock::now();
+        const auto rows = work_precision(mparams, mparams.wp_methods, mparams.wp_rtols);
+        write_work_precision_csv(rows, dir + "/work_precision.csv");
+        work_precision_plot(rows, report);
+        wall["model_work_precision"] = seconds_since(tw);
+        json wp = json::array();
+        for (const auto& row : rows)
+          wp.push_back({{"method", row.method}, {"rtol", row.rtol}, {"steps", row.steps}, {"rhs_evals", row.rhs_evals},
+                        {"wall_s", row.wall_s}, {"error", row.error >= 0 ? json(row.error) : json()},
+                        {"error_kind", row.error_kind}});
+        results["model_work_precision"]["runs"] = rows.size();
+        summary["work_precision"] = wp;
+      }
     }
 
     if (spec.compare) {
