@@ -144,7 +144,11 @@ AnalysisResult analyze_frames(const std::vector<Configuration>& frames, const An
   pp.gr_bin = p.gr_bin;
   r.phase = classify_run(frames, pp);
   r.has_phase = true;
-  for (std::size_t f = 0; f < frames.size(); ++f) r.stripes[f].contrast = r.phase.contrast[f];
+  // A wavelength is reported only where c(x) varies by more than counting noise (C > 0).
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    r.stripes[f].contrast = r.phase.contrast[f];
+    if (!(r.stripes[f].contrast > 0.0)) r.stripes[f].ok = false;
+  }
   r.gr_r = r.phase.gr.r;
   r.gr_g = r.phase.gr.g;
 

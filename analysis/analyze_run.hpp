@@ -36,7 +36,7 @@ struct AnalysisParams {
 
 struct StripeRow {
   double t = 0.0;
-  bool ok = false;  // false for a flat profile (no wavelength)
+  bool ok = false;  // false when c(x) is flat or within counting noise (C = 0): no wavelength
   double lambda_peak = 0.0, lambda_mean = 0.0, contrast = 0.0;
 };
 
@@ -62,7 +62,7 @@ struct AnalysisResult {
 
 // frames in time order, same tray; out_dir exists. Writes modes.csv (t, m1..mM), growth.csv
 // (mode, k, sigma, sigma_err, r2, t_begin, t_end, points, ok; numbers left empty for a failed
-// fit), stripes.csv (t, lambda_peak, lambda_mean, contrast; lambdas empty for a flat profile),
+// fit), stripes.csv (t, lambda_peak, lambda_mean, contrast; lambdas empty where the contrast is 0),
 // spectrum_final.csv (k, S), gr.csv (r, g, g_err) and interface_final.csv (x, h, mixing_width,
 // crossings), each through AtomicFile. out_dir = "" writes nothing.
 AnalysisResult analyze_frames(const std::vector<Configuration>& frames, const AnalysisParams& params,

@@ -2,6 +2,7 @@
 // and saturates, and model curves given as (t, x, h) arrays.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -57,6 +58,9 @@ TEST_CASE("analyze_frames: growing interface, files and dominant mode", "[analyz
   CHECK(r.amplitudes.back()[m - 1] == Approx(4.0).margin(0.5));
   CHECK(r.has_phase);
   CHECK_FALSE(r.phase.label.empty());
+  // The flat start has the same composition in every column: no stripes, no wavelength.
+  CHECK(r.stripes.front().contrast == 0.0);
+  CHECK_FALSE(r.stripes.front().ok);
 
   for (const char* name : {"modes.csv", "growth.csv", "stripes.csv", "spectrum_final.csv", "gr.csv",
                            "interface_final.csv"})
@@ -73,6 +77,25 @@ TEST_CASE("analyze_frames: growing interface, files and dominant mode", "[analyz
       CHECK(l.find("inf") == std::string::npos);
     }
   fs::remove_all(dir);
+}
+
+TEST_CASE("analyze_frames on stripes: wavelength, spectrum and phase", "[analyze_run]") {
+  const double Lx = 64.0, Ly = 16.0, D = 1.0, lambda = 16.0;
+  const auto pts = testing::rsa_gas(Lx, Ly, D, 0.45, 17);
+  std::vector<Configuration> frames;
+  for (int f = 0; f < 3; ++f)
+    frames.push_back(testing::make_config(
+        pts, Lx, Ly, D, [&](double x, double) { return std::fmod(x, lambda) < 0.5 * lambda; }, f));
+  AnalysisParams p;
+  const auto r = analyze_frames(frames, p, "");
+  REQUIRE(r.stripes.back().ok);
+  CHECK(std::abs(r.stripes.back().lambda_peak - lambda) <= p.cell);
+  CHECK(r.stripes.back().contrast > 0.7);
+  REQUIRE(!r.spectrum_S.empty());
+  const auto peak = std::max_element(r.spectrum_S.begin(), r.spectrum_S.end()) - r.spectrum_S.begin();
+  CHECK(r.spectrum_k[peak] == Approx(2 * kPi / lambda));
+  CHECK(r.phase.label == "stripes-fluid");
+  CHECK(r.gr_r.size() == 100);  // 5 cm / 0.05 cm
 }
 
 TEST_CASE("analyze_frames rejects more modes than the grid resolves", "[analyze_run]") {
