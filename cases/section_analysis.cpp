@@ -4,6 +4,7 @@
 #include "cases/section_analysis.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace granmix {
 namespace {
@@ -19,7 +20,7 @@ int species_index(Section& s, const std::string& key, const std::string& fallbac
 }  // namespace
 
 AnalysisParams parse_analysis(Section& root, const std::vector<std::string>& species_names,
-                              bool heavy_below_default) {
+                              bool heavy_below_default, double tray_Lx) {
   AnalysisParams p;
   Section a = root.table("analysis");
   if (species_names.empty())
@@ -69,6 +70,16 @@ AnalysisParams parse_analysis(Section& root, const std::vector<std::string>& spe
   p.gr_r_max = a.number("gr_r_max", p.gr_r_max, Range::positive());
   p.gr_bin = a.number("gr_bin", p.gr_bin, Range::positive());
   if (!(p.gr_bin < p.gr_r_max)) a.fail("gr_bin", "a bin smaller than gr_r_max", "gr_bin >= gr_r_max");
+  if (tray_Lx > 0.0) {
+    if (p.gr_r_max > 0.5 * tray_Lx)
+      a.fail("gr_r_max", "at most half the tray length (Lx/2 = " + std::to_string(0.5 * tray_Lx) + " cm)",
+             std::to_string(p.gr_r_max));
+    const long columns = std::max(1L, std::lround(tray_Lx / p.cell));
+    if (p.modes > columns / 2)
+      a.fail("modes", "at most half the number of grid columns (round(Lx/cell)/2 = " +
+                          std::to_string(columns / 2) + ")",
+             std::to_string(p.modes));
+  }
   p.curve_points = static_cast<int>(a.integer("curve_points", p.curve_points, 4, 1 << 20));
   if (p.modes > p.curve_points / 2)
     a.fail("modes", "at most curve_points / 2 = " + std::to_string(p.curve_points / 2),

@@ -10,11 +10,11 @@ using namespace granmix;
 using Catch::Matchers::Contains;
 
 namespace {
-AnalysisParams parse(const std::string& text, bool heavy_below = true) {
+AnalysisParams parse(const std::string& text, bool heavy_below = true, double Lx = 0.0) {
   const std::string file = "/tmp/granmix_analysis_case.toml";
   toml::table doc = schema::parse_toml_string(text, file);
   schema::Section root(&doc, "", std::make_shared<const std::string>(file));
-  return parse_analysis(root, {"b", "s"}, heavy_below);
+  return parse_analysis(root, {"b", "s"}, heavy_below, Lx);
 }
 }  // namespace
 
@@ -81,4 +81,12 @@ TEST_CASE("analysis input errors name the key", "[section_analysis]") {
   CHECK_THROWS_WITH(parse("[analysis]\ncontrast_min = 1.5\n"), Contains("analysis.contrast_min"));
   CHECK_THROWS_WITH(parse("[analysis]\nmodez = 3\n"), Contains("modez"));
   CHECK_THROWS_AS(parse("[analysis]\nmodes = 200\ncurve_points = 64\n"), schema::InputError);
+}
+
+TEST_CASE("limits that depend on the tray length are checked when it is given", "[section_analysis]") {
+  CHECK_NOTHROW(parse("[analysis]\ngr_r_max = 5.0\nmodes = 16\n", true, 320.0));
+  CHECK_THROWS_WITH(parse("[analysis]\ngr_r_max = 5.0\n", true, 8.0), Contains("analysis.gr_r_max"));
+  // Lx = 20 cm with 0.5 cm cells: 40 columns resolve 20 modes.
+  CHECK_NOTHROW(parse("[analysis]\nmodes = 20\ngr_r_max = 4\n", true, 20.0));
+  CHECK_THROWS_WITH(parse("[analysis]\nmodes = 21\ngr_r_max = 4\n", true, 20.0), Contains("analysis.modes"));
 }
