@@ -1,0 +1,32 @@
+// dem_bench [particles] [steps] [threads]: times the reference workload (see particles/dem_bench.hpp)
+// and prints one line per run. Used for the numbers in bench/README.md.
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+
+#include "particles/dem_bench.hpp"
+
+int main(int argc, char** argv) {
+  try {
+    const long long n = argc > 1 ? std::atoll(argv[1]) : 0;
+    const long long steps = argc > 2 ? std::atoll(argv[2]) : 20000;
+    const int threads = argc > 3 ? std::atoi(argv[3]) : 1;
+    auto p = granmix::reference_workload(n);
+    if (argc > 4) p.noise = argv[4];  // uniform | gaussian | none
+    if (p.noise == "none") {
+      p.noise = "uniform";
+      p.noise_gamma = 0;
+    }
+    const auto r = granmix::bench_dem(p, steps, threads);
+    std::printf("N=%lld steps=%lld threads=%d  %.3e particle-steps/s  (%.1f ns/particle-step)  "
+                "split: neighbour %.3f s, forces %.3f s, integrate %.3f s  rebuilds/1000 steps %.1f  "
+                "bytes/particle %.0f\n",
+                (long long)r.particles, (long long)r.steps, r.threads, r.particle_steps_per_s,
+                1e9 / r.particle_steps_per_s, r.neighbour_s, r.forces_s, r.integrate_s,
+                r.rebuilds_per_1000_steps, r.bytes_per_particle);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "dem_bench: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,361 @@
+#!/usr/bin/env python3
+"""Runs LAMMPS (in.fig1a) and `granmix bench` side by side on this machine and compares throughput.
+
+Normally started by run.sh (which installs LAMMPS and builds granmix first). Each measurement is
+repeated --reps times (interleaved: LAMMPS 1 core, granmix 1 core, LAMMPS 2 cores, granmix 2
+cores, then again), and the median is reported. Throughput = particles x timed steps / time of
+the timed loop (LAMMPS: its "Loop time" of the last run, i.e. after --eq-steps untimed steps).
+Writes a JSON file (default bench/lammps/results.json) with every sample and the medians.
+"""
+import argparse
+import datetime
+import json
+import os
+import platform
+import re
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+
+
+def find_lammps():
+    for name in ("lmp", "lmp_serial", "lmp_mpi", "lmp_openmpi", "lmp_mpich"):
+        p = shutil.which(name)
+        if p:
+            return p
+    return None
+
+
+def cmd_output(cmd, **kw):
+    try:
+        return subprocess.run(cmd, capture_output=True, text=True, timeout=60, **kw).stdout.strip()
+    except Exception:
+        return ""
+
+
+def machine_info():
+    model = ""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    model = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return {
+        "hostname": platform.node(),
+        "cpu": model,
+        "logical_cpus": os.cpu_count(),
+        "kernel": platform.release(),
+        "os": cmd_output(["sh", "-c", ". /etc/os-release && echo $PRETTY_NAME"]),
+    }
+
+
+def loadavg():
+    try:
+        with open("/proc/loadavg") as f:
+            return [float(x) for x in f.read().split()[:3]]
+    except OSError:
+        return None
+
+
+LOOP_RE = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
+
+
+def run_lammps(lmp, cores, work, data, args, rep):
+    log = os.path.join(work, f"log.lammps.c{cores}.r{rep}")
+    cmd = [lmp, "-in", os.path.join(HERE, "in.fig1a"), "-log", log, "-screen", "none",
+           "-var", "data", data, "-var", "eqsteps", str(args.eq_steps),
+           "-var", "steps", str(args.steps), "-var", "skin", str(args.skin),
+           "-var", "seed", str(4928459 + 10 * rep)]
+    if cores > 1:
+        mpirun = shutil.which("mpirun") or shutil.which("mpiexec")
+        if not mpirun:
+            raise RuntimeError("mpirun not found (apt-get install openmpi-bin)")
+        pre = [mpirun]
+        if os.geteuid() == 0:
+            pre.append("--allow-run-as-root")
+        # OpenMPI's default for -np <= 2 binds each rank to a core; --oversubscribe would switch
+        # that off (and measured several times slower here), so it is only the fallback when
+        # OpenMPI counts fewer slots than ranks.
+        cmd = pre + ["-np", str(cores)] + cmd
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    p = subprocess.run(cmd, cwd=work, env=env, capture_output=True, text=True,
+                       timeout=args.timeout)
+    if p.returncode != 0 and cores > 1 and "slots" in (p.stdout + p.stderr):
+        cmd.insert(cmd.index("-np"), "--oversubscribe")
+        p = subprocess.run(cmd, cwd=work, env=env, capture_output=True, text=True,
+                           timeout=args.timeout)
+    text = open(log).read() if os.path.exists(log) else ""
+    if p.returncode != 0:
+        tail = "\n".join((text + p.stdout + p.stderr).splitlines()[-15:])
+        raise RuntimeError(f"LAMMPS failed (rc {p.returncode}):\n{tail}")
+    loops = LOOP_RE.findall(text)
+    if not loops:
+        raise RuntimeError(f"no 'Loop time' in {log}")
+    t, procs, steps, atoms = loops[-1]
+    t, procs, steps, atoms = float(t), int(procs), int(steps), int(atoms)
+    g = re.search(r"GRAINS total (\d+) b (\d+) s (\d+)", text)
+    nb = re.search(r"Neighbor list builds = (\d+)", text.split("Loop time of")[-1])
+    breakdown = {}
+    last = text.split("Loop time of")[-1]
+    for sec in ("Pair", "Neigh", "Comm", "Output", "Modify", "Other"):
+        m = re.search(r"^" + sec + r"\s*\|([^\n]*)$", last, re.M)
+        if m:
+            cols = [c.strip() for c in m.group(1).split("|")]
+            try:  # min | avg | max | %varavg | %total  (Other: only avg and %total)
+                vals = [float(c) for c in cols if c]
+                breakdown[sec] = {"avg_s": vals[1] if len(vals) == 5 else vals[0],
+                                  "percent": vals[-1]}
+            except (ValueError, IndexError):
+                pass
+    return {
+        "program": "lammps", "cores": cores, "rep": rep, "ranks": procs, "steps": steps,
+        "particles": atoms, "loop_time_s": t,
+        "particle_steps_per_s": atoms * steps / t if t > 0 else None,
+        "grains": [int(x) for x in g.groups()] if g else None,
+        "neighbour_builds": int(nb.group(1)) if nb else None,
+        "command": " ".join(cmd),
+        "time_breakdown": breakdown,
+    }
+
+
+def parse_json_loose(text):
+    text = text.strip()
+    try:
+        return json.loads(text)
+    except ValueError:
+        pass
+    for line in reversed(text.splitlines()):  # one JSON object per line
+        line = line.strip()
+        if line.startswith("{"):
+            try:
+                return json.loads(line)
+            except ValueError:
+                pass
+    a, b = text.find("{"), text.rfind("}")
+    if 0 <= a < b:
+        try:
+            return json.loads(text[a:b + 1])
+        except ValueError:
+            pass
+    return None
+
+
+def find_throughput(obj, threads):
+    """Value of a key containing 'particle_steps_per_s'; prefers the entry whose enclosing object
+    names the requested thread count; else the shallowest one. Returns (value, key path)."""
+    found = []
+
+    def walk(o, path, depth):
+        if isinstance(o, dict):
+            tval = None
+            for k, v in o.items():
+                if "thread" in k.lower() and isinstance(v, (int, float)):
+                    tval = v
+            for k, v in o.items():
+                if "particle_steps_per_s" in k.lower() and isinstance(v, (int, float)) \
+                        and not isinstance(v, bool):
+                    found.append((0 if tval == threads else 1, depth, path + [k], float(v)))
+            for k, v in o.items():
+                walk(v, path + [k], depth + 1)
+        elif isinstance(o, list):
+            for i, v in enumerate(o):
+                walk(v, path + [str(i)], depth + 1)
+
+    walk(obj, [], 0)
+    if not found:
+        return None, None
+    found.sort(key=lambda x: (x[0], x[1]))
+    return found[0][3], "/".join(found[0][2])
+
+
+def granmix_has_bench(granmix):
+    try:
+        p = subprocess.run([granmix, "bench", "--help"], capture_output=True, text=True,
+                           timeout=60)
+    except Exception:
+        return False
+    return p.returncode == 0 and "--threads" in (p.stdout + p.stderr)
+
+
+def run_granmix(granmix, cores, args, rep):
+    cmd = [granmix, "bench", "--threads", str(cores), "--json"] + args.granmix_args.split()
+    env = dict(os.environ)
+    env.pop("OMP_NUM_THREADS", None)
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=args.timeout, env=env,
+                       cwd=ROOT)
+    if p.returncode != 0:
+        tail = "\n".join((p.stdout + p.stderr).splitlines()[-15:])
+        raise RuntimeError(f"granmix bench failed (rc {p.returncode}):\n{tail}")
+    obj = parse_json_loose(p.stdout)
+    if obj is None:
+        raise RuntimeError("granmix bench --json printed no JSON:\n" + p.stdout[-2000:])
+    val, key = find_throughput(obj, cores)
+    if val is None:
+        raise RuntimeError("no key containing 'particle_steps_per_s' in granmix's JSON:\n"
+                           + json.dumps(obj)[:2000])
+    return {"program": "granmix", "cores": cores, "rep": rep, "particle_steps_per_s": val,
+            "json_key": key, "command": " ".join(cmd), "json": obj}
+
+
+def fmt(x):
+    return f"{x:.3e}" if isinstance(x, (int, float)) else "n/a"
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--reps", type=int, default=3, help="repetitions per measurement (median)")
+    ap.add_argument("--cores", default="1,2", help="comma-separated core counts (default 1,2)")
+    ap.add_argument("--eq-steps", type=int, default=2000, help="LAMMPS untimed steps")
+    ap.add_argument("--steps", type=int, default=10000, help="LAMMPS timed steps")
+    ap.add_argument("--skin", type=float, default=0.05, help="LAMMPS neighbour skin, cm")
+    ap.add_argument("--lmp", default=None, help="LAMMPS executable (default: lmp on PATH)")
+    ap.add_argument("--granmix", default=None, help="granmix executable (default: build/granmix)")
+    ap.add_argument("--granmix-args", default="", help="extra arguments for `granmix bench`")
+    ap.add_argument("--skip-lammps", action="store_true")
+    ap.add_argument("--skip-granmix", action="store_true")
+    ap.add_argument("--timeout", type=float, default=900, help="seconds per run")
+    ap.add_argument("--out", default=os.path.join(HERE, "results.json"))
+    ap.add_argument("--keep", action="store_true", help="keep the LAMMPS work folder")
+    args = ap.parse_args()
+    cores_list = [int(c) for c in args.cores.replace(" ", ",").split(",") if c]
+    notes = []
+
+    lmp = None
+    if not args.skip_lammps:
+        lmp = args.lmp or find_lammps()
+        if not lmp:
+            sys.exit("sidebyside: LAMMPS not found (run.sh installs it: apt-get install lammps)")
+    granmix = None
+    if not args.skip_granmix:
+        granmix = args.granmix or os.path.join(ROOT, "build", "granmix")
+        if not os.access(granmix, os.X_OK):
+            notes.append(f"granmix executable {granmix} not found; granmix not measured")
+            granmix = None
+        elif not granmix_has_bench(granmix):
+            notes.append(f"`{granmix} bench` does not exist yet (no 'bench' subcommand with "
+                         "--threads); granmix not measured, LAMMPS numbers only")
+            granmix = None
+    for n in notes:
+        print("NOTE:", n, file=sys.stderr)
+
+    work = tempfile.mkdtemp(prefix="granmix-lammps-")
+    data = os.path.join(work, "data.fig1a")
+    if lmp:
+        subprocess.run([sys.executable, os.path.join(HERE, "make_data.py"), data], check=True)
+
+    started = datetime.datetime.now().astimezone().isoformat(timespec="seconds")
+    load_before = loadavg()
+    runs = []
+    for rep in range(args.reps):
+        for c in cores_list:
+            if lmp:
+                r = run_lammps(lmp, c, work, data, args, rep)
+                runs.append(r)
+                print(f"  rep {rep + 1}/{args.reps}  lammps  {c} core(s): "
+                      f"{fmt(r['particle_steps_per_s'])} particle-steps/s "
+                      f"({r['steps']} steps in {r['loop_time_s']:.2f} s, N = {r['particles']})",
+                      file=sys.stderr, flush=True)
+            if granmix:
+                try:
+                    r = run_granmix(granmix, c, args, rep)
+                except (RuntimeError, subprocess.TimeoutExpired) as e:
+                    notes.append(f"granmix bench failed on {c} core(s): {e}")
+                    print("NOTE:", notes[-1], file=sys.stderr)
+                    continue
+                runs.append(r)
+                print(f"  rep {rep + 1}/{args.reps}  granmix {c} core(s): "
+                      f"{fmt(r['particle_steps_per_s'])} particle-steps/s (key {r['json_key']})",
+                      file=sys.stderr, flush=True)
+    load_after = loadavg()
+
+    summary = []
+    for prog in ("lammps", "granmix"):
+        for c in cores_list:
+            xs = [r["particle_steps_per_s"] for r in runs
+                  if r["program"] == prog and r["cores"] == c and r["particle_steps_per_s"]]
+            if xs:
+                summary.append({"program": prog, "cores": c, "n": len(xs),
+                                "median_particle_steps_per_s": statistics.median(xs),
+                                "min": min(xs), "max": max(xs)})
+
+    def med(prog, c):
+        for s in summary:
+            if s["program"] == prog and s["cores"] == c:
+                return s["median_particle_steps_per_s"]
+        return None
+
+    ratios = []
+    for c in cores_list:
+        a, b = med("granmix", c), med("lammps", c)
+        ratios.append({"cores": c, "granmix_over_lammps": a / b if a and b else None})
+
+    # table
+    print()
+    print(f"{'program':<9} {'cores':>5} {'particle-steps/s':>17} {'(min .. max)':>23} "
+          f"{'granmix/LAMMPS':>15}")
+    for c in cores_list:
+        for prog in ("lammps", "granmix"):
+            s = next((x for x in summary if x["program"] == prog and x["cores"] == c), None)
+            ratio = ""
+            if prog == "granmix":
+                rr = next(x for x in ratios if x["cores"] == c)["granmix_over_lammps"]
+                ratio = f"{rr:.1f}x" if rr else "n/a"
+            if s:
+                print(f"{prog:<9} {c:>5} {fmt(s['median_particle_steps_per_s']):>17} "
+                      f"{fmt(s['min']) + ' .. ' + fmt(s['max']):>23} {ratio:>15}")
+            else:
+                print(f"{prog:<9} {c:>5} {'not measured':>17} {'':>23} {ratio:>15}")
+    print(f"(median of {args.reps}; load average before {load_before}, after {load_after})")
+    for n in notes:
+        print("NOTE:", n)
+
+    lammps_version = ""
+    if lmp:
+        for line in open(os.path.join(work, f"log.lammps.c{cores_list[0]}.r0")):
+            if line.startswith("LAMMPS ("):
+                lammps_version = line.strip()
+                break
+    granmix_version = cmd_output([granmix, "--version"]) if granmix else ""
+    git = cmd_output(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"])
+    dirty = bool(cmd_output(["git", "-C", ROOT, "status", "--porcelain", "--untracked-files=no"]))
+    result = {
+        "workload": "paper Fig. 1a: 320 x 16 cm tray, 2412 b (1 g, phi 0.37) + 2673 s (0.03 g, "
+                    "phi 0.41) disks D = 1 cm, k_n 2e5, e 0.8, drag+noise (Gamma 0.2), tray "
+                    "A 1.2 cm nu 12 Hz, dt 6e-6 s, segregated start",
+        "started": started,
+        "machine": machine_info(),
+        "load_average_before": load_before,
+        "load_average_after": load_after,
+        "lammps": {"executable": lmp, "version": lammps_version, "eq_steps": args.eq_steps,
+                   "steps": args.steps, "skin_cm": args.skin,
+                   "input": "bench/lammps/in.fig1a"},
+        "granmix": {"executable": granmix, "version": granmix_version,
+                    "git": git + ("-dirty" if dirty else ""), "extra_args": args.granmix_args},
+        "reps": args.reps,
+        "summary": summary,
+        "ratios": ratios,
+        "runs": runs,
+        "notes": notes,
+    }
+    with open(args.out, "w") as f:
+        json.dump(result, f, indent=2)
+        f.write("\n")
+    print(f"wrote {args.out}")
+    if args.keep:
+        print(f"LAMMPS work folder kept: {work}")
+    else:
+        shutil.rmtree(work, ignore_errors=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,56 @@
+// Timed runs of the reference workload (no output files; the step loop alone).
+#include "particles/dem_bench.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "particles/simulation.hpp"
+
+namespace granmix {
+
+DemParams reference_workload(std::int64_t n_particles) {
+  DemParams p;
+  p.tray.Lx = 320;
+  p.tray.Ly = 16;
+  p.tray.A = 1.2;
+  p.tray.nu = 12;
+  p.contact.kn = 2e5;
+  p.contact.restitution = {0.8};
+  SpeciesParams b{"b", 1.0, 1.0, 0.0, 0.28, 0.37, 0};
+  SpeciesParams s{"s", 0.03, 1.0, 0.0, 0.34, 0.41, 0};
+  p.species = {b, s};
+  p.dt = 6e-6;
+  p.noise_gamma = 0.2;
+  p.init = "segregated";
+  if (n_particles > 0) {
+    const double per_area = (0.37 + 0.41) / (M_PI * 0.25);  // disks per cm²
+    p.tray.Lx = std::max(10.0, n_particles / (per_area * p.tray.Ly));
+  }
+  return p;
+}
+
+DemBenchResult bench_dem(const DemParams& p0, std::int64_t steps, int threads, std::int64_t warmup) {
+  DemParams p = p0;
+  p.threads = threads;
+  Simulation sim(p);
+  sim.advance(warmup);
+  const auto before = sim.timings();
+  const auto t0 = std::chrono::steady_clock::now();
+  sim.advance(steps);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto after = sim.timings();
+  DemBenchResult r;
+  r.threads = sim.threads();
+  r.particles = static_cast<std::int64_t>(sim.size());
+  r.steps = steps;
+  r.wall_s = wall;
+  r.particle_steps_per_s = wall > 0 ? static_cast<double>(steps) * r.particles / wall : 0;
+  r.neighbour_s = after.neighbour_s - before.neighbour_s;
+  r.forces_s = after.forces_s - before.forces_s;
+  r.integrate_s = after.integrate_s - before.integrate_s;
+  r.rebuilds_per_1000_steps = 1000.0 * static_cast<double>(after.rebuilds - before.rebuilds) / steps;
+  r.bytes_per_particle = static_cast<double>(sim.memory_bytes()) / r.particles;
+  return r;
+}
+
+}  // namespace granmix

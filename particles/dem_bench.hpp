@@ -1,0 +1,26 @@
+// The reference workload of the performance issue: the paper's Fig. 1a system (320 × 16 cm, D = 1,
+// b: 1 g, φ = 0.37, μ = 0.28; s: 0.03 g, φ = 0.41, μ = 0.34; kn = 2e5, e = 0.8, Γ = 0.2, A = 1.2 cm,
+// ν = 12 Hz, dt = 6 μs, segregated), optionally a longer tray at the same density, timed.
+#pragma once
+#include <cstdint>
+
+#include "particles/dem_params.hpp"
+
+namespace granmix {
+
+// The Fig. 1a parameters; n_particles > 0 scales Lx so the tray holds about that many disks.
+DemParams reference_workload(std::int64_t n_particles = 0);
+
+struct DemBenchResult {
+  int threads = 1;
+  std::int64_t particles = 0, steps = 0;
+  double wall_s = 0, particle_steps_per_s = 0;
+  double neighbour_s = 0, forces_s = 0, integrate_s = 0;
+  double rebuilds_per_1000_steps = 0;
+  double bytes_per_particle = 0;
+};
+
+// Builds the workload, equilibrates `warmup` steps, then times `steps` steps on `threads` threads.
+DemBenchResult bench_dem(const DemParams& p, std::int64_t steps, int threads, std::int64_t warmup = 2000);
+
+}  // namespace granmix

@@ -1,0 +1,57 @@
+// Contact-law helpers: the linear spring-dashpot m_red δ'' = −kn δ − γ_n m_red δ' has restitution
+// e = exp(−γ_n t_c / 2) and contact time t_c = π/√(ω0² − γ_n²/4); inverted for γ_n below.
+#include "particles/dem_params.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace granmix {
+
+double gamma_n(double kn, double m_red, double e) {
+  const double w0 = std::sqrt(kn / m_red);
+  const double le = std::log(e);
+  return 2.0 * w0 * std::abs(le) / std::sqrt(M_PI * M_PI + le * le);
+}
+
+double contact_time(double kn, double m_red, double gamma) {
+  const double wd2 = kn / m_red - 0.25 * gamma * gamma;
+  if (!(wd2 > 0)) throw std::invalid_argument("contact_time: overdamped contact (no rebound)");
+  return M_PI / std::sqrt(wd2);
+}
+
+double restitution(const DemParams& p, std::size_t a, std::size_t b) {
+  const std::size_t n = p.species.size();
+  if (p.contact.restitution.empty()) return 0.8;
+  if (p.contact.restitution.size() == 1) return p.contact.restitution[0];
+  if (p.contact.restitution.size() != n * n)
+    throw std::invalid_argument("restitution table must have n_species² entries");
+  return p.contact.restitution[a * n + b];
+}
+
+double min_relative_diameter(double poly) { return std::max(0.1, 1.0 - 3.0 * poly); }
+double max_relative_diameter(double poly) { return 1.0 + 3.0 * poly; }
+
+double min_grain_mass(const DemParams& p, std::size_t s) {
+  const auto& sp = p.species.at(s);
+  if (!p.mass_scales_with_area || sp.polydispersity <= 0) return sp.mass;
+  const double d = min_relative_diameter(sp.polydispersity);
+  return sp.mass * d * d;
+}
+
+double min_contact_time(const DemParams& p) {
+  double tc = std::numeric_limits<double>::infinity();
+  for (std::size_t a = 0; a < p.species.size(); ++a)
+    for (std::size_t b = a; b < p.species.size(); ++b) {
+      const double ma = min_grain_mass(p, a), mb = min_grain_mass(p, b);
+      const double m_red = ma * mb / (ma + mb);
+      const double e = restitution(p, a, b);
+      tc = std::min(tc, contact_time(p.contact.kn, m_red, gamma_n(p.contact.kn, m_red, e)));
+    }
+  return tc;
+}
+
+double resolved_dt(const DemParams& p) { return p.dt_auto ? min_contact_time(p) / 50.0 : p.dt; }
+
+}  // namespace granmix

@@ -1,0 +1,76 @@
+// Parameters of the DEM model of Pica Ciamarra, Coniglio & Nicodemi (PRL 2005): disks on a tray
+// periodic in x with hard walls at y = 0, Ly; contacts f = kn δ n − γ_n m_red v_n; tray drag
+// −μ_α (v − v_tray), v_tray = 2πAν sin(2πνt) x̂, tilt force m g sinθ x̂, noise ⟨ξξ⟩ = 2Γδ. Units cgs.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace granmix {
+
+struct SpeciesParams {
+  std::string name;
+  double mass = 1;            // g (per grain of the mean diameter)
+  double diameter = 1;        // cm, mean
+  double polydispersity = 0;  // relative standard deviation of the diameter
+  double mu = 0.28;           // g/s, drag coefficient against the tray
+  double area_fraction = 0;   // of the whole tray Lx·Ly
+  std::int64_t count = 0;     // if > 0 overrides area_fraction
+};
+
+struct TrayParams {
+  double Lx = 320, Ly = 16;  // cm
+  double A = 0;              // cm, oscillation amplitude
+  double nu = 0;             // Hz; v_tray = 2πAν sin(2πνt)
+  double theta_deg = 0;      // degrees, tilt about the y axis (force m g sinθ x̂)
+  double g = 981;            // cm/s²
+};
+
+struct ContactParams {
+  double kn = 2e5;                  // g/s², normal spring constant
+  std::vector<double> restitution;  // n_species × n_species, row-major; empty = 0.8 for all
+  bool clip_attractive = false;     // clip the normal force at zero (not in the paper)
+};
+
+struct DemParams {
+  TrayParams tray;
+  ContactParams contact;
+  std::vector<SpeciesParams> species;
+  bool mass_scales_with_area = false;  // m ∝ D² relative to the species' mean D
+  double t_end = 1;                    // s
+  double dt = 6e-6;                    // s
+  bool dt_auto = false;                // dt = t_c,min / 50
+  std::string init = "segregated";     // segregated | mixed | file
+  std::string init_file;
+  std::vector<std::string> band_order;  // bottom → top; empty = species order
+  double noise_gamma = 0.2;             // Γ, g² cm² s⁻³
+  std::string noise = "uniform";        // uniform (variance-matched kicks) | gaussian
+  std::string integrator = "ou_split";  // ou_split | verlet
+  double dump_every = 1;                // s, frames.xyz
+  double series_every = 0.01;           // s, series.csv
+  std::vector<double> snapshots;        // s
+  double checkpoint_every = 0;          // s, 0 = only at the end or on a signal
+  double skin = 0.02;                   // Verlet skin in units of the largest diameter
+  std::uint64_t seed = 1;
+  int threads = 0;  // 0 = OpenMP default
+};
+
+// Damping rate γ_n (1/s) giving restitution e for reduced mass m_red (g):
+// γ_n = 2 ω0 |ln e| / √(π² + ln² e), ω0² = kn / m_red.
+double gamma_n(double kn, double m_red, double e);
+// Duration (s) of a binary contact: t_c = π / √(ω0² − γ_n²/4).
+double contact_time(double kn, double m_red, double gamma);
+// Restitution of the pair of species (a, b) (0.8 when the table is empty).
+double restitution(const DemParams& p, std::size_t a, std::size_t b);
+// Lightest grain (g) of a species, accounting for mass_scales_with_area and the diameter cut-off.
+double min_grain_mass(const DemParams& p, std::size_t species);
+// Shortest contact time over all species pairs (the stiffest pair, lightest grains).
+double min_contact_time(const DemParams& p);
+// The time step the run uses: dt, or t_c,min / 50 when dt_auto.
+double resolved_dt(const DemParams& p);
+// Diameter cut-offs (relative to the mean) of the truncated Gaussian polydispersity:
+// [max(0.1, 1 − 3p), 1 + 3p].
+double min_relative_diameter(double polydispersity);
+double max_relative_diameter(double polydispersity);
+
+}  // namespace granmix

@@ -1,0 +1,212 @@
+// Event loop of a DEM run: advances the Simulation to the next output step (frames, series,
+// snapshots, checkpoints, end), in chunks of at most 20000 steps so that stop requests are seen.
+// Output times are converted to steps once (round(t/dt)) so a resumed run hits the same steps.
+#include "particles/dem_run.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "particles/atomic_file.hpp"
+#include "particles/frames_io.hpp"
+#include "particles/simulation.hpp"
+
+namespace granmix {
+
+namespace {
+std::atomic<bool> g_stop{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "stop flag must be lock-free");
+
+constexpr char kRunMagic[8] = {'G', 'M', 'X', 'D', 'E', 'M', 'R', 'N'};
+
+std::int64_t to_steps(double t, double dt) { return static_cast<std::int64_t>(std::llround(t / dt)); }
+
+// Next multiple of `every_steps` strictly after `step` (every_steps ≤ 0: never).
+std::int64_t next_multiple(std::int64_t step, std::int64_t every) {
+  if (every <= 0) return INT64_MAX;
+  return (step / every + 1) * every;
+}
+
+void write_series_header(std::ostream& out, const DemParams& p) {
+  out << "t";
+  for (const auto& s : p.species) out << ",vx_" << s.name << ",ke_" << s.name;
+  if (p.species.size() >= 2) out << ",delta_v";
+  out << '\n';
+}
+
+void write_series_row(std::ostream& out, const Simulation& sim) {
+  const auto st = sim.stats();
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.10g", sim.time());
+  out << buf;
+  for (std::size_t q = 0; q < st.mean_vx.size(); ++q) {
+    std::snprintf(buf, sizeof buf, ",%.10g,%.10g", st.mean_vx[q], st.kinetic_energy_per_grain[q]);
+    out << buf;
+  }
+  if (st.mean_vx.size() >= 2) {
+    std::snprintf(buf, sizeof buf, ",%.10g", st.delta_v);
+    out << buf;
+  }
+  out << '\n';
+}
+
+std::uint64_t fnv(const std::string& s) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char ch : s) {
+    h ^= ch;
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+void write_checkpoint(const std::string& path, const Simulation& sim, std::uint64_t hash,
+                      std::uint64_t frames_len, std::uint64_t series_len) {
+  std::string head(kRunMagic, 8);
+  head.append(reinterpret_cast<const char*>(&frames_len), 8);
+  head.append(reinterpret_cast<const char*>(&series_len), 8);
+  const std::uint64_t sum = fnv(head);
+  head.append(reinterpret_cast<const char*>(&sum), 8);
+  AtomicFile f(path, std::ios::out | std::ios::trunc | std::ios::binary);
+  f.stream().write(head.data(), static_cast<std::streamsize>(head.size()));
+  sim.save_checkpoint(f.stream(), hash);
+  f.commit();
+}
+}  // namespace
+
+void request_stop() { g_stop.store(true, std::memory_order_relaxed); }
+void clear_stop_request() { g_stop.store(false, std::memory_order_relaxed); }
+
+DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
+  namespace fs = std::filesystem;
+  clear_stop_request();
+  const auto wall0 = std::chrono::steady_clock::now();
+  const std::string frames_path = opt.out_dir + "/frames.xyz";
+  const std::string series_path = opt.out_dir + "/series.csv";
+  const std::string ckpt_path = opt.out_dir + "/checkpoint.bin";
+  if (!fs::is_directory(opt.out_dir)) throw IoError("DEM output folder " + opt.out_dir + " does not exist");
+
+  Simulation sim(p);
+  const double dt = sim.dt();
+  const std::int64_t end_step = to_steps(p.t_end, dt);
+  const std::int64_t frame_every = p.dump_every > 0 ? std::max<std::int64_t>(1, to_steps(p.dump_every, dt)) : 0;
+  const std::int64_t series_every = p.series_every > 0 ? std::max<std::int64_t>(1, to_steps(p.series_every, dt)) : 0;
+  const std::int64_t ckpt_every = p.checkpoint_every > 0 ? std::max<std::int64_t>(1, to_steps(p.checkpoint_every, dt)) : 0;
+  std::vector<std::int64_t> snaps;
+  for (double t : p.snapshots) snaps.push_back(to_steps(t, dt));
+  std::sort(snaps.begin(), snaps.end());
+
+  std::uint64_t frames_len = 0, series_len = 0;
+  bool resumed = false;
+  if (opt.resume) {
+    std::ifstream in(ckpt_path, std::ios::binary);
+    if (!in) throw CheckpointError("cannot resume: " + ckpt_path + " is missing");
+    char head[32];
+    if (!in.read(head, 32) || std::memcmp(head, kRunMagic, 8) != 0)
+      throw CheckpointError(ckpt_path + ": not a granmix DEM run checkpoint");
+    std::uint64_t sum;
+    std::memcpy(&frames_len, head + 8, 8);
+    std::memcpy(&series_len, head + 16, 8);
+    std::memcpy(&sum, head + 24, 8);
+    if (fnv(std::string(head, 24)) != sum) throw CheckpointError(ckpt_path + ": checksum mismatch (corrupt file)");
+    sim.load_checkpoint(in, opt.case_hash);
+    if (sim.step() >= end_step && fs::exists(frames_path) && fs::exists(series_path)) {
+      DemRunResult done;
+      done.final_time = sim.time();
+      done.final_delta_v = sim.stats().delta_v;
+      done.particles = sim.size();
+      return done;  // the run had completed
+    }
+    for (const auto& [part, len] : {std::pair{frames_path + ".part", frames_len}, std::pair{series_path + ".part", series_len}}) {
+      if (!fs::exists(part) || fs::file_size(part) < len)
+        throw CheckpointError("cannot resume: " + part + " is missing or shorter than the checkpoint says");
+      fs::resize_file(part, len);
+    }
+    resumed = true;
+  }
+  const auto mode = resumed ? (std::ios::out | std::ios::app) : (std::ios::out | std::ios::trunc);
+  AtomicFile frames(frames_path, mode), series(series_path, mode);
+  const std::int64_t start_step = sim.step();
+  const auto rebuilds0 = sim.timings().rebuilds;
+  if (!resumed) {
+    write_series_header(series.stream(), p);
+    if (frame_every > 0) write_xyz_frame(frames.stream(), sim.configuration());
+    if (series_every > 0) write_series_row(series.stream(), sim);
+    for (auto s : snaps)
+      if (s == 0 && opt.on_snapshot) opt.on_snapshot(sim.configuration());
+  }
+
+  std::int64_t next_frame = next_multiple(sim.step(), frame_every);
+  std::int64_t next_series = next_multiple(sim.step(), series_every);
+  std::int64_t next_ckpt = next_multiple(sim.step(), ckpt_every);
+  auto snap_it = std::upper_bound(snaps.begin(), snaps.end(), sim.step());
+  auto last_report = std::chrono::steady_clock::now();
+  std::int64_t last_report_step = sim.step();
+  bool interrupted = false;
+
+  auto checkpoint_now = [&] {
+    frames.stream().flush();
+    series.stream().flush();
+    const auto fl = static_cast<std::uint64_t>(frames.stream().tellp());
+    const auto sl = static_cast<std::uint64_t>(series.stream().tellp());
+    write_checkpoint(ckpt_path, sim, opt.case_hash, fl, sl);
+  };
+
+  while (sim.step() < end_step) {
+    if (g_stop.load(std::memory_order_relaxed)) {
+      interrupted = true;
+      break;
+    }
+    std::int64_t target = std::min({end_step, next_frame, next_series, next_ckpt, sim.step() + 20000});
+    if (snap_it != snaps.end()) target = std::min(target, *snap_it);
+    sim.advance(target - sim.step());
+    const std::int64_t st = sim.step();
+    if (st == next_frame) {
+      write_xyz_frame(frames.stream(), sim.configuration());
+      next_frame = next_multiple(st, frame_every);
+    }
+    if (st == next_series) {
+      write_series_row(series.stream(), sim);
+      next_series = next_multiple(st, series_every);
+    }
+    while (snap_it != snaps.end() && *snap_it <= st) {
+      if (*snap_it == st && opt.on_snapshot) opt.on_snapshot(sim.configuration());
+      ++snap_it;
+    }
+    if (st == next_ckpt && st < end_step) {
+      checkpoint_now();
+      next_ckpt = next_multiple(st, ckpt_every);
+    }
+    const auto now = std::chrono::steady_clock::now();
+    const double since = std::chrono::duration<double>(now - last_report).count();
+    if (opt.on_progress && (since > 1.0 || st == end_step)) {
+      opt.on_progress(sim.time(), p.t_end, since > 0 ? (st - last_report_step) / since : 0.0);
+      last_report = now;
+      last_report_step = st;
+    }
+  }
+  checkpoint_now();
+  DemRunResult res;
+  res.interrupted = interrupted;
+  if (interrupted) {
+    frames.release();
+    series.release();
+  } else {
+    frames.commit();
+    series.commit();
+  }
+  res.steps = sim.step() - start_step;
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  res.particles = sim.size();
+  res.particle_steps_per_s = res.wall_s > 0 ? res.steps * static_cast<double>(sim.size()) / res.wall_s : 0;
+  res.final_time = sim.time();
+  res.final_delta_v = sim.stats().delta_v;
+  res.rebuilds = sim.timings().rebuilds - rebuilds0;
+  return res;
+}
+
+}  // namespace granmix

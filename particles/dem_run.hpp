@@ -1,0 +1,40 @@
+// A whole DEM run with its outputs in the report's dem/ folder: frames.xyz (extended XYZ every
+// dump_every), series.csv (t, per species <vx> and kinetic energy per grain, Δv = <vx>_0 − <vx>_1),
+// checkpoint.bin (every checkpoint_every, at the end and on request_stop), resumable bit for bit.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "particles/configuration.hpp"
+#include "particles/dem_params.hpp"
+
+namespace granmix {
+
+struct DemRunOptions {
+  std::string out_dir;  // the dem/ folder; must exist
+  bool resume = false;  // continue from out_dir/checkpoint.bin
+  std::uint64_t case_hash = 0;
+  std::function<void(const Configuration&)> on_snapshot;  // at each requested snapshot time
+  std::function<void(double t, double t_end, double steps_per_s)> on_progress;
+};
+
+struct DemRunResult {
+  std::int64_t steps = 0;  // steps taken in this call
+  double wall_s = 0;
+  bool interrupted = false;
+  std::size_t particles = 0;
+  double particle_steps_per_s = 0;
+  double final_time = 0;      // s
+  double final_delta_v = 0;   // cm/s
+  std::int64_t rebuilds = 0;  // neighbour-list rebuilds in this call
+};
+
+DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt);
+
+// Async-signal-safe: the running run_dem writes a checkpoint and returns with interrupted = true.
+void request_stop();
+// Clears a pending stop request (run_dem does this when it starts).
+void clear_stop_request();
+
+}  // namespace granmix

@@ -1,0 +1,202 @@
+// Extended XYZ and CSV I/O for Configuration. Positions are written as (x, y, 0), velocities as
+// (vx, vy, 0); species by name. Readers are strict: every malformed line is an error with file:line.
+#include "particles/frames_io.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+namespace granmix {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& path, std::size_t line, const std::string& what) {
+  throw FormatError(path + ":" + std::to_string(line) + ": " + what);
+}
+
+double to_number(const std::string& s, const std::string& path, std::size_t line) {
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(s, &used);
+    if (used != s.size()) fail(path, line, "not a number: '" + s + "'");
+    return v;
+  } catch (const std::logic_error&) {
+    fail(path, line, "not a number: '" + s + "'");
+  }
+}
+
+// Value of key="..." or key=word in an XYZ comment line.
+bool comment_value(const std::string& line, const std::string& key, std::string& value) {
+  std::size_t pos = 0;
+  for (;;) {
+    pos = line.find(key + "=", pos);
+    if (pos == std::string::npos) return false;
+    if (pos == 0 || line[pos - 1] == ' ') break;
+    pos += key.size();
+  }
+  pos += key.size() + 1;
+  if (pos < line.size() && line[pos] == '"') {
+    const std::size_t end = line.find('"', pos + 1);
+    if (end == std::string::npos) return false;
+    value = line.substr(pos + 1, end - pos - 1);
+  } else {
+    const std::size_t end = line.find(' ', pos);
+    value = line.substr(pos, end == std::string::npos ? std::string::npos : end - pos);
+  }
+  return true;
+}
+
+int species_index(Configuration& c, const std::string& name) {
+  int s = c.species_id(name);
+  if (s < 0) {
+    c.species_names.push_back(name);
+    s = static_cast<int>(c.species_names.size()) - 1;
+  }
+  return s;
+}
+
+std::vector<std::string> split(const std::string& line, char sep) {
+  std::vector<std::string> out;
+  if (sep == ' ') {
+    std::istringstream in(line);
+    std::string w;
+    while (in >> w) out.push_back(w);
+  } else {
+    std::string cur;
+    for (char ch : line) {
+      if (ch == sep) {
+        out.push_back(cur);
+        cur.clear();
+      } else if (ch != '\r' && ch != ' ') {
+        cur += ch;
+      }
+    }
+    out.push_back(cur);
+  }
+  return out;
+}
+
+}  // namespace
+
+void write_xyz_frame(std::ostream& out, const Configuration& c, int precision) {
+  char buf[256];
+  out << c.size() << '\n';
+  std::snprintf(buf, sizeof buf,
+                "Lattice=\"%.17g 0 0 0 %.17g 0 0 0 1\" "
+                "Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1 Time=%.17g pbc=\"T F F\"\n",
+                c.Lx, c.Ly, c.time);
+  out << buf;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%s %.*g %.*g 0 %.*g %.*g 0 %.*g\n",
+                  c.species_names[c.species[i]].c_str(), precision, c.x[i], precision, c.y[i],
+                  precision, c.vx[i], precision, c.vy[i], precision, c.radius[i]);
+    out << buf;
+  }
+}
+
+void write_configuration_csv(std::ostream& out, const Configuration& c) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "# Lx=%.17g Ly=%.17g Time=%.17g\n", c.Lx, c.Ly, c.time);
+  out << buf << "species,x,y,vx,vy,radius,mass\n";
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                  c.species_names[c.species[i]].c_str(), c.x[i], c.y[i], c.vx[i], c.vy[i],
+                  c.radius[i], c.mass.empty() ? 0.0 : c.mass[i]);
+    out << buf;
+  }
+}
+
+std::vector<Configuration> read_xyz_frames(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw FormatError("cannot open " + path);
+  std::vector<Configuration> frames;
+  std::string line;
+  std::size_t lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const double count = to_number(split(line, ' ').at(0), path, lineno);
+    if (count < 0 || count != static_cast<double>(static_cast<long long>(count)))
+      fail(path, lineno, "expected the number of atoms");
+    const std::size_t n = static_cast<std::size_t>(count);
+    if (!std::getline(in, line)) fail(path, lineno + 1, "missing comment line");
+    ++lineno;
+    Configuration c;
+    std::string v;
+    if (!comment_value(line, "Lattice", v)) fail(path, lineno, "missing Lattice=\"...\"");
+    const auto lat = split(v, ' ');
+    if (lat.size() != 9) fail(path, lineno, "Lattice needs 9 numbers");
+    c.Lx = to_number(lat[0], path, lineno);
+    c.Ly = to_number(lat[4], path, lineno);
+    if (comment_value(line, "Time", v)) c.time = to_number(v, path, lineno);
+    if (!comment_value(line, "Properties", v)) fail(path, lineno, "missing Properties=");
+    const bool has_mass = v.find(":mass:R:1") != std::string::npos;
+    if (v.rfind("species:S:1:pos:R:3:velo:R:3:radius:R:1", 0) != 0)
+      fail(path, lineno, "Properties must start with species:S:1:pos:R:3:velo:R:3:radius:R:1");
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!std::getline(in, line)) fail(path, lineno + 1, "frame ends early");
+      ++lineno;
+      const auto w = split(line, ' ');
+      if (w.size() < (has_mass ? 9u : 8u)) fail(path, lineno, "expected species x y z vx vy vz radius");
+      c.species.push_back(species_index(c, w[0]));
+      c.x.push_back(to_number(w[1], path, lineno));
+      c.y.push_back(to_number(w[2], path, lineno));
+      c.vx.push_back(to_number(w[4], path, lineno));
+      c.vy.push_back(to_number(w[5], path, lineno));
+      c.radius.push_back(to_number(w[7], path, lineno));
+      if (has_mass) c.mass.push_back(to_number(w[8], path, lineno));
+    }
+    frames.push_back(std::move(c));
+  }
+  return frames;
+}
+
+Configuration read_configuration_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw FormatError("cannot open " + path);
+  std::string first;
+  std::getline(in, first);
+  in.close();
+  if (first.rfind("species", 0) != 0 && first.rfind("#", 0) != 0) {
+    auto frames = read_xyz_frames(path);
+    if (frames.empty()) throw FormatError(path + ": no frames");
+    return frames.back();
+  }
+  in.open(path);
+  Configuration c;
+  std::string line;
+  std::size_t lineno = 0;
+  bool header = false, has_mass = false;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty() || line == "\r") continue;
+    if (line[0] == '#') {
+      std::string v;
+      if (comment_value(line.substr(1), "Lx", v)) c.Lx = to_number(v, path, lineno);
+      if (comment_value(line.substr(1), "Ly", v)) c.Ly = to_number(v, path, lineno);
+      if (comment_value(line.substr(1), "Time", v)) c.time = to_number(v, path, lineno);
+      continue;
+    }
+    const auto w = split(line, ',');
+    if (!header) {
+      if (w.size() < 6 || w[0] != "species" || w[1] != "x" || w[2] != "y" || w[3] != "vx" ||
+          w[4] != "vy" || w[5] != "radius")
+        fail(path, lineno, "expected header species,x,y,vx,vy,radius[,mass]");
+      has_mass = w.size() >= 7 && w[6] == "mass";
+      header = true;
+      continue;
+    }
+    if (w.size() < (has_mass ? 7u : 6u)) fail(path, lineno, "too few columns");
+    c.species.push_back(species_index(c, w[0]));
+    c.x.push_back(to_number(w[1], path, lineno));
+    c.y.push_back(to_number(w[2], path, lineno));
+    c.vx.push_back(to_number(w[3], path, lineno));
+    c.vy.push_back(to_number(w[4], path, lineno));
+    c.radius.push_back(to_number(w[5], path, lineno));
+    if (has_mass) c.mass.push_back(to_number(w[6], path, lineno));
+  }
+  if (!header) fail(path, lineno, "no header line");
+  return c;
+}
+
+}  // namespace granmix

@@ -1,0 +1,30 @@
+// Initial states of the tray: `segregated` (one band per species stacked in y, band heights in
+// proportion to each species' grain area so all bands have the same packing), `mixed` (species at
+// random on one lattice) and `file`. Grains start on a hexagonal lattice with jitter; overlaps are
+// then removed by iterated pairwise push-apart until none exceeds 0.5 % of the smaller diameter.
+#pragma once
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "particles/configuration.hpp"
+#include "particles/dem_params.hpp"
+
+namespace granmix {
+
+// Diameters (cm) of one species: Gaussian with relative standard deviation `polydispersity`,
+// redrawn outside [min_relative_diameter, max_relative_diameter]·D (i.e. ±3σ, and ≥ 0.1 D).
+double draw_diameter(const SpeciesParams& s, std::mt19937_64& rng);
+
+// Builds the initial configuration of p (init = segregated | mixed | file), velocities zero.
+// Throws std::invalid_argument when the packing cannot be reached (total φ too high).
+Configuration make_initial_configuration(const DemParams& p);
+
+// Largest overlap δ_ij / min(D_i, D_j) over all pairs (and walls, δ relative to D), O(N) cell list.
+double max_relative_overlap(const Configuration& c);
+
+// Pushes overlapping grains apart (and away from the walls) until the largest relative overlap is
+// below tol; returns the overlap reached. Periodic in x.
+double relax_overlaps(Configuration& c, double tol, int max_iterations = 20000);
+
+}  // namespace granmix

@@ -1,0 +1,35 @@
+// Cell list and flattened half Verlet list for disks in a tray periodic in x (length Lx) with walls
+// at y = 0, Ly. A pair (i, j) is listed when |r_i − r_j| < R_i + R_j + skin; the periodic image is
+// stored as a shift added to x_i − x_j, valid while positions stay unwrapped until the next build.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace granmix {
+
+class NeighbourList {
+ public:
+  // Sets the geometry; cell side ≥ max diameter + skin. Throws std::invalid_argument when the tray
+  // is shorter than three cells in x.
+  void configure(double Lx, double Ly, double max_diameter, double skin);
+  // Cell-sorted order of the particles (stable counting sort, cells x-major): order[k] is the old
+  // index of the particle that goes to slot k. x must lie in [0, Lx).
+  void cell_order(const double* x, const double* y, std::size_t n, std::vector<std::int32_t>& order);
+  // Builds the half list from positions in [0, Lx) × [0, Ly] and radii.
+  void build(const double* x, const double* y, const double* radius, std::size_t n);
+
+  std::size_t size() const { return pi.size(); }
+  double skin() const { return skin_; }
+  std::vector<std::int32_t> pi, pj;  // pair members, pi < pj not implied
+  std::vector<double> shift;         // cm, added to x_i − x_j
+  std::size_t memory_bytes() const;
+
+ private:
+  int cell_of(double x, double y) const;
+  double Lx_ = 0, Ly_ = 0, skin_ = 0, cell_x_ = 1, cell_y_ = 1;
+  int nx_ = 0, ny_ = 0;
+  std::vector<std::int32_t> cell_start_, cell_fill_, cell_index_, sorted_;
+};
+
+}  // namespace granmix

@@ -1,0 +1,696 @@
+// DEM step loop. Per step (one OpenMP region per advance call, two barriers per step):
+//   1. each thread applies the pending contact kicks dt·F/m to its own particle range (pairs in
+//      global list order → identical sums for any thread count), then integrates that range:
+//      half drift, exact OU step v ← c v + (1−c)(v_tray + g sinθ τ) + σ ξ, half drift, walls;
+//   2. (if any grain moved more than skin/2) one thread wraps x, re-sorts by cell, rebuilds the list;
+//   3. each thread tests its contiguous chunk of the pair list branch-free, then computes forces
+//      for the touching pairs only (≈0.1 per grain in the caged state) into its own buffer.
+// Stored velocities are the post-OU ones; v(t) = v + (dt/2)·F/m (the pending half kick).
+#include "particles/simulation.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <istream>
+#include <ostream>
+#include <sstream>
+
+#include "particles/initial_state.hpp"
+#include "particles/neighbour_list.hpp"
+#include "particles/philox.hpp"
+
+namespace granmix {
+
+namespace {
+constexpr int kFlagStride = 16;  // ints between per-thread flags (one cache line each)
+enum Noise { kNoNoise = 0, kUniform = 1, kGaussian = 2 };
+}  // namespace
+
+struct Simulation::Impl {
+  DemParams p;
+  std::vector<std::string> names;
+  int ns = 0;
+  std::size_t n = 0;
+  int nthreads = 1;
+  double dt = 0, h = 0, Lx = 0, Ly = 0, kn = 0, skin = 0, t0 = 0;
+  double U = 0, omega = 0, gsin = 0;
+  std::int64_t step = 0;
+  int noise = kUniform;
+  bool verlet = false;
+
+  // Per particle, in the current cell-sorted order.
+  std::vector<double> x, y, vx, vy, xref, yref, r, m, inv_m, c, b, s;
+  std::vector<double> ky;  // y contact kick dt·F_y/m of this step (for the wall-hit correction), else 0
+  std::vector<std::int32_t> id, sp;
+  std::vector<double> beta;  // per species pair: γ_n m_red = beta·√m_red
+
+  NeighbourList nl;
+  struct Touch {
+    std::vector<std::int32_t> idx, i, j;
+    std::vector<double> fx, fy;
+    std::size_t n = 0;
+    std::int32_t worst = -1;  // a particle with δ > R_min, or −1
+  };
+  std::vector<Touch> touch;
+  std::vector<int> flags;
+  std::vector<std::int32_t> order;
+  std::vector<double> scratch_d;
+  std::vector<std::int32_t> scratch_i;
+  Timings tm;
+  std::string error;
+
+  void init(const DemParams& params, const Configuration& cfg);
+  void setup_coefficients();
+  void ensure_touch_capacity(std::size_t at_least = 0);
+  void rebuild();
+  template <int N>
+  int integrate(std::size_t a, std::size_t e, std::int64_t st);
+  int integrate_dispatch(std::size_t a, std::size_t e, std::int64_t st) {
+    switch (noise) {
+      case kUniform: return integrate<kUniform>(a, e, st);
+      case kGaussian: return integrate<kGaussian>(a, e, st);
+      default: return integrate<kNoNoise>(a, e, st);
+    }
+  }
+  void scatter(std::size_t a, std::size_t e, double factor, int T, bool record);
+  void forces(int t, int T);
+  void synced(std::vector<double>& svx, std::vector<double>& svy) const;
+  double time_at(std::int64_t st) const { return t0 + static_cast<double>(st) * dt; }
+  std::string describe(std::int32_t k, const std::string& what) const;
+};
+
+std::string Simulation::Impl::describe(std::int32_t k, const std::string& what) const {
+  std::ostringstream os;
+  os.precision(6);
+  os << "step " << step << " (t = " << time_at(step) << " s): particle " << (k >= 0 ? id[k] : -1)
+     << " (species " << (k >= 0 ? names[sp[k]] : "?") << "): " << what
+     << "; likely cause: dt = " << dt << " s too large for the contact time t_c,min = "
+     << min_contact_time(p) << " s, or kn = " << kn << " g/s² too stiff for the impact speeds";
+  return os.str();
+}
+
+void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
+  p = params;
+  for (const auto& s0 : p.species) names.push_back(s0.name);
+  ns = static_cast<int>(names.size());
+  if (ns == 0) throw std::invalid_argument("DEM: at least one species is needed");
+  n = cfg.size();
+  if (n == 0) throw std::invalid_argument("DEM: the initial state has no grains");
+  dt = resolved_dt(p);
+  const double tc = min_contact_time(p);
+  if (!(dt > 0) || dt > tc / 10)
+    throw std::invalid_argument("DEM: dt = " + std::to_string(dt) + " s is above t_c,min/10 = " +
+                                std::to_string(tc / 10) + " s (stiffest pair); use a smaller dt or dt = \"auto\"");
+  h = 0.5 * dt;
+  Lx = p.tray.Lx;
+  Ly = p.tray.Ly;
+  kn = p.contact.kn;
+  t0 = cfg.time;
+  U = 2 * M_PI * p.tray.A * p.tray.nu;
+  omega = 2 * M_PI * p.tray.nu;
+  gsin = p.tray.g * std::sin(p.tray.theta_deg * M_PI / 180.0);
+  noise = p.noise_gamma <= 0 ? kNoNoise : (p.noise == "gaussian" ? kGaussian : kUniform);
+  if (p.noise != "uniform" && p.noise != "gaussian")
+    throw std::invalid_argument("DEM: noise must be uniform or gaussian");
+  if (p.integrator != "ou_split" && p.integrator != "verlet")
+    throw std::invalid_argument("DEM: integrator must be ou_split or verlet");
+  verlet = p.integrator == "verlet";
+  nthreads = p.threads > 0 ? p.threads : omp_get_max_threads();
+
+  beta.assign(ns * ns, 0.0);
+  for (int a = 0; a < ns; ++a)
+    for (int c2 = 0; c2 < ns; ++c2) {
+      const double e = restitution(p, a, c2);
+      const double le = std::log(e);
+      beta[a * ns + c2] = 2.0 * std::sqrt(kn) * std::abs(le) / std::sqrt(M_PI * M_PI + le * le);
+    }
+
+  x.resize(n); y.resize(n); vx.resize(n); vy.resize(n); r.resize(n); m.resize(n);
+  id.resize(n); sp.resize(n);
+  double dmax = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string& nm = cfg.species_names.at(cfg.species[i]);
+    int s0 = -1;
+    for (int q = 0; q < ns; ++q)
+      if (names[q] == nm) s0 = q;
+    if (s0 < 0) throw std::invalid_argument("DEM: initial state has unknown species '" + nm + "'");
+    sp[i] = s0;
+    id[i] = static_cast<std::int32_t>(i);
+    x[i] = cfg.x[i];
+    y[i] = cfg.y[i];
+    vx[i] = cfg.vx[i];
+    vy[i] = cfg.vy[i];
+    r[i] = cfg.radius[i];
+    const auto& spp = p.species[s0];
+    const double rel = 2 * r[i] / spp.diameter;
+    m[i] = !cfg.mass.empty() && cfg.mass[i] > 0
+               ? cfg.mass[i]
+               : (p.mass_scales_with_area ? spp.mass * rel * rel : spp.mass);
+    if (!(r[i] > 0) || 2 * r[i] > Ly) throw std::invalid_argument("DEM: grain radius out of range");
+    if (!(y[i] >= r[i] - 1e-9 * Ly && y[i] <= Ly - r[i] + 1e-9 * Ly))
+      throw std::invalid_argument("DEM: grain " + std::to_string(i) + " lies outside the walls");
+    y[i] = std::min(std::max(y[i], r[i]), Ly - r[i]);
+    dmax = std::max(dmax, 2 * r[i]);
+  }
+  skin = p.skin * dmax;
+  nl.configure(Lx, Ly, dmax, skin);
+  setup_coefficients();
+  ky.assign(n, 0.0);
+  flags.assign(static_cast<std::size_t>(nthreads) * kFlagStride, 0);
+  touch.resize(nthreads);
+  nl.pi.reserve(8 * n);
+  nl.pj.reserve(8 * n);
+  nl.shift.reserve(8 * n);
+  rebuild();
+  if (!error.empty()) throw NumericalError(error);
+  // Initial forces with v(0); stored velocity is v − (dt/2) F/m so the first kick gives v + (dt/2) F/m.
+  for (int t = 0; t < nthreads; ++t) forces(t, nthreads);
+  scatter(0, n, -h, nthreads, false);
+}
+
+void Simulation::Impl::setup_coefficients() {
+  inv_m.resize(n); c.resize(n); b.resize(n); s.resize(n);
+  const double G = p.noise_gamma;
+  const double kick = noise == kUniform ? std::sqrt(12.0) : 1.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double mu = p.species[sp[i]].mu, mi = m[i];
+    inv_m[i] = 1.0 / mi;
+    double var;
+    if (verlet) {  // explicit: v += dt(−(v − v_tray) μ/m + g sinθ) + √(2Γdt)/m ξ
+      c[i] = 1.0 - dt * mu / mi;
+      b[i] = gsin * dt;
+      var = 2 * G * dt / (mi * mi);
+    } else if (mu > 0) {  // exact OU over dt with τ = m/μ
+      const double tau = mi / mu;
+      c[i] = std::exp(-dt / tau);
+      b[i] = gsin * tau * (1.0 - c[i]);
+      var = G / (mu * mi) * (1.0 - c[i] * c[i]);
+    } else {  // no drag: free acceleration and velocity diffusion D_v = Γ/m²
+      c[i] = 1.0;
+      b[i] = gsin * dt;
+      var = 2 * G * dt / (mi * mi);
+    }
+    s[i] = std::sqrt(var) * kick;
+  }
+}
+
+void Simulation::Impl::ensure_touch_capacity(std::size_t at_least) {
+  const std::size_t chunk = std::max(nl.size() / nthreads + 2, at_least);
+  for (auto& t : touch)
+    if (t.idx.size() < chunk || t.i.size() < chunk) {
+      const std::size_t cap = chunk + chunk / 4;
+      t.idx.resize(cap); t.i.resize(cap); t.j.resize(cap); t.fx.resize(cap); t.fy.resize(cap);
+    }
+}
+
+void Simulation::Impl::rebuild() {
+  const auto tstart = omp_get_wtime();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(x[i]) || !std::isfinite(y[i]) || !std::isfinite(vx[i]) || !std::isfinite(vy[i])) {
+      error = describe(static_cast<std::int32_t>(i), "position or velocity is not finite");
+      return;
+    }
+    x[i] -= Lx * std::floor(x[i] / Lx);
+    if (x[i] >= Lx) x[i] -= Lx;
+  }
+  nl.cell_order(x.data(), y.data(), n, order);
+  auto permute_d = [&](std::vector<double>& v) {
+    scratch_d.resize(n);
+    for (std::size_t k = 0; k < n; ++k) scratch_d[k] = v[order[k]];
+    v.swap(scratch_d);
+  };
+  auto permute_i = [&](std::vector<std::int32_t>& v) {
+    scratch_i.resize(n);
+    for (std::size_t k = 0; k < n; ++k) scratch_i[k] = v[order[k]];
+    v.swap(scratch_i);
+  };
+  for (auto* v : {&x, &y, &vx, &vy, &r, &m, &inv_m, &c, &b, &s}) permute_d(*v);
+  permute_i(id);
+  permute_i(sp);
+  nl.build(x.data(), y.data(), r.data(), n);
+  xref = x;
+  yref = y;
+  ensure_touch_capacity();
+  ++tm.rebuilds;
+  tm.neighbour_s += omp_get_wtime() - tstart;
+}
+
+template <int N>
+int Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st) {
+  // Drive at the centre of the OU sub-step (ou_split) or at t_n (leapfrog).
+  const double vt = U * std::sin(omega * (time_at(st) + (verlet ? 0.0 : h)));
+  const std::uint32_t key = Philox2x32::step_key(p.seed, static_cast<std::uint64_t>(st));
+  const std::uint32_t c1 = static_cast<std::uint32_t>(st);
+  const double ho = verlet ? 0.0 : h, hn = verlet ? dt : h;
+  const double thr = 0.25 * skin * skin;
+  const double ly = Ly;
+  double* __restrict X = x.data();
+  double* __restrict Y = y.data();
+  double* __restrict VX = vx.data();
+  double* __restrict VY = vy.data();
+  const double* __restrict XR = xref.data();
+  const double* __restrict YR = yref.data();
+  const double* __restrict R = r.data();
+  const double* __restrict C = c.data();
+  const double* __restrict B = b.data();
+  const double* __restrict S = s.data();
+  const std::int32_t* __restrict ID = id.data();
+  double* __restrict KY = ky.data();
+  double flag = 0;  // 1 when a grain moved more than skin/2 (or is NaN); a max reduction vectorises
+#pragma omp simd reduction(max : flag)
+  for (std::size_t i = a; i < e; ++i) {
+    double n0 = 0, n1 = 0;
+    if constexpr (N == kUniform) {
+      std::uint32_t o0, o1;
+      Philox2x32::generate(static_cast<std::uint32_t>(ID[i]), c1, key, o0, o1);
+      n0 = centred_uniform(o0);
+      n1 = centred_uniform(o1);
+    } else if constexpr (N == kGaussian) {
+      std::uint32_t o0, o1;
+      Philox2x32::generate(static_cast<std::uint32_t>(ID[i]), c1, key, o0, o1);
+      const double rad = std::sqrt(-2.0 * std::log(open_uniform(o0)));
+      const double ang = 2.0 * M_PI * (static_cast<double>(o1) * (1.0 / 4294967296.0));
+      n0 = rad * std::cos(ang);
+      n1 = rad * std::sin(ang);
+    }
+    const double vxo = VX[i], vyo = VY[i], ci = C[i];
+    const double vxn = vxo * ci + (1.0 - ci) * vt + B[i] + S[i] * n0;
+    double vyn = vyo * ci + S[i] * n1;
+    const double xn = X[i] + ho * vxo + hn * vxn;
+    double yn = Y[i] + ho * vyo + hn * vyn;
+    // Elastic hard walls by reflection: mirror the position, point v_y away from the wall. With a
+    // contact kick k = dt F_y/m acting, the flip at the fraction f of the step (linear path) adds
+    // k(1 − 2f) to the flipped velocity, as the exact solution for constant F does; without it a
+    // grain pressed on the wall gains or loses O(v F dt) energy per hit.
+    const double lo = R[i], hi = ly - R[i], y0 = Y[i], k = KY[i];
+    const double den = y0 - yn;
+    const double f_lo = std::min(std::max((y0 - lo) / (den > 0 ? den : 1.0), 0.0), 1.0);
+    const double f_hi = std::min(std::max((hi - y0) / (den < 0 ? -den : 1.0), 0.0), 1.0);
+    const double ay = std::fabs(vyn);
+    vyn = yn < lo ? ay + k * (1.0 - 2.0 * f_lo) : vyn;
+    vyn = yn > hi ? -ay + k * (1.0 - 2.0 * f_hi) : vyn;
+    KY[i] = 0.0;
+    yn = std::max(yn, 2.0 * lo - yn);
+    yn = std::min(yn, 2.0 * hi - yn);
+    X[i] = xn;
+    Y[i] = yn;
+    VX[i] = vxn;
+    VY[i] = vyn;
+    const double ex = xn - XR[i], ey = yn - YR[i];
+    flag = std::max(flag, ex * ex + ey * ey <= thr ? 0.0 : 1.0);  // NaN compares false → 1
+  }
+  return flag > 0;
+}
+
+void Simulation::Impl::scatter(std::size_t a, std::size_t e, double factor, int T, bool record) {
+  const std::int32_t lo = static_cast<std::int32_t>(a), hi = static_cast<std::int32_t>(e);
+  for (int u = 0; u < T; ++u) {
+    const Touch& tb = touch[u];
+    for (std::size_t q = 0; q < tb.n; ++q) {
+      const std::int32_t i = tb.i[q], j = tb.j[q];
+      if (i >= lo && i < hi) {
+        vx[i] += factor * tb.fx[q] * inv_m[i];
+        vy[i] += factor * tb.fy[q] * inv_m[i];
+        if (record) ky[i] += factor * tb.fy[q] * inv_m[i];
+      }
+      if (j >= lo && j < hi) {
+        vx[j] -= factor * tb.fx[q] * inv_m[j];
+        vy[j] -= factor * tb.fy[q] * inv_m[j];
+        if (record) ky[j] -= factor * tb.fy[q] * inv_m[j];
+      }
+    }
+  }
+}
+
+void Simulation::Impl::forces(int t, int T) {
+  const std::size_t np = nl.size();
+  const std::size_t k0 = np * t / T, k1 = np * (t + 1) / T;
+  Touch& tb = touch[t];
+  const double* __restrict X = x.data();
+  const double* __restrict Y = y.data();
+  const double* __restrict R = r.data();
+  const std::int32_t* __restrict PI = nl.pi.data();
+  const std::int32_t* __restrict PJ = nl.pj.data();
+  const double* __restrict SH = nl.shift.data();
+  std::int32_t* __restrict IDX = tb.idx.data();
+  std::size_t nt = 0;
+  // Branch-free distance test: every listed pair is written, the count advances only on contact.
+  for (std::size_t k = k0; k < k1; ++k) {
+    const std::int32_t i = PI[k], j = PJ[k];
+    const double dx = X[i] - X[j] + SH[k], dy = Y[i] - Y[j];
+    const double rs = R[i] + R[j];
+    IDX[nt] = static_cast<std::int32_t>(k);
+    nt += (dx * dx + dy * dy < rs * rs);
+  }
+  tb.worst = -1;
+  const bool clip = p.contact.clip_attractive;
+  for (std::size_t q = 0; q < nt; ++q) {
+    const std::int32_t k = IDX[q];
+    const std::int32_t i = PI[k], j = PJ[k];
+    const double dx = X[i] - X[j] + SH[k], dy = Y[i] - Y[j];
+    const double d = std::sqrt(dx * dx + dy * dy);
+    const double delta = R[i] + R[j] - d;
+    if (delta > std::min(R[i], R[j]) || !(d > 0)) tb.worst = i;
+    const double inv_d = d > 0 ? 1.0 / d : 0.0;
+    const double nx = dx * inv_d, ny = dy * inv_d;
+    const double vn = (vx[i] - vx[j]) * nx + (vy[i] - vy[j]) * ny;
+    const double m_red = m[i] * m[j] / (m[i] + m[j]);
+    double fn = kn * delta - beta[sp[i] * ns + sp[j]] * std::sqrt(m_red) * vn;
+    if (clip) fn = std::max(fn, 0.0);
+    tb.i[q] = i;
+    tb.j[q] = j;
+    tb.fx[q] = fn * nx;
+    tb.fy[q] = fn * ny;
+  }
+  tb.n = nt;
+}
+
+void Simulation::Impl::synced(std::vector<double>& svx, std::vector<double>& svy) const {
+  svx = vx;
+  svy = vy;
+  for (const auto& tb : touch)
+    for (std::size_t q = 0; q < tb.n; ++q) {
+      const std::int32_t i = tb.i[q], j = tb.j[q];
+      svx[i] += h * tb.fx[q] * inv_m[i];
+      svy[i] += h * tb.fy[q] * inv_m[i];
+      svx[j] -= h * tb.fx[q] * inv_m[j];
+      svy[j] -= h * tb.fy[q] * inv_m[j];
+    }
+}
+
+Simulation::Simulation(const DemParams& p) : impl_(std::make_unique<Impl>()) {
+  impl_->init(p, make_initial_configuration(p));
+}
+
+Simulation::Simulation(const DemParams& p, const Configuration& initial)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->init(p, initial);
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::advance(std::int64_t steps) {
+  if (steps <= 0) return;
+  Impl& S = *impl_;
+  const std::int64_t step0 = S.step;
+  std::int64_t done = 0;
+  std::int32_t bad = -1;
+  S.error.clear();
+#pragma omp parallel num_threads(S.nthreads)
+  {
+    const int t = omp_get_thread_num();
+    const int T = omp_get_num_threads();
+#pragma omp single
+    for (int u = T; u < S.nthreads; ++u) S.touch[u].n = 0;
+    const std::size_t a = S.n * t / T, e = S.n * (t + 1) / T;
+    double t_mark = 0;
+    for (std::int64_t k = 0; k < steps; ++k) {
+      const std::int64_t st = step0 + k;
+      if (t == 0) t_mark = omp_get_wtime();
+      S.scatter(a, e, S.dt, T, true);
+      S.flags[t * kFlagStride] = S.integrate_dispatch(a, e, st);
+#pragma omp barrier
+      if (t == 0) {
+        const double now = omp_get_wtime();
+        S.tm.integrate_s += now - t_mark;
+        t_mark = now;
+      }
+      int any = 0;
+      for (int u = 0; u < T; ++u) any |= S.flags[u * kFlagStride];
+      if (any) {
+#pragma omp single
+        {
+          S.step = st + 1;
+          S.rebuild();
+        }
+        if (!S.error.empty()) break;
+        if (t == 0) t_mark = omp_get_wtime();
+      }
+      S.forces(t, T);
+#pragma omp barrier
+      if (t == 0) {
+        S.tm.forces_s += omp_get_wtime() - t_mark;
+        done = k + 1;
+      }
+      std::int32_t w = -1;
+      for (int u = 0; u < T; ++u)
+        if (S.touch[u].worst >= 0) w = S.touch[u].worst;
+      if (w >= 0) {
+        if (t == 0) bad = w;
+        break;
+      }
+    }
+  }
+  S.step = step0 + done;
+  if (!S.error.empty()) throw NumericalError(S.error);
+  if (bad >= 0) throw NumericalError(S.describe(bad, "runaway overlap δ > D_min/2"));
+}
+
+double Simulation::time() const { return impl_->time_at(impl_->step); }
+std::int64_t Simulation::step() const { return impl_->step; }
+double Simulation::dt() const { return impl_->dt; }
+std::size_t Simulation::size() const { return impl_->n; }
+int Simulation::threads() const { return impl_->nthreads; }
+Simulation::Timings Simulation::timings() const { return impl_->tm; }
+
+Configuration Simulation::configuration() const {
+  const Impl& S = *impl_;
+  Configuration cfg;
+  cfg.time = time();
+  cfg.Lx = S.Lx;
+  cfg.Ly = S.Ly;
+  cfg.species_names = S.names;
+  std::vector<double> svx, svy;
+  S.synced(svx, svy);
+  cfg.species.resize(S.n);
+  cfg.x.resize(S.n); cfg.y.resize(S.n); cfg.vx.resize(S.n); cfg.vy.resize(S.n);
+  cfg.radius.resize(S.n); cfg.mass.resize(S.n);
+  for (std::size_t k = 0; k < S.n; ++k) {
+    const std::size_t q = static_cast<std::size_t>(S.id[k]);
+    double xw = S.x[k] - S.Lx * std::floor(S.x[k] / S.Lx);
+    if (xw >= S.Lx) xw -= S.Lx;
+    cfg.species[q] = S.sp[k];
+    cfg.x[q] = xw;
+    cfg.y[q] = S.y[k];
+    cfg.vx[q] = svx[k];
+    cfg.vy[q] = svy[k];
+    cfg.radius[q] = S.r[k];
+    cfg.mass[q] = S.m[k];
+  }
+  return cfg;
+}
+
+Simulation::SpeciesStats Simulation::stats() const {
+  const Impl& S = *impl_;
+  std::vector<double> svx, svy;
+  S.synced(svx, svy);
+  SpeciesStats out;
+  out.mean_vx.assign(S.ns, 0.0);
+  out.mean_vy.assign(S.ns, 0.0);
+  out.kinetic_energy_per_grain.assign(S.ns, 0.0);
+  std::vector<double> count(S.ns, 0.0);
+  for (std::size_t k = 0; k < S.n; ++k) {
+    const int q = S.sp[k];
+    count[q] += 1;
+    out.mean_vx[q] += svx[k];
+    out.mean_vy[q] += svy[k];
+    out.kinetic_energy_per_grain[q] += 0.5 * S.m[k] * (svx[k] * svx[k] + svy[k] * svy[k]);
+  }
+  for (int q = 0; q < S.ns; ++q)
+    if (count[q] > 0) {
+      out.mean_vx[q] /= count[q];
+      out.mean_vy[q] /= count[q];
+      out.kinetic_energy_per_grain[q] /= count[q];
+    }
+  out.delta_v = S.ns >= 2 ? out.mean_vx[0] - out.mean_vx[1] : 0.0;
+  return out;
+}
+
+double Simulation::kinetic_energy() const {
+  const Impl& S = *impl_;
+  std::vector<double> svx, svy;
+  S.synced(svx, svy);
+  double e = 0;
+  for (std::size_t k = 0; k < S.n; ++k) e += 0.5 * S.m[k] * (svx[k] * svx[k] + svy[k] * svy[k]);
+  return e;
+}
+
+double Simulation::elastic_energy() const {
+  const Impl& S = *impl_;
+  double e = 0;
+  for (const auto& tb : S.touch)
+    for (std::size_t q = 0; q < tb.n; ++q) {
+      const std::int32_t i = tb.i[q], j = tb.j[q];
+      double dx = S.x[i] - S.x[j];
+      dx -= S.Lx * std::round(dx / S.Lx);
+      const double dy = S.y[i] - S.y[j];
+      const double delta = S.r[i] + S.r[j] - std::sqrt(dx * dx + dy * dy);
+      if (delta > 0) e += 0.5 * S.kn * delta * delta;
+    }
+  return e;
+}
+
+double Simulation::momentum_x() const {
+  const Impl& S = *impl_;
+  std::vector<double> svx, svy;
+  S.synced(svx, svy);
+  double P = 0;
+  for (std::size_t k = 0; k < S.n; ++k) P += S.m[k] * svx[k];
+  return P;
+}
+
+std::size_t Simulation::memory_bytes() const {
+  const Impl& S = *impl_;
+  std::size_t bytes = sizeof(Impl) + S.nl.memory_bytes();
+  for (const auto* v : {&S.x, &S.y, &S.vx, &S.vy, &S.xref, &S.yref, &S.r, &S.m, &S.inv_m, &S.c,
+                        &S.b, &S.s, &S.scratch_d})
+    bytes += v->capacity() * sizeof(double);
+  bytes += (S.id.capacity() + S.sp.capacity() + S.order.capacity() + S.scratch_i.capacity()) * 4;
+  for (const auto& tb : S.touch)
+    bytes += (tb.idx.capacity() + tb.i.capacity() + tb.j.capacity()) * 4 +
+             (tb.fx.capacity() + tb.fy.capacity()) * 8;
+  return bytes;
+}
+
+// ---- checkpoints: "GMXDEMCK", version, case hash, payload size, payload, FNV-1a 64 of all before.
+namespace {
+constexpr char kMagic[8] = {'G', 'M', 'X', 'D', 'E', 'M', 'C', 'K'};
+constexpr std::uint32_t kVersion = 1;
+
+std::uint64_t fnv1a(const char* data, std::size_t len) {
+  std::uint64_t hsh = 0xcbf29ce484222325ull;
+  for (std::size_t k = 0; k < len; ++k) {
+    hsh ^= static_cast<unsigned char>(data[k]);
+    hsh *= 0x100000001b3ull;
+  }
+  return hsh;
+}
+
+struct Writer {
+  std::string buf;
+  template <class T>
+  void put(const T& v) { buf.append(reinterpret_cast<const char*>(&v), sizeof(T)); }
+  template <class T>
+  void put_vec(const std::vector<T>& v, std::size_t n) {
+    buf.append(reinterpret_cast<const char*>(v.data()), n * sizeof(T));
+  }
+};
+
+struct Reader {
+  const std::string& buf;
+  std::size_t pos = 0;
+  template <class T>
+  T get() {
+    if (pos + sizeof(T) > buf.size()) throw CheckpointError("checkpoint: truncated payload");
+    T v;
+    std::memcpy(&v, buf.data() + pos, sizeof(T));
+    pos += sizeof(T);
+    return v;
+  }
+  template <class T>
+  void get_vec(std::vector<T>& v, std::size_t n) {
+    if (pos + n * sizeof(T) > buf.size()) throw CheckpointError("checkpoint: truncated payload");
+    v.resize(n);
+    std::memcpy(v.data(), buf.data() + pos, n * sizeof(T));
+    pos += n * sizeof(T);
+  }
+};
+}  // namespace
+
+void Simulation::save_checkpoint(std::ostream& out, std::uint64_t case_hash) const {
+  const Impl& S = *impl_;
+  Writer w;
+  w.buf.append(kMagic, 8);
+  w.put(kVersion);
+  w.put(case_hash);
+  Writer pl;
+  pl.put(static_cast<std::uint64_t>(S.n));
+  pl.put(static_cast<std::uint32_t>(S.ns));
+  pl.put(S.step);
+  pl.put(S.t0);
+  pl.put(S.dt);
+  pl.put_vec(S.id, S.n);
+  pl.put_vec(S.sp, S.n);
+  for (const auto* v : {&S.x, &S.y, &S.vx, &S.vy, &S.xref, &S.yref, &S.r, &S.m}) pl.put_vec(*v, S.n);
+  std::uint64_t nt = 0;
+  for (const auto& tb : S.touch) nt += tb.n;
+  pl.put(nt);
+  for (const auto& tb : S.touch) {
+    pl.put_vec(tb.i, tb.n);
+    pl.put_vec(tb.j, tb.n);
+    pl.put_vec(tb.fx, tb.n);
+    pl.put_vec(tb.fy, tb.n);
+  }
+  w.put(static_cast<std::uint64_t>(pl.buf.size()));
+  w.buf += pl.buf;
+  w.put(fnv1a(w.buf.data(), w.buf.size()));
+  out.write(w.buf.data(), static_cast<std::streamsize>(w.buf.size()));
+  if (!out) throw CheckpointError("checkpoint: write failed");
+}
+
+void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
+  Impl& S = *impl_;
+  std::string head(8 + 4 + 8 + 8, '\0');
+  if (!in.read(&head[0], static_cast<std::streamsize>(head.size())))
+    throw CheckpointError("checkpoint: file too short");
+  if (std::memcmp(head.data(), kMagic, 8) != 0) throw CheckpointError("checkpoint: bad magic (not a granmix DEM checkpoint)");
+  std::uint32_t version;
+  std::uint64_t hash, len;
+  std::memcpy(&version, head.data() + 8, 4);
+  std::memcpy(&hash, head.data() + 12, 8);
+  std::memcpy(&len, head.data() + 20, 8);
+  if (version != kVersion)
+    throw CheckpointError("checkpoint: version " + std::to_string(version) + ", this build reads " +
+                          std::to_string(kVersion));
+  if (len > (std::uint64_t(1) << 40)) throw CheckpointError("checkpoint: corrupt length");
+  std::string payload(len, '\0');
+  std::uint64_t sum = 0;
+  if (!in.read(&payload[0], static_cast<std::streamsize>(len)) ||
+      !in.read(reinterpret_cast<char*>(&sum), sizeof sum))
+    throw CheckpointError("checkpoint: truncated");
+  const std::string all = head + payload;
+  if (fnv1a(all.data(), all.size()) != sum) throw CheckpointError("checkpoint: checksum mismatch (corrupt file)");
+  if (hash != case_hash)
+    throw CheckpointError("checkpoint: written for another case (hash differs); start without --resume");
+  Reader rd{payload};
+  const auto n = rd.get<std::uint64_t>();
+  const auto ns = rd.get<std::uint32_t>();
+  if (ns != static_cast<std::uint32_t>(S.ns)) throw CheckpointError("checkpoint: species count differs");
+  S.step = rd.get<std::int64_t>();
+  S.t0 = rd.get<double>();
+  const double dt = rd.get<double>();
+  if (dt != S.dt) throw CheckpointError("checkpoint: written with another dt");
+  S.n = n;
+  rd.get_vec(S.id, n);
+  rd.get_vec(S.sp, n);
+  for (auto* v : {&S.x, &S.y, &S.vx, &S.vy, &S.xref, &S.yref, &S.r, &S.m}) rd.get_vec(*v, n);
+  for (std::size_t k = 0; k < n; ++k)
+    if (S.sp[k] < 0 || S.sp[k] >= S.ns || S.id[k] < 0 || static_cast<std::size_t>(S.id[k]) >= n)
+      throw CheckpointError("checkpoint: corrupt particle table");
+  S.setup_coefficients();
+  S.ky.assign(n, 0.0);
+  S.nl.build(S.xref.data(), S.yref.data(), S.r.data(), n);
+  const auto nt = rd.get<std::uint64_t>();
+  if (nt > S.nl.size()) throw CheckpointError("checkpoint: corrupt contact table");
+  std::vector<std::int32_t> ti, tj;
+  std::vector<double> fx, fy;
+  rd.get_vec(ti, nt);
+  rd.get_vec(tj, nt);
+  rd.get_vec(fx, nt);
+  rd.get_vec(fy, nt);
+  for (std::size_t q = 0; q < nt; ++q)
+    if (ti[q] < 0 || tj[q] < 0 || static_cast<std::size_t>(ti[q]) >= n || static_cast<std::size_t>(tj[q]) >= n)
+      throw CheckpointError("checkpoint: corrupt contact table");
+  S.ensure_touch_capacity(nt);
+  for (auto& tb : S.touch) tb.n = 0;
+  Impl::Touch& t0 = S.touch[0];
+  std::copy(ti.begin(), ti.end(), t0.i.begin());
+  std::copy(tj.begin(), tj.end(), t0.j.begin());
+  std::copy(fx.begin(), fx.end(), t0.fx.begin());
+  std::copy(fy.begin(), fy.end(), t0.fy.begin());
+  t0.n = nt;
+}
+
+}  // namespace granmix

@@ -1,0 +1,76 @@
+// The DEM of the paper: disks with linear spring-dashpot contacts f = kn δ n − γ_n m_red v_n, tray
+// drag −μ(v − v_tray), tilt m g sinθ x̂ and white noise ⟨ξξ⟩ = 2Γδ, integrated with a symmetric
+// splitting (half kick, half drift, exact Ornstein–Uhlenbeck step, half drift, half kick) or leapfrog.
+#pragma once
+#include <cstdint>
+#include <iosfwd>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "particles/configuration.hpp"
+#include "particles/dem_params.hpp"
+
+namespace granmix {
+
+// NaN/Inf in the state or a runaway overlap (δ > D_min/2): the message names the step, time,
+// particle and the likely cause (dt too large or kn too stiff).
+struct NumericalError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+// A checkpoint with a bad magic, version, checksum, or one written for another case.
+struct CheckpointError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+class Simulation {
+ public:
+  // Builds the initial state from p.init (segregated, mixed or file). Throws std::invalid_argument
+  // for parameters the step loop cannot run (dt > t_c,min/10, tray shorter than three cells).
+  explicit Simulation(const DemParams& p);
+  // Starts from a given configuration (species matched by name to p.species; masses from the
+  // configuration when present, else from the species).
+  Simulation(const DemParams& p, const Configuration& initial);
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  void advance(std::int64_t steps);
+  double time() const;  // s
+  std::int64_t step() const;
+  double dt() const;  // s
+  std::size_t size() const;
+  // Snapshot in particle-id order, positions wrapped into [0, Lx), velocities at the step time.
+  Configuration configuration() const;
+
+  struct SpeciesStats {
+    std::vector<double> mean_vx;                   // cm/s, per species
+    std::vector<double> mean_vy;                   // cm/s
+    std::vector<double> kinetic_energy_per_grain;  // erg
+    double delta_v = 0;  // cm/s, <vx>_species0 − <vx>_species1 (0 with one species)
+  };
+  SpeciesStats stats() const;
+  // Kinetic (erg) and elastic contact energy ½ kn Σ δ² (erg).
+  double kinetic_energy() const;
+  double elastic_energy() const;
+  double momentum_x() const;  // g cm/s
+
+  void save_checkpoint(std::ostream& out, std::uint64_t case_hash) const;
+  void load_checkpoint(std::istream& in, std::uint64_t case_hash);
+
+  struct Timings {
+    double neighbour_s = 0, forces_s = 0, integrate_s = 0;
+    std::int64_t rebuilds = 0;
+  };
+  Timings timings() const;
+  std::size_t memory_bytes() const;
+  int threads() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace granmix

@@ -1,0 +1,169 @@
+// Reproducibility: the same seed gives identical frames.xyz for 1 and 2 threads; a checkpoint
+// reproduces the uninterrupted trajectory bit for bit (in memory and through run_dem --resume);
+// corrupt or foreign checkpoints are refused. Also: no grain ever leaves the tray.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <unistd.h>
+
+#include "dem_test_util.hpp"
+#include "particles/dem_run.hpp"
+#include "particles/frames_io.hpp"
+#include "particles/simulation.hpp"
+
+using namespace granmix;
+using namespace granmix::test;
+namespace fs = std::filesystem;
+
+namespace {
+// A dense driven strip of the paper's system (φ = 0.78, oscillating tray, noise).
+DemParams dense_params() {
+  DemParams p = paper_species_params(30, 16);
+  p.species[0].area_fraction = 0.37;
+  p.species[1].area_fraction = 0.41;
+  p.tray.A = 1.2;
+  p.tray.nu = 12;
+  p.noise_gamma = 0.2;
+  p.t_end = 0.03;  // 5000 steps
+  p.dump_every = 0.006;
+  p.series_every = 0.0006;
+  return p;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("granmix_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+bool same_state(const Configuration& a, const Configuration& b) {
+  return a.x == b.x && a.y == b.y && a.vx == b.vx && a.vy == b.vy && a.time == b.time;
+}
+}  // namespace
+
+TEST_CASE("same seed, 1 and 2 threads: identical frames.xyz; grains stay in the tray", "[determinism]") {
+  DemParams p = dense_params();
+  std::string frames[2];
+  for (int t = 1; t <= 2; ++t) {
+    p.threads = t;
+    const fs::path dir = fresh_dir("threads" + std::to_string(t));
+    DemRunOptions opt;
+    opt.out_dir = dir.string();
+    const DemRunResult r = run_dem(p, opt);
+    CHECK_FALSE(r.interrupted);
+    CHECK(r.steps == 5000);
+    frames[t - 1] = slurp((dir / "frames.xyz").string());
+    CHECK(fs::exists(dir / "series.csv"));
+    CHECK_FALSE(fs::exists(dir / "frames.xyz.part"));
+    const auto all = read_xyz_frames((dir / "frames.xyz").string());
+    REQUIRE(all.size() == 6);
+    for (const auto& c : all)
+      for (std::size_t i = 0; i < c.size(); ++i) {
+        REQUIRE((c.x[i] >= 0 && c.x[i] < c.Lx));
+        REQUIRE((c.y[i] >= c.radius[i] && c.y[i] <= c.Ly - c.radius[i]));
+      }
+    fs::remove_all(dir);
+  }
+  CHECK(frames[0].size() > 1000);
+  CHECK(frames[0] == frames[1]);
+}
+
+TEST_CASE("checkpoint save/load continues the trajectory bit for bit", "[checkpoint]") {
+  DemParams p = dense_params();
+  Simulation a(p);
+  a.advance(1500);
+  std::stringstream ck;
+  a.save_checkpoint(ck, 77);
+  a.advance(1500);
+  Simulation b(p);
+  const std::string bytes = ck.str();
+  {
+    std::istringstream in(bytes);
+    b.load_checkpoint(in, 77);
+  }
+  CHECK(b.step() == 1500);
+  b.advance(1500);
+  CHECK(same_state(a.configuration(), b.configuration()));
+
+  SECTION("corrupt, foreign and truncated checkpoints are refused") {
+    Simulation c(p);
+    std::string bad = bytes;
+    bad[bad.size() / 2] ^= 0x10;
+    std::istringstream in1(bad);
+    CHECK_THROWS_AS(c.load_checkpoint(in1, 77), CheckpointError);
+    std::istringstream in2(bytes);
+    CHECK_THROWS_AS(c.load_checkpoint(in2, 78), CheckpointError);
+    std::istringstream in3(bytes.substr(0, bytes.size() - 9));
+    CHECK_THROWS_AS(c.load_checkpoint(in3, 77), CheckpointError);
+    std::string magic = bytes;
+    magic[0] = 'X';
+    std::istringstream in4(magic);
+    CHECK_THROWS_AS(c.load_checkpoint(in4, 77), CheckpointError);
+  }
+}
+
+TEST_CASE("run_dem: interrupted then resumed gives byte-identical outputs", "[checkpoint]") {
+  DemParams p = dense_params();
+  p.snapshots = {0.0123};
+  p.checkpoint_every = 0.003;
+  const fs::path d1 = fresh_dir("full"), d2 = fresh_dir("resumed");
+  DemRunOptions o1;
+  o1.out_dir = d1.string();
+  o1.case_hash = 5;
+  run_dem(p, o1);
+
+  DemRunOptions o2 = o1;
+  o2.out_dir = d2.string();
+  int snapshots = 0;
+  o2.on_snapshot = [&](const Configuration&) {
+    ++snapshots;
+    request_stop();
+  };
+  const DemRunResult r1 = run_dem(p, o2);
+  CHECK(r1.interrupted);
+  CHECK(snapshots == 1);
+  CHECK(fs::exists(d2 / "checkpoint.bin"));
+  CHECK(fs::exists(d2 / "frames.xyz.part"));
+  CHECK_FALSE(fs::exists(d2 / "frames.xyz"));
+  o2.resume = true;
+  o2.on_snapshot = nullptr;
+  const DemRunResult r2 = run_dem(p, o2);
+  CHECK_FALSE(r2.interrupted);
+  CHECK(r1.steps + r2.steps == 5000);
+  CHECK(slurp((d1 / "frames.xyz").string()) == slurp((d2 / "frames.xyz").string()));
+  CHECK(slurp((d1 / "series.csv").string()) == slurp((d2 / "series.csv").string()));
+
+  o2.case_hash = 6;  // a different case must not resume from this checkpoint
+  CHECK_THROWS_AS(run_dem(p, o2), CheckpointError);
+  fs::remove_all(d1);
+  fs::remove_all(d2);
+}
+
+TEST_CASE("dt above t_c,min/10 is refused; NaN state gives NumericalError", "[errors]") {
+  DemParams p = paper_species_params(20, 4);
+  p.dt = 1e-4;  // s-s contact time ≈ 0.86 ms
+  CHECK_THROWS_AS(Simulation(p, make_config(p, {{0, 5, 1, 0, 0, 0.5}})), std::invalid_argument);
+  p.dt = 6e-6;
+  auto run_nan = [&] {
+    Simulation sim(p, make_config(p, {{0, 5, 1, std::nan(""), 0, 0.5}}));
+    sim.advance(100);
+  };
+  CHECK_THROWS_AS(run_nan(), NumericalError);
+  // Two grains pushed deep into each other at 1e4 cm/s: runaway overlap.
+  auto run_overlap = [&] {
+    Simulation sim(p, make_config(p, {{0, 5, 2, 5e3, 0, 0.5}, {0, 6.05, 2, -5e3, 0, 0.5}}));
+    sim.advance(1000);
+  };
+  CHECK_THROWS_WITH(run_overlap(), Catch::Contains("runaway overlap") && Catch::Contains("dt"));
+}

@@ -1,0 +1,54 @@
+// Extended XYZ and CSV round trips; malformed files give errors that name file and line.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include "dem_test_util.hpp"
+#include "particles/frames_io.hpp"
+
+using namespace granmix;
+using namespace granmix::test;
+
+TEST_CASE("XYZ and CSV round trips", "[io]") {
+  DemParams p = paper_species_params(20, 4);
+  Configuration c = make_config(p, {{0, 1.25, 1, 0.5, -0.25, 0.5}, {1, 3.5, 2, 1e-3, 2, 0.35}});
+  c.time = 1.5;
+  c.mass = {1, 0.03};
+  const auto dir = std::filesystem::temp_directory_path();
+  const std::string xyz = (dir / "granmix_io_test.xyz").string(), csv = (dir / "granmix_io_test.csv").string();
+  {
+    std::ofstream out(xyz);
+    write_xyz_frame(out, c, 17);
+    c.time = 2.5;
+    write_xyz_frame(out, c, 17);
+  }
+  const auto frames = read_xyz_frames(xyz);
+  REQUIRE(frames.size() == 2);
+  CHECK(frames[1].time == 2.5);
+  CHECK(frames[0].Lx == 20);
+  CHECK(frames[0].x == c.x);
+  CHECK(frames[0].vy == c.vy);
+  CHECK(frames[0].species_names[frames[0].species[1]] == "s");
+  CHECK(read_configuration_file(xyz).time == 2.5);
+  {
+    std::ofstream out(csv);
+    write_configuration_csv(out, c);
+  }
+  const Configuration r = read_configuration_file(csv);
+  CHECK(r.x == c.x);
+  CHECK(r.mass == c.mass);
+  CHECK(r.Ly == 4);
+  {
+    std::ofstream out(csv);
+    out << "species,x,y,vx,vy,radius\nb,1,2,0,0,0.5\ns,1,oops,0,0,0.5\n";
+  }
+  try {
+    read_configuration_file(csv);
+    FAIL("no error");
+  } catch (const FormatError& e) {
+    CHECK(std::string(e.what()).find("granmix_io_test.csv:3") != std::string::npos);
+  }
+  std::filesystem::remove(xyz);
+  std::filesystem::remove(csv);
+}
