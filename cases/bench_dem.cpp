@@ -1,0 +1,55 @@
+// `granmix bench`: median of `repeats` timed runs of particles/dem_bench.hpp per thread count.
+#include "cases/bench_dem.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "particles/dem_bench.hpp"
+
+namespace granmix {
+
+int run_bench_command(const BenchOptions& opt) {
+  std::vector<int> counts = opt.threads > 0 ? std::vector<int>{opt.threads} : std::vector<int>{1, 2};
+  const DemParams p = reference_workload(opt.particles);
+  nlohmann::json out = nlohmann::json::array();
+  for (int t : counts) {
+    std::vector<DemBenchResult> runs;
+    for (int r = 0; r < std::max(1, opt.repeats); ++r) runs.push_back(bench_dem(p, opt.steps, t));
+    std::sort(runs.begin(), runs.end(), [](const auto& a, const auto& b) {
+      return a.particle_steps_per_s < b.particle_steps_per_s;
+    });
+    const DemBenchResult& m = runs[runs.size() / 2];
+    const double total = m.neighbour_s + m.forces_s + m.integrate_s;
+    if (opt.json) {
+      out.push_back({{"threads", m.threads},
+                     {"particles", m.particles},
+                     {"steps", m.steps},
+                     {"runs", runs.size()},
+                     {"particle_steps_per_s_median", m.particle_steps_per_s},
+                     {"particle_steps_per_s_min", runs.front().particle_steps_per_s},
+                     {"particle_steps_per_s_max", runs.back().particle_steps_per_s},
+                     {"ns_per_particle_step", 1e9 / m.particle_steps_per_s},
+                     {"time_split_s", {{"neighbour", m.neighbour_s}, {"forces", m.forces_s},
+                                       {"integrate", m.integrate_s}, {"output", 0.0}}},
+                     {"rebuilds_per_1000_steps", m.rebuilds_per_1000_steps},
+                     {"bytes_per_particle", m.bytes_per_particle}});
+    } else {
+      std::printf("threads %d: %.3e particle-steps/s (median of %zu; min %.3e, max %.3e), %.2f ns per particle-step\n",
+                  m.threads, m.particle_steps_per_s, runs.size(), runs.front().particle_steps_per_s,
+                  runs.back().particle_steps_per_s, 1e9 / m.particle_steps_per_s);
+      std::printf("  N = %lld, %lld steps; split: neighbour %.1f %%, contact forces %.1f %%, "
+                  "drive/drag/noise/integration %.1f %%, output 0 %%\n",
+                  static_cast<long long>(m.particles), static_cast<long long>(m.steps),
+                  100 * m.neighbour_s / total, 100 * m.forces_s / total, 100 * m.integrate_s / total);
+      std::printf("  neighbour rebuilds per 1000 steps: %.1f; memory: %.0f bytes per particle\n",
+                  m.rebuilds_per_1000_steps, m.bytes_per_particle);
+    }
+  }
+  if (opt.json) std::printf("%s\n", out.dump(2).c_str());
+  return 0;
+}
+
+}  // namespace granmix

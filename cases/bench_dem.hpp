@@ -1,0 +1,20 @@
+// `granmix bench`: the DEM reference workload (the paper's Fig. 1a system, or a longer tray with
+// N disks at the same density), timed on 1 and 2 threads: particle-steps/s, time split, rebuilds
+// per 1000 steps, bytes per particle. Plain text or JSON on stdout.
+#pragma once
+#include <cstdint>
+
+namespace granmix {
+
+struct BenchOptions {
+  std::int64_t particles = 0;  // 0 = the reference 5085 disks
+  std::int64_t steps = 20000;  // timed steps per run (after 2000 equilibration steps)
+  int threads = 0;             // 0 = run 1 and 2 threads; else only this count
+  int repeats = 3;             // runs per thread count; the median is reported
+  bool json = false;
+};
+
+// Runs the benchmark and prints the results; returns the exit code (0).
+int run_bench_command(const BenchOptions& opt);
+
+}  // namespace granmix

@@ -1,0 +1,76 @@
+// [tray]/[species]/[contact]/[dem] -> DemParams: defaults, pair restitution, and refusals that name
+// the key (dt above t_c,min/10, φ > 0.85, both area_fraction and count, A > 0 with ν = 0).
+#include <catch2/catch.hpp>
+
+#include "cases/section_dem.hpp"
+
+using namespace granmix;
+
+namespace {
+DemParams parse(const std::string& text) {
+  auto doc = schema::parse_toml_string(text, "case.toml");
+  schema::Section root(&doc, "", std::make_shared<const std::string>("case.toml"));
+  return parse_dem(root);
+}
+const std::string kBase = R"(
+seed = 3
+[tray]
+Lx = 320.0
+Ly = 16.0
+A = 1.2
+nu = 12.0
+[species.b]
+mass = 1.0
+diameter = 1.0
+mu = 0.28
+area_fraction = 0.37
+[species.s]
+mass = 0.03
+diameter = 1.0
+mu = 0.34
+area_fraction = 0.41
+[contact]
+kn = 2.0e5
+restitution = 0.8
+)";
+}  // namespace
+
+TEST_CASE("parse_dem reads the Fig. 1a case", "[section_dem]") {
+  const DemParams p = parse(kBase + "[dem]\nt_end = 2.0\ndt = 6e-6\nband_order = [\"s\", \"b\"]\n");
+  CHECK(p.seed == 3);
+  REQUIRE(p.species.size() == 2);
+  CHECK(p.species[1].name == "s");
+  CHECK(p.species[1].mass == 0.03);
+  CHECK(p.tray.A == 1.2);
+  CHECK(p.dt == 6e-6);
+  CHECK_FALSE(p.dt_auto);
+  CHECK(p.band_order == std::vector<std::string>{"s", "b"});
+  CHECK(p.noise_gamma == 0.2);
+  CHECK(p.noise == "uniform");
+  CHECK(p.contact.restitution == std::vector<double>(4, 0.8));
+}
+
+TEST_CASE("parse_dem: dt auto and pair restitution", "[section_dem]") {
+  const DemParams p = parse(kBase + "[contact.restitution_pairs]\n\"b-s\" = 0.9\n[dem]\ndt = \"auto\"\n");
+  CHECK(p.dt_auto);
+  CHECK(resolved_dt(p) == Approx(min_contact_time(p) / 50));
+  CHECK(p.contact.restitution[1] == 0.9);
+  CHECK(p.contact.restitution[2] == 0.9);
+  CHECK(p.contact.restitution[0] == 0.8);
+}
+
+TEST_CASE("parse_dem refuses bad input with the key named", "[section_dem]") {
+  CHECK_THROWS_WITH(parse(kBase + "[dem]\ndt = 1e-4\n"), Catch::Contains("dem.dt") && Catch::Contains("t_c,min/10"));
+  std::string too_dense = kBase;
+  too_dense.replace(too_dense.find("0.41"), 4, "0.55");
+  CHECK_THROWS_WITH(parse(too_dense), Catch::Contains("0.85"));
+  std::string both = kBase;
+  both.replace(both.find("area_fraction = 0.41"), 20, "area_fraction = 0.41\ncount = 10");
+  CHECK_THROWS_AS(parse(both), schema::InputError);
+  std::string no_nu = kBase;
+  no_nu.replace(no_nu.find("nu = 12.0"), 9, "nu = 0.0");
+  CHECK_THROWS_WITH(parse(no_nu), Catch::Contains("tray.nu"));
+  CHECK_THROWS_AS(parse(kBase + "[dem]\ninit = \"file\"\ninit_file = \"/nonexistent.csv\"\n"), schema::InputError);
+  CHECK_THROWS_AS(parse(kBase + "[dem]\ntypo_key = 1\n"), schema::InputError);
+  CHECK_THROWS_AS(parse("[tray]\nLx = 10.0\n"), schema::InputError);
+}
