@@ -56,6 +56,38 @@ void write_growth(const AnalysisResult& r, const std::string& path) {
   f.commit();
 }
 
+void fit_growth_models(AnalysisResult& r) {
+  for (int m = 1; m <= r.modes; ++m) {
+    std::vector<double> A(r.times.size());
+    for (std::size_t i = 0; i < r.times.size(); ++i) A[i] = r.amplitudes[i][m - 1];
+    r.logistic.push_back(fit_logistic(r.times, A));
+    r.linear.push_back(fit_linear_growth(r.times, A));
+  }
+}
+
+void write_growth_models(const AnalysisResult& r, const std::string& path) {
+  AtomicFile f(path);
+  f << "mode,logistic_ok,K,K_err,A0,A0_err,sigma,sigma_err,rms_log,linear_ok,a,a_err,b,b_err,r2\n";
+  for (int m = 1; m <= r.modes; ++m) {
+    const LogisticFit& l = r.logistic[m - 1];
+    const LinearGrowthFit& g = r.linear[m - 1];
+    f << m << "," << (l.ok ? 1 : 0) << ",";
+    if (l.ok)
+      f << num(l.K) << "," << num(l.K_err) << "," << num(l.A0) << "," << num(l.A0_err) << ","
+        << num(l.sigma) << "," << num(l.sigma_err) << "," << num(l.rms_log);
+    else
+      f << ",,,,,,";
+    f << "," << (g.ok ? 1 : 0) << ",";
+    if (g.ok)
+      f << num(g.a) << "," << num(g.a_err) << "," << num(g.b) << "," << num(g.b_err) << ","
+        << num(g.r2);
+    else
+      f << ",,,,";
+    f << "\n";
+  }
+  f.commit();
+}
+
 void set_dominant(AnalysisResult& r) {
   r.dominant_mode = dominant_mode(r.fits);
   r.final_largest_mode = dominant_mode_final(r.amplitudes);
@@ -134,6 +166,7 @@ AnalysisResult analyze_frames(const std::vector<Configuration>& frames, const An
   }
   r.fits = fit_modes(r.times, r.amplitudes, r.L, p);
   set_dominant(r);
+  fit_growth_models(r);
 
   PhaseParams pp = p.phase;
   pp.heavy_species = p.heavy_species;
@@ -156,9 +189,11 @@ AnalysisResult analyze_frames(const std::vector<Configuration>& frames, const An
   const std::string modes = join(out_dir, "modes.csv"), growth = join(out_dir, "growth.csv"),
                     stripes = join(out_dir, "stripes.csv"),
                     spectrum = join(out_dir, "spectrum_final.csv"), gr = join(out_dir, "gr.csv"),
-                    iface = join(out_dir, "interface_final.csv");
+                    iface = join(out_dir, "interface_final.csv"),
+                    models = join(out_dir, "growth_models.csv");
   write_modes(r, modes);
   write_growth(r, growth);
+  write_growth_models(r, models);
   {
     AtomicFile f(stripes);
     f << "t,lambda_peak,lambda_mean,contrast\n";
@@ -189,7 +224,7 @@ AnalysisResult analyze_frames(const std::vector<Configuration>& frames, const An
         << "," << r.final_crossings[i] << "\n";
     f.commit();
   }
-  r.files = {modes, growth, stripes, spectrum, gr, iface};
+  r.files = {modes, growth, models, stripes, spectrum, gr, iface};
   return r;
 }
 
@@ -216,12 +251,15 @@ AnalysisResult analyze_curves(const std::vector<double>& t, const std::vector<st
   r.final_h = resample_periodic(x.back(), h.back(), L, p.curve_points);
   r.fits = fit_modes(r.times, r.amplitudes, L, p);
   set_dominant(r);
+  fit_growth_models(r);
   if (out_dir.empty()) return r;
   const std::string modes = join(out_dir, prefix + "modes.csv"),
-                    growth = join(out_dir, prefix + "growth.csv");
+                    growth = join(out_dir, prefix + "growth.csv"),
+                    models = join(out_dir, prefix + "growth_models.csv");
   write_modes(r, modes);
   write_growth(r, growth);
-  r.files = {modes, growth};
+  write_growth_models(r, models);
+  r.files = {modes, growth, models};
   return r;
 }
 

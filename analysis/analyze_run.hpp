@@ -46,6 +46,10 @@ struct AnalysisResult {
   std::vector<double> times;                     // s, one per frame / curve
   std::vector<std::vector<double>> amplitudes;   // [frame][m - 1], cm
   std::vector<GrowthFit> fits;                   // one per mode, fits[m - 1].mode == m
+  // Whole-series descriptions of each mode (all samples): logistic growth to a plateau and
+  // linear growth, index m - 1; check .ok before use.
+  std::vector<LogisticFit> logistic;
+  std::vector<LinearGrowthFit> linear;
   int dominant_mode = 0;                         // fastest-growing fitted mode, 0 if none fitted
   bool dominant_ok = false;
   double dominant_k = 0.0, dominant_wavelength = 0.0, dominant_sigma = 0.0, dominant_sigma_err = 0.0;
@@ -64,14 +68,15 @@ struct AnalysisResult {
 // (mode, k, sigma, sigma_err, r2, t_begin, t_end, points, ok; numbers left empty for a failed
 // fit), stripes.csv (t, lambda_peak, lambda_mean, contrast; lambdas empty where the contrast is 0),
 // spectrum_final.csv (k, S), gr.csv (r, g, g_err) and interface_final.csv (x, h, mixing_width,
-// crossings), each through AtomicFile. out_dir = "" writes nothing.
+// crossings) and growth_models.csv (per mode the logistic K, A0, sigma and the linear a, b with
+// their errors over the whole series), each through AtomicFile. out_dir = "" writes nothing.
 AnalysisResult analyze_frames(const std::vector<Configuration>& frames, const AnalysisParams& params,
                               const std::string& out_dir);
 
 // The same mode analysis for model interfaces: curve s at time t[s] given as heights h[s] at
 // abscissae x[s] (any order, period L; resampled onto params.curve_points uniform points, so a
-// curve that folds over in x is not meaningful here). Writes <prefix>modes.csv and
-// <prefix>growth.csv when out_dir is not empty.
+// curve that folds over in x is not meaningful here). Writes <prefix>modes.csv,
+// <prefix>growth.csv and <prefix>growth_models.csv when out_dir is not empty.
 AnalysisResult analyze_curves(const std::vector<double>& t, const std::vector<std::vector<double>>& x,
                               const std::vector<std::vector<double>>& h, double L,
                               const AnalysisParams& params, const std::string& out_dir,

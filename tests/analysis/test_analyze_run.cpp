@@ -62,8 +62,12 @@ TEST_CASE("analyze_frames: growing interface, files and dominant mode", "[analyz
   CHECK(r.stripes.front().contrast == 0.0);
   CHECK_FALSE(r.stripes.front().ok);
 
+  // The logistic description of the dominant mode sees the 4 cm plateau.
+  REQUIRE(r.logistic.size() == 6);
+  REQUIRE(r.logistic[m - 1].ok);
+  CHECK(r.logistic[m - 1].K == Approx(4.0).margin(0.5));
   for (const char* name : {"modes.csv", "growth.csv", "stripes.csv", "spectrum_final.csv", "gr.csv",
-                           "interface_final.csv"})
+                           "interface_final.csv", "growth_models.csv"})
     CHECK(fs::exists(dir / name));
   const auto modes = lines((dir / "modes.csv").string());
   CHECK(modes.front() == "t,m1,m2,m3,m4,m5,m6");
@@ -71,7 +75,8 @@ TEST_CASE("analyze_frames: growing interface, files and dominant mode", "[analyz
   const auto growth = lines((dir / "growth.csv").string());
   CHECK(growth.front() == "mode,k,sigma,sigma_err,r2,t_begin,t_end,points,ok");
   CHECK(growth.size() == 7);
-  for (const auto& name : {"modes.csv", "growth.csv", "stripes.csv", "spectrum_final.csv", "gr.csv"})
+  for (const auto& name : {"modes.csv", "growth.csv", "stripes.csv", "spectrum_final.csv", "gr.csv",
+                           "growth_models.csv"})
     for (const auto& l : lines((dir / name).string())) {
       CHECK(l.find("nan") == std::string::npos);
       CHECK(l.find("inf") == std::string::npos);
