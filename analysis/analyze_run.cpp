@@ -48,8 +48,8 @@ void write_growth(const AnalysisResult& r, const std::string& path) {
   for (const auto& g : r.fits) {
     f << g.mode << "," << num(g.k) << ",";
     if (g.ok)
-      f << num(g.sigma) << "," << num(g.sigma_err) << "," << num(g.r2) << "," << num(g.t_begin)
-        << "," << num(g.t_end) << "," << g.points << ",1\n";
+      f << num(g.sigma) << "," << num(g.sigma_err) << "," << num(g.r2) << "," << num(g.t_begin) << ","
+        << num(g.t_end) << "," << g.points << ",1\n";
     else
       f << ",,,,,0,0\n";
   }
@@ -73,14 +73,13 @@ void write_growth_models(const AnalysisResult& r, const std::string& path) {
     const LinearGrowthFit& g = r.linear[m - 1];
     f << m << "," << (l.ok ? 1 : 0) << ",";
     if (l.ok)
-      f << num(l.K) << "," << num(l.K_err) << "," << num(l.A0) << "," << num(l.A0_err) << ","
-        << num(l.sigma) << "," << num(l.sigma_err) << "," << num(l.rms_log);
+      f << num(l.K) << "," << num(l.K_err) << "," << num(l.A0) << "," << num(l.A0_err) << "," << num(l.sigma)
+        << "," << num(l.sigma_err) << "," << num(l.rms_log);
     else
       f << ",,,,,,";
     f << "," << (g.ok ? 1 : 0) << ",";
     if (g.ok)
-      f << num(g.a) << "," << num(g.a_err) << "," << num(g.b) << "," << num(g.b_err) << ","
-        << num(g.r2);
+      f << num(g.a) << "," << num(g.a_err) << "," << num(g.b) << "," << num(g.b_err) << "," << num(g.r2);
     else
       f << ",,,,";
     f << "\n";
@@ -115,8 +114,7 @@ std::vector<GrowthFit> fit_modes(const std::vector<double>& t,
   for (std::size_t m = 1; m <= M; ++m) {
     std::vector<double> A(t.size());
     for (std::size_t i = 0; i < t.size(); ++i) A[i] = amplitudes[i][m - 1];
-    GrowthFit g = p.window == "given" ? fit_exponential(t, A, p.t0, p.t1)
-                                      : fit_exponential_auto(t, A, crit);
+    GrowthFit g = p.window == "given" ? fit_exponential(t, A, p.t0, p.t1) : fit_exponential_auto(t, A, crit);
     g.mode = static_cast<int>(m);
     g.k = 2.0 * kPi * static_cast<double>(m) / L;
     fits.push_back(g);
@@ -141,8 +139,8 @@ AnalysisResult analyze_frames(const std::vector<Configuration>& frames, const An
     if (!fft) {
       if (p.modes > field.nx / 2)
         throw std::invalid_argument("analysis: modes = " + std::to_string(p.modes) +
-                                    " exceeds half the number of columns (" +
-                                    std::to_string(field.nx / 2) + "); use a smaller cell");
+                                    " exceeds half the number of columns (" + std::to_string(field.nx / 2) +
+                                    "); use a smaller cell");
       fft = std::make_unique<RealFft>(field.nx);
     }
     r.times.push_back(c.time);
@@ -187,9 +185,8 @@ AnalysisResult analyze_frames(const std::vector<Configuration>& frames, const An
 
   if (out_dir.empty()) return r;
   const std::string modes = join(out_dir, "modes.csv"), growth = join(out_dir, "growth.csv"),
-                    stripes = join(out_dir, "stripes.csv"),
-                    spectrum = join(out_dir, "spectrum_final.csv"), gr = join(out_dir, "gr.csv"),
-                    iface = join(out_dir, "interface_final.csv"),
+                    stripes = join(out_dir, "stripes.csv"), spectrum = join(out_dir, "spectrum_final.csv"),
+                    gr = join(out_dir, "gr.csv"), iface = join(out_dir, "interface_final.csv"),
                     models = join(out_dir, "growth_models.csv");
   write_modes(r, modes);
   write_growth(r, growth);
@@ -198,8 +195,8 @@ AnalysisResult analyze_frames(const std::vector<Configuration>& frames, const An
     AtomicFile f(stripes);
     f << "t,lambda_peak,lambda_mean,contrast\n";
     for (const auto& s : r.stripes)
-      f << num(s.t) << "," << (s.ok ? num(s.lambda_peak) : "") << ","
-        << (s.ok ? num(s.lambda_mean) : "") << "," << num(s.contrast) << "\n";
+      f << num(s.t) << "," << (s.ok ? num(s.lambda_peak) : "") << "," << (s.ok ? num(s.lambda_mean) : "")
+        << "," << num(s.contrast) << "\n";
     f.commit();
   }
   {
@@ -220,8 +217,8 @@ AnalysisResult analyze_frames(const std::vector<Configuration>& frames, const An
     AtomicFile f(iface);
     f << "x,h,mixing_width,crossings\n";
     for (std::size_t i = 0; i < r.final_x.size(); ++i)
-      f << num(r.final_x[i]) << "," << num(r.final_h[i]) << "," << num(r.final_mixing_width[i])
-        << "," << r.final_crossings[i] << "\n";
+      f << num(r.final_x[i]) << "," << num(r.final_h[i]) << "," << num(r.final_mixing_width[i]) << ","
+        << r.final_crossings[i] << "\n";
     f.commit();
   }
   r.files = {modes, growth, models, stripes, spectrum, gr, iface};
@@ -229,9 +226,8 @@ AnalysisResult analyze_frames(const std::vector<Configuration>& frames, const An
 }
 
 AnalysisResult analyze_curves(const std::vector<double>& t, const std::vector<std::vector<double>>& x,
-                              const std::vector<std::vector<double>>& h, double L,
-                              const AnalysisParams& p, const std::string& out_dir,
-                              const std::string& prefix) {
+                              const std::vector<std::vector<double>>& h, double L, const AnalysisParams& p,
+                              const std::string& out_dir, const std::string& prefix) {
   if (t.size() != x.size() || t.size() != h.size() || t.empty())
     throw std::invalid_argument("analyze_curves: t, x and h must have the same, non-zero length");
   if (p.modes > p.curve_points / 2)
@@ -243,8 +239,7 @@ AnalysisResult analyze_curves(const std::vector<double>& t, const std::vector<st
   for (std::size_t s = 0; s < t.size(); ++s) {
     if (s > 0 && t[s] < t[s - 1]) throw std::invalid_argument("analyze_curves: times out of order");
     r.times.push_back(t[s]);
-    r.amplitudes.push_back(
-        mode_amplitudes(fft, resample_periodic(x[s], h[s], L, p.curve_points), p.modes));
+    r.amplitudes.push_back(mode_amplitudes(fft, resample_periodic(x[s], h[s], L, p.curve_points), p.modes));
   }
   r.final_x.resize(p.curve_points);
   for (int j = 0; j < p.curve_points; ++j) r.final_x[j] = j * L / p.curve_points;

@@ -15,20 +15,20 @@
 namespace granmix {
 
 struct AnalysisParams {
-  int heavy_species = 0;     // species index whose fraction is coarse-grained
-  bool heavy_below = true;   // heavy grains start at y = 0
-  int modes = 8;             // M, modes m = 1..M of h(x)
-  double kernel_width = 1.0; // cm, Gaussian standard deviation of the coarse-graining
-  double cell = 0.5;         // cm, grid cell
+  int heavy_species = 0;        // species index whose fraction is coarse-grained
+  bool heavy_below = true;      // heavy grains start at y = 0
+  int modes = 8;                // M, modes m = 1..M of h(x)
+  double kernel_width = 1.0;    // cm, Gaussian standard deviation of the coarse-graining
+  double cell = 0.5;            // cm, grid cell
   std::string window = "auto";  // "auto" or "given" (then t0, t1)
   double t0 = 0.0, t1 = 0.0;    // s, the given fit window
   double fit_tolerance = 0.1;   // max |log residual| in the automatic window
   int fit_min_points = 6;
-  double fit_min_rise = 1.0;    // the window must grow by at least e^fit_min_rise
-  double gr_r_max = 5.0;        // cm
-  double gr_bin = 0.05;         // cm
-  int gr_species = 0;           // species of g(r), psi6 and the crystal criterion
-  int curve_points = 256;       // uniform samples for model curves (analyze_curves)
+  double fit_min_rise = 1.0;  // the window must grow by at least e^fit_min_rise
+  double gr_r_max = 5.0;      // cm
+  double gr_bin = 0.05;       // cm
+  int gr_species = 0;         // species of g(r), psi6 and the crystal criterion
+  int curve_points = 256;     // uniform samples for model curves (analyze_curves)
   // Thresholds of the phase classification; its species, kernel, cell and g(r) fields are
   // overwritten from the fields above by analyze_frames.
   PhaseParams phase;
@@ -42,26 +42,26 @@ struct StripeRow {
 
 struct AnalysisResult {
   int modes = 0;
-  double L = 0.0;                                // cm, period of h(x)
-  std::vector<double> times;                     // s, one per frame / curve
-  std::vector<std::vector<double>> amplitudes;   // [frame][m - 1], cm
-  std::vector<GrowthFit> fits;                   // one per mode, fits[m - 1].mode == m
+  double L = 0.0;                               // cm, period of h(x)
+  std::vector<double> times;                    // s, one per frame / curve
+  std::vector<std::vector<double>> amplitudes;  // [frame][m - 1], cm
+  std::vector<GrowthFit> fits;                  // one per mode, fits[m - 1].mode == m
   // Whole-series descriptions of each mode (all samples): logistic growth to a plateau and
   // linear growth, index m - 1; check .ok before use.
   std::vector<LogisticFit> logistic;
   std::vector<LinearGrowthFit> linear;
-  int dominant_mode = 0;                         // fastest-growing fitted mode, 0 if none fitted
+  int dominant_mode = 0;  // fastest-growing fitted mode, 0 if none fitted
   bool dominant_ok = false;
   double dominant_k = 0.0, dominant_wavelength = 0.0, dominant_sigma = 0.0, dominant_sigma_err = 0.0;
-  int final_largest_mode = 0;                    // largest |h_m| in the last frame
-  std::vector<StripeRow> stripes;                // per frame
-  std::vector<double> spectrum_k, spectrum_S;    // final stripe spectrum
-  std::vector<double> gr_r, gr_g;                // over the final frames
+  int final_largest_mode = 0;                                // largest |h_m| in the last frame
+  std::vector<StripeRow> stripes;                            // per frame
+  std::vector<double> spectrum_k, spectrum_S;                // final stripe spectrum
+  std::vector<double> gr_r, gr_g;                            // over the final frames
   std::vector<double> final_x, final_h, final_mixing_width;  // last interface (cm)
   std::vector<int> final_crossings;
   bool has_phase = false;
   PhaseResult phase;
-  std::vector<std::string> files;                // paths written
+  std::vector<std::string> files;  // paths written
 };
 
 // frames in time order, same tray; out_dir exists. Writes modes.csv (t, m1..mM), growth.csv

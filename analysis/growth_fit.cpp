@@ -3,6 +3,13 @@
 // costs O(n^2) fits and the worst case O(n^3) residual evaluations (n = a few hundred frames).
 #include "analysis/growth_fit.hpp"
 
+#include <gsl/gsl_blas.h>
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_fit.h>
+#include <gsl/gsl_matrix.h>
+#include <gsl/gsl_multifit_nlinear.h>
+#include <gsl/gsl_vector.h>
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -10,13 +17,6 @@
 #include <memory>
 #include <mutex>
 #include <stdexcept>
-
-#include <gsl/gsl_blas.h>
-#include <gsl/gsl_errno.h>
-#include <gsl/gsl_fit.h>
-#include <gsl/gsl_matrix.h>
-#include <gsl/gsl_multifit_nlinear.h>
-#include <gsl/gsl_vector.h>
 
 namespace granmix {
 namespace {
@@ -72,8 +72,8 @@ void check_series(const std::vector<double>& t, const std::vector<double>& A, co
 }
 
 // Runs of consecutive samples with A > 0 and finite values, as (t, log A).
-std::vector<std::pair<std::vector<double>, std::vector<double>>> positive_runs(
-    const std::vector<double>& t, const std::vector<double>& A) {
+std::vector<std::pair<std::vector<double>, std::vector<double>>> positive_runs(const std::vector<double>& t,
+                                                                               const std::vector<double>& A) {
   std::vector<std::pair<std::vector<double>, std::vector<double>>> runs(1);
   for (std::size_t i = 0; i < t.size(); ++i) {
     if (A[i] > 0.0 && std::isfinite(A[i]) && std::isfinite(t[i])) {
@@ -150,8 +150,7 @@ NlResult nonlinear_least_squares(const Model& model, const std::vector<double>& 
     return r;
   }
   int info = 0;
-  const int status = gsl_multifit_nlinear_driver(500, 1e-10, 1e-10, 1e-12, nullptr, nullptr, &info,
-                                                 w.get());
+  const int status = gsl_multifit_nlinear_driver(500, 1e-10, 1e-10, 1e-12, nullptr, nullptr, &info, w.get());
   r.iterations = static_cast<int>(gsl_multifit_nlinear_niter(w.get()));
   if (status != GSL_SUCCESS) {
     r.message = std::string("GSL: ") + gsl_strerror(status);
@@ -177,8 +176,7 @@ NlResult nonlinear_least_squares(const Model& model, const std::vector<double>& 
 
 }  // namespace
 
-GrowthFit fit_exponential(const std::vector<double>& t, const std::vector<double>& A, double t0,
-                          double t1) {
+GrowthFit fit_exponential(const std::vector<double>& t, const std::vector<double>& A, double t0, double t1) {
   check_series(t, A, "fit_exponential");
   std::vector<double> tw, yw;
   for (std::size_t i = 0; i < t.size(); ++i)
@@ -241,8 +239,8 @@ GrowthFit fit_exponential_auto(const std::vector<double>& t, const std::vector<d
     }
   }
   GrowthFit g;
-  g.message = "no stretch of at least " + std::to_string(min_n) +
-              " samples grows exponentially within the tolerance";
+  g.message =
+      "no stretch of at least " + std::to_string(min_n) + " samples grows exponentially within the tolerance";
   return g;
 }
 
@@ -294,8 +292,8 @@ LogisticFit fit_logistic(const std::vector<double>& t, const std::vector<double>
   out.sigma = r.p[2];
   out.sigma_err = r.err[2];
   out.rms_log = std::sqrt(r.chi2 / tt.size());
-  out.ok = std::isfinite(out.K) && std::isfinite(out.A0) && std::isfinite(out.K_err) &&
-           std::isfinite(out.A0_err);
+  out.ok =
+      std::isfinite(out.K) && std::isfinite(out.A0) && std::isfinite(out.K_err) && std::isfinite(out.A0_err);
   if (!out.ok) out.message = "fit produced non-finite parameters";
   return out;
 }

@@ -32,8 +32,7 @@ struct WindowCriteria {
 };
 
 // Exponential fit over the samples with t0 <= t <= t1 (samples with A <= 0 are skipped).
-GrowthFit fit_exponential(const std::vector<double>& t, const std::vector<double>& A, double t0,
-                          double t1);
+GrowthFit fit_exponential(const std::vector<double>& t, const std::vector<double>& A, double t0, double t1);
 // Exponential fit over the automatically found window.
 GrowthFit fit_exponential_auto(const std::vector<double>& t, const std::vector<double>& A,
                                const WindowCriteria& criteria = {});
@@ -47,7 +46,7 @@ struct LogisticFit {
   double rms_log = 0.0;                 // rms of log A - log model
   int iterations = 0;
   std::string message;
-  double operator()(double t) const;    // the fitted curve
+  double operator()(double t) const;  // the fitted curve
 };
 // Fitted in log space (residuals log A_i - log A(t_i), i.e. relative errors), so decades of
 // growth weigh equally; samples with A <= 0 are skipped.

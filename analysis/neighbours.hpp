@@ -51,8 +51,7 @@ void for_each_pair(const Configuration& c, const std::vector<int>& ids, double r
         if (ny >= ncy) continue;
         const int nx = (cx + s[0] + ncx) % ncx;
         for (int i = h; i >= 0; i = next[i])
-          for (int j = head[static_cast<std::size_t>(ny) * ncx + nx]; j >= 0; j = next[j])
-            visit(i, j);
+          for (int j = head[static_cast<std::size_t>(ny) * ncx + nx]; j >= 0; j = next[j]) visit(i, j);
       }
     }
 }

@@ -3,11 +3,11 @@
 // only over the final frames.
 #include "analysis/phases.hpp"
 
+#include <gsl/gsl_fit.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-
-#include <gsl/gsl_fit.h>
 
 #include "analysis/neighbours.hpp"
 #include "continuum/coarse_grain.hpp"
@@ -81,8 +81,7 @@ StationarityResult stationarity(const std::vector<double>& t, const std::vector<
     }
   if (static_cast<int>(tw.size()) < std::max(3, p.drift_min_frames)) return r;
   double a, b, c00, c01, c11, sumsq;
-  if (gsl_fit_linear(tw.data(), 1, vw.data(), 1, tw.size(), &a, &b, &c00, &c01, &c11, &sumsq) != 0)
-    return r;
+  if (gsl_fit_linear(tw.data(), 1, vw.data(), 1, tw.size(), &a, &b, &c00, &c01, &c11, &sumsq) != 0) return r;
   r.tested = true;
   r.t_begin = tw.front();
   r.t_end = tw.back();
@@ -147,8 +146,7 @@ PhaseResult classify_run(const std::vector<Configuration>& frames, const PhasePa
   out.gr = rdf.result();
   out.structure = classify_structure(out.gr, p.gr_min_prominence);
   out.crystal = out.structure.crystal;
-  out.stripes = out.final_state.contrast >= p.contrast_min &&
-                out.final_state.order >= p.segregation_min;
+  out.stripes = out.final_state.contrast >= p.contrast_min && out.final_state.order >= p.segregation_min;
   out.drift = stationarity(out.times, out.order, p);
   if (out.drift.tested && !out.drift.stationary)
     out.label = "glassy";
@@ -163,12 +161,11 @@ PhaseResult classify_run(const std::vector<Configuration>& frames, const PhasePa
 
 std::vector<std::pair<std::string, double>> phase_numbers(const PhaseResult& r) {
   const auto& f = r.final_state;
-  std::vector<std::pair<std::string, double>> v = {
-      {"segregation_order", f.order},
-      {"like_fraction", f.like_fraction},
-      {"random_like_fraction", f.random_like_fraction},
-      {"contrast", f.contrast},
-      {"contrast_raw", f.contrast_raw}};
+  std::vector<std::pair<std::string, double>> v = {{"segregation_order", f.order},
+                                                   {"like_fraction", f.like_fraction},
+                                                   {"random_like_fraction", f.random_like_fraction},
+                                                   {"contrast", f.contrast},
+                                                   {"contrast_raw", f.contrast_raw}};
   if (f.lambda_ok) {
     v.emplace_back("lambda_peak", f.lambda_peak);
     v.emplace_back("lambda_mean", f.lambda_mean);

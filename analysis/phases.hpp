@@ -19,36 +19,36 @@
 namespace granmix {
 
 struct PhaseParams {
-  int heavy_species = 0;          // species whose stripes are measured
-  int crystal_species = 0;        // species whose g(r) decides fluid / crystal (paper: large)
-  double kernel_width = 1.0;      // cm, 1D kernel of the stripe profile
-  double cell = 0.5;              // cm, profile grid spacing
-  double neighbour_factor = 1.2;  // touching pairs: r < factor (R_i + R_j)
-  double final_fraction = 0.1;    // the final state averages the last fraction of frames (>= 1)
-  double contrast_min = 0.35;     // stripes need C >= contrast_min ...
-  double segregation_min = 0.2;   // ... and Phi >= segregation_min
+  int heavy_species = 0;                 // species whose stripes are measured
+  int crystal_species = 0;               // species whose g(r) decides fluid / crystal (paper: large)
+  double kernel_width = 1.0;             // cm, 1D kernel of the stripe profile
+  double cell = 0.5;                     // cm, profile grid spacing
+  double neighbour_factor = 1.2;         // touching pairs: r < factor (R_i + R_j)
+  double final_fraction = 0.1;           // the final state averages the last fraction of frames (>= 1)
+  double contrast_min = 0.35;            // stripes need C >= contrast_min ...
+  double segregation_min = 0.2;          // ... and Phi >= segregation_min
   double gr_r_max = 5.0, gr_bin = 0.05;  // cm
   double gr_min_prominence = 0.1;
-  double psi6_cutoff = 1.3;       // in units of D
+  double psi6_cutoff = 1.3;         // in units of D
   double drift_window = 1.0 / 3.0;  // last fraction of the run tested for drift
   double drift_sigmas = 3.0;
   double drift_noise_factor = 1.0;
-  int drift_min_frames = 6;       // fewer frames in the window: stationarity not tested
+  int drift_min_frames = 6;  // fewer frames in the window: stationarity not tested
 };
 
 struct SegregationMeasure {
   double like_fraction = 0.0, random_like_fraction = 0.0;
-  double order = 0.0;         // Phi
-  int pairs = 0;              // touching pairs counted
-  double contrast_raw = 0.0;  // sqrt(var c / (cbar (1 - cbar))), noise included
-  double contrast = 0.0;      // C, noise removed
+  double order = 0.0;                           // Phi
+  int pairs = 0;                                // touching pairs counted
+  double contrast_raw = 0.0;                    // sqrt(var c / (cbar (1 - cbar))), noise included
+  double contrast = 0.0;                        // C, noise removed
   double lambda_peak = 0.0, lambda_mean = 0.0;  // cm, from the stripe spectrum (0 if flat)
   bool lambda_ok = false;
 };
 SegregationMeasure segregation(const Configuration& config, const PhaseParams& params);
 
 struct StationarityResult {
-  bool tested = false;     // enough frames in the window
+  bool tested = false;  // enough frames in the window
   bool stationary = true;
   double slope = 0.0, slope_err = 0.0;  // per s
   double drift = 0.0;                   // |slope| * window duration
@@ -69,7 +69,7 @@ struct PhaseResult {
   StationarityResult drift;        // of Phi
   StructureResult structure;       // from g(r) of the crystal species over the final frames
   RadialDistribution gr;
-  Psi6 psi6;                       // averaged over the final frames
+  Psi6 psi6;                                   // averaged over the final frames
   std::vector<double> times, order, contrast;  // per frame
 };
 

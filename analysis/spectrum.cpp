@@ -3,6 +3,8 @@
 // distinct plans may run concurrently.
 #include "analysis/spectrum.hpp"
 
+#include <fftw3.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -10,8 +12,6 @@
 #include <numeric>
 #include <stdexcept>
 #include <string>
-
-#include <fftw3.h>
 
 namespace granmix {
 namespace {
@@ -33,8 +33,7 @@ RealFft::RealFft(int n) : n_(n), impl_(std::make_unique<Impl>()) {
   std::lock_guard<std::mutex> lock(planner_mutex());
   impl_->in = fftw_alloc_real(static_cast<std::size_t>(n));
   impl_->out = fftw_alloc_complex(static_cast<std::size_t>(n / 2 + 1));
-  if (impl_->in && impl_->out)
-    impl_->plan = fftw_plan_dft_r2c_1d(n, impl_->in, impl_->out, FFTW_ESTIMATE);
+  if (impl_->in && impl_->out) impl_->plan = fftw_plan_dft_r2c_1d(n, impl_->in, impl_->out, FFTW_ESTIMATE);
   if (!impl_->plan) {
     if (impl_->in) fftw_free(impl_->in);
     if (impl_->out) fftw_free(impl_->out);
@@ -57,8 +56,7 @@ const std::vector<std::complex<double>>& RealFft::forward(const std::vector<doub
   std::copy(samples.begin(), samples.end(), impl_->in);
   fftw_execute(impl_->plan);
   const double norm = 1.0 / n_;
-  for (std::size_t m = 0; m < out_.size(); ++m)
-    out_[m] = {impl_->out[m][0] * norm, impl_->out[m][1] * norm};
+  for (std::size_t m = 0; m < out_.size(); ++m) out_[m] = {impl_->out[m][0] * norm, impl_->out[m][1] * norm};
   return out_;
 }
 
@@ -116,8 +114,7 @@ StripeSpectrum stripe_spectrum(const std::vector<double>& c, double L) {
   return s;
 }
 
-StructureFactor2D structure_factor_2d(const std::vector<double>& c, int nx, int ny, double Lx,
-                                      double Ly) {
+StructureFactor2D structure_factor_2d(const std::vector<double>& c, int nx, int ny, double Lx, double Ly) {
   if (nx < 2 || ny < 2 || c.size() != static_cast<std::size_t>(nx) * ny || !(Lx > 0) || !(Ly > 0))
     throw std::invalid_argument("structure_factor_2d: need an nx x ny field with nx, ny >= 2");
   StructureFactor2D out;
@@ -169,14 +166,13 @@ StructureFactor2D structure_factor_2d(const std::vector<double>& c, int nx, int 
   return out;
 }
 
-std::vector<double> resample_periodic(const std::vector<double>& x, const std::vector<double>& h,
-                                      double L, int n) {
+std::vector<double> resample_periodic(const std::vector<double>& x, const std::vector<double>& h, double L,
+                                      int n) {
   if (x.size() != h.size() || x.empty())
     throw std::invalid_argument("resample_periodic: x and h must be non-empty and of equal length");
   if (!(L > 0.0) || n < 1) throw std::invalid_argument("resample_periodic: need L > 0 and n >= 1");
   std::vector<std::pair<double, double>> pts(x.size());
-  for (std::size_t i = 0; i < x.size(); ++i)
-    pts[i] = {x[i] - std::floor(x[i] / L) * L, h[i]};
+  for (std::size_t i = 0; i < x.size(); ++i) pts[i] = {x[i] - std::floor(x[i] / L) * L, h[i]};
   std::sort(pts.begin(), pts.end());
   std::vector<double> out(static_cast<std::size_t>(n));
   const std::size_t np = pts.size();
@@ -190,8 +186,7 @@ std::vector<double> resample_periodic(const std::vector<double>& x, const std::v
     const auto& left = hi > 0 ? pts[hi - 1] : pts[np - 1];
     const double xl = hi > 0 ? left.first : left.first - L;
     const double span = xr - xl;
-    out[j] = span > 0.0 ? left.second + (right.second - left.second) * (xj - xl) / span
-                        : right.second;
+    out[j] = span > 0.0 ? left.second + (right.second - left.second) * (xj - xl) / span : right.second;
   }
   return out;
 }

@@ -57,17 +57,16 @@ StripeSpectrum stripe_spectrum(const std::vector<double>& c, double L);
 // the walls add weight near ky = 0; use it for the orientation and scale of patterns, not for
 // wall physics. One FFTW r2c 2D plan per call (a field of fixed size is transformed once).
 struct StructureFactor2D {
-  int nkx = 0, nky = 0;      // nkx = nx/2 + 1, nky = ny
-  std::vector<double> kx, ky;  // 1/cm
-  std::vector<double> S;       // [j * nkx + i]
+  int nkx = 0, nky = 0;                 // nkx = nx/2 + 1, nky = ny
+  std::vector<double> kx, ky;           // 1/cm
+  std::vector<double> S;                // [j * nkx + i]
   double peak_kx = 0.0, peak_ky = 0.0;  // position of the largest S away from k = 0
 };
-StructureFactor2D structure_factor_2d(const std::vector<double>& c, int nx, int ny, double Lx,
-                                      double Ly);
+StructureFactor2D structure_factor_2d(const std::vector<double>& c, int nx, int ny, double Lx, double Ly);
 
 // Resamples a periodic curve given at arbitrary abscissae x (any order, any period offset) onto
 // n uniform points x_j = j L / n by linear interpolation, for model curves that are not on a grid.
-std::vector<double> resample_periodic(const std::vector<double>& x, const std::vector<double>& h,
-                                      double L, int n);
+std::vector<double> resample_periodic(const std::vector<double>& x, const std::vector<double>& h, double L,
+                                      int n);
 
 }  // namespace granmix

@@ -23,16 +23,14 @@ double inside_fraction(double r, double y, double Ly) {
 
 RdfAccumulator::RdfAccumulator(int species, double r_max, double bin)
     : species_(species), r_max_(r_max), bin_(bin) {
-  if (!(bin > 0.0) || !(r_max > bin))
-    throw std::invalid_argument("RdfAccumulator: need 0 < bin < r_max");
+  if (!(bin > 0.0) || !(r_max > bin)) throw std::invalid_argument("RdfAccumulator: need 0 < bin < r_max");
   const std::size_t nb = static_cast<std::size_t>(std::ceil(r_max / bin));
   weighted_.assign(nb, 0.0);
   counts_.assign(nb, 0.0);
 }
 
 void RdfAccumulator::add(const Configuration& c) {
-  if (r_max_ > 0.5 * c.Lx)
-    throw std::invalid_argument("g(r): r_max must not exceed half the tray length");
+  if (r_max_ > 0.5 * c.Lx) throw std::invalid_argument("g(r): r_max must not exceed half the tray length");
   const auto ids = grains_of(c, species_);
   const double n = static_cast<double>(ids.size());
   ++frames_;
@@ -65,15 +63,13 @@ RadialDistribution RdfAccumulator::result() const {
     if (norm_ > 0.0) {
       out.g[b] = weighted_[b] / (norm_ * annulus);
       // An empty bin: the error of a count whose expectation would give g = 1.
-      out.g_err[b] = counts_[b] > 0.0 ? out.g[b] / std::sqrt(counts_[b])
-                                      : std::sqrt(2.0 / (norm_ * annulus));
+      out.g_err[b] = counts_[b] > 0.0 ? out.g[b] / std::sqrt(counts_[b]) : std::sqrt(2.0 / (norm_ * annulus));
     }
   }
   return out;
 }
 
-RadialDistribution radial_distribution(const Configuration& config, int species, double r_max,
-                                       double bin) {
+RadialDistribution radial_distribution(const Configuration& config, int species, double r_max, double bin) {
   RdfAccumulator acc(species, r_max, bin);
   acc.add(config);
   return acc.result();
@@ -85,9 +81,10 @@ std::vector<Peak> find_peaks(const RadialDistribution& rdf, double min_prominenc
   if (n < 3) return peaks;
   // Running mean over +-0.05 D (at least one bin each side): narrower than the gap of 0.27 D
   // between the sqrt(3) D and 2D shells, wide enough to damp single-bin counting noise.
-  const std::size_t half = rdf.diameter > 0.0
-      ? std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(0.05 * rdf.diameter / rdf.bin)))
-      : 1;
+  const std::size_t half =
+      rdf.diameter > 0.0
+          ? std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(0.05 * rdf.diameter / rdf.bin)))
+          : 1;
   std::vector<double> s(n), e(n);
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t a = i >= half ? i - half : 0, b = std::min(n - 1, i + half);
@@ -159,8 +156,7 @@ Psi6 hexatic_order(const Configuration& c, int species, double cutoff) {
   return out;
 }
 
-StructureResult classify_structure(const RadialDistribution& rdf, double min_prominence,
-                                   double window) {
+StructureResult classify_structure(const RadialDistribution& rdf, double min_prominence, double window) {
   StructureResult out;
   out.diameter = rdf.diameter;
   out.peaks = find_peaks(rdf, min_prominence);

@@ -13,11 +13,11 @@
 namespace granmix {
 
 struct RadialDistribution {
-  std::vector<double> r;       // cm, bin centres
-  std::vector<double> g;       // dimensionless
-  std::vector<double> g_err;   // Poisson error of each bin, g / sqrt(unordered pair count)
-  double bin = 0.0;            // cm
-  double diameter = 0.0;       // cm, mean diameter of the species
+  std::vector<double> r;      // cm, bin centres
+  std::vector<double> g;      // dimensionless
+  std::vector<double> g_err;  // Poisson error of each bin, g / sqrt(unordered pair count)
+  double bin = 0.0;           // cm
+  double diameter = 0.0;      // cm, mean diameter of the species
   int frames = 0;
 };
 
@@ -38,21 +38,19 @@ class RdfAccumulator {
   int frames_ = 0;
 };
 
-RadialDistribution radial_distribution(const Configuration& config, int species, double r_max,
-                                       double bin);
+RadialDistribution radial_distribution(const Configuration& config, int species, double r_max, double bin);
 
 struct Peak {
   double r = 0.0, height = 0.0, prominence = 0.0;
 };
 // Local maxima of g (after a running mean over +-0.05 D) whose local prominence (height above
-// the higher of its two bounding dips, each searched up to 0.3 D away) exceeds min_prominence and z times the combined
-// counting error of the peak and its dip.
-std::vector<Peak> find_peaks(const RadialDistribution& rdf, double min_prominence = 0.1,
-                             double z = 3.0);
+// the higher of its two bounding dips, each searched up to 0.3 D away) exceeds min_prominence and z times the
+// combined counting error of the peak and its dip.
+std::vector<Peak> find_peaks(const RadialDistribution& rdf, double min_prominence = 0.1, double z = 3.0);
 
 struct Psi6 {
-  double local = 0.0;   // mean over grains of |psi6_i|, counting grains with < 4 neighbours as 0
-  double global = 0.0;  // |mean over grains with >= 4 neighbours of psi6_i| (one-domain order)
+  double local = 0.0;             // mean over grains of |psi6_i|, counting grains with < 4 neighbours as 0
+  double global = 0.0;            // |mean over grains with >= 4 neighbours of psi6_i| (one-domain order)
   double ordered_fraction = 0.0;  // fraction of grains with >= 4 neighbours and |psi6_i| > 0.7
 };
 // Neighbours: same species, r < cutoff * D (D = the species' mean diameter; cutoff ~ 1.2-1.3,

@@ -55,8 +55,8 @@ AnalysisParams parse_analysis(Section& root, const std::vector<std::string>& spe
       } catch (const InputError&) {
         a.fail("window", "\"auto\" or [t0, t1] with 0 <= t0 < t1 (s)", "another value");
       }
-      if (w.size() != 2) a.fail("window", "\"auto\" or [t0, t1] (two times in s)",
-                                std::to_string(w.size()) + " numbers");
+      if (w.size() != 2)
+        a.fail("window", "\"auto\" or [t0, t1] (two times in s)", std::to_string(w.size()) + " numbers");
       if (!(w[1] > w[0])) a.fail("window", "[t0, t1] with t0 < t1", "t1 <= t0");
       p.window = "given";
       p.t0 = w[0];
@@ -76,9 +76,10 @@ AnalysisParams parse_analysis(Section& root, const std::vector<std::string>& spe
              std::to_string(p.gr_r_max));
     const long columns = std::max(1L, std::lround(tray_Lx / p.cell));
     if (p.modes > columns / 2)
-      a.fail("modes", "at most half the number of grid columns (round(Lx/cell)/2 = " +
-                          std::to_string(columns / 2) + ")",
-             std::to_string(p.modes));
+      a.fail(
+          "modes",
+          "at most half the number of grid columns (round(Lx/cell)/2 = " + std::to_string(columns / 2) + ")",
+          std::to_string(p.modes));
   }
   p.curve_points = static_cast<int>(a.integer("curve_points", p.curve_points, 4, 1 << 20));
   if (p.modes > p.curve_points / 2)

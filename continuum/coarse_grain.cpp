@@ -20,8 +20,7 @@ void check_inputs(const Configuration& config, int heavy_species, double kernel_
     throw std::invalid_argument("coarse_grain: tray size must be positive");
   if (!(kernel_width > 0.0)) throw std::invalid_argument("coarse_grain: kernel_width must be > 0");
   if (heavy_species < 0 ||
-      (!config.species_names.empty() &&
-       heavy_species >= static_cast<int>(config.species_names.size())))
+      (!config.species_names.empty() && heavy_species >= static_cast<int>(config.species_names.size())))
     throw std::invalid_argument("coarse_grain: heavy species " + std::to_string(heavy_species) +
                                 " is not a species of the configuration");
   if (config.y.size() != config.size() || config.radius.size() != config.size() ||
@@ -107,8 +106,7 @@ std::vector<double> stripe_profile(const ConcentrationField& field) {
   return c;
 }
 
-StripeProfile stripe_profile(const Configuration& config, int heavy_species, double kernel_width,
-                             int nx) {
+StripeProfile stripe_profile(const Configuration& config, int heavy_species, double kernel_width, int nx) {
   check_inputs(config, heavy_species, kernel_width);
   if (nx < 1) throw std::invalid_argument("stripe_profile: nx must be >= 1");
   StripeProfile p;

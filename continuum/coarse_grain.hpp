@@ -14,7 +14,7 @@ namespace granmix {
 struct ConcentrationField {
   double Lx = 0.0, Ly = 0.0;  // cm
   int nx = 0, ny = 0;
-  double time = 0.0;  // s, copied from the configuration
+  double time = 0.0;                   // s, copied from the configuration
   std::vector<double> heavy_fraction;  // dimensionless in [0, 1]; 0.5 where empty
   std::vector<double> density;         // total area fraction (grain area per tray area)
   std::vector<double> heavy_density;   // area fraction of the heavy species
@@ -45,11 +45,10 @@ std::vector<double> stripe_profile(const ConcentrationField& field);
 // (binomial noise of the weighted mean). Used to tell stripes from counting noise.
 struct StripeProfile {
   double Lx = 0.0;
-  std::vector<double> x, c;        // cm, fraction
-  std::vector<double> noise_var;   // expected variance of c(x_j) for a random mixture
-  double mean_fraction = 0.5;      // heavy area / total area of the whole tray
+  std::vector<double> x, c;       // cm, fraction
+  std::vector<double> noise_var;  // expected variance of c(x_j) for a random mixture
+  double mean_fraction = 0.5;     // heavy area / total area of the whole tray
 };
-StripeProfile stripe_profile(const Configuration& config, int heavy_species, double kernel_width,
-                             int nx);
+StripeProfile stripe_profile(const Configuration& config, int heavy_species, double kernel_width, int nx);
 
 }  // namespace granmix

@@ -10,8 +10,8 @@
 namespace granmix {
 
 struct MeasuredInterface {
-  double L = 0.0;     // cm, period in x (the tray length)
-  double time = 0.0;  // s
+  double L = 0.0;                    // cm, period in x (the tray length)
+  double time = 0.0;                 // s
   std::vector<double> x;             // cm, column centres (uniform grid)
   std::vector<double> h;             // cm, y of the interface
   std::vector<double> mixing_width;  // cm, last crossing - first crossing (0 for one crossing)

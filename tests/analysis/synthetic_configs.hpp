@@ -85,8 +85,7 @@ inline std::vector<Point> rsa_gas(double Lx, double Ly, double D, double phi, un
 
 // Species 0 ("b", heavy) where heavy(x, y) is true, species 1 ("s") elsewhere; all of diameter D.
 inline Configuration make_config(const std::vector<Point>& pts, double Lx, double Ly, double D,
-                                 const std::function<bool(double, double)>& heavy,
-                                 double time = 0.0) {
+                                 const std::function<bool(double, double)>& heavy, double time = 0.0) {
   Configuration c;
   c.time = time;
   c.Lx = Lx;

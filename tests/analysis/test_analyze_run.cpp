@@ -1,8 +1,7 @@
 // End-to-end analysis of synthetic runs: frames whose interface grows as a e^{sigma t} sin(k_m x)
 // and saturates, and model curves given as (t, x, h) arrays.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -33,8 +32,7 @@ TEST_CASE("analyze_frames: growing interface, files and dominant mode", "[analyz
     const double t = 0.25 * f;  // a = 0.05 e^{0.8 t} reaches the plateau 4 cm at t = 5.5
     const double a = std::min(4.0, 0.05 * std::exp(sigma * t));
     frames.push_back(testing::make_config(
-        pts, Lx, Ly, D,
-        [&](double x, double y) { return y < 8.0 + a * std::sin(2 * kPi * m * x / Lx); }, t));
+        pts, Lx, Ly, D, [&](double x, double y) { return y < 8.0 + a * std::sin(2 * kPi * m * x / Lx); }, t));
   }
   AnalysisParams p;
   p.modes = 6;
@@ -75,8 +73,8 @@ TEST_CASE("analyze_frames: growing interface, files and dominant mode", "[analyz
   const auto growth = lines((dir / "growth.csv").string());
   CHECK(growth.front() == "mode,k,sigma,sigma_err,r2,t_begin,t_end,points,ok");
   CHECK(growth.size() == 7);
-  for (const auto& name : {"modes.csv", "growth.csv", "stripes.csv", "spectrum_final.csv", "gr.csv",
-                           "growth_models.csv"})
+  for (const auto& name :
+       {"modes.csv", "growth.csv", "stripes.csv", "spectrum_final.csv", "gr.csv", "growth_models.csv"})
     for (const auto& l : lines((dir / name).string())) {
       CHECK(l.find("nan") == std::string::npos);
       CHECK(l.find("inf") == std::string::npos);

@@ -1,7 +1,6 @@
 // Growth fits on synthetic amplitudes with known rates: exponential growth to a plateau from
 // interfaces h = a e^{sigma t} sin(2 pi m x / L) + noise, logistic and linear growth.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <random>
 
@@ -14,8 +13,8 @@ constexpr double kPi = 3.14159265358979323846;
 
 // Mode amplitudes of h(x, t) = a(t) sin(2 pi m x / L) + N(0, noise), a(t) = a0 e^{sigma t} up to
 // t_sat, constant after (hard saturation).
-std::vector<std::vector<double>> synthetic_modes(const std::vector<double>& t, int m, double a0,
-                                                 double sigma, double t_sat, double noise, int M) {
+std::vector<std::vector<double>> synthetic_modes(const std::vector<double>& t, int m, double a0, double sigma,
+                                                 double t_sat, double noise, int M) {
   const int n = 128;
   const double L = 64.0;
   std::mt19937 rng(3);
@@ -149,5 +148,5 @@ TEST_CASE("long series are searched decimated and fitted in full", "[growth]") {
   REQUIRE(g.ok);
   CHECK(g.sigma == Approx(0.9).epsilon(1e-3));  // exact exponential up to the kink
   CHECK(g.t_end <= 6.0 + 0.035);                // one decimated step (7 samples) past the kink
-  CHECK(g.points > 1000);                        // the final fit uses every sample
+  CHECK(g.points > 1000);                       // the final fit uses every sample
 }

@@ -2,7 +2,6 @@
 // packing in stripes (stripes-fluid), crystalline stripes (stripes-crystal) and an order parameter
 // still drifting at the end of the run (glassy).
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <random>
 
@@ -69,7 +68,7 @@ TEST_CASE("bands parallel to the drive are segregated but not stripes", "[phases
                                 [](double, double y) { return y < 8.0; });
   const auto r = classify_run({c}, params());
   CHECK(r.label == "bands-fluid");
-  CHECK(r.final_state.order > 0.6);    // only the pairs across y = 8 are unlike
+  CHECK(r.final_state.order > 0.6);     // only the pairs across y = 8 are unlike
   CHECK(r.final_state.contrast < 0.1);  // c(x) = 1/2 in every column
 }
 
@@ -102,8 +101,7 @@ TEST_CASE("classify_run labels a run whose segregation still grows as glassy", "
     const double order = 0.05 + 0.07 * f;  // probability to be placed by the stripe rule
     frames.push_back(testing::make_config(
         pts, Lx, Ly, D,
-        [&](double x, double) { return u(rng) < order ? in_stripe(x, lambda) : u(rng) < 0.5; },
-        1.0 * f));
+        [&](double x, double) { return u(rng) < order ? in_stripe(x, lambda) : u(rng) < 0.5; }, 1.0 * f));
   }
   PhaseParams p = params();
   p.drift_min_frames = 4;

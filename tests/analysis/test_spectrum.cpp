@@ -1,7 +1,6 @@
 // Spectra: FFT normalisation on pure cosines, stripe wavelength from particles in stripes, and the
 // periodic resampling of model curves.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <random>
 

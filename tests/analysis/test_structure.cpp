@@ -1,7 +1,6 @@
 // g(r), its peaks, psi6 and the fluid / crystal criterion on a triangular lattice, a dilute
 // random gas, and an ideal gas (which tests the wall correction).
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <random>
 

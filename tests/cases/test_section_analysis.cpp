@@ -1,7 +1,6 @@
 // [analysis] parsing: defaults, species by name, the fit window as "auto" or [t0, t1], phase
 // thresholds, and InputErrors that name the key.
 #include <catch2/catch.hpp>
-
 #include <memory>
 
 #include "cases/section_analysis.hpp"

@@ -1,7 +1,6 @@
 // Coarse-grained fields: area conservation with mirrored walls and periodic x, heavy fraction in
 // segregated and empty regions, and the two stripe profiles.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "continuum/coarse_grain.hpp"
@@ -10,8 +9,8 @@ using namespace granmix;
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
-Configuration grains(const std::vector<double>& x, const std::vector<double>& y,
-                     const std::vector<int>& s, double Lx, double Ly, double R = 0.5) {
+Configuration grains(const std::vector<double>& x, const std::vector<double>& y, const std::vector<int>& s,
+                     double Lx, double Ly, double R = 0.5) {
   Configuration c;
   c.Lx = Lx;
   c.Ly = Ly;

@@ -1,7 +1,6 @@
 // Interface extraction from a segregated configuration with a known sinusoidal boundary, from
 // either side, and the mixing-zone width where columns cross 1/2 several times.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <random>
 
