@@ -7,6 +7,7 @@
 
 #include "analysis/phases.hpp"
 #include "analysis/synthetic_configs.hpp"
+#include "continuum/coarse_grain.hpp"
 
 using namespace granmix;
 
@@ -110,4 +111,29 @@ TEST_CASE("classify_run labels a run whose segregation still grows as glassy", "
   CHECK(r.drift.tested);
   CHECK(r.order.size() == 12);
   CHECK(r.order.back() > r.order.front());
+}
+
+TEST_CASE("the counting-noise model of the stripe profile matches random mixtures", "[phases]") {
+  // 20 random labellings (30 % heavy) of one packing: the column variance of c(x) should equal
+  // the predicted binomial noise. 20 x ~90 independent columns give a 3.3 % standard error on
+  // the variance; 10 % is 3 standard errors.
+  for (double phi : {0.1, 0.45}) {
+    const auto pts = testing::rsa_gas(320.0, 16.0, 1.0, phi, 5);
+    double var_sum = 0.0, noise_sum = 0.0;
+    for (unsigned seed = 1; seed <= 20; ++seed) {
+      std::mt19937 rng(seed);
+      std::bernoulli_distribution coin(0.3);
+      const auto c = testing::make_config(pts, 320.0, 16.0, 1.0, [&](double, double) { return coin(rng); });
+      const auto p = stripe_profile(c, 0, 1.0, 640);
+      double mean = 0.0, noise = 0.0, var = 0.0;
+      for (int j = 0; j < 640; ++j) {
+        mean += p.c[j] / 640;
+        noise += p.noise_var[j] / 640;
+      }
+      for (int j = 0; j < 640; ++j) var += (p.c[j] - mean) * (p.c[j] - mean) / 640;
+      var_sum += var;
+      noise_sum += noise;
+    }
+    CHECK(var_sum / noise_sum == Approx(1.0).epsilon(0.1));
+  }
 }
