@@ -69,7 +69,12 @@ int cli_main(int argc, char** argv) {
 #ifdef GRANMIX_HAVE_BENCH
   BenchOptions bench_opts;
   auto* bench = app.add_subcommand("bench", "Measure DEM throughput on the paper's Fig. 1a system");
-  add_bench_options(*bench, bench_opts);
+  bench->add_option("--particles", bench_opts.particles, "Disks (default: the paper's 5085; more = a longer tray)")
+      ->check(CLI::Range(std::int64_t{100}, std::int64_t{100000000}));
+  bench->add_option("--steps", bench_opts.steps, "Timed steps per run")->check(CLI::Range(std::int64_t{1}, std::int64_t{1000000000}));
+  bench->add_option("--threads", bench_opts.threads, "Threads (default: 1 and 2)")->check(CLI::Range(1, 1024));
+  bench->add_option("--repeats", bench_opts.repeats, "Runs per thread count (median reported)")->check(CLI::Range(1, 100));
+  bench->add_flag("--json", bench_opts.json, "JSON on stdout");
 #endif
 
   try {
