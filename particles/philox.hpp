@@ -37,6 +37,10 @@ struct Philox2x32 {
 inline double centred_uniform(std::uint32_t u) {
   return (static_cast<double>(static_cast<std::int32_t>(u)) + 0.5) * (1.0 / 4294967296.0);
 }
+// A 16-bit random value (0 … 65535) as a uniform number in (−1/2, 1/2), symmetric about 0.
+inline double centred_uniform16(std::uint32_t u) {
+  return (static_cast<double>(static_cast<std::int32_t>(u)) + 0.5) * (1.0 / 65536.0) - 0.5;
+}
 // A 32-bit random word as a uniform number in (0, 1].
 inline double open_uniform(std::uint32_t u) {
   return (static_cast<double>(u) + 1.0) * (1.0 / 4294967296.0);

@@ -42,6 +42,7 @@ struct Simulation::Impl {
 
   // Per particle, in the current cell-sorted order.
   std::vector<double> x, y, vx, vy, xref, yref, r, m, inv_m, c, b, s;
+  std::vector<std::uint32_t> rng_cache;  // second Philox word of an even step, used at the odd step
   std::vector<double> ky;  // y contact kick dt·F_y/m of this step (for the wall-hit correction), else 0
   std::vector<std::int32_t> id, sp;
   std::vector<double> beta;  // per species pair: γ_n m_red = beta·√m_red
@@ -58,6 +59,7 @@ struct Simulation::Impl {
   std::vector<std::int32_t> order;
   std::vector<double> scratch_d;
   std::vector<std::int32_t> scratch_i;
+  std::vector<std::uint32_t> scratch_u;
   Timings tm;
   std::string error;
 
@@ -65,13 +67,14 @@ struct Simulation::Impl {
   void setup_coefficients();
   void ensure_touch_capacity(std::size_t at_least = 0);
   void rebuild();
-  template <int N>
+  template <int N, bool Odd>
   int integrate(std::size_t a, std::size_t e, std::int64_t st);
+  void fill_rng_cache();
   int integrate_dispatch(std::size_t a, std::size_t e, std::int64_t st) {
     switch (noise) {
-      case kUniform: return integrate<kUniform>(a, e, st);
-      case kGaussian: return integrate<kGaussian>(a, e, st);
-      default: return integrate<kNoNoise>(a, e, st);
+      case kUniform: return (st & 1) ? integrate<kUniform, true>(a, e, st) : integrate<kUniform, false>(a, e, st);
+      case kGaussian: return integrate<kGaussian, false>(a, e, st);
+      default: return integrate<kNoNoise, false>(a, e, st);
     }
   }
   void scatter(std::size_t a, std::size_t e, double factor, int T, bool record);
@@ -158,6 +161,7 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
   nl.configure(Lx, Ly, dmax, skin);
   setup_coefficients();
   ky.assign(n, 0.0);
+  rng_cache.assign(n, 0u);
   flags.assign(static_cast<std::size_t>(nthreads) * kFlagStride, 0);
   touch.resize(nthreads);
   nl.pi.reserve(8 * n);
@@ -229,6 +233,9 @@ void Simulation::Impl::rebuild() {
   for (auto* v : {&x, &y, &vx, &vy, &r, &m, &inv_m, &c, &b, &s}) permute_d(*v);
   permute_i(id);
   permute_i(sp);
+  scratch_u.resize(n);
+  for (std::size_t k = 0; k < n; ++k) scratch_u[k] = rng_cache[order[k]];
+  rng_cache.swap(scratch_u);
   nl.build(x.data(), y.data(), r.data(), n);
   xref = x;
   yref = y;
@@ -237,12 +244,28 @@ void Simulation::Impl::rebuild() {
   tm.neighbour_s += omp_get_wtime() - tstart;
 }
 
-template <int N>
+// Uniform kicks use 16 bits per component: one Philox2x32 call (counter = id, step/2) serves an
+// even step (word 0) and the following odd step (word 1, cached), halving the generator cost.
+void Simulation::Impl::fill_rng_cache() {
+  rng_cache.assign(n, 0u);
+  if (noise != kUniform || (step & 1) == 0) return;
+  const std::uint64_t pair = static_cast<std::uint64_t>(step) >> 1;
+  const std::uint32_t key = Philox2x32::step_key(p.seed, pair), c1 = static_cast<std::uint32_t>(pair);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t o0, o1;
+    Philox2x32::generate(static_cast<std::uint32_t>(id[i]), c1, key, o0, o1);
+    rng_cache[i] = o1;
+  }
+}
+
+template <int N, bool Odd>
 int Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st) {
   // Drive at the centre of the OU sub-step (ou_split) or at t_n (leapfrog).
   const double vt = U * std::sin(omega * (time_at(st) + (verlet ? 0.0 : h)));
-  const std::uint32_t key = Philox2x32::step_key(p.seed, static_cast<std::uint64_t>(st));
-  const std::uint32_t c1 = static_cast<std::uint32_t>(st);
+  const std::uint64_t ctr = N == kUniform ? static_cast<std::uint64_t>(st) >> 1 : static_cast<std::uint64_t>(st);
+  const std::uint32_t key = Philox2x32::step_key(p.seed, ctr);
+  const std::uint32_t c1 = static_cast<std::uint32_t>(ctr);
+  std::uint32_t* __restrict RC = rng_cache.data();
   const double ho = verlet ? 0.0 : h, hn = verlet ? dt : h;
   const double thr = 0.25 * skin * skin;
   const double ly = Ly;
@@ -263,10 +286,16 @@ int Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st) {
   for (std::size_t i = a; i < e; ++i) {
     double n0 = 0, n1 = 0;
     if constexpr (N == kUniform) {
-      std::uint32_t o0, o1;
-      Philox2x32::generate(static_cast<std::uint32_t>(ID[i]), c1, key, o0, o1);
-      n0 = centred_uniform(o0);
-      n1 = centred_uniform(o1);
+      std::uint32_t w;
+      if constexpr (Odd) {
+        w = RC[i];
+      } else {
+        std::uint32_t o1;
+        Philox2x32::generate(static_cast<std::uint32_t>(ID[i]), c1, key, w, o1);
+        RC[i] = o1;
+      }
+      n0 = centred_uniform16(w & 0xFFFFu);
+      n1 = centred_uniform16(w >> 16);
     } else if constexpr (N == kGaussian) {
       std::uint32_t o0, o1;
       Philox2x32::generate(static_cast<std::uint32_t>(ID[i]), c1, key, o0, o1);
@@ -547,7 +576,9 @@ std::size_t Simulation::memory_bytes() const {
   for (const auto* v : {&S.x, &S.y, &S.vx, &S.vy, &S.xref, &S.yref, &S.r, &S.m, &S.inv_m, &S.c,
                         &S.b, &S.s, &S.scratch_d})
     bytes += v->capacity() * sizeof(double);
-  bytes += (S.id.capacity() + S.sp.capacity() + S.order.capacity() + S.scratch_i.capacity()) * 4;
+  bytes += (S.id.capacity() + S.sp.capacity() + S.order.capacity() + S.scratch_i.capacity() +
+            S.rng_cache.capacity() + S.scratch_u.capacity()) * 4;
+  bytes += S.ky.capacity() * sizeof(double);
   for (const auto& tb : S.touch)
     bytes += (tb.idx.capacity() + tb.i.capacity() + tb.j.capacity()) * 4 +
              (tb.fx.capacity() + tb.fy.capacity()) * 8;
@@ -671,6 +702,7 @@ void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
       throw CheckpointError("checkpoint: corrupt particle table");
   S.setup_coefficients();
   S.ky.assign(n, 0.0);
+  S.fill_rng_cache();
   S.nl.build(S.xref.data(), S.yref.data(), S.r.data(), n);
   const auto nt = rd.get<std::uint64_t>();
   if (nt > S.nl.size()) throw CheckpointError("checkpoint: corrupt contact table");

@@ -82,7 +82,7 @@ TEST_CASE("same seed, 1 and 2 threads: identical frames.xyz; grains stay in the 
 TEST_CASE("checkpoint save/load continues the trajectory bit for bit", "[checkpoint]") {
   DemParams p = dense_params();
   Simulation a(p);
-  a.advance(1500);
+  a.advance(1501);  // odd: the uniform kicks' cached second Philox word must be rebuilt on load
   std::stringstream ck;
   a.save_checkpoint(ck, 77);
   a.advance(1500);
@@ -92,7 +92,7 @@ TEST_CASE("checkpoint save/load continues the trajectory bit for bit", "[checkpo
     std::istringstream in(bytes);
     b.load_checkpoint(in, 77);
   }
-  CHECK(b.step() == 1500);
+  CHECK(b.step() == 1501);
   b.advance(1500);
   CHECK(same_state(a.configuration(), b.configuration()));
 
@@ -115,7 +115,7 @@ TEST_CASE("checkpoint save/load continues the trajectory bit for bit", "[checkpo
 
 TEST_CASE("run_dem: interrupted then resumed gives byte-identical outputs", "[checkpoint]") {
   DemParams p = dense_params();
-  p.snapshots = {0.0123};
+  p.snapshots = {0.012306};  // step 2051 (odd)
   p.checkpoint_every = 0.003;
   const fs::path d1 = fresh_dir("full"), d2 = fresh_dir("resumed");
   DemRunOptions o1;
