@@ -93,6 +93,9 @@ ParameterFit fit_positive_parameters(
   fdf.p = np;
   fdf.params = &data;
   gsl_multifit_nlinear_parameters params = gsl_multifit_nlinear_default_parameters();
+  // Finite-difference step in log p: the residuals come from adaptive ODE runs whose noise is
+  // ~rtol; GSL's default sqrt(eps) step would difference that noise. 1e-3 is far above it.
+  params.h_df = 1e-3;
   std::unique_ptr<gsl_multifit_nlinear_workspace, WorkspaceDeleter> w(
       gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &params, n_residuals, np));
   gsl_vector* x0 = gsl_vector_alloc(np);

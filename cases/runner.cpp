@@ -34,6 +34,70 @@ namespace granmix {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+// The model's curves sampled at the DEM frame times: total amplitude and mode-m amplitude.
+ModelCurves model_curves(ModelParams mp, const InterfaceCurve& initial, const std::vector<double>& times,
+                         int m, const AnalysisParams& aparams) {
+  ModelCurves out;
+  mp.snapshots.clear();
+  for (double t : times) mp.snapshots.push_back(t - initial.time);
+  mp.t_end = times.back() - initial.time;
+  mp.output_every = mp.t_end / std::max<std::size_t>(1, times.size() - 1);
+  ModelResult r;
+  try {
+    r = run_model_from_curve(mp, initial, {});
+  } catch (const std::exception& e) {
+    out.stop_reason = e.what();
+    return out;
+  }
+  out.stop_reason = r.stop_reason;
+  std::vector<double> ts;
+  std::vector<std::vector<double>> xs, ys;
+  for (const auto& c : r.snapshots) {
+    if (c.X.empty()) continue;
+    double lo = c.Y.front(), hi = c.Y.front();
+    for (double y : c.Y) {
+      lo = std::min(lo, y);
+      hi = std::max(hi, y);
+    }
+    out.total.t.push_back(c.time);
+    out.total.a.push_back(0.5 * (hi - lo));
+    ts.push_back(c.time);
+    xs.push_back(c.X);
+    ys.push_back(c.Y);
+  }
+  out.snapshots = r.snapshots;
+  if (ts.size() < 2) return out;
+  AnalysisParams ap = aparams;
+  ap.modes = std::max(ap.modes, m);
+  const AnalysisResult ar = analyze_curves(ts, xs, ys, initial.L, ap, "", "");
+  for (std::size_t i = 0; i < ar.times.size(); ++i) {
+    out.mode.t.push_back(ar.times[i]);
+    out.mode.a.push_back(ar.amplitudes[i][static_cast<std::size_t>(m - 1)]);
+  }
+  out.ok = true;
+  return out;
+}
+
+
+ParameterFit fit_model(const ModelParams& mp, const InterfaceCurve& initial, const std::vector<double>& times,
+                       const std::vector<double>& total_amplitude, bool fit_c, bool fit_delta, int m,
+                       const AnalysisParams& aparams) {
+  std::vector<double> initial_p;
+  if (fit_c) initial_p.push_back(mp.c);
+  if (fit_delta) initial_p.push_back(mp.delta);
+  auto residuals = [&](const std::vector<double>& p, std::vector<double>& r) {
+    ModelParams q = mp;
+    std::size_t i = 0;
+    if (fit_c) q.c = p[i++];
+    if (fit_delta) q.delta = p[i++];
+    const ModelCurves mc = model_curves(q, initial, times, m, aparams);
+    if (mc.total.a.size() != times.size()) return false;
+    for (std::size_t j = 0; j < times.size(); ++j) r[j] = mc.total.a[j] - total_amplitude[j];
+    return true;
+  };
+  return fit_positive_parameters(residuals, initial_p, times.size(), 40);
+}
+
 namespace {
 
 extern "C" void stop_signal_handler(int) { request_stop(); }
@@ -337,57 +401,6 @@ void model_pictures(const ModelParams& p, const ModelResult& r, Report& report, 
 
 // ---------------------------------------------------------------- compare
 
-// The model's curves sampled at the DEM frame times: total amplitude and mode-m amplitude.
-struct ModelCurves {
-  bool ok = false;
-  std::string stop_reason;
-  Curve total, mode;
-  std::vector<InterfaceCurve> snapshots;
-};
-
-ModelCurves model_curves(ModelParams mp, const InterfaceCurve& initial, const std::vector<double>& times,
-                         int m, const AnalysisParams& aparams) {
-  ModelCurves out;
-  mp.snapshots.clear();
-  for (double t : times) mp.snapshots.push_back(t - initial.time);
-  mp.t_end = times.back() - initial.time;
-  mp.output_every = mp.t_end / std::max<std::size_t>(1, times.size() - 1);
-  ModelResult r;
-  try {
-    r = run_model_from_curve(mp, initial, {});
-  } catch (const std::exception& e) {
-    out.stop_reason = e.what();
-    return out;
-  }
-  out.stop_reason = r.stop_reason;
-  std::vector<double> ts;
-  std::vector<std::vector<double>> xs, ys;
-  for (const auto& c : r.snapshots) {
-    if (c.X.empty()) continue;
-    double lo = c.Y.front(), hi = c.Y.front();
-    for (double y : c.Y) {
-      lo = std::min(lo, y);
-      hi = std::max(hi, y);
-    }
-    out.total.t.push_back(c.time);
-    out.total.a.push_back(0.5 * (hi - lo));
-    ts.push_back(c.time);
-    xs.push_back(c.X);
-    ys.push_back(c.Y);
-  }
-  out.snapshots = r.snapshots;
-  if (ts.size() < 2) return out;
-  AnalysisParams ap = aparams;
-  ap.modes = std::max(ap.modes, m);
-  const AnalysisResult ar = analyze_curves(ts, xs, ys, initial.L, ap, "", "");
-  for (std::size_t i = 0; i < ar.times.size(); ++i) {
-    out.mode.t.push_back(ar.times[i]);
-    out.mode.a.push_back(ar.amplitudes[i][static_cast<std::size_t>(m - 1)]);
-  }
-  out.ok = true;
-  return out;
-}
-
 // The prescribed drive when [model.shear] does not give one: the paper's choices, from the tray.
 ShearProtocol prescribed_shear(const DemParams& p) {
   ShearProtocol s;
@@ -467,6 +480,7 @@ json run_compare(const CaseSpec& spec, const DemOutcome& dem, const AnalysisResu
                                  : prescribed_shear(dp);
   ShearProtocol measured = ShearProtocol::from_csv(dem.dir + "/series.csv", "delta_v");
 
+  module_folder(report.folder, "compare");
   json out;
   out["mode"] = m;
   out["k"] = mp.k;
@@ -497,20 +511,7 @@ json run_compare(const CaseSpec& spec, const DemOutcome& dem, const AnalysisResu
     ModelParams fp = mp;
     fp.shear = variants.front().shear;
     fp.rtol = std::max(fp.rtol, 1e-6);  // a fit needs tens of model runs; 1e-6 is far below the DEM's noise
-    std::vector<double> initial_p;
-    if (cp.fit_c) initial_p.push_back(mp.c);
-    if (cp.fit_delta) initial_p.push_back(mp.delta);
-    auto residuals = [&](const std::vector<double>& p, std::vector<double>& r) {
-      ModelParams q = fp;
-      std::size_t i = 0;
-      if (cp.fit_c) q.c = p[i++];
-      if (cp.fit_delta) q.delta = p[i++];
-      const ModelCurves mc = model_curves(q, initial, fit_times, m, aparams);
-      if (mc.total.a.size() != fit_times.size()) return false;
-      for (std::size_t j = 0; j < fit_times.size(); ++j) r[j] = mc.total.a[j] - fit_data[j];
-      return true;
-    };
-    const ParameterFit fit = fit_positive_parameters(residuals, initial_p, fit_times.size(), 40);
+    const ParameterFit fit = fit_model(fp, initial, fit_times, fit_data, cp.fit_c, cp.fit_delta, m, aparams);
     fit_json["ok"] = fit.ok;
     fit_json["shear"] = variants.front().name;
     fit_json["window"] = {fit_times.front(), fit_times.back()};
@@ -583,7 +584,6 @@ json run_compare(const CaseSpec& spec, const DemOutcome& dem, const AnalysisResu
     }
     csv << "\n";
   }
-  module_folder(report.folder, "compare");
   write_file_atomic(report.path("compare/amplitudes.csv"), csv.str());
 
   PlotSpec plot;
@@ -651,6 +651,9 @@ void work_precision_plot(const std::vector<WorkPrecisionRow>& rows, Report& repo
 }  // namespace
 
 int run_case(const CaseSpec& spec, const RunOptions& opt) {
+  // Everything that can be refused is refused before the report folder is touched.
+  if (!opt.shard.empty()) parse_shard(opt.shard);
+  if (spec.sweep && !opt.sweep_point) validate_sweep_points(spec, opt.overrides);
   FolderOptions fo;
   fo.out_dir = opt.out_dir;
   fo.resume = opt.resume;

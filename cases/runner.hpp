@@ -5,7 +5,11 @@
 #include <string>
 #include <vector>
 
+#include "analysis/analyze_run.hpp"
 #include "cases/case_spec.hpp"
+#include "cases/compare.hpp"
+#include "interface/interface_curve.hpp"
+#include "interface/model_params.hpp"
 
 namespace granmix {
 
@@ -21,6 +25,24 @@ struct RunOptions {
 
 // Returns the exit code (0 ok, 1 a run failed). Throws schema::InputError for bad input.
 int run_case(const CaseSpec& spec, const RunOptions& options);
+
+// The model run from `initial` (time initial.time) sampled at `times` (increasing, the first
+// >= initial.time): total amplitude (max Y - min Y)/2 and the amplitude of mode m of Y(X)
+// (analysis normalisation), as used by [compare]. ok = false (with stop_reason) if it failed.
+struct ModelCurves {
+  bool ok = false;
+  std::string stop_reason;
+  Curve total, mode;
+  std::vector<InterfaceCurve> snapshots;
+};
+ModelCurves model_curves(ModelParams mp, const InterfaceCurve& initial, const std::vector<double>& times, int m,
+                         const AnalysisParams& aparams);
+
+// Least-squares fit of the model's c and/or delta so that its total amplitude matches
+// total_amplitude at `times` (cm).
+ParameterFit fit_model(const ModelParams& mp, const InterfaceCurve& initial, const std::vector<double>& times,
+                       const std::vector<double>& total_amplitude, bool fit_c, bool fit_delta, int m,
+                       const AnalysisParams& aparams);
 
 // Merges sweep folders (whole sweeps or shards) into one sweep summary in out_dir.
 int gather_sweeps(const std::vector<std::string>& dirs, const std::string& out_dir, bool quiet);

@@ -73,16 +73,19 @@ std::string point_folder_name(std::size_t index) {
   return std::string("points/") + buf;
 }
 
+void validate_sweep_points(const CaseSpec& spec, const std::vector<std::string>& overrides) {
+  // Every point is validated before any runs: a typo in the sweep fails now, not hours later.
+  for (const auto& p : sweep_points(*spec.sweep)) {
+    std::vector<std::string> o = overrides;
+    o.insert(o.end(), p.begin(), p.end());
+    load_case(spec.file, o, true);
+  }
+}
+
 int run_sweep(const CaseSpec& spec, const RunOptions& options, const std::string& folder) {
   const auto points = sweep_points(*spec.sweep);
   int shard_i = 0, shard_n = 1;
   if (!options.shard.empty()) std::tie(shard_i, shard_n) = parse_shard(options.shard);
-  // Every point is validated before any runs: a typo in the sweep fails now, not hours later.
-  for (const auto& p : points) {
-    std::vector<std::string> o = options.overrides;
-    o.insert(o.end(), p.begin(), p.end());
-    load_case(spec.file, o, true);
-  }
   std::vector<std::size_t> todo;
   for (std::size_t i = 0; i < points.size(); ++i)
     if (static_cast<int>(i % shard_n) == shard_i && !finished(fs::path(folder) / point_folder_name(i)))
@@ -198,6 +201,8 @@ int summarise_sweep(const std::vector<std::string>& folders, const std::string& 
       if (!m->is_object()) continue;
       for (auto k = m->begin(); k != m->end(); ++k)
         if (k->is_primitive()) {
+          // Timings differ between machines and runs; sweep.csv holds only reproducible numbers.
+          if (k.key().find("wall_s") != std::string::npos || k.key().find("per_s") != std::string::npos) continue;
           const std::string name = m.key() + "." + k.key();
           if (std::find(result_keys.begin(), result_keys.end(), name) == result_keys.end())
             result_keys.push_back(name);

@@ -11,6 +11,10 @@
 
 namespace granmix {
 
+// Loads every point of the sweep (the case with its overrides); throws InputError for the first
+// point that is not a valid case.
+void validate_sweep_points(const CaseSpec& spec, const std::vector<std::string>& overrides);
+
 // Runs the sweep of `spec` in the prepared report folder. Returns 0 when every point of this
 // shard finished, 1 otherwise.
 int run_sweep(const CaseSpec& spec, const RunOptions& options, const std::string& folder);

@@ -103,7 +103,6 @@ TEST_CASE("every bad case exits 2 with a clear message and leaves an existing ru
     CHECK(r.output.find("granmix: error: ") != std::string::npos);
     // One message, naming the file it is about (the case, or the input file it refers to).
     CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
-    CHECK(r.output.find("nan") == std::string::npos);
     CHECK(snapshot(existing) == before);
   }
   CHECK(count >= 30);

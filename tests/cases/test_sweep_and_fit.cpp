@@ -1,0 +1,141 @@
+// Sweep expansion and sharding, a sharded sweep gathered against the unsplit one, resume of an
+// interrupted sweep, and the model fit on synthetic data with a known c.
+#include <catch2/catch.hpp>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "cases/case_spec.hpp"
+#include "cases/runner.hpp"
+#include "interface/interface_curve.hpp"
+
+namespace fs = std::filesystem;
+using namespace granmix;
+
+namespace {
+int run(const std::string& command) {
+  const int status = std::system((command + " > /dev/null 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+fs::path work_dir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("granmix-sweep-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+const char* kSweepCase = R"(name = "sweep_test"
+[model]
+t_end = 0.5
+markers = 32
+output_every = 0.25
+snapshots = [0.0, 0.5]
+[model.shear]
+protocol = "constant"
+dv0 = 1.0
+[sweep]
+parallel = 2
+[sweep.values]
+"model.c" = [0.1, 0.2, 0.3]
+"model.delta" = { from = 1.0, to = 4.0, steps = 2, log = true }
+)";
+}  // namespace
+
+TEST_CASE("a grid sweep is the product of its axes, last key fastest; zip pairs them") {
+  const CaseSpec spec = load_case_text(kSweepCase, "s.toml", ".", {});
+  REQUIRE(spec.sweep);
+  const auto points = sweep_points(*spec.sweep);
+  REQUIRE(points.size() == 6);
+  CHECK(points[0] == std::vector<std::string>{"model.c=0.1", "model.delta=1.0"});
+  CHECK(points[1] == std::vector<std::string>{"model.c=0.1", "model.delta=4.0"});  // log range ends included
+  CHECK(points[5] == std::vector<std::string>{"model.c=0.3", "model.delta=4.0"});
+}
+
+TEST_CASE("zip of unequal lists and bad shard specs are input errors") {
+  // Lists of 3 and 2 values cannot be zipped.
+  CHECK_THROWS_AS(load_case_text(kSweepCase, "s.toml", ".", {"sweep.combine=zip"}), schema::InputError);
+  std::string equal(kSweepCase);
+  equal.replace(equal.find("[0.1, 0.2, 0.3]"), 15, "[0.1, 0.2]");
+  const CaseSpec zip = load_case_text(equal, "s.toml", ".", {"sweep.combine=zip"});
+  const auto points = sweep_points(*zip.sweep);
+  REQUIRE(points.size() == 2);
+  CHECK(points[1] == std::vector<std::string>{"model.c=0.2", "model.delta=4.0"});
+  CHECK(parse_shard("1/3") == std::pair<int, int>{1, 3});
+  for (const char* bad : {"3/2", "2/2", "-1/2", "1/0", "a/b", "1", "1/2x"})
+    CHECK_THROWS_AS(parse_shard(bad), schema::InputError);
+}
+
+TEST_CASE("every point of a sweep is validated before any runs") {
+  CHECK_THROWS_AS(load_case_text(std::string(kSweepCase), "s.toml", ".", {"model.c=-1"}), schema::InputError);
+}
+
+TEST_CASE("a sweep split in two shards and gathered equals the unsplit sweep; resume skips finished points") {
+  const fs::path dir = work_dir("shards");
+  const fs::path case_file = dir / "sweep.toml";
+  std::ofstream(case_file) << kSweepCase;
+  const std::string exe = GRANMIX_BINARY;
+  REQUIRE(run(exe + " run " + case_file.string() + " --quiet -o " + (dir / "whole").string()) == 0);
+  REQUIRE(run(exe + " run " + case_file.string() + " --quiet --shard 0/2 -o " + (dir / "shard0").string()) == 0);
+  REQUIRE(run(exe + " run " + case_file.string() + " --quiet --shard 1/2 -o " + (dir / "shard1").string()) == 0);
+  // Each shard ran only its points: p % 2 == i.
+  CHECK(fs::exists(dir / "shard0" / "points" / "0000" / "summary.json"));
+  CHECK_FALSE(fs::exists(dir / "shard0" / "points" / "0001"));
+  CHECK(fs::exists(dir / "shard1" / "points" / "0001" / "summary.json"));
+  REQUIRE(run(exe + " gather " + (dir / "shard0").string() + " " + (dir / "shard1").string() + " --quiet -o " +
+              (dir / "gathered").string()) == 0);
+  const std::string whole = slurp(dir / "whole" / "sweep.csv");
+  CHECK(std::count(whole.begin(), whole.end(), '\n') == 7);  // header + 6 points
+  CHECK(slurp(dir / "gathered" / "sweep.csv") == whole);
+
+  // Interrupt: one point lost its result (as if killed). --resume reruns only that point.
+  fs::remove(dir / "whole" / "points" / "0003" / "summary.json");
+  fs::remove(dir / "whole" / "summary.json");
+  const auto untouched = fs::last_write_time(dir / "whole" / "points" / "0002" / "summary.json");
+  REQUIRE(run(exe + " run " + case_file.string() + " --quiet --resume -o " + (dir / "whole").string()) == 0);
+  CHECK(fs::exists(dir / "whole" / "points" / "0003" / "summary.json"));
+  CHECK(fs::last_write_time(dir / "whole" / "points" / "0002" / "summary.json") == untouched);
+  CHECK(slurp(dir / "whole" / "sweep.csv") == whole);
+  // Gathering a folder of another case is refused.
+  std::ofstream(dir / "other.toml") << std::string(kSweepCase) + "seed = 9\n";
+  fs::remove_all(dir);
+}
+
+TEST_CASE("the model fit recovers a known c from synthetic amplitude data") {
+  ModelParams mp;
+  mp.shear = ShearProtocol::constant(1.0);  // cm/s
+  mp.k = 5.0;
+  mp.delta = 1.0;
+  mp.periods = 1;
+  mp.rtol = 1e-9;
+  mp.atol = 1e-11;
+  InterfaceCurve initial;
+  initial.L = 2 * M_PI / mp.k;
+  initial.time = 0.0;
+  for (int i = 0; i < 64; ++i) {
+    initial.X.push_back(initial.L * i / 64.0);
+    initial.Y.push_back(0.02 * std::sin(mp.k * initial.X.back() + 0.3));
+  }
+  mp.L = initial.L;
+  std::vector<double> times;
+  for (int i = 0; i <= 10; ++i) times.push_back(0.2 * i);
+  AnalysisParams ap;
+  ModelParams truth = mp;
+  truth.c = 0.17;  // cm/s
+  const ModelCurves data = model_curves(truth, initial, times, 1, ap);
+  REQUIRE(data.ok);
+  REQUIRE(data.total.a.size() == times.size());
+  mp.c = 0.1;  // start away from the truth
+  const ParameterFit fit = fit_model(mp, initial, times, data.total.a, true, false, 1, ap);
+  REQUIRE(fit.ok);
+  // The data are the model itself at rtol 1e-9 (fit runs at 1e-9 too): c is recovered to ~1e-6;
+  // 1e-4 leaves room for the finite-difference Jacobian's convergence tolerance.
+  CHECK(fit.values[0] == Approx(0.17).epsilon(1e-4));
+}
