@@ -44,6 +44,7 @@ struct Simulation::Impl {
   std::vector<double> x, y, vx, vy, xref, yref, r, m, inv_m, c, b, s;
   std::vector<std::uint32_t> rng_cache;  // second Philox word of an even step, used at the odd step
   std::vector<double> ky;  // y contact kick dt·F_y/m of this step (for the wall-hit correction), else 0
+  std::vector<double> y_start;  // y at the start of the step, valid for grains with a contact kick
   std::vector<std::int32_t> id, sp;
   std::vector<double> beta;  // per species pair: γ_n m_red = beta·√m_red
 
@@ -78,6 +79,7 @@ struct Simulation::Impl {
     }
   }
   void scatter(std::size_t a, std::size_t e, double factor, int T, bool record);
+  void wall_hit_correction(std::size_t a, std::size_t e, int T);
   void forces(int t, int T);
   void synced(std::vector<double>& svx, std::vector<double>& svy) const;
   double time_at(std::int64_t st) const { return t0 + static_cast<double>(st) * dt; }
@@ -161,6 +163,7 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
   nl.configure(Lx, Ly, dmax, skin);
   setup_coefficients();
   ky.assign(n, 0.0);
+  y_start.assign(n, 0.0);
   rng_cache.assign(n, 0u);
   flags.assign(static_cast<std::size_t>(nthreads) * kFlagStride, 0);
   touch.resize(nthreads);
@@ -309,18 +312,14 @@ int Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st) {
     double vyn = vyo * ci + S[i] * n1;
     const double xn = X[i] + ho * vxo + hn * vxn;
     double yn = Y[i] + ho * vyo + hn * vyn;
-    // Elastic hard walls by reflection: mirror the position, point v_y away from the wall. With a
-    // contact kick k = dt F_y/m acting, the flip at the fraction f of the step (linear path) adds
-    // k(1 − 2f) to the flipped velocity, as the exact solution for constant F does; without it a
-    // grain pressed on the wall gains or loses O(v F dt) energy per hit.
-    const double lo = R[i], hi = ly - R[i], y0 = Y[i], k = KY[i];
-    const double den = y0 - yn;
-    const double f_lo = std::min(std::max((y0 - lo) / (den > 0 ? den : 1.0), 0.0), 1.0);
-    const double f_hi = std::min(std::max((hi - y0) / (den < 0 ? -den : 1.0), 0.0), 1.0);
+    // Elastic hard walls by reflection: mirror the position, point v_y away from the wall. KY keeps
+    // the contact kick only for grains that were reflected (see wall_hit_correction).
+    const double lo = R[i], hi = ly - R[i];
     const double ay = std::fabs(vyn);
-    vyn = yn < lo ? ay + k * (1.0 - 2.0 * f_lo) : vyn;
-    vyn = yn > hi ? -ay + k * (1.0 - 2.0 * f_hi) : vyn;
-    KY[i] = 0.0;
+    const double kick = KY[i];
+    KY[i] = (yn < lo || yn > hi) ? kick : 0.0;  // (this form if-converts; named bools do not)
+    vyn = yn < lo ? ay : vyn;
+    vyn = yn > hi ? -ay : vyn;
     yn = std::max(yn, 2.0 * lo - yn);
     yn = std::min(yn, 2.0 * hi - yn);
     X[i] = xn;
@@ -342,13 +341,45 @@ void Simulation::Impl::scatter(std::size_t a, std::size_t e, double factor, int 
       if (i >= lo && i < hi) {
         vx[i] += factor * tb.fx[q] * inv_m[i];
         vy[i] += factor * tb.fy[q] * inv_m[i];
-        if (record) ky[i] += factor * tb.fy[q] * inv_m[i];
+        if (record) {
+          ky[i] += factor * tb.fy[q] * inv_m[i];
+          y_start[i] = y[i];
+        }
       }
       if (j >= lo && j < hi) {
         vx[j] -= factor * tb.fx[q] * inv_m[j];
         vy[j] -= factor * tb.fy[q] * inv_m[j];
-        if (record) ky[j] -= factor * tb.fy[q] * inv_m[j];
+        if (record) {
+          ky[j] -= factor * tb.fy[q] * inv_m[j];
+          y_start[j] = y[j];
+        }
       }
+    }
+  }
+}
+
+// A grain reflected by a wall while a contact force acts on it: the flip happens at the fraction f
+// of the step (linear path from y_start to the unreflected end point), and the exact motion under a
+// constant force adds k(1 − 2f) to the flipped velocity (k = dt F_y/m). Without it a grain pressed
+// on the wall gains or loses O(v F dt) energy per hit. Scalar, over the few kicked grains only.
+void Simulation::Impl::wall_hit_correction(std::size_t a, std::size_t e, int T) {
+  const std::int32_t lo_i = static_cast<std::int32_t>(a), hi_i = static_cast<std::int32_t>(e);
+  auto fix = [&](std::int32_t i) {
+    const double k = ky[i];
+    if (k == 0.0) return;
+    ky[i] = 0.0;
+    const bool lower = y[i] < 0.5 * Ly;
+    const double wall = lower ? r[i] : Ly - r[i];
+    const double y0 = y_start[i], y_unreflected = 2.0 * wall - y[i];
+    const double travel = std::abs(y0 - y_unreflected);
+    const double f = travel > 0 ? std::min(std::max(std::abs(y0 - wall) / travel, 0.0), 1.0) : 0.5;
+    vy[i] += k * (1.0 - 2.0 * f);
+  };
+  for (int u = 0; u < T; ++u) {
+    const Touch& tb = touch[u];
+    for (std::size_t q = 0; q < tb.n; ++q) {
+      if (tb.i[q] >= lo_i && tb.i[q] < hi_i) fix(tb.i[q]);
+      if (tb.j[q] >= lo_i && tb.j[q] < hi_i) fix(tb.j[q]);
     }
   }
 }
@@ -440,6 +471,7 @@ void Simulation::advance(std::int64_t steps) {
       if (t == 0) t_mark = omp_get_wtime();
       S.scatter(a, e, S.dt, T, true);
       S.flags[t * kFlagStride] = S.integrate_dispatch(a, e, st);
+      S.wall_hit_correction(a, e, T);
 #pragma omp barrier
       if (t == 0) {
         const double now = omp_get_wtime();
@@ -702,6 +734,7 @@ void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
       throw CheckpointError("checkpoint: corrupt particle table");
   S.setup_coefficients();
   S.ky.assign(n, 0.0);
+  S.y_start.assign(n, 0.0);
   S.fill_rng_cache();
   S.nl.build(S.xref.data(), S.yref.data(), S.r.data(), n);
   const auto nt = rd.get<std::uint64_t>();
