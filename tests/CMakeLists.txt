@@ -17,7 +17,8 @@ function(granmix_test_folder folder)
     GRANMIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     GRANMIX_BINARY="$<TARGET_FILE:granmix>")
   add_dependencies(${exe} granmix)  # end-to-end tests run the program
-  catch_discover_tests(${exe} TEST_PREFIX "${folder}: " PROPERTIES TIMEOUT 900)
+  # --warn NoTests: a ctest entry whose name filter matches nothing fails instead of passing empty.
+  catch_discover_tests(${exe} TEST_PREFIX "${folder}: " EXTRA_ARGS --warn NoTests PROPERTIES TIMEOUT 900)
 endfunction()
 
 granmix_test_folder(particles LIBS granmix_particles)

@@ -123,7 +123,7 @@ TEST_CASE("granmix check accepts every shipped case") {
   CHECK(n >= 7);
 }
 
-TEST_CASE("command-line errors exit 2; --help exits 0") {
+TEST_CASE("command-line errors exit 2, --help exits 0") {
   CHECK(run(std::string(GRANMIX_BINARY) + " run").code == 2);              // missing case
   CHECK(run(std::string(GRANMIX_BINARY) + " frobnicate").code == 2);       // unknown command
   CHECK(run(std::string(GRANMIX_BINARY) + " run x.toml --threads 0").code == 2);

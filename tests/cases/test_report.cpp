@@ -58,7 +58,7 @@ TEST_CASE("runs without -o get numbered folders and never overwrite an earlier r
   CHECK(fs::exists(fs::path(a.path) / "summary.json"));
 }
 
-TEST_CASE("-o into another run needs --resume or --force; resume checks the case") {
+TEST_CASE("an -o folder holding another run needs resume or force, and resume checks the case") {
   const fs::path root = fresh_dir("guard");
   FolderOptions o;
   o.out_dir = (root / "run").string();
@@ -78,7 +78,7 @@ TEST_CASE("-o into another run needs --resume or --force; resume checks the case
   CHECK_FALSE(fs::exists(root / "run" / "summary.json"));  // the earlier run's results are gone
 }
 
-TEST_CASE("--force refuses to delete a folder that is not a granmix run") {
+TEST_CASE("force refuses to delete a folder that is not a granmix run") {
   const fs::path root = fresh_dir("foreign");
   write_file_atomic((root / "thesis.tex").string(), "precious\n");
   FolderOptions o;

@@ -84,7 +84,7 @@ TEST_CASE("malformed TOML is reported with its line") {
   CHECK(msg.find("malformed TOML") != std::string::npos);
 }
 
-TEST_CASE("--set overrides parse TOML values and create missing tables") {
+TEST_CASE("set overrides parse TOML values and create missing tables") {
   Doc d("[dem]\nt_end = 1.0\n");
   apply_override(d.table, "dem.t_end=4");
   apply_override(d.table, "model.method=adams");       // bare word → string

@@ -49,7 +49,7 @@ parallel = 2
 )";
 }  // namespace
 
-TEST_CASE("a grid sweep is the product of its axes, last key fastest; zip pairs them") {
+TEST_CASE("a grid sweep is the product of its axes, last key fastest, and zip pairs them") {
   const CaseSpec spec = load_case_text(kSweepCase, "s.toml", ".", {});
   REQUIRE(spec.sweep);
   const auto points = sweep_points(*spec.sweep);
@@ -77,7 +77,7 @@ TEST_CASE("every point of a sweep is validated before any runs") {
   CHECK_THROWS_AS(load_case_text(std::string(kSweepCase), "s.toml", ".", {"model.c=-1"}), schema::InputError);
 }
 
-TEST_CASE("a sweep split in two shards and gathered equals the unsplit sweep; resume skips finished points") {
+TEST_CASE("a sweep split in two shards and gathered equals the unsplit sweep, and resume skips finished points") {
   const fs::path dir = work_dir("shards");
   const fs::path case_file = dir / "sweep.toml";
   std::ofstream(case_file) << kSweepCase;

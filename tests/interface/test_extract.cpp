@@ -56,7 +56,7 @@ TEST_CASE("extract_interface recovers a sinusoidal boundary within a grain", "[e
   }
 }
 
-TEST_CASE("several crossings give the mixing-zone width; no crossing goes to a wall", "[extract]") {
+TEST_CASE("several crossings give the mixing-zone width, no crossing goes to a wall", "[extract]") {
   const double Lx = 32.0, Ly = 16.0;
   // Heavy below y = 5, a light band 5..8, a heavy band 8..11, light above.
   auto c = packing(Lx, Ly, [](double, double y) { return y < 5 || (y > 8 && y < 11); });

@@ -52,7 +52,7 @@ bool same_state(const Configuration& a, const Configuration& b) {
 }
 }  // namespace
 
-TEST_CASE("same seed, 1 and 2 threads: identical frames.xyz; grains stay in the tray", "[determinism]") {
+TEST_CASE("same seed, 1 and 2 threads: identical frames.xyz, grains stay in the tray", "[determinism]") {
   DemParams p = dense_params();
   std::string frames[2];
   for (int t = 1; t <= 2; ++t) {
@@ -150,7 +150,7 @@ TEST_CASE("run_dem: interrupted then resumed gives byte-identical outputs", "[ch
   fs::remove_all(d2);
 }
 
-TEST_CASE("dt above t_c,min/10 is refused; NaN state gives NumericalError", "[errors]") {
+TEST_CASE("dt above t_c,min/10 is refused, NaN state gives NumericalError", "[errors]") {
   DemParams p = paper_species_params(20, 4);
   p.dt = 1e-4;  // s-s contact time ≈ 0.86 ms
   CHECK_THROWS_AS(Simulation(p, make_config(p, {{0, 5, 1, 0, 0, 0.5}})), std::invalid_argument);

@@ -115,3 +115,36 @@ TEST_CASE("dilute gas under noise: equipartition Γ/(μm) and Gaussian velocitie
 TEST_CASE("dilute gas under noise: equipartition with Gaussian kicks", "[tray][noise]") {
   dilute_gas_check("gaussian");
 }
+
+TEST_CASE("leapfrog integrator option: same terminal velocity, stable for dt < 2τ", "[tray]") {
+  DemParams p = paper_species_params(20, 4);
+  p.integrator = "verlet";
+  p.tray.theta_deg = 12;
+  p.dt = 5e-5;
+  Simulation sim(p, make_config(p, {{1, 15, 3, 0, 0, 0.5}}));
+  sim.advance(static_cast<std::int64_t>(10 * (0.03 / 0.34) / p.dt));  // 10 τ_s
+  const double want = p.tray.g * (0.03 / 0.34) * std::sin(12 * M_PI / 180);
+  // Explicit drag has the same fixed point v = g τ sinθ; e^{−10} transient left.
+  CHECK(rel_err(sim.configuration().vx[0], want) < 0.01);
+}
+
+TEST_CASE("mass_scales_with_area gives m ∝ D²", "[tray]") {
+  DemParams p = paper_species_params(40, 16);
+  p.species[1].diameter = 0.7;
+  p.species[1].polydispersity = 0.17;
+  p.species[1].area_fraction = 0.2;
+  p.species[0].count = 5;
+  p.mass_scales_with_area = true;
+  p.init = "mixed";
+  Simulation sim(p);
+  const Configuration c = sim.configuration();
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const auto& s = p.species[c.species[i]];
+    const double rel = 2 * c.radius[i] / s.diameter;
+    CHECK(c.mass[i] == Approx(s.mass * rel * rel).epsilon(1e-12));  // rounding only
+  }
+  // dt = "auto" resolves to t_c,min/50 with the lightest (smallest) grains.
+  p.dt_auto = true;
+  CHECK(resolved_dt(p) == Approx(min_contact_time(p) / 50).epsilon(1e-12));
+  CHECK(min_grain_mass(p, 1) == Approx(0.03 * 0.49 * 0.49).epsilon(1e-12));
+}
