@@ -34,6 +34,7 @@ struct Simulation::Impl {
   int ns = 0;
   std::size_t n = 0;
   int nthreads = 1;
+  int active_threads = 1;  // threads the last parallel region really got (sizes the contact buffers)
   double dt = 0, h = 0, Lx = 0, Ly = 0, kn = 0, skin = 0, t0 = 0;
   double U = 0, omega = 0, gsin = 0;
   std::int64_t step = 0;
@@ -123,6 +124,7 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
     throw std::invalid_argument("DEM: integrator must be ou_split or verlet");
   verlet = p.integrator == "verlet";
   nthreads = p.threads > 0 ? p.threads : omp_get_max_threads();
+  active_threads = nthreads;
 
   beta.assign(ns * ns, 0.0);
   for (int a = 0; a < ns; ++a)
@@ -204,7 +206,7 @@ void Simulation::Impl::setup_coefficients() {
 }
 
 void Simulation::Impl::ensure_touch_capacity(std::size_t at_least) {
-  const std::size_t chunk = std::max(nl.size() / nthreads + 2, at_least);
+  const std::size_t chunk = std::max(nl.size() / active_threads + 2, at_least);
   for (auto& t : touch)
     if (t.idx.size() < chunk || t.i.size() < chunk) {
       const std::size_t cap = chunk + chunk / 4;
@@ -462,16 +464,20 @@ void Simulation::advance(std::int64_t steps) {
   {
     const int t = omp_get_thread_num();
     const int T = omp_get_num_threads();
-#pragma omp single
-    for (int u = T; u < S.nthreads; ++u) S.touch[u].n = 0;
     const std::size_t a = S.n * t / T, e = S.n * (t + 1) / T;
+#pragma omp single
+    if (T != S.active_threads) {  // fewer threads than asked (thread limit): larger chunks
+      S.active_threads = T;
+      S.ensure_touch_capacity();
+    }
     double t_mark = 0;
     for (std::int64_t k = 0; k < steps; ++k) {
       const std::int64_t st = step0 + k;
       if (t == 0) t_mark = omp_get_wtime();
-      S.scatter(a, e, S.dt, T, true);
+      // Kicks of every buffer (a previous call may have used more threads than this region got).
+      S.scatter(a, e, S.dt, S.nthreads, true);
       S.flags[t * kFlagStride] = S.integrate_dispatch(a, e, st);
-      S.wall_hit_correction(a, e, T);
+      S.wall_hit_correction(a, e, S.nthreads);
 #pragma omp barrier
       if (t == 0) {
         const double now = omp_get_wtime();
@@ -490,6 +496,11 @@ void Simulation::advance(std::int64_t steps) {
         if (t == 0) t_mark = omp_get_wtime();
       }
       S.forces(t, T);
+      if (t == 0)
+        for (int u = T; u < S.nthreads; ++u) {  // consumed above; not refilled by this region
+          S.touch[u].n = 0;
+          S.touch[u].worst = -1;
+        }
 #pragma omp barrier
       if (t == 0) {
         S.tm.forces_s += omp_get_wtime() - t_mark;
