@@ -68,6 +68,38 @@ CompareParams parse_compare(Section& root) {
   return p;
 }
 
+DemWorkPrecisionParams parse_dem_work_precision(Section& root, const DemParams& dem) {
+  Section sec = root.table("dem_work_precision");
+  DemWorkPrecisionParams p;
+  const double tc = min_contact_time(dem);
+  const toml::node* n = sec.raw("dt");
+  if (!n) {
+    p.dts = {6e-6, 1.2e-5, 2.4e-5, 0.0};
+  } else {
+    auto arr = n->as_array();
+    if (!arr || arr->empty()) sec.fail("dt", "an array of time steps (s) or \"auto\"", "something else");
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+      const toml::node& e = *arr->get(i);
+      if (auto w = e.as_string(); w && w->get() == "auto") {
+        p.dts.push_back(0.0);
+        continue;
+      }
+      double v = std::nan("");
+      if (auto f = e.as_floating_point()) v = f->get();
+      if (auto iv = e.as_integer()) v = static_cast<double>(iv->get());
+      if (!(v > 0) || !std::isfinite(v))
+        sec.fail("dt", "positive time steps (s) or \"auto\"", "an invalid entry at index " + std::to_string(i));
+      if (v > tc / 10)
+        sec.fail("dt", "time steps <= t_c,min/10 = " + std::to_string(tc / 10) + " s", std::to_string(v) + " s");
+      p.dts.push_back(v);
+    }
+  }
+  p.reference_dt = sec.number("reference_dt", 0.0, Range::nonnegative());
+  p.t_end = sec.number("t_end", 0.0, Range::nonnegative());
+  sec.finish();
+  return p;
+}
+
 // One axis: a list of values, or {from, to, steps[, log]} (inclusive ends).
 SweepAxis parse_axis(Section& values, const std::string& key) {
   SweepAxis axis;
@@ -231,6 +263,8 @@ CaseSpec load_case_document(toml::table doc, const std::string& path, const std:
   const bool has_analysis = root.has("analysis");
   const bool has_compare = root.has("compare");
   const bool has_sweep = root.has("sweep");
+  if (root.has("dem_work_precision") && !has_dem)
+    throw InputError(path + ": [dem_work_precision] needs a [dem] section");
   if (!has_dem && !has_model && !has_analysis && !has_compare && !has_sweep)
     throw InputError(path + ": the case has none of [dem], [model], [analysis], [compare], [sweep]: nothing to run");
 
@@ -258,6 +292,10 @@ CaseSpec load_case_document(toml::table doc, const std::string& path, const std:
     (void)a;
   }
   if (has_compare) spec.compare = parse_compare(root);
+  if (root.has("dem_work_precision")) {
+    if (!spec.dem) throw InputError(path + ": [dem_work_precision] needs a [dem] section");
+    spec.dem_work_precision = parse_dem_work_precision(root, *spec.dem);
+  }
   if (has_sweep && !ignore_sweep) spec.sweep = parse_sweep(root);
   tray.finish();
   root.finish();
@@ -350,6 +388,15 @@ std::string describe_plan(const CaseSpec& spec) {
       << " s, init " << m.init << "\n";
     files.insert(files.end(), {"model/amplitude.csv", "model/interface_t*.csv", "model/amplitude.png",
                                "model/interface.png"});
+  }
+  if (spec.dem_work_precision) {
+    s << "\n[dem_work_precision] the DEM at dt =";
+    for (double dt : spec.dem_work_precision->dts) {
+      if (dt > 0) s << " " << dt;
+      else s << " auto";
+    }
+    s << " s against a small-dt reference\n";
+    files.insert(files.end(), {"dem/work_precision.csv", "dem/work_precision.png"});
   }
   if (spec.compare) {
     const CompareParams& c = *spec.compare;

@@ -10,6 +10,7 @@
 
 #include <toml++/toml.h>
 
+#include "cases/dem_work_precision.hpp"
 #include "cases/schema.hpp"
 #include "cases/section_analysis.hpp"
 #include "cases/section_dem.hpp"
@@ -56,6 +57,7 @@ struct CaseSpec {
   std::optional<AnalysisParams> analysis;
   std::string analysis_dem_run;  // stored run folder the analysis reads; "" = this case's DEM
   std::optional<CompareParams> compare;
+  std::optional<DemWorkPrecisionParams> dem_work_precision;  // [dem_work_precision]
   std::optional<SweepSpec> sweep;
 };
 

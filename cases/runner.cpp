@@ -16,6 +16,7 @@
 
 #include "analysis/analyze_run.hpp"
 #include "cases/compare.hpp"
+#include "cases/dem_work_precision.hpp"
 #include "cases/pictures.hpp"
 #include "cases/plot.hpp"
 #include "cases/progress.hpp"
@@ -702,6 +703,41 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
     }
 
     AnalysisParams aparams = spec.analysis ? *spec.analysis : AnalysisParams{};
+    if (spec.dem_work_precision) {
+      modules.push_back("dem_work_precision");
+      const auto t0 = std::chrono::steady_clock::now();
+      if (!opt.quiet) std::cerr << "dem work-precision: " << spec.dem_work_precision->dts.size() + 1 << " runs\n";
+      const auto rows = dem_work_precision(*spec.dem, *spec.dem_work_precision, aparams);
+      const std::string dir = module_folder(folder.path, "dem");
+      write_file_atomic(dir + "/work_precision.csv", dem_work_precision_csv(rows, *spec.dem));
+      PlotSpec plot;
+      plot.title = "DEM error against run time (relative to dt = " + time_label(rows.front().dt * 1e6) + " us)";
+      plot.xlabel = "wall time (s)";
+      plot.ylabel = "relative error";
+      plot.log_x = plot.log_y = true;
+      Series maxe{"largest of the observables", {}, {}, Series::LinePoints, 0};
+      Series rest{"restitution", {}, {}, Series::Points, 1};
+      Series ke{"kinetic energy per grain", {}, {}, Series::Points, 2};
+      Series dva{"Delta v amplitude", {}, {}, Series::Points, 3};
+      Series ifa{"interface amplitude", {}, {}, Series::Points, 4};
+      json wp = json::array();
+      for (std::size_t i = 1; i < rows.size(); ++i) {
+        const auto& r = rows[i];
+        for (auto* se : {&maxe, &rest, &ke, &dva, &ifa}) se->x.push_back(r.wall_s);
+        maxe.y.push_back(r.max_error);
+        rest.y.push_back(r.restitution_error);
+        ke.y.push_back(r.kinetic_energy_error);
+        dva.y.push_back(r.delta_v_error);
+        ifa.y.push_back(r.interface_error);
+        wp.push_back({{"dt", r.label}, {"dt_s", r.dt}, {"wall_s", r.wall_s}, {"max_error", finite_or_null(r.max_error)}});
+      }
+      plot.series = {maxe, rest, ke, dva, ifa};
+      write_line_plot(plot, report.path("dem/work_precision.png"));
+      report.add("dem/work_precision.png", "DEM work-precision: relative error of each observable against wall time, one point per dt");
+      summary["dem_work_precision"] = wp;
+      results["dem_work_precision"]["rungs"] = rows.size() - 1;
+      wall["dem_work_precision"] = seconds_since(t0);
+    }
     AnalysisResult dem_analysis;
     bool have_dem_analysis = false;
     if ((spec.analysis || spec.compare) && !dem.frames.empty()) {
