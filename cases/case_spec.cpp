@@ -1,6 +1,7 @@
 // Case loading: TOML → overrides → per-module sections → validated CaseSpec. See case_spec.hpp.
 #include "cases/case_spec.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -287,7 +288,20 @@ CaseSpec load_case_document(toml::table doc, const std::string& path, const std:
     spec.model = parse_model(root, tray_defaults);
   }
   if (has_analysis) {
-    spec.analysis = parse_analysis(root, spec.species_names);
+    // The heavy species starts below unless dem.band_order puts it above the others (the
+    // analysis reads the heavy species by name; its default is the first species).
+    bool heavy_below = true;
+    double Lx = 0.0;
+    if (spec.dem) {
+      Lx = spec.dem->tray.Lx;
+      const auto& order = spec.dem->band_order;
+      if (!order.empty() && !spec.dem->species.empty()) {
+        const std::string heavy = spec.dem->species.front().name;
+        const auto pos = std::find(order.begin(), order.end(), heavy);
+        heavy_below = pos == order.begin();
+      }
+    }
+    spec.analysis = parse_analysis(root, spec.species_names, heavy_below, Lx);
     Section a = root.table("analysis");
     (void)a;
   }
