@@ -474,6 +474,9 @@ json run_compare(const CaseSpec& spec, const DemOutcome& dem, const AnalysisResu
   mp.k = 2 * M_PI * m / initial.L;
   mp.init = "file";
   mp.markers = static_cast<int>(initial.X.size());
+  // The DEM box is much longer than the model scene's own: its h_max/h_min would be far too fine
+  // here, so the comparison uses the default mesh for L = Lx and the measured markers.
+  mp.h_max = mp.h_min = 0;
 
   const DemParams& dp = *spec.dem;  // present: a stored run is re-read through its case
   ShearProtocol prescribed = (spec.model && !base_model.shear_from_dem && !base_model.shear.empty())
