@@ -1,4 +1,4 @@
-// dem_bench [particles] [steps] [threads]: times the reference workload (see particles/dem_bench.hpp)
+// dem_bench [particles] [steps] [threads] [uniform|gaussian|none] [warmup steps]: times the reference workload (see particles/dem_bench.hpp)
 // and prints one line per run. Used for the numbers in bench/README.md.
 #include <cstdio>
 #include <cstdlib>
@@ -17,13 +17,15 @@ int main(int argc, char** argv) {
       p.noise = "uniform";
       p.noise_gamma = 0;
     }
-    const auto r = granmix::bench_dem(p, steps, threads);
+    const long long warmup = argc > 5 ? std::atoll(argv[5]) : 2000;
+    const auto r = granmix::bench_dem(p, steps, threads, warmup);
     std::printf("N=%lld steps=%lld threads=%d  %.3e particle-steps/s  (%.1f ns/particle-step)  "
                 "split: neighbour %.3f s, forces %.3f s, integrate %.3f s  rebuilds/1000 steps %.1f  "
-                "bytes/particle %.0f\n",
+                "bytes/particle %.0f  state %016llx\n",
                 (long long)r.particles, (long long)r.steps, r.threads, r.particle_steps_per_s,
                 1e9 / r.particle_steps_per_s, r.neighbour_s, r.forces_s, r.integrate_s,
-                r.rebuilds_per_1000_steps, r.bytes_per_particle);
+                r.rebuilds_per_1000_steps, r.bytes_per_particle,
+                (unsigned long long)r.state_hash);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "dem_bench: %s\n", e.what());

@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 
 #include "particles/simulation.hpp"
 
@@ -50,6 +51,15 @@ DemBenchResult bench_dem(const DemParams& p0, std::int64_t steps, int threads, s
   r.integrate_s = after.integrate_s - before.integrate_s;
   r.rebuilds_per_1000_steps = 1000.0 * static_cast<double>(after.rebuilds - before.rebuilds) / steps;
   r.bytes_per_particle = static_cast<double>(sim.memory_bytes()) / r.particles;
+  const Configuration cfg = sim.configuration();
+  std::uint64_t hsh = 0xcbf29ce484222325ull;
+  for (const auto* v : {&cfg.x, &cfg.y, &cfg.vx, &cfg.vy})
+    for (double d : *v) {
+      std::uint64_t u;
+      std::memcpy(&u, &d, 8);
+      hsh = (hsh ^ u) * 0x100000001b3ull;
+    }
+  r.state_hash = hsh;
   return r;
 }
 

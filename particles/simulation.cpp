@@ -21,6 +21,18 @@
 #include "particles/neighbour_list.hpp"
 #include "particles/philox.hpp"
 
+// Function multiversioning for the portable build: the hot kernels get an AVX2 clone chosen at load
+// time (ifunc) on CPUs that have it, and the SSE2 "default" clone elsewhere. The AVX2 target does
+// not enable FMA, so no multiply-add is contracted in either clone: both execute the same IEEE
+// double operations in the same order and give bit-identical results (the same trajectory on any
+// x86-64, any thread count). Builds that already target AVX2 (-march=native) skip the clones.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__AVX2__) && \
+    !defined(GRANMIX_NO_CLONES)
+#define GRANMIX_KERNEL __attribute__((target_clones("avx2", "default")))
+#else
+#define GRANMIX_KERNEL
+#endif
+
 namespace granmix {
 
 namespace {
@@ -70,7 +82,7 @@ struct Simulation::Impl {
   void ensure_touch_capacity(std::size_t at_least = 0);
   void rebuild();
   template <int N, bool Odd>
-  int integrate(std::size_t a, std::size_t e, std::int64_t st);
+  GRANMIX_KERNEL int integrate(std::size_t a, std::size_t e, std::int64_t st);
   void fill_rng_cache();
   int integrate_dispatch(std::size_t a, std::size_t e, std::int64_t st) {
     switch (noise) {
@@ -81,7 +93,7 @@ struct Simulation::Impl {
   }
   void scatter(std::size_t a, std::size_t e, double factor, int T, bool record);
   void wall_hit_correction(std::size_t a, std::size_t e, int T);
-  void forces(int t, int T);
+  GRANMIX_KERNEL void forces(int t, int T);
   void synced(std::vector<double>& svx, std::vector<double>& svy) const;
   double time_at(std::int64_t st) const { return t0 + static_cast<double>(st) * dt; }
   std::string describe(std::int32_t k, const std::string& what) const;
