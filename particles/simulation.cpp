@@ -55,7 +55,7 @@ struct Simulation::Impl {
 
   // Per particle, in the current cell-sorted order.
   std::vector<double> x, y, vx, vy, xref, yref, r, m, inv_m, c, b, s;
-  std::vector<std::uint32_t> rng_cache;  // second Philox word of an even step, used at the odd step
+  std::vector<std::uint64_t> rng_cache;  // unused 16-bit slices of the last Philox call (see below)
   std::vector<double> ky;  // y contact kick dt·F_y/m of this step (for the wall-hit correction), else 0
   std::vector<double> y_start;  // y at the start of the step, valid for grains with a contact kick
   std::vector<std::int32_t> id, sp;
@@ -73,7 +73,7 @@ struct Simulation::Impl {
   std::vector<std::int32_t> order;
   std::vector<double> scratch_d;
   std::vector<std::int32_t> scratch_i;
-  std::vector<std::uint32_t> scratch_u;
+  std::vector<std::uint64_t> scratch_u;
   Timings tm;
   std::string error;
 
@@ -81,12 +81,12 @@ struct Simulation::Impl {
   void setup_coefficients();
   void ensure_touch_capacity(std::size_t at_least = 0);
   void rebuild();
-  template <int N, bool Odd>
+  template <int N, bool Cached>
   GRANMIX_KERNEL int integrate(std::size_t a, std::size_t e, std::int64_t st);
   void fill_rng_cache();
   int integrate_dispatch(std::size_t a, std::size_t e, std::int64_t st) {
     switch (noise) {
-      case kUniform: return (st & 1) ? integrate<kUniform, true>(a, e, st) : integrate<kUniform, false>(a, e, st);
+      case kUniform: return (st & 3) ? integrate<kUniform, true>(a, e, st) : integrate<kUniform, false>(a, e, st);
       case kGaussian: return integrate<kGaussian, false>(a, e, st);
       default: return integrate<kNoNoise, false>(a, e, st);
     }
@@ -194,7 +194,7 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
 void Simulation::Impl::setup_coefficients() {
   inv_m.resize(n); c.resize(n); b.resize(n); s.resize(n);
   const double G = p.noise_gamma;
-  const double kick = noise == kUniform ? std::sqrt(12.0) : 1.0;
+  const double kick = noise == kUniform ? std::sqrt(12.0 / kCentred8Var12) : 1.0;
   for (std::size_t i = 0; i < n; ++i) {
     const double mu = p.species[sp[i]].mu, mi = m[i];
     inv_m[i] = 1.0 / mi;
@@ -261,28 +261,37 @@ void Simulation::Impl::rebuild() {
   tm.neighbour_s += omp_get_wtime() - tstart;
 }
 
-// Uniform kicks use 16 bits per component: one Philox2x32 call (counter = id, step/2) serves an
-// even step (word 0) and the following odd step (word 1, cached), halving the generator cost.
+// Uniform kicks use 8 bits per component, 16 bits per grain-step: one Philox2x32-10 call
+// (counter = (grain id, step/4), key = hash(seed, step/4 high bits)) gives 64 bits, which serve the
+// steps 4k … 4k+3; the 48 unused bits are cached per grain and shifted out 16 at a time.
+// Quality argument: Philox2x32-10 passes TestU01 BigCrush (Salmon et al. 2011), so the four 16-bit
+// slices of one output are as independent as any bits of it, and distinct (id, step/4) counters
+// give independent outputs. Each component is uniform on 256 symmetric levels with mean 0 and
+// variance (1 − 2⁻¹⁶)/12, corrected exactly in the kick scale s. Over one drag time τ (≥ 10⁴ steps
+// here) the kicks sum to a Gaussian whose variance matches the continuous OU noise; the lattice
+// spacing of a single kick (s/256) is smeared by the drag factors c^k. Tested by the equipartition
+// (3 %) and kurtosis checks of tests/particles/test_tray.cpp; noise = "gaussian" draws exact normals.
 void Simulation::Impl::fill_rng_cache() {
   rng_cache.assign(n, 0u);
-  if (noise != kUniform || (step & 1) == 0) return;
-  const std::uint64_t pair = static_cast<std::uint64_t>(step) >> 1;
-  const std::uint32_t key = Philox2x32::step_key(p.seed, pair), c1 = static_cast<std::uint32_t>(pair);
+  const unsigned phase = static_cast<unsigned>(step & 3);
+  if (noise != kUniform || phase == 0) return;
+  const std::uint64_t ctr = static_cast<std::uint64_t>(step) >> 2;
+  const std::uint32_t key = Philox2x32::step_key(p.seed, ctr), c1 = static_cast<std::uint32_t>(ctr);
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t o0, o1;
     Philox2x32::generate(static_cast<std::uint32_t>(id[i]), c1, key, o0, o1);
-    rng_cache[i] = o1;
+    rng_cache[i] = (static_cast<std::uint64_t>(o0) | (static_cast<std::uint64_t>(o1) << 32)) >> (16 * phase);
   }
 }
 
-template <int N, bool Odd>
+template <int N, bool Cached>
 int Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st) {
   // Drive at the centre of the OU sub-step (ou_split) or at t_n (leapfrog).
   const double vt = U * std::sin(omega * (time_at(st) + (verlet ? 0.0 : h)));
-  const std::uint64_t ctr = N == kUniform ? static_cast<std::uint64_t>(st) >> 1 : static_cast<std::uint64_t>(st);
+  const std::uint64_t ctr = N == kUniform ? static_cast<std::uint64_t>(st) >> 2 : static_cast<std::uint64_t>(st);
   const std::uint32_t key = Philox2x32::step_key(p.seed, ctr);
   const std::uint32_t c1 = static_cast<std::uint32_t>(ctr);
-  std::uint32_t* __restrict RC = rng_cache.data();
+  std::uint64_t* __restrict RC = rng_cache.data();
   const double ho = verlet ? 0.0 : h, hn = verlet ? dt : h;
   const double thr = 0.25 * skin * skin;
   const double ly = Ly;
@@ -304,15 +313,18 @@ int Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st) {
     double n0 = 0, n1 = 0;
     if constexpr (N == kUniform) {
       std::uint32_t w;
-      if constexpr (Odd) {
-        w = RC[i];
+      if constexpr (Cached) {
+        const std::uint64_t cw = RC[i];
+        w = static_cast<std::uint32_t>(cw);
+        RC[i] = cw >> 16;
       } else {
-        std::uint32_t o1;
-        Philox2x32::generate(static_cast<std::uint32_t>(ID[i]), c1, key, w, o1);
-        RC[i] = o1;
+        std::uint32_t o0, o1;
+        Philox2x32::generate(static_cast<std::uint32_t>(ID[i]), c1, key, o0, o1);
+        w = o0;
+        RC[i] = (o0 >> 16) | (static_cast<std::uint64_t>(o1) << 16);
       }
-      n0 = centred_uniform16(w & 0xFFFFu);
-      n1 = centred_uniform16(w >> 16);
+      n0 = centred_uniform8(w & 0xFFu);
+      n1 = centred_uniform8((w >> 8) & 0xFFu);
     } else if constexpr (N == kGaussian) {
       std::uint32_t o0, o1;
       Philox2x32::generate(static_cast<std::uint32_t>(ID[i]), c1, key, o0, o1);
@@ -631,8 +643,8 @@ std::size_t Simulation::memory_bytes() const {
   for (const auto* v : {&S.x, &S.y, &S.vx, &S.vy, &S.xref, &S.yref, &S.r, &S.m, &S.inv_m, &S.c,
                         &S.b, &S.s, &S.scratch_d})
     bytes += v->capacity() * sizeof(double);
-  bytes += (S.id.capacity() + S.sp.capacity() + S.order.capacity() + S.scratch_i.capacity() +
-            S.rng_cache.capacity() + S.scratch_u.capacity()) * 4;
+  bytes += (S.id.capacity() + S.sp.capacity() + S.order.capacity() + S.scratch_i.capacity()) * 4 +
+           (S.rng_cache.capacity() + S.scratch_u.capacity()) * 8;
   bytes += S.ky.capacity() * sizeof(double);
   for (const auto& tb : S.touch)
     bytes += (tb.idx.capacity() + tb.i.capacity() + tb.j.capacity()) * 4 +
