@@ -10,6 +10,7 @@
 #include <iostream>
 
 #include "cases/schema.hpp"
+#include "particles/simulation.hpp"
 #if __has_include("cases/runner.hpp")
 #define GRANMIX_HAVE_RUNNER 1
 #include "cases/runner.hpp"
@@ -109,6 +110,9 @@ int cli_main(int argc, char** argv) {
 #endif
   } catch (const schema::InputError& e) {
     std::cerr << "granmix: error: " << e.what() << "\n";
+    return 2;
+  } catch (const CheckpointError& e) {  // a corrupt, truncated or foreign checkpoint is bad input
+    std::cerr << "granmix: error: checkpoint refused, nothing was loaded: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "granmix: run failed: " << e.what() << "\n";

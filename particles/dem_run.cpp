@@ -113,7 +113,11 @@ DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
     std::memcpy(&series_len, head + 16, 8);
     std::memcpy(&sum, head + 24, 8);
     if (fnv(std::string(head, 24)) != sum) throw CheckpointError(ckpt_path + ": checksum mismatch (corrupt file)");
-    sim.load_checkpoint(in, opt.case_hash);
+    try {
+      sim.load_checkpoint(in, opt.case_hash);
+    } catch (const CheckpointError& e) {  // name the file
+      throw CheckpointError(ckpt_path + ": " + e.what());
+    }
     if (sim.step() >= end_step && fs::exists(frames_path) && fs::exists(series_path)) {
       DemRunResult done;
       done.final_time = sim.time();
