@@ -39,8 +39,32 @@ void write_series_header(std::ostream& out, const DemParams& p) {
   out << '\n';
 }
 
-void write_series_row(std::ostream& out, const Simulation& sim) {
+// A series value that overflowed (finite velocities whose kinetic energy is not, e.g. |v| ~ 1e300
+// from an init file) stops the run instead of writing "inf"; names the fastest grain.
+void check_finite_stats(const Simulation& sim, const Simulation::SpeciesStats& st, const DemParams& p) {
+  bool ok = std::isfinite(st.delta_v);
+  for (std::size_t q = 0; q < st.mean_vx.size(); ++q)
+    ok = ok && std::isfinite(st.mean_vx[q]) && std::isfinite(st.kinetic_energy_per_grain[q]);
+  if (ok) return;
+  const Configuration c = sim.configuration();
+  std::size_t k = 0;
+  double vmax = -1;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const double v = std::hypot(c.vx[i], c.vy[i]);
+    if (!(v <= vmax)) k = i, vmax = v;
+  }
+  std::ostringstream os;
+  os.precision(6);
+  os << "step " << sim.step() << " (t = " << sim.time() << " s): particle " << k << " (species "
+     << (c.size() ? c.species_names.at(c.species[k]) : "?") << ", |v| = " << vmax
+     << " cm/s): the per-species velocity or kinetic energy is not finite; likely cause: initial velocities far too"
+     << " large, or dt = " << sim.dt() << " s too large / kn = " << p.contact.kn << " g/s² too stiff";
+  throw NumericalError(os.str());
+}
+
+void write_series_row(std::ostream& out, const Simulation& sim, const DemParams& p) {
   const auto st = sim.stats();
+  check_finite_stats(sim, st, p);
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.10g", sim.time());
   out << buf;
@@ -139,7 +163,7 @@ DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
   if (!resumed) {
     write_series_header(series.stream(), p);
     if (frame_every > 0) write_xyz_frame(frames.stream(), sim.configuration());
-    if (series_every > 0) write_series_row(series.stream(), sim);
+    if (series_every > 0) write_series_row(series.stream(), sim, p);
     for (auto s : snaps)
       if (s == 0 && opt.on_snapshot) opt.on_snapshot(sim.configuration());
   }
@@ -174,7 +198,7 @@ DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
       next_frame = next_multiple(st, frame_every);
     }
     if (st == next_series) {
-      write_series_row(series.stream(), sim);
+      write_series_row(series.stream(), sim, p);
       next_series = next_multiple(st, series_every);
     }
     while (snap_it != snaps.end() && *snap_it <= st) {
