@@ -104,6 +104,7 @@ DemParams parse_dem(Section& root) {
     std::filesystem::path f(p.init_file);
     if (f.is_relative()) f = std::filesystem::path(dem.file()).parent_path() / f;
     if (!std::filesystem::exists(f)) dem.fail("init_file", "file " + f.string() + " does not exist");
+    if (!std::filesystem::is_regular_file(f)) dem.fail("init_file", f.string() + " is not a regular file");  // e.g. /dev/zero
     p.init_file = f.string();
   }
   p.band_order = dem.strings("band_order", names);

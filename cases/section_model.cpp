@@ -48,6 +48,9 @@ ShearProtocol parse_term(Section& s, const std::string& protocol, const TrayDefa
     const std::string path = resolve(s, s.string("table", ""));
     const std::string column = s.string("column", "delta_v");
     const std::string interp = s.choice("interp", "linear", {"linear", "steffen"});
+    // A device or FIFO (e.g. /dev/zero) would be read forever.
+    if (std::filesystem::exists(path) && !std::filesystem::is_regular_file(path))
+      s.fail("table", path + " is not a regular file");
     try {
       return ShearProtocol::from_csv(path, column,
                                      interp == "steffen" ? TableInterp::steffen
