@@ -1,0 +1,395 @@
+// Reliability through the program: a DEM run killed with SIGKILL (at a seeded random moment) and
+// resumed, or stopped with SIGTERM / SIGINT and resumed, gives frames.xyz and series.csv byte for
+// byte equal to an uninterrupted run; corrupt, truncated, wrong-version and foreign checkpoints are
+// refused (exit 2) without being loaded; 1 and 2 threads and repeated runs give identical files;
+// a run that blows up stops with a message naming step, time, particle and likely cause and leaves
+// no NaN/Inf in any file; every fuzzer-found input in tests/bad_cases/fuzz/ exits 0 or 2.
+#include <catch2/catch.hpp>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+namespace {
+
+struct Result {
+  int code = -1;
+  std::string output;
+};
+
+Result run(const std::string& command) {
+  Result r;
+  FILE* p = popen((command + " 2>&1").c_str(), "r");
+  REQUIRE(p != nullptr);
+  std::array<char, 4096> buf{};
+  std::size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+std::map<std::string, std::string> snapshot(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) files[fs::relative(e.path(), dir).string()] = slurp(e.path());
+  return files;
+}
+
+fs::path work_dir(const std::string& tag) {
+  const fs::path w = fs::temp_directory_path() / ("granmix-reliability-" + tag + "-" + std::to_string(::getpid()));
+  fs::remove_all(w);
+  fs::create_directories(w);
+  return w;
+}
+
+// The paper's two species (b heavy, s light) at phi = 0.7 on a 40 x 8 cm tray, oscillating as in
+// Fig. 1a: ~280 grains. t_end = 2 s is ~83000 steps, a few seconds single-threaded (more under the
+// sanitizers); frames every 0.02 s and series rows every 0.002 s make ~100 frames to compare, and a
+// checkpoint every 0.05 s puts many checkpoints inside the kill window.
+std::string small_case(int seed, double t_end, bool analysis) {
+  std::ostringstream s;
+  s << "name = \"reliability\"\nseed = " << seed << "\n"
+    << "[tray]\nLx = 40.0\nLy = 8.0\nA = 1.2\nnu = 12.0\n"
+    << "[species.b]\nmass = 1.0\ndiameter = 1.0\nmu = 0.28\narea_fraction = 0.35\n"
+    << "[species.s]\nmass = 0.03\ndiameter = 1.0\nmu = 0.34\narea_fraction = 0.35\n"
+    << "[contact]\nkn = 2.0e5\nrestitution = 0.8\n"
+    << "[dem]\nt_end = " << t_end << "\ndt = 6.0e-6\ninit = \"segregated\"\ndump_every = 0.02\n"
+    << "series_every = 0.002\ncheckpoint_every = 0.05\n";
+  if (analysis) s << "[analysis]\nheavy = \"b\"\nmodes = 4\n";
+  return s.str();
+}
+
+fs::path write_case(const fs::path& dir, const std::string& name, const std::string& text) {
+  const fs::path p = dir / name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+// granmix run CASE -o OUT --threads 1 --quiet [--resume] as a child process we can signal; its
+// stdout and stderr go to log.
+pid_t spawn_run(const fs::path& case_file, const fs::path& out, bool resume, const fs::path& log) {
+  std::vector<std::string> args = {GRANMIX_BINARY, "run", case_file.string(), "-o", out.string(), "--threads", "1", "--quiet"};
+  if (resume) args.push_back("--resume");
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    std::FILE* f = std::freopen(log.c_str(), "w", stdout);
+    if (f) ::dup2(::fileno(stdout), 2);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+int wait_status(pid_t pid) {
+  int status = 0;
+  REQUIRE(::waitpid(pid, &status, 0) == pid);
+  return status;
+}
+
+// Waits until the child has written a checkpoint and a fraction `progress` of the reference run's
+// frames.xyz (progress is measured in output, not in seconds, so a loaded machine or the sanitizers
+// do not move the moment past the end of the run), then `extra` more. Returns false if the child
+// ended first.
+bool wait_for_progress(pid_t pid, const fs::path& out, std::uintmax_t ref_frames_bytes, double progress,
+                       std::chrono::milliseconds extra) {
+  const fs::path ckpt = out / "dem" / "checkpoint.bin";
+  const fs::path part = out / "dem" / "frames.xyz.part";
+  // 10 min: only a hung child gets near this (the whole run takes seconds).
+  const auto deadline = std::chrono::steady_clock::now() + 600s;
+  while (std::chrono::steady_clock::now() < deadline) {
+    int status = 0;
+    if (::waitpid(pid, &status, WNOHANG) == pid) return false;
+    std::error_code ec;
+    const auto size = fs::file_size(part, ec);
+    if (fs::exists(ckpt) && !ec && size >= progress * ref_frames_bytes) {
+      std::this_thread::sleep_for(extra);
+      return true;
+    }
+    std::this_thread::sleep_for(2ms);  // polling interval: ~1/50 of a frame interval single-threaded
+  }
+  FAIL("the run did not progress within 10 minutes");
+  return false;
+}
+
+struct Reference {
+  fs::path case_file, out;
+  std::string frames, series;
+};
+
+Reference reference_run(const fs::path& w) {
+  Reference r;
+  r.case_file = write_case(w, "small.toml", small_case(7, 2.0, false));
+  r.out = w / "reference";
+  const Result res = run(std::string(GRANMIX_BINARY) + " run " + r.case_file.string() + " -o " + r.out.string() +
+                         " --threads 1 --quiet");
+  INFO(res.output);
+  REQUIRE(res.code == 0);
+  r.frames = slurp(r.out / "dem" / "frames.xyz");
+  r.series = slurp(r.out / "dem" / "series.csv");
+  REQUIRE(r.frames.size() > 100000);
+  return r;
+}
+
+void require_identical(const Reference& ref, const fs::path& out) {
+  REQUIRE(fs::exists(out / "summary.json"));
+  // Byte for byte: CHECK on booleans so a failure does not print megabytes of XYZ.
+  const bool frames_same = slurp(out / "dem" / "frames.xyz") == ref.frames;
+  const bool series_same = slurp(out / "dem" / "series.csv") == ref.series;
+  CHECK(frames_same);
+  CHECK(series_same);
+}
+
+// Interrupts the run in `out` with `sig` at output progress `progress`; returns the wait status.
+int interrupt_run(const Reference& ref, const fs::path& out, bool resume, int sig, double progress,
+                  std::chrono::milliseconds extra, const fs::path& log) {
+  const pid_t pid = spawn_run(ref.case_file, out, resume, log);
+  const bool alive = wait_for_progress(pid, out, ref.frames.size(), progress, extra);
+  if (alive) ::kill(pid, sig);
+  const int status = wait_status(pid);
+  INFO(slurp(log));
+  REQUIRE(alive);
+  return status;
+}
+
+bool has_nan_or_inf(const std::string& text) {
+  static const std::regex bad(R"(\b(nan|inf|infinity)\b)", std::regex::icase);
+  return std::regex_search(text, bad);
+}
+
+}  // namespace
+
+TEST_CASE("a DEM run killed with SIGKILL at random moments and resumed equals the uninterrupted run byte for byte",
+          "[reliability][checkpoint]") {
+  const fs::path w = work_dir("kill");
+  const Reference ref = reference_run(w);
+  std::mt19937 rng(20050513);  // seeded: a failure is reproducible
+  std::uniform_real_distribution<double> where(0.2, 0.8);
+  std::uniform_int_distribution<int> jitter_ms(0, 20);  // decorrelates the kill from frame writes
+  const fs::path out = w / "killed";
+
+  // First kill in the fresh run, a second one in the resumed run, then resume to the end.
+  const double p1 = where(rng);
+  const double p2 = p1 + (1.0 - p1) * where(rng) * 0.8;
+  int status = interrupt_run(ref, out, false, SIGKILL, p1, std::chrono::milliseconds(jitter_ms(rng)), w / "run1.log");
+  REQUIRE(WIFSIGNALED(status));
+  CHECK(WTERMSIG(status) == SIGKILL);
+  CHECK_FALSE(fs::exists(out / "summary.json"));
+  CHECK_FALSE(fs::exists(out / "dem" / "frames.xyz"));  // only the .part: never a truncated file that looks whole
+  status = interrupt_run(ref, out, true, SIGKILL, p2, std::chrono::milliseconds(jitter_ms(rng)), w / "run2.log");
+  REQUIRE(WIFSIGNALED(status));
+
+  Result res;
+  for (int attempt = 0; attempt < 3; ++attempt) {  // "until it finishes": one resume must do it
+    res = run(std::string(GRANMIX_BINARY) + " run " + ref.case_file.string() + " -o " + out.string() +
+              " --threads 1 --quiet --resume");
+    if (res.code == 0) break;
+  }
+  INFO(res.output);
+  REQUIRE(res.code == 0);
+  require_identical(ref, out);
+  fs::remove_all(w);
+}
+
+TEST_CASE("SIGTERM and SIGINT write a checkpoint, exit 1 with a resume hint, and --resume completes identically",
+          "[reliability][checkpoint]") {
+  const fs::path w = work_dir("signal");
+  const Reference ref = reference_run(w);
+  for (const int sig : {SIGTERM, SIGINT}) {
+    DYNAMIC_SECTION("signal " << sig) {
+      const fs::path out = w / ("sig" + std::to_string(sig));
+      const fs::path log = w / ("sig" + std::to_string(sig) + ".log");
+      const int status = interrupt_run(ref, out, false, sig, 0.4, 0ms, log);
+      const std::string msg = slurp(log);
+      INFO(msg);
+      REQUIRE(WIFEXITED(status));
+      CHECK(WEXITSTATUS(status) == 1);
+      CHECK(msg.find("interrupted") != std::string::npos);
+      CHECK(msg.find("--resume") != std::string::npos);
+      CHECK(msg.find(out.string()) != std::string::npos);
+      CHECK(fs::exists(out / "dem" / "checkpoint.bin"));
+      CHECK_FALSE(fs::exists(out / "summary.json"));
+      const Result res = run(std::string(GRANMIX_BINARY) + " run " + ref.case_file.string() + " -o " + out.string() +
+                             " --threads 1 --quiet --resume");
+      INFO(res.output);
+      REQUIRE(res.code == 0);
+      require_identical(ref, out);
+    }
+  }
+  fs::remove_all(w);
+}
+
+TEST_CASE("corrupt, truncated, wrong-version and foreign checkpoints are refused with exit 2 and never loaded",
+          "[reliability][checkpoint]") {
+  const fs::path w = work_dir("corrupt");
+  // A short run stopped by SIGTERM (its checkpoint is the good one to spoil). No reference run
+  // needed: frames.xyz of the 2 s case is ~1.6 MB, and 30 % of it is well inside the run.
+  Reference ref;
+  ref.case_file = write_case(w, "small.toml", small_case(7, 2.0, false));
+  ref.frames.assign(1600000, ' ');
+  const fs::path stopped = w / "stopped";
+  const int status = interrupt_run(ref, stopped, false, SIGTERM, 0.3, 0ms, w / "stopped.log");
+  REQUIRE(WIFEXITED(status));
+  REQUIRE(WEXITSTATUS(status) == 1);
+  const std::string good = slurp(stopped / "dem" / "checkpoint.bin");
+  REQUIRE(good.size() > 1000);
+
+  // Another case's finished checkpoint (other seed, shorter): same layout, other case hash.
+  const fs::path other_case = write_case(w, "other.toml", small_case(8, 0.1, false));
+  const Result o = run(std::string(GRANMIX_BINARY) + " run " + other_case.string() + " -o " + (w / "other").string() +
+                       " --threads 1 --quiet");
+  INFO(o.output);
+  REQUIRE(o.code == 0);
+  const std::string foreign = slurp(w / "other" / "dem" / "checkpoint.bin");
+
+  std::string flipped = good;
+  flipped[flipped.size() / 2] = static_cast<char>(flipped[flipped.size() / 2] ^ 0x5a);
+  std::string version = good;
+  version[32 + 8] = static_cast<char>(version[32 + 8] + 1);  // 32-byte run header, 8-byte magic, then the version
+  const std::vector<std::pair<std::string, std::string>> spoilt = {
+      {"flipped byte", flipped},
+      {"truncated", good.substr(0, good.size() / 2)},
+      {"header only", good.substr(0, 20)},
+      {"wrong version", version},
+      {"other case", foreign},
+  };
+  for (const auto& [what, bytes] : spoilt) {
+    DYNAMIC_SECTION(what) {
+      const fs::path dir = w / ("spoilt-" + std::to_string(std::hash<std::string>{}(what)));
+      fs::copy(stopped, dir, fs::copy_options::recursive);
+      {
+        std::ofstream f(dir / "dem" / "checkpoint.bin", std::ios::binary | std::ios::trunc);
+        f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+      }
+      const auto before = snapshot(dir);
+      const Result res = run(std::string(GRANMIX_BINARY) + " run " + ref.case_file.string() + " -o " + dir.string() +
+                             " --threads 1 --quiet --resume");
+      INFO(res.output);
+      CHECK(res.code == 2);
+      CHECK(res.output.find("checkpoint") != std::string::npos);
+      CHECK(res.output.find("checkpoint.bin") != std::string::npos);  // names the file
+      CHECK(res.output.find("refused") != std::string::npos);
+      CHECK(snapshot(dir) == before);  // nothing loaded, nothing truncated or written
+    }
+  }
+  fs::remove_all(w);
+}
+
+TEST_CASE("the same case and seed give identical DEM and analysis files for 1 and 2 threads and on a rerun",
+          "[reliability][determinism]") {
+  const fs::path w = work_dir("determinism");
+  // 0.3 s: 50000 steps, 16 frames for the analysis. Two OpenMP threads on a loaded 2-core machine
+  // spend much of each step in barriers, so this case is kept short.
+  const fs::path case_file = write_case(w, "det.toml", small_case(11, 0.3, true));
+  const std::string exe = GRANMIX_BINARY;
+  // OMP_WAIT_POLICY=passive: threads sleep at barriers instead of spinning, which on an
+  // oversubscribed CI machine is much faster; results do not depend on it.
+  const std::vector<std::pair<std::string, std::string>> runs = {
+      {"t1", exe + " run " + case_file.string() + " --threads 1 --quiet -o " + (w / "t1").string()},
+      {"t1-again", exe + " run " + case_file.string() + " --threads 1 --quiet -o " + (w / "t1-again").string()},
+      {"t2", "OMP_WAIT_POLICY=passive " + exe + " run " + case_file.string() + " --threads 2 --quiet -o " +
+                 (w / "t2").string()},
+  };
+  for (const auto& [name, cmd] : runs) {
+    const Result r = run(cmd);
+    INFO(name << ": " << r.output);
+    REQUIRE(r.code == 0);
+  }
+  std::vector<std::string> files = {"dem/frames.xyz", "dem/series.csv"};
+  for (const auto& e : fs::directory_iterator(w / "t1" / "analysis"))
+    if (e.path().extension() == ".csv") files.push_back("analysis/" + e.path().filename().string());
+  REQUIRE(files.size() >= 5);  // modes, growth, stripes, spectrum_final, gr at least
+  for (const auto& f : files)
+    for (const char* other : {"t1-again", "t2"}) {
+      INFO(f << " against " << other);
+      const std::string a = slurp(w / "t1" / f);
+      CHECK(!a.empty());
+      CHECK((a == slurp(w / other / f)));
+    }
+  fs::remove_all(w);
+}
+
+TEST_CASE("a DEM run that blows up stops with step, time, particle and cause, exit 1, and no NaN or Inf in any file",
+          "[reliability][numerical]") {
+  const fs::path w = work_dir("blowup");
+  // Four grains; in "collision" a b and an s grain fly at each other at 5000 cm/s (0.03 cm per
+  // step), so they overlap by more than D/2 within a few steps of touching (after ~70 steps and
+  // several checkpoints); in "overflow" a grain has |v| = 1.4e300 cm/s, finite, but its kinetic
+  // energy overflows to inf.
+  const std::vector<std::pair<std::string, std::string>> setups = {
+      {"collision", "b,10.0,4.0,5000.0,0.0,0.5\ns,15.0,4.0,-5000.0,0.0,0.5\n"},
+      {"overflow", "b,10.0,4.0,1e300,1e300,0.5\ns,15.0,4.0,0.0,0.0,0.5\n"},
+  };
+  for (const auto& [name, grains] : setups) {
+    DYNAMIC_SECTION(name) {
+      std::ofstream(w / (name + ".csv")) << "species,x,y,vx,vy,radius\n" << grains << "b,20.0,2.0,0.0,0.0,0.5\ns,30.0,6.0,0.0,0.0,0.5\n";
+      std::ostringstream c;
+      c << "name = \"blowup\"\nseed = 3\n[tray]\nLx = 40.0\nLy = 8.0\n"
+        << "[species.b]\nmass = 1.0\ndiameter = 1.0\nmu = 0.28\ncount = 2\n"
+        << "[species.s]\nmass = 0.03\ndiameter = 1.0\nmu = 0.34\ncount = 2\n"
+        << "[contact]\nkn = 2.0e5\n"
+        << "[dem]\nt_end = 0.1\ndt = 6.0e-6\ninit = \"file\"\ninit_file = \"" << name << ".csv\"\n"
+        << "dump_every = 0.0001\nseries_every = 0.00003\ncheckpoint_every = 0.0001\n"
+        << "[analysis]\nheavy = \"b\"\n";
+      const fs::path case_file = write_case(w, name + ".toml", c.str());
+      const fs::path out = w / name;
+      const Result r = run(std::string(GRANMIX_BINARY) + " run " + case_file.string() + " -o " + out.string() +
+                           " --threads 1 --quiet");
+      INFO(r.output);
+      CHECK(r.code == 1);
+      CHECK(std::regex_search(r.output, std::regex(R"(step \d+ \(t = [0-9.e+-]+ s\): particle \d+ \(species [bs])")));
+      CHECK(r.output.find("likely cause") != std::string::npos);
+      CHECK_FALSE(fs::exists(out / "summary.json"));
+      if (name == "collision") CHECK(fs::exists(out / "dem" / "checkpoint.bin"));  // the last good one is kept
+      // Every text file (the binary checkpoint and PNGs could hold the bytes "nan" by chance).
+      for (const auto& e : fs::recursive_directory_iterator(out)) {
+        if (!e.is_regular_file() || e.path().extension() == ".bin" || e.path().extension() == ".png") continue;
+        INFO(e.path());
+        CHECK_FALSE(has_nan_or_inf(slurp(e.path())));
+      }
+    }
+  }
+  fs::remove_all(w);
+}
+
+TEST_CASE("every fuzzer-found case in tests/bad_cases/fuzz is checked or refused, never a crash", "[reliability][fuzz]") {
+  const fs::path dir = fs::path(GRANMIX_SOURCE_DIR) / "tests" / "bad_cases" / "fuzz";
+  REQUIRE(fs::is_directory(dir));
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (!e.is_regular_file() || e.path().filename() == "README.md") continue;
+    ++n;
+    const Result r = run(std::string(GRANMIX_BINARY) + " check '" + e.path().string() + "'");
+    INFO(e.path() << "\n" << r.output);
+    CHECK((r.code == 0 || r.code == 2));
+    CHECK(r.output.find("runtime error") == std::string::npos);  // UBSan
+    CHECK(r.output.find("Sanitizer") == std::string::npos);
+  }
+  CHECK(n > 0);
+}
