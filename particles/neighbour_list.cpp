@@ -53,6 +53,7 @@ void NeighbourList::build(const double* x, const double* y, const double* radius
   pi.clear();
   pj.clear();
   shift.clear();
+  contact2.clear();
   auto test_pair = [&](std::int32_t i, std::int32_t j, double sh) {
     const double dx = x[i] - x[j] + sh, dy = y[i] - y[j];
     const double cut = radius[i] + radius[j] + skin_;
@@ -60,6 +61,8 @@ void NeighbourList::build(const double* x, const double* y, const double* radius
       pi.push_back(i);
       pj.push_back(j);
       shift.push_back(sh);
+      const double rs = radius[i] + radius[j];
+      contact2.push_back(rs * rs);
     }
   };
   // Half stencil: own cell (k < l), then (0,+1), (+1,−1), (+1,0), (+1,+1).
@@ -88,7 +91,7 @@ void NeighbourList::build(const double* x, const double* y, const double* radius
 }
 
 std::size_t NeighbourList::memory_bytes() const {
-  return pi.capacity() * 4 + pj.capacity() * 4 + shift.capacity() * 8 +
+  return pi.capacity() * 4 + pj.capacity() * 4 + (shift.capacity() + contact2.capacity()) * 8 +
          (cell_start_.capacity() + cell_fill_.capacity() + cell_index_.capacity() +
           sorted_.capacity()) * 4;
 }

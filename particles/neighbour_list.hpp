@@ -23,6 +23,7 @@ class NeighbourList {
   double skin() const { return skin_; }
   std::vector<std::int32_t> pi, pj;  // pair members, pi < pj not implied
   std::vector<double> shift;         // cm, added to x_i − x_j
+  std::vector<double> contact2;      // (R_i + R_j)², the squared contact distance of the pair
   std::size_t memory_bytes() const;
 
  private:

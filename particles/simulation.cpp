@@ -65,6 +65,7 @@ struct Simulation::Impl {
   struct Touch {
     std::vector<std::int32_t> idx, i, j;
     std::vector<double> fx, fy;
+    std::vector<std::uint8_t> hit;  // per listed pair of the chunk: 1 when touching (padded to 8)
     std::size_t n = 0;
     std::int32_t worst = -1;  // a particle with δ > R_min, or −1
   };
@@ -181,9 +182,10 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
   rng_cache.assign(n, 0u);
   flags.assign(static_cast<std::size_t>(nthreads) * kFlagStride, 0);
   touch.resize(nthreads);
-  nl.pi.reserve(8 * n);
-  nl.pj.reserve(8 * n);
-  nl.shift.reserve(8 * n);
+  nl.pi.reserve(4 * n);
+  nl.pj.reserve(4 * n);
+  nl.shift.reserve(4 * n);
+  nl.contact2.reserve(4 * n);
   rebuild();
   if (!error.empty()) throw NumericalError(error);
   // Initial forces with v(0); stored velocity is v − (dt/2) F/m so the first kick gives v + (dt/2) F/m.
@@ -223,6 +225,7 @@ void Simulation::Impl::ensure_touch_capacity(std::size_t at_least) {
     if (t.idx.size() < chunk || t.i.size() < chunk) {
       const std::size_t cap = chunk + chunk / 4;
       t.idx.resize(cap); t.i.resize(cap); t.j.resize(cap); t.fx.resize(cap); t.fy.resize(cap);
+      t.hit.assign(cap + 8, 0);
     }
 }
 
@@ -420,15 +423,29 @@ void Simulation::Impl::forces(int t, int T) {
   const std::int32_t* __restrict PI = nl.pi.data();
   const std::int32_t* __restrict PJ = nl.pj.data();
   const double* __restrict SH = nl.shift.data();
+  const double* __restrict RC2 = nl.contact2.data();
   std::int32_t* __restrict IDX = tb.idx.data();
-  std::size_t nt = 0;
-  // Branch-free distance test: every listed pair is written, the count advances only on contact.
+  std::uint8_t* __restrict HIT = tb.hit.data();
+  // Distance test in two passes: a branch-free one the compiler vectorises (AVX2 gathers in the
+  // AVX2 clone) writes one byte per pair; a scan then skips 8 pairs per zero word (≈ 7 % of the
+  // listed pairs touch) and lists the touching ones in increasing pair order.
+  const std::size_t len = k1 - k0;
+#pragma omp simd
   for (std::size_t k = k0; k < k1; ++k) {
     const std::int32_t i = PI[k], j = PJ[k];
     const double dx = X[i] - X[j] + SH[k], dy = Y[i] - Y[j];
-    const double rs = R[i] + R[j];
-    IDX[nt] = static_cast<std::int32_t>(k);
-    nt += (dx * dx + dy * dy < rs * rs);
+    HIT[k - k0] = dx * dx + dy * dy < RC2[k];
+  }
+  std::memset(HIT + len, 0, 8);
+  std::size_t nt = 0;
+  for (std::size_t q0 = 0; q0 < len; q0 += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, HIT + q0, 8);
+    if (word == 0) continue;
+    for (std::size_t q = q0; q < q0 + 8; ++q) {
+      IDX[nt] = static_cast<std::int32_t>(k0 + q);
+      nt += HIT[q];
+    }
   }
   tb.worst = -1;
   const bool clip = p.contact.clip_attractive;
@@ -648,7 +665,7 @@ std::size_t Simulation::memory_bytes() const {
   bytes += S.ky.capacity() * sizeof(double);
   for (const auto& tb : S.touch)
     bytes += (tb.idx.capacity() + tb.i.capacity() + tb.j.capacity()) * 4 +
-             (tb.fx.capacity() + tb.fy.capacity()) * 8;
+             (tb.fx.capacity() + tb.fy.capacity()) * 8 + tb.hit.capacity();
   return bytes;
 }
 
