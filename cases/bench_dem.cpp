@@ -28,6 +28,9 @@ int run_bench_command(const BenchOptions& opt) {
                      {"particles", m.particles},
                      {"steps", m.steps},
                      {"runs", runs.size()},
+                     // (keys print sorted: the plain key, the median, comes first for readers
+                     // that take the first *particle_steps_per_s* key, e.g. bench/lammps)
+                     {"particle_steps_per_s", m.particle_steps_per_s},
                      {"particle_steps_per_s_median", m.particle_steps_per_s},
                      {"particle_steps_per_s_min", runs.front().particle_steps_per_s},
                      {"particle_steps_per_s_max", runs.back().particle_steps_per_s},
