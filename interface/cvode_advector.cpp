@@ -4,6 +4,7 @@
 #include "interface/cvode_advector.hpp"
 
 #include <cmath>
+#include <cstdlib>
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
@@ -56,6 +57,13 @@ std::unique_ptr<MarkerIntegrator> make_integrator(const std::string& method,
 // CVODE
 
 namespace {
+// CVodeGetReturnFlagName returns a malloc'd string the caller must free (LeakSanitizer found it).
+std::string cvode_flag_name(int flag) {
+  char* name = CVodeGetReturnFlagName(flag);
+  std::string s = name ? name : "unknown flag";
+  std::free(name);
+  return s;
+}
 struct ContextDeleter {
   void operator()(SUNContext ctx) const { SUNContext_Free(&ctx); }
 };
@@ -90,7 +98,7 @@ struct CvodeAdvector::Impl {
 
   void check(int flag, const char* call) const {
     if (flag < 0) {
-      std::string msg = std::string("CVODE: ") + call + " failed: " + CVodeGetReturnFlagName(flag);
+      std::string msg = std::string("CVODE: ") + call + " failed: " + cvode_flag_name(flag);
       if (!last_message.empty()) msg += " (" + last_message + ")";
       throw IntegrationError(msg);
     }
@@ -225,7 +233,7 @@ void CvodeAdvector::advance(double tout, std::vector<double>& y) {
       t_ = tret;
     }
     std::string msg = "CVODE " + name() + " failed at t = " + std::to_string(tret) + " s: ";
-    msg += flag < 0 ? CVodeGetReturnFlagName(flag) : "non-finite state";
+    msg += flag < 0 ? cvode_flag_name(flag) : std::string("non-finite state");
     if (!impl_->last_message.empty()) msg += " (" + impl_->last_message + ")";
     throw IntegrationError(msg);
   }
