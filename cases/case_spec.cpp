@@ -164,8 +164,8 @@ SweepSpec parse_sweep(Section& root) {
   double total = s.combine == "zip" ? static_cast<double>(s.axes.front().values.size()) : 1.0;
   if (s.combine == "grid")
     for (const auto& a : s.axes) total *= static_cast<double>(a.values.size());
-  if (total > 100000)  // a typo like steps = 1e5 on two axes would otherwise plan 1e10 runs
-    sec.fail("values", "at most 100000 points", std::to_string(static_cast<long long>(total)) + " points");
+  if (total > 10000)  // a typo like steps = 1e5 on two axes would otherwise plan 1e10 runs
+    sec.fail("values", "at most 10000 points", std::to_string(static_cast<long long>(total)) + " points");
   if (s.plot == "lambda" && s.plot_x.empty()) s.plot_x = s.axes.front().key;
   values.finish();
   sec.finish();
