@@ -478,7 +478,9 @@ json run_compare(const CaseSpec& spec, const DemOutcome& dem, const AnalysisResu
   // here, so the comparison uses the default mesh for L = Lx and the measured markers.
   mp.h_max = mp.h_min = 0;
 
-  const DemParams& dp = *spec.dem;  // present: a stored run is re-read through its case
+  // The DEM's parameters: this case's, or those of the stored run (its resolved case.toml).
+  const DemParams dp = spec.dem ? *spec.dem
+                                : *load_case((fs::path(cp.dem_run) / "case.toml").string(), {}, true).dem;
   ShearProtocol prescribed = (spec.model && !base_model.shear_from_dem && !base_model.shear.empty())
                                  ? base_model.shear
                                  : prescribed_shear(dp);
