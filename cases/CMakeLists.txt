@@ -1,13 +1,12 @@
 # cases: the TOML case schema and validation, the runner, sweeps, reports and the granmix program.
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM sources ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
-add_library(granmix_cases STATIC ${sources})
+configure_file(version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
+add_library(granmix_cases STATIC ${sources} ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
 target_include_directories(granmix_cases PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granmix_cases PUBLIC granmix_analysis granmix_interface granmix_continuum
   granmix_particles tomlplusplus::tomlplusplus CLI11::CLI11 nlohmann_json::nlohmann_json
   granmix_cairo OpenMP::OpenMP_CXX)
-target_compile_definitions(granmix_cases PRIVATE GRANMIX_VERSION="${PROJECT_VERSION}"
-  GRANMIX_GIT_COMMIT="${GRANMIX_GIT_COMMIT}")
 
 add_executable(granmix main.cpp)
 target_link_libraries(granmix PRIVATE granmix_cases)

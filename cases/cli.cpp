@@ -10,6 +10,7 @@
 #include <iostream>
 
 #include "cases/schema.hpp"
+#include "cases/version.hpp"
 #include "particles/simulation.hpp"
 #if __has_include("cases/runner.hpp")
 #define GRANMIX_HAVE_RUNNER 1
@@ -35,7 +36,7 @@ std::string self_path(const char* argv0) {
 int cli_main(int argc, char** argv) {
   CLI::App app{"granmix: shear instabilities in granular mixtures (DEM, interface model, analysis)"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "granmix " GRANMIX_VERSION " (" GRANMIX_GIT_COMMIT ")");
+  app.set_version_flag("--version", std::string("granmix ") + version_string() + " (" + git_commit() + ")");
 
 #ifdef GRANMIX_HAVE_RUNNER
   RunOptions run_opts;

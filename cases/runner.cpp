@@ -22,6 +22,7 @@
 #include "cases/progress.hpp"
 #include "cases/report.hpp"
 #include "cases/sweep.hpp"
+#include "cases/version.hpp"
 #include "continuum/coarse_grain.hpp"
 #include "interface/extract.hpp"
 #include "interface/model_run.hpp"
@@ -669,8 +670,8 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
   json summary;
   summary["case"] = spec.name;
   summary["case_file"] = spec.file;
-  summary["granmix_version"] = GRANMIX_VERSION;
-  summary["git_commit"] = GRANMIX_GIT_COMMIT;
+  summary["granmix_version"] = version_string();
+  summary["git_commit"] = git_commit();
   summary["seed"] = spec.seed;
   summary["parameters"] = toml_to_json(spec.doc);
   json modules = json::array(), wall = json::object(), results = json::object();
