@@ -6,6 +6,8 @@
 // no NaN/Inf in any file; every fuzzer-found input in tests/bad_cases/fuzz/ exits 0 or 2.
 #include <catch2/catch.hpp>
 
+#include "program.hpp"
+
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -25,38 +27,14 @@
 #include <vector>
 
 namespace fs = std::filesystem;
+using granmix::test::Result;
+using granmix::test::run;
+using granmix::test::slurp;
+using granmix::test::snapshot;
 using namespace std::chrono_literals;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string output;
-};
-
-Result run(const std::string& command) {
-  Result r;
-  FILE* p = popen((command + " 2>&1").c_str(), "r");
-  REQUIRE(p != nullptr);
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-std::map<std::string, std::string> snapshot(const fs::path& dir) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (e.is_regular_file()) files[fs::relative(e.path(), dir).string()] = slurp(e.path());
-  return files;
-}
 
 fs::path work_dir(const std::string& tag) {
   const fs::path w = fs::temp_directory_path() / ("granmix-reliability-" + tag + "-" + std::to_string(::getpid()));
