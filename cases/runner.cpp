@@ -207,6 +207,10 @@ DemOutcome run_dem_module(const CaseSpec& spec, const RunOptions& opt, bool resu
   };
   const auto t0 = std::chrono::steady_clock::now();
   const DemRunResult r = run_dem(p, o);
+  // Past the DEM nothing needs a checkpoint: Ctrl-C and SIGTERM stop the program at once again
+  // (outputs are written atomically, and summary.json is absent until the end).
+  signal(SIGINT, SIG_DFL);
+  signal(SIGTERM, SIG_DFL);
   progress.done();
   wall["dem"] = seconds_since(t0);
   if (r.interrupted) {
@@ -689,7 +693,7 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
       report.add("lambda.png", "Stripe wavelength at late times against the swept parameter (Fig. 3b, c)");
     results["sweep"]["points"] = sweep_points(*spec.sweep).size();
   } else {
-    install_stop_handlers();
+    if (spec.dem) install_stop_handlers();  // only the DEM checkpoints on a signal
     DemOutcome dem;
     if (spec.dem) {
       modules.push_back("dem");
