@@ -19,7 +19,7 @@ TEST_CASE("fig1a shortened: the interface modulation grows with a dominant mode,
   const fs::path out = fs::temp_directory_path() / ("granmix-fig1a-" + std::to_string(::getpid()));
   fs::remove_all(out);
   const std::string cmd = std::string(GRANMIX_BINARY) + " run " + GRANMIX_SOURCE_DIR +
-                          "/cases/fig1a_segregated.toml --quiet -o " + out.string() +
+                          "/cases/fig1a_segregated.toml --quiet --threads 1 -o " + out.string() +
                           " --set dem.t_end=3 --set dem.dump_every=0.1 --set 'dem.snapshots=[0,3]'"
                           " --set dem.checkpoint_every=0 --set model.t_end=3 --set 'model.snapshots=[0,3]'"
                           " > /dev/null 2>&1";
