@@ -50,8 +50,23 @@ std::uint64_t fnv1a64(const std::string& text) {
   return h;
 }
 
+namespace {
+ReportFolder prepare_report_folder_unchecked(const std::string& case_name, const FolderOptions& options,
+                                            const std::string& resolved_case_text, std::uint64_t case_hash);
+}
+
 ReportFolder prepare_report_folder(const std::string& case_name, const FolderOptions& options,
                                    const std::string& resolved_case_text, std::uint64_t case_hash) {
+  try {
+    return prepare_report_folder_unchecked(case_name, options, resolved_case_text, case_hash);
+  } catch (const fs::filesystem_error& e) {  // e.g. a name too long: the -o folder is bad input
+    throw schema::InputError(std::string("output folder: ") + e.what());
+  }
+}
+
+namespace {
+ReportFolder prepare_report_folder_unchecked(const std::string& case_name, const FolderOptions& options,
+                                            const std::string& resolved_case_text, std::uint64_t case_hash) {
   ReportFolder result;
   fs::path dir;
   std::error_code ec;
@@ -108,6 +123,7 @@ ReportFolder prepare_report_folder(const std::string& case_name, const FolderOpt
   result.path = dir.string();
   return result;
 }
+}  // namespace
 
 std::string module_folder(const std::string& folder, const std::string& name) {
   const fs::path p = fs::path(folder) / name;

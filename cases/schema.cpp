@@ -314,7 +314,8 @@ toml::table parse_toml_string(const std::string& text, const std::string& name) 
 toml::table parse_toml_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot read the case file (missing or unreadable)");
-  if (!std::filesystem::is_regular_file(path))  // a device or FIFO (e.g. /dev/zero) would be read forever
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))  // a device or FIFO (e.g. /dev/zero) would be read forever
     throw InputError(path + ": the case file is not a regular file");
   std::ostringstream buf;
   buf << in.rdbuf();

@@ -103,8 +103,13 @@ DemParams parse_dem(Section& root) {
     if (p.init_file.empty()) dem.fail("init_file", "is required when init = \"file\"");
     std::filesystem::path f(p.init_file);
     if (f.is_relative()) f = std::filesystem::path(dem.file()).parent_path() / f;
-    if (!std::filesystem::exists(f)) dem.fail("init_file", "file " + f.string() + " does not exist");
-    if (!std::filesystem::is_regular_file(f)) dem.fail("init_file", f.string() + " is not a regular file");  // e.g. /dev/zero
+    // Non-throwing overloads: a path the OS rejects (too long, ...) is bad input, not a crash.
+    std::error_code ec;
+    const auto st = std::filesystem::status(f, ec);
+    if (ec && ec != std::errc::no_such_file_or_directory)
+      dem.fail("init_file", "cannot use " + f.string() + ": " + ec.message());
+    if (!std::filesystem::exists(st)) dem.fail("init_file", "file " + f.string() + " does not exist");
+    if (!std::filesystem::is_regular_file(st)) dem.fail("init_file", f.string() + " is not a regular file");  // e.g. /dev/zero
     p.init_file = f.string();
   }
   p.band_order = dem.strings("band_order", names);

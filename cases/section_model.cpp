@@ -49,7 +49,12 @@ ShearProtocol parse_term(Section& s, const std::string& protocol, const TrayDefa
     const std::string column = s.string("column", "delta_v");
     const std::string interp = s.choice("interp", "linear", {"linear", "steffen"});
     // A device or FIFO (e.g. /dev/zero) would be read forever.
-    if (std::filesystem::exists(path) && !std::filesystem::is_regular_file(path))
+    // Non-throwing overloads: a path the OS rejects (too long, ...) is bad input, not a crash.
+    std::error_code ec;
+    const auto st = std::filesystem::status(path, ec);
+    if (ec && ec != std::errc::no_such_file_or_directory)
+      s.fail("table", "cannot use " + path + ": " + ec.message());
+    if (std::filesystem::exists(st) && !std::filesystem::is_regular_file(st))
       s.fail("table", path + " is not a regular file");
     try {
       return ShearProtocol::from_csv(path, column,
