@@ -41,15 +41,6 @@ void check_writable(const fs::path& dir) {
 
 }  // namespace
 
-std::uint64_t fnv1a64(const std::string& text) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
-
 namespace {
 ReportFolder prepare_report_folder_unchecked(const std::string& case_name, const FolderOptions& options,
                                             const std::string& resolved_case_text, std::uint64_t case_hash);

@@ -8,6 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "particles/hash.hpp"  // fnv1a64
+
 namespace granmix {
 
 struct FolderOptions {
@@ -30,8 +32,6 @@ ReportFolder prepare_report_folder(const std::string& case_name, const FolderOpt
 // Creates <folder>/<name>/ and returns its path.
 std::string module_folder(const std::string& folder, const std::string& name);
 
-// FNV-1a 64-bit hash: identifies a case (checkpoints and resumes refuse another case's data).
-std::uint64_t fnv1a64(const std::string& text);
 
 struct Figure {
   std::string file;     // relative to the report folder, e.g. "dem/snapshot_t10.png"

@@ -2,6 +2,7 @@
 // snapshots, checkpoints, end), in chunks of at most 20000 steps so that stop requests are seen.
 // Output times are converted to steps once (round(t/dt)) so a resumed run hits the same steps.
 #include "particles/dem_run.hpp"
+#include "particles/hash.hpp"
 
 #include <atomic>
 #include <chrono>
@@ -79,21 +80,13 @@ void write_series_row(std::ostream& out, const Simulation& sim, const DemParams&
   out << '\n';
 }
 
-std::uint64_t fnv(const std::string& s) {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char ch : s) {
-    h ^= ch;
-    h *= 0x100000001b3ull;
-  }
-  return h;
-}
 
 void write_checkpoint(const std::string& path, const Simulation& sim, std::uint64_t hash,
                       std::uint64_t frames_len, std::uint64_t series_len) {
   std::string head(kRunMagic, 8);
   head.append(reinterpret_cast<const char*>(&frames_len), 8);
   head.append(reinterpret_cast<const char*>(&series_len), 8);
-  const std::uint64_t sum = fnv(head);
+  const std::uint64_t sum = fnv1a64(head);
   head.append(reinterpret_cast<const char*>(&sum), 8);
   AtomicFile f(path, std::ios::out | std::ios::trunc | std::ios::binary);
   f.stream().write(head.data(), static_cast<std::streamsize>(head.size()));
@@ -136,7 +129,7 @@ DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
     std::memcpy(&frames_len, head + 8, 8);
     std::memcpy(&series_len, head + 16, 8);
     std::memcpy(&sum, head + 24, 8);
-    if (fnv(std::string(head, 24)) != sum) throw CheckpointError(ckpt_path + ": checksum mismatch (corrupt file)");
+    if (fnv1a64(std::string(head, 24)) != sum) throw CheckpointError(ckpt_path + ": checksum mismatch (corrupt file)");
     try {
       sim.load_checkpoint(in, opt.case_hash);
     } catch (const CheckpointError& e) {  // name the file

@@ -103,8 +103,6 @@ TEST_CASE("a sweep split in two shards and gathered equals the unsplit sweep, an
   CHECK(fs::exists(dir / "whole" / "points" / "0003" / "summary.json"));
   CHECK(fs::last_write_time(dir / "whole" / "points" / "0002" / "summary.json") == untouched);
   CHECK(slurp(dir / "whole" / "sweep.csv") == whole);
-  // Gathering a folder of another case is refused.
-  std::ofstream(dir / "other.toml") << std::string(kSweepCase) + "seed = 9\n";
   fs::remove_all(dir);
 }
 
