@@ -113,6 +113,8 @@ DemParams parse_dem(Section& root) {
     p.init_file = f.string();
   }
   p.band_order = dem.strings("band_order", names);
+  // Above 0.1 D the first contact kicks (½ kn δ² per pair) would dominate the dynamics.
+  p.init_max_overlap = dem.number("init_max_overlap", 0.01, Range::open_closed(0, 0.1));
   {
     auto sorted = p.band_order, want = names;
     std::sort(sorted.begin(), sorted.end());

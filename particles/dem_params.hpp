@@ -43,6 +43,7 @@ struct DemParams {
   std::string init = "segregated";     // segregated | mixed | file
   std::string init_file;
   std::vector<std::string> band_order;  // bottom → top; empty = species order
+  double init_max_overlap = 0.01;       // largest initial overlap accepted, δ / D_min of the pair
   double noise_gamma = 0.2;             // Γ, g² cm² s⁻³
   std::string noise = "uniform";        // uniform (variance-matched kicks) | gaussian
   std::string integrator = "ou_split";  // ou_split | verlet

@@ -1,6 +1,8 @@
 // Initial states: hexagonal lattice with jitter per band (or one mixed band), then overlap removal
-// by Jacobi push-apart (walls clamp y). Reaches φ = 0.85 monodisperse and with small
-// polydispersity; the paper's 17 % reaches φ ≈ 0.82 (a random polydisperse packing jams near 0.84). Deterministic from the seed (std::mt19937_64 seeded by seed ^ constant).
+// by Jacobi push-apart (walls clamp y) and, where that stalls, FIRE minimisation. Reaches φ = 0.85
+// monodisperse; with the paper's 17 % polydisperse small grains random packings jam near
+// φ ≈ 0.84, so 0.835 meets the 1 % bound and denser starts need init_max_overlap (the jammed,
+// force-balanced packing). Deterministic from the seed (std::mt19937_64 seeded by seed ^ constant).
 #include "particles/initial_state.hpp"
 
 #include <algorithm>
@@ -178,6 +180,113 @@ double relax_overlaps(Configuration& c, double tol, int max_iterations) {
   return max_relative_overlap(c);
 }
 
+double minimise_overlaps(Configuration& c, double tol, int max_steps) {
+  // FIRE (Bitzek et al., PRL 97, 170201, 2006) on the soft-disk energy
+  //   U = ½ Σ_pairs (δ_ij / D_ij,min)² + ½ W Σ_walls (δ_i / D_i)²,  W = 100
+  // (unit masses). The stiff walls leave almost no wall overlap for the final clamp to push into
+  // the neighbours. Relative overlaps in U match the acceptance bound (max δ/D_min), so the
+  // minimiser spreads the residual overlap of a packing above jamming evenly instead of leaving a
+  // few large ones, which is what lets a 17 % polydisperse band reach φ = 0.85 (the Jacobi
+  // push-apart stalls near 0.83 in frustrated spots).
+  constexpr double kWall = 100;
+  const std::size_t n = c.size();
+  if (n == 0) return 0;
+  double dmax = 0;
+  for (std::size_t i = 0; i < n; ++i) dmax = std::max(dmax, 2 * c.radius[i]);
+  const double skin = 0.1 * dmax;
+  NeighbourList nl;
+  nl.configure(c.Lx, c.Ly, dmax, skin);
+  std::vector<double> fx(n), fy(n), vx(n, 0.0), vy(n, 0.0), xr(n), yr(n);
+  auto rebuild = [&] {
+    for (std::size_t i = 0; i < n; ++i) {
+      c.x[i] -= c.Lx * std::floor(c.x[i] / c.Lx);
+      if (c.x[i] >= c.Lx) c.x[i] -= c.Lx;
+    }
+    nl.build(c.x.data(), c.y.data(), c.radius.data(), n);
+    xr = c.x;
+    yr = c.y;
+  };
+  // Forces −∇U; returns the largest relative overlap.
+  auto forces = [&] {
+    double worst = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double d = 2 * c.radius[i];
+      const double lo = c.radius[i] - c.y[i], hi = c.y[i] + c.radius[i] - c.Ly;
+      fx[i] = 0;
+      fy[i] = 0;
+      if (lo > 0) fy[i] += kWall * lo / (d * d);
+      if (hi > 0) fy[i] -= kWall * hi / (d * d);
+      worst = std::max(worst, std::max(lo, hi) / d);
+    }
+    for (std::size_t k = 0; k < nl.size(); ++k) {
+      const int i = nl.pi[k], j = nl.pj[k];
+      const double dx = c.x[i] - c.x[j] + nl.shift[k], dy = c.y[i] - c.y[j];
+      const double r = std::sqrt(dx * dx + dy * dy);
+      const double delta = c.radius[i] + c.radius[j] - r;
+      if (delta <= 0) continue;
+      const double dm = 2 * std::min(c.radius[i], c.radius[j]);
+      worst = std::max(worst, delta / dm);
+      const double ux = r > 0 ? dx / r : 1.0, uy = r > 0 ? dy / r : 0.0;
+      const double f = delta / (dm * dm);
+      fx[i] += f * ux;
+      fy[i] += f * uy;
+      fx[j] -= f * ux;
+      fy[j] -= f * uy;
+    }
+    return worst;
+  };
+  // FIRE constants of the paper; dt in units where U is dimensionless and masses are 1: the
+  // stiffest mode (a grain on a wall) has ω² ≈ W/D_min², so dt_max = 0.1 D_min gives ω dt ≈ 1 < 2.
+  double dmin = dmax;
+  for (std::size_t i = 0; i < n; ++i) dmin = std::min(dmin, 2 * c.radius[i]);
+  const double dt_max = 0.1 * dmin;
+  double dt = 0.02 * dmin, alpha = 0.1;
+  int positive = 0;
+  rebuild();
+  double worst = forces();
+  // Force balance: an RMS force of 1e-9 of a 1 %-overlap force means the overlaps are final.
+  const double f_done = 1e-11 / dmin;
+  for (int it = 0; it < max_steps && worst >= tol; ++it) {
+    double P = 0, vv = 0, ff = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      P += fx[i] * vx[i] + fy[i] * vy[i];
+      vv += vx[i] * vx[i] + vy[i] * vy[i];
+      ff += fx[i] * fx[i] + fy[i] * fy[i];
+    }
+    if (ff < f_done * f_done * static_cast<double>(n)) break;
+    if (P > 0) {
+      const double mix = ff > 0 ? alpha * std::sqrt(vv / ff) : 0.0;
+      for (std::size_t i = 0; i < n; ++i) {
+        vx[i] = (1 - alpha) * vx[i] + mix * fx[i];
+        vy[i] = (1 - alpha) * vy[i] + mix * fy[i];
+      }
+      if (++positive > 5) {
+        dt = std::min(dt * 1.1, dt_max);
+        alpha *= 0.99;
+      }
+    } else {
+      positive = 0;
+      dt *= 0.5;
+      alpha = 0.1;
+      std::fill(vx.begin(), vx.end(), 0.0);
+      std::fill(vy.begin(), vy.end(), 0.0);
+    }
+    double moved = 0;
+    for (std::size_t i = 0; i < n; ++i) {  // semi-implicit Euler
+      vx[i] += dt * fx[i];
+      vy[i] += dt * fy[i];
+      c.x[i] += dt * vx[i];
+      c.y[i] += dt * vy[i];
+      const double ex = c.x[i] - xr[i], ey = c.y[i] - yr[i];
+      moved = std::max(moved, ex * ex + ey * ey);
+    }
+    if (moved > 0.25 * skin * skin) rebuild();
+    worst = forces();
+  }
+  for (std::size_t i = 0; i < n; ++i) wrap_and_clamp(c, i);
+  return max_relative_overlap(c);
+}
+
 Configuration make_initial_configuration(const DemParams& p) {
   if (p.init == "file") return read_configuration_file(p.init_file);
   Configuration c;
@@ -222,10 +331,22 @@ Configuration make_initial_configuration(const DemParams& p) {
   } else {
     throw std::invalid_argument("unknown init '" + p.init + "' (segregated, mixed, file)");
   }
-  const double reached = relax_overlaps(c, 0.005);
-  if (reached > 0.01)
-    throw std::invalid_argument("initial state: overlaps of " + std::to_string(100 * reached) +
-                                " % of D remain; lower the area fraction");
+  // Gentle push-apart first (keeps a lattice start ordered); where it stalls, FIRE finds the
+  // nearest force-balanced packing. Above jamming (random polydisperse or mixed packings jam near
+  // φ ≈ 0.835 here) overlaps remain: refused unless init_max_overlap allows them.
+  double reached = relax_overlaps(c, 0.005);
+  if (reached > 0.005) {
+    const Configuration pushed = c;
+    const double fire = minimise_overlaps(c, 0.005);
+    if (fire > reached) c = pushed;  // keep the better of the two
+    reached = std::min(reached, fire);
+  }
+  if (reached > p.init_max_overlap)
+    throw std::invalid_argument(
+        "initial state: overlaps of " + std::to_string(100 * reached) + " % of the smaller diameter remain (limit " +
+        std::to_string(100 * p.init_max_overlap) +
+        " %): this packing is above jamming; lower the area fraction, or raise dem.init_max_overlap to start "
+        "from the jammed packing");
   return c;
 }
 

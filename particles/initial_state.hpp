@@ -1,7 +1,8 @@
 // Initial states of the tray: `segregated` (one band per species stacked in y, band heights in
 // proportion to each species' grain area so all bands have the same packing), `mixed` (species at
 // random on one lattice) and `file`. Grains start on a hexagonal lattice with jitter; overlaps are
-// then removed by iterated pairwise push-apart until none exceeds 0.5 % of the smaller diameter.
+// then removed by iterated pairwise push-apart (and FIRE where it stalls) until none exceeds 0.5 %
+// of the smaller diameter, or refused above p.init_max_overlap.
 #pragma once
 #include <cstdint>
 #include <random>
@@ -26,5 +27,9 @@ double max_relative_overlap(const Configuration& c);
 // Pushes overlapping grains apart (and away from the walls) until the largest relative overlap is
 // below tol; returns the overlap reached. Periodic in x.
 double relax_overlaps(Configuration& c, double tol, int max_iterations = 20000);
+
+// FIRE minimisation of the soft-disk overlap energy until the largest relative overlap is below tol
+// (or max_steps); returns the overlap reached. Periodic in x, walls at y = 0, Ly.
+double minimise_overlaps(Configuration& c, double tol, int max_steps = 200000);
 
 }  // namespace granmix

@@ -1,4 +1,4 @@
-// Initial states reach φ = 0.85 (mono- and polydisperse) with no overlap above 1 % of D, keep the
+// Initial states reach φ = 0.85 monodisperse and 0.835 with 17 % polydispersity with no overlap above 1 % of D, keep the
 // bands ordered, and give equal packing in each band (band height ∝ species area).
 #include <catch2/catch.hpp>
 
@@ -7,6 +7,7 @@
 
 #include "dem_test_util.hpp"
 #include "particles/initial_state.hpp"
+#include "particles/simulation.hpp"
 
 using namespace granmix;
 using namespace granmix::test;
@@ -61,20 +62,77 @@ TEST_CASE("mixed state at φ = 0.85, monodisperse", "[initial]") {
   check_state(p);
 }
 
-// Known limit: with the paper's 17 % polydisperse small grains (D = 0.7) beside D = 1 grains the
-// push-apart relaxation reaches φ ≈ 0.83, not 0.85 (random polydisperse packings jam near 0.84).
-TEST_CASE("segregated and mixed states at φ = 0.82, polydisperse (17 %)", "[initial]") {
+// With the paper's 17 % polydisperse small grains (D = 0.7) beside D = 1 grains, random packings
+// jam near φ ≈ 0.84; push-apart plus FIRE reaches 0.835 within the bound, segregated and mixed.
+TEST_CASE("segregated and mixed states at φ = 0.835, polydisperse (17 %)", "[initial]") {
   DemParams p = paper_species_params(80, 16);
   p.species[1].diameter = 0.7;  // the paper's small grains: D = 0.7 cm, 17 % polydispersity
   p.species[1].polydispersity = 0.17;
-  p.species[0].area_fraction = 0.82 * 0.40 / 0.85;
-  p.species[1].area_fraction = 0.82 * 0.45 / 0.85;
+  p.species[0].area_fraction = 0.835 * 0.40 / 0.85;
+  p.species[1].area_fraction = 0.835 * 0.45 / 0.85;
   check_state(p);
   p.init = "mixed";
   check_state(p);
   p.band_order = {"s", "b"};
   p.init = "segregated";
   check_state(p);
+}
+
+// Analytic jammed state: N equal disks in one row of a periodic tray shorter than N·D, walls one
+// diameter apart. Force balance needs all gaps equal: every overlap is δ = D − Lx/N, whatever the
+// (jittered) start.
+TEST_CASE("FIRE minimisation reaches the equal-overlap state of a compressed row", "[initial]") {
+  const int N = 40;
+  const double D = 1.0, Lx = 38.8;  // δ = 1 − 38.8/40 = 0.03 D
+  Configuration c;
+  c.Lx = Lx;
+  c.Ly = D;
+  c.species_names = {"b"};
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> jit(-0.2, 0.2);
+  for (int k = 0; k < N; ++k) {
+    c.species.push_back(0);
+    c.x.push_back((k + 0.5) * Lx / N + jit(rng));
+    c.y.push_back(0.5 * D);
+    c.vx.push_back(0);
+    c.vy.push_back(0);
+    c.radius.push_back(0.5 * D);
+  }
+  const double reached = minimise_overlaps(c, 0.0);  // tol 0: run to force balance
+  // Force balance to RMS 1e-11 per grain leaves the overlaps equal to ~1e-9 D.
+  CHECK(std::abs(reached - (1 - Lx / N)) < 1e-6);
+  std::vector<double> xs(c.x);
+  std::sort(xs.begin(), xs.end());
+  for (int k = 0; k < N; ++k) {
+    const double gap = (k + 1 < N ? xs[k + 1] : xs[0] + Lx) - xs[k];
+    CHECK(std::abs(gap - Lx / N) < 1e-6);
+  }
+}
+
+// Above jamming: φ = 0.85 with the polydisperse small grains, mixed. The default bound refuses it
+// with a message naming the key; with init_max_overlap = 0.05 the jammed packing is accepted, its
+// overlaps are above 1 % (so the refusal was not the relaxation giving up early) and below 5 %,
+// and the DEM starts from it without a blow-up.
+TEST_CASE("mixed polydisperse state at φ = 0.85 is jammed: refused by default, accepted with init_max_overlap", "[initial]") {
+  DemParams p = paper_species_params(40, 16);
+  p.species[1].diameter = 0.7;
+  p.species[1].polydispersity = 0.17;
+  p.species[0].area_fraction = 0.40;
+  p.species[1].area_fraction = 0.45;
+  p.init = "mixed";
+  try {
+    make_initial_configuration(p);
+    FAIL("expected a refusal");
+  } catch (const std::invalid_argument& e) {
+    CHECK(std::string(e.what()).find("init_max_overlap") != std::string::npos);
+  }
+  p.init_max_overlap = 0.05;
+  const Configuration c = make_initial_configuration(p);
+  const double worst = max_relative_overlap(c);
+  CHECK(worst > 0.01);
+  CHECK(worst <= 0.05);
+  Simulation sim(p, c);
+  CHECK_NOTHROW(sim.advance(2000));
 }
 
 TEST_CASE("polydisperse diameters: mean and relative spread as asked", "[initial]") {
