@@ -283,6 +283,7 @@ CaseSpec load_case_document(toml::table doc, const std::string& path, const std:
   TrayDefaults tray_defaults;
   tray_defaults.A = tray.number("A", 0.0, Range::nonnegative());
   tray_defaults.nu = tray.number("nu", 0.0, Range::nonnegative());
+  tray_defaults.angular_nu = tray.choice("sine_argument", "2 pi nu t", {"2 pi nu t", "nu t"}) == "nu t";
   for (const char* k : {"Lx", "Ly", "theta", "g"}) tray.number(k, 0.0);
   if (has_model) {
     spec.model = parse_model(root, tray_defaults);
@@ -349,7 +350,10 @@ std::string describe_plan(const CaseSpec& spec) {
     s << "\n[dem] particles\n";
     s << "  tray: Lx = " << p.tray.Lx << " cm, Ly = " << p.tray.Ly << " cm (periodic in x, elastic walls at y = 0, Ly)\n";
     s << "  drive: A = " << p.tray.A << " cm, nu = " << p.tray.nu
-      << " Hz (v_tray = 2 pi A nu sin(2 pi nu t), peak " << 2 * M_PI * p.tray.A * p.tray.nu << " cm/s), theta = "
+      << (p.tray.angular_nu ? " rad/s (v_tray = 2 pi A nu sin(nu t), period " : " Hz (v_tray = 2 pi A nu sin(2 pi nu t), period ")
+      << (p.tray.nu > 0 ? 1.0 / p.tray.frequency_hz() : 0.0) << " s, peak " << p.tray.peak_speed()
+      << " cm/s, displacement amplitude " << (p.tray.omega() > 0 ? p.tray.peak_speed() / p.tray.omega() : 0.0)
+      << " cm), theta = "
       << p.tray.theta_deg << " deg, g = " << p.tray.g << " cm/s^2\n";
     for (std::size_t i = 0; i < p.species.size(); ++i) {
       const auto& sp = p.species[i];

@@ -239,7 +239,8 @@ DemOutcome run_dem_module(const CaseSpec& spec, const RunOptions& opt, bool resu
       if (series.count(col)) plot.series.push_back(Series{"<vx> " + s.name, series.at("t"), series.at(col)});
     }
     // Oscillating trays: the last few periods are readable, 320 s of 12 Hz are not.
-    if (p.tray.nu > 0 && p.t_end * p.tray.nu > 20) plot.xmin = p.t_end - 10.0 / p.tray.nu;
+    const double f = p.tray.frequency_hz();
+    if (f > 0 && p.t_end * f > 20) plot.xmin = p.t_end - 10.0 / f;
     write_line_plot(plot, report.path("dem/velocities.png"));
     report.add("dem/velocities.png", "Mean x-velocity per species and their difference delta_v(t) (series.csv)");
   }
@@ -410,7 +411,7 @@ void model_pictures(const ModelParams& p, const ModelResult& r, Report& report, 
 // The prescribed drive when [model.shear] does not give one: the paper's choices, from the tray.
 ShearProtocol prescribed_shear(const DemParams& p) {
   ShearProtocol s;
-  if (p.tray.A > 0 && p.tray.nu > 0) s += ShearProtocol::oscillating(2 * M_PI * p.tray.A * p.tray.nu, p.tray.nu);
+  if (p.tray.A > 0 && p.tray.nu > 0) s += ShearProtocol::oscillating(p.tray.peak_speed(), p.tray.frequency_hz());
   if (p.tray.theta_deg > 0 && p.species.size() >= 2) {
     // Terminal velocities g tau sin(theta) of free grains: Delta v0 = v_b - v_s (paper, Fig. 2).
     const double tau0 = p.species[0].mu > 0 ? p.species[0].mass / p.species[0].mu : 0.0;

@@ -32,11 +32,13 @@ ShearProtocol parse_term(Section& s, const std::string& protocol, const TrayDefa
     return ShearProtocol::constant(
         required(s, "dv0", Range::any(), "protocol = \"constant\" needs dv0 (cm/s)"));
   if (protocol == "oscillating") {
-    double nu = tray.nu;
+    // [model.shear] nu is always in Hz (Δv = U sin(2πνt + phase)); the tray's ν follows its
+    // sine_argument, while the default U = 2πAν uses the tray's number as written.
+    double nu = tray.angular_nu ? tray.nu / (2 * M_PI) : tray.nu;
     if (s.has("nu") || !(tray.nu > 0))
       nu = required(s, "nu", Range::positive(),
                     "protocol = \"oscillating\" needs nu (Hz) here or in [tray]");
-    double U = 2 * M_PI * tray.A * nu;
+    double U = 2 * M_PI * tray.A * (s.has("nu") ? nu : tray.nu);
     if (s.has("U") || !(tray.A > 0))
       U = required(s, "U", Range::any(),
                    "protocol = \"oscillating\" needs U (cm/s) here or A in [tray] (U = 2 pi A nu)");

@@ -10,8 +10,9 @@ namespace granmix {
 // Defaults the model takes from the case's [tray]: amplitude A (cm) and frequency ν (Hz), so that
 // the oscillating protocol defaults to U = 2πAν, ν = tray ν (the paper's Δv(t) = 2πAν sin 2πνt).
 struct TrayDefaults {
-  double A = 0;   // cm
-  double nu = 0;  // Hz
+  double A = 0;             // cm
+  double nu = 0;            // Hz, or rad/s when angular_nu (tray.sine_argument = "nu t")
+  bool angular_nu = false;  // then the model's default frequency is ν/2π Hz, U = 2πAν still
 };
 
 // Reads root.table("model") (absent → default ModelParams). Paths (table, init_file) are relative

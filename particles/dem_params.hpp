@@ -2,6 +2,7 @@
 // periodic in x with hard walls at y = 0, Ly; contacts f = kn δ n − γ_n m_red v_n; tray drag
 // −μ_α (v − v_tray), v_tray = 2πAν sin(2πνt) x̂, tilt force m g sinθ x̂, noise ⟨ξξ⟩ = 2Γδ. Units cgs.
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -18,12 +19,20 @@ struct SpeciesParams {
   std::int64_t count = 0;     // if > 0 overrides area_fraction
 };
 
+// The paper prints v_tray = 2πAν sin(νt) once and Δv = 2πAν sin(2πνt) twice. Default: ν in Hz,
+// v_tray = 2πAν sin(2πνt) (peak speed 2πAν, displacement amplitude A). angular_nu = true reads the
+// v_tray formula literally: ω = ν (ν in rad/s), same peak speed 2πAν, displacement amplitude 2πA.
 struct TrayParams {
   double Lx = 320, Ly = 16;  // cm
-  double A = 0;              // cm, oscillation amplitude
-  double nu = 0;             // Hz; v_tray = 2πAν sin(2πνt)
+  double A = 0;              // cm, oscillation amplitude (default reading)
+  double nu = 0;             // Hz (rad/s when angular_nu)
+  bool angular_nu = false;   // case key tray.sine_argument = "nu t"
   double theta_deg = 0;      // degrees, tilt about the y axis (force m g sinθ x̂)
   double g = 981;            // cm/s²
+
+  double peak_speed() const { return 2 * M_PI * A * nu; }             // cm/s, U = 2πAν
+  double omega() const { return angular_nu ? nu : 2 * M_PI * nu; }    // rad/s
+  double frequency_hz() const { return omega() / (2 * M_PI); }        // Hz, 1/period
 };
 
 struct ContactParams {

@@ -127,8 +127,8 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
   Ly = p.tray.Ly;
   kn = p.contact.kn;
   t0 = cfg.time;
-  U = 2 * M_PI * p.tray.A * p.tray.nu;
-  omega = 2 * M_PI * p.tray.nu;
+  U = p.tray.peak_speed();
+  omega = p.tray.omega();
   gsin = p.tray.g * std::sin(p.tray.theta_deg * M_PI / 180.0);
   noise = p.noise_gamma <= 0 ? kNoNoise : (p.noise == "gaussian" ? kGaussian : kUniform);
   if (p.noise != "uniform" && p.noise != "gaussian")

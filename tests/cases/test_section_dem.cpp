@@ -50,6 +50,22 @@ TEST_CASE("parse_dem reads the Fig. 1a case", "[section_dem]") {
   CHECK(p.contact.restitution == std::vector<double>(4, 0.8));
 }
 
+TEST_CASE("parse_dem: tray.sine_argument and dem.init_max_overlap", "[section_dem]") {
+  CHECK_FALSE(parse(kBase).tray.angular_nu);
+  CHECK(parse(kBase).init_max_overlap == 0.01);
+  std::string lit = kBase;
+  lit.replace(lit.find("nu = 12.0"), 9, "nu = 12.0\nsine_argument = \"nu t\"");
+  const DemParams p = parse(lit + "[dem]\ninit_max_overlap = 0.05\n");
+  CHECK(p.tray.angular_nu);
+  CHECK(p.tray.omega() == 12.0);
+  CHECK(p.tray.peak_speed() == Approx(2 * M_PI * 1.2 * 12));
+  CHECK(p.init_max_overlap == 0.05);
+  std::string bad = kBase;
+  bad.replace(bad.find("nu = 12.0"), 9, "nu = 12.0\nsine_argument = \"nu\"");
+  CHECK_THROWS_WITH(parse(bad), Catch::Contains("tray.sine_argument") && Catch::Contains("\"nu t\""));
+  CHECK_THROWS_WITH(parse(kBase + "[dem]\ninit_max_overlap = 0.5\n"), Catch::Contains("dem.init_max_overlap"));
+}
+
 TEST_CASE("parse_dem: dt auto and pair restitution", "[section_dem]") {
   const DemParams p = parse(kBase + "[contact.restitution_pairs]\n\"b-s\" = 0.9\n[dem]\ndt = \"auto\"\n");
   CHECK(p.dt_auto);

@@ -30,6 +30,16 @@ TEST_CASE("model defaults and the oscillating protocol from [tray]", "[section_m
   CHECK_FALSE(p.shear_from_dem);
 }
 
+TEST_CASE("tray sine_argument = nu t: the model's default drive has frequency nu/2pi Hz, U = 2 pi A nu", "[section_model]") {
+  const auto p = parse("[model]\n[model.shear]\nprotocol = \"oscillating\"\n", {1.2, 12.0, true});
+  const double U = 2 * M_PI * 1.2 * 12, quarter = 0.25 * 2 * M_PI / 12;  // period 2π/12 s
+  CHECK(p.shear(quarter) == Approx(U).epsilon(1e-12));
+  CHECK(p.shear(2 * quarter) == Approx(0.0).margin(1e-9 * U));
+  // An explicit [model.shear] nu stays in Hz.
+  const auto q = parse("[model]\n[model.shear]\nprotocol = \"oscillating\"\nnu = 2.0\n", {1.2, 12.0, true});
+  CHECK(q.shear(1.0 / 8) == Approx(2 * M_PI * 1.2 * 2).epsilon(1e-12));
+}
+
 TEST_CASE("constant, dem, table and sum protocols", "[section_model]") {
   CHECK(parse("[model]\n[model.shear]\nprotocol = \"constant\"\ndv0 = 711.0\n").shear(3.0) == 711.0);
   const auto d = parse("[model]\n[model.shear]\nprotocol = \"dem\"\n");

@@ -12,12 +12,17 @@
 using namespace granmix;
 using namespace granmix::test;
 
+// Both readings of the paper's drive: ν = 12 Hz (ω = 2πν, ωτ ≈ 269 and 6.6) and the printed
+// sin(νt) with ν = 12 rad/s (ωτ ≈ 43 and 1.06, where the light grains nearly follow the tray).
 TEST_CASE("single grains in the oscillating tray reach the analytic steady state", "[tray]") {
   DemParams p = paper_species_params(20, 4);
   p.tray.A = 1.2;
   p.tray.nu = 12;
+  p.tray.angular_nu = GENERATE(false, true);
   p.dt = 5e-5;  // the OU step is exact for any dt; the drive at mid-step errs by (ω dt)² ≈ 1e-5
-  const double U = 2 * M_PI * p.tray.A * p.tray.nu, w = 2 * M_PI * p.tray.nu;
+  const double U = 2 * M_PI * p.tray.A * p.tray.nu;
+  const double w = p.tray.angular_nu ? p.tray.nu : 2 * M_PI * p.tray.nu;
+  INFO("sine argument " << (p.tray.angular_nu ? "nu t" : "2 pi nu t"));
   // b at y = 1 and s at y = 3 never touch.
   Simulation sim(p, make_config(p, {{0, 5, 1, 0, 0, 0.5}, {1, 15, 3, 0, 0, 0.5}}));
   const double tau_b = 1.0 / 0.28;
@@ -25,7 +30,7 @@ TEST_CASE("single grains in the oscillating tray reach the analytic steady state
   const std::int64_t settle = static_cast<std::int64_t>(std::ceil(7 * tau_b / sim.dt()));
   sim.advance(settle);
   // Least-squares fit of a sin ωt + b cos ωt over two periods, sampled every step.
-  const std::int64_t per = static_cast<std::int64_t>(std::llround(2.0 / p.tray.nu / sim.dt()));
+  const std::int64_t per = static_cast<std::int64_t>(std::llround(2.0 * (2 * M_PI / w) / sim.dt()));
   double ss[2] = {0, 0}, sc[2] = {0, 0}, n = 0;
   for (std::int64_t k = 0; k < per; ++k) {
     sim.advance(1);
