@@ -100,6 +100,37 @@ ParameterFit fit_model(const ModelParams& mp, const InterfaceCurve& initial, con
   return fit_positive_parameters(residuals, initial_p, times.size(), 40);
 }
 
+ModeScan scan_model_mode(const ModelParams& mp, const InterfaceCurve& initial, const std::vector<double>& times,
+                         const std::vector<double>& total_amplitude, bool fit_c, bool fit_delta, int m_lo,
+                         int m_hi, const AnalysisParams& aparams) {
+  ModeScan out;
+  double best_rms = INFINITY;
+  for (int m = std::max(1, m_lo); m <= m_hi; ++m) {
+    ModelParams q = mp;
+    q.k = 2 * M_PI * m / initial.L;
+    ParameterFit f;
+    if (fit_c || fit_delta) {
+      f = fit_model(q, initial, times, total_amplitude, fit_c, fit_delta, m, aparams);
+    } else {  // k alone: the residual of the model as given
+      const ModelCurves mc = model_curves(q, initial, times, m, aparams);
+      f.ok = mc.ok && mc.total.a.size() == times.size();
+      if (f.ok) {
+        double s2 = 0;
+        for (std::size_t j = 0; j < times.size(); ++j) s2 += std::pow(mc.total.a[j] - total_amplitude[j], 2);
+        f.rms = std::sqrt(s2 / static_cast<double>(times.size()));
+      }
+    }
+    out.modes.push_back(m);
+    out.rms.push_back(f.ok ? f.rms : NAN);
+    if (f.ok && f.rms < best_rms) {
+      best_rms = f.rms;
+      out.best_mode = m;
+      out.best = f;
+    }
+  }
+  return out;
+}
+
 namespace {
 
 extern "C" void stop_signal_handler(int) { request_stop(); }
@@ -519,11 +550,39 @@ json run_compare(const CaseSpec& spec, const DemOutcome& dem, const AnalysisResu
       fit_data.push_back(dem_total.a[i]);
     }
   json fit_json;
-  if ((cp.fit_c || cp.fit_delta) && fit_times.size() >= 3) {
+  if ((cp.fit_c || cp.fit_delta || cp.fit_k) && fit_times.size() >= 3) {
     ModelParams fp = mp;
     fp.shear = variants.front().shear;
     fp.rtol = std::max(fp.rtol, 1e-6);  // a fit needs tens of model runs; 1e-6 is far below the DEM's noise
-    const ParameterFit fit = fit_model(fp, initial, fit_times, fit_data, cp.fit_c, cp.fit_delta, m, aparams);
+    ParameterFit fit;
+    if (cp.fit_k) {
+      // k = 2 pi m' / Lx over the modes m - 3 ... m + 3 around the DEM's compared mode m.
+      const ModeScan scan = scan_model_mode(fp, initial, fit_times, fit_data, cp.fit_c, cp.fit_delta, m - 3, m + 3,
+                                            aparams);
+      std::ostringstream ks;
+      ks << "mode,k,rms_cm\n";
+      json kj = json::array();
+      for (std::size_t q = 0; q < scan.modes.size(); ++q) {
+        const double kq = 2 * M_PI * scan.modes[q] / initial.L;
+        ks << scan.modes[q] << "," << kq << "," << (std::isfinite(scan.rms[q]) ? std::to_string(scan.rms[q]) : "") << "\n";
+        kj.push_back({{"mode", scan.modes[q]}, {"k", kq}, {"rms_cm", finite_or_null(scan.rms[q])}});
+      }
+      write_file_atomic(report.path("compare/k_scan.csv"), ks.str());
+      fit_json["k_scan"] = kj;
+      fit = scan.best;
+      if (scan.best_mode > 0) {
+        mp.k = 2 * M_PI * scan.best_mode / initial.L;
+        fit_json["k"] = mp.k;
+        fit_json["k_mode"] = scan.best_mode;
+        // One mode step either side is the resolution of a k fitted in a periodic box.
+        fit_json["k_err"] = 2 * M_PI / initial.L;
+      } else {
+        fit.ok = false;
+        fit.message = "no mode m - 3 ... m + 3 could be fitted";
+      }
+    } else {
+      fit = fit_model(fp, initial, fit_times, fit_data, cp.fit_c, cp.fit_delta, m, aparams);
+    }
     fit_json["ok"] = fit.ok;
     fit_json["shear"] = variants.front().name;
     fit_json["window"] = {fit_times.front(), fit_times.back()};
@@ -545,6 +604,7 @@ json run_compare(const CaseSpec& spec, const DemOutcome& dem, const AnalysisResu
         mp.delta = fit.values[i++];
       }
       fit_json["rms_cm"] = fit.rms;
+      if (cp.fit_k) csv << "k," << mp.k << "," << 2 * M_PI / initial.L << "\n";
     }
     write_file_atomic(report.path("compare/fit.csv"), csv.str());
   } else {

@@ -44,6 +44,18 @@ ParameterFit fit_model(const ModelParams& mp, const InterfaceCurve& initial, con
                        const std::vector<double>& total_amplitude, bool fit_c, bool fit_delta, int m,
                        const AnalysisParams& aparams);
 
+// "Fit" of k = 2πm/L: k is a mode of the periodic box, so it is scanned over the modes
+// m_lo … m_hi (c and/or delta fitted at each), and the mode with the smallest residual RMS wins.
+struct ModeScan {
+  int best_mode = 0;                 // 0 when no mode could be fitted
+  ParameterFit best;                 // the fit at best_mode
+  std::vector<int> modes;            // scanned modes
+  std::vector<double> rms;           // residual RMS (cm) per scanned mode; NaN where the fit failed
+};
+ModeScan scan_model_mode(const ModelParams& mp, const InterfaceCurve& initial, const std::vector<double>& times,
+                         const std::vector<double>& total_amplitude, bool fit_c, bool fit_delta, int m_lo,
+                         int m_hi, const AnalysisParams& aparams);
+
 // Merges sweep folders (whole sweeps or shards) into one sweep summary in out_dir.
 int gather_sweeps(const std::vector<std::string>& dirs, const std::string& out_dir, bool quiet);
 

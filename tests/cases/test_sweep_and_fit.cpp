@@ -137,3 +137,43 @@ TEST_CASE("the model fit recovers a known c from synthetic amplitude data") {
   // 1e-4 leaves room for the finite-difference Jacobian's convergence tolerance.
   CHECK(fit.values[0] == Approx(0.17).epsilon(1e-4));
 }
+
+// k is a mode of the periodic box: synthetic data from the model with k = 2π·3/L and c = 0.17
+// (initial interface a mix of modes 2 and 3, so that k changes the shape of the growth, not only
+// its rate). The scan over m = 1 … 5 with c fitted at each must pick m = 3 and recover c; every
+// other mode leaves a residual well above the one at the truth.
+TEST_CASE("the mode scan recovers a known k = 2 pi m / L and c from synthetic amplitude data") {
+  ModelParams mp;
+  mp.shear = ShearProtocol::constant(1.0);  // cm/s
+  mp.delta = 1.0;
+  mp.periods = 1;
+  mp.rtol = 1e-9;
+  mp.atol = 1e-11;
+  InterfaceCurve initial;
+  initial.L = 4 * M_PI;  // cm
+  initial.time = 0.0;
+  for (int i = 0; i < 128; ++i) {
+    const double X = initial.L * i / 128.0;
+    initial.X.push_back(X);
+    initial.Y.push_back(0.02 * std::sin(2 * 2 * M_PI * X / initial.L) + 0.01 * std::sin(3 * 2 * M_PI * X / initial.L + 0.4));
+  }
+  mp.L = initial.L;
+  std::vector<double> times;
+  for (int i = 0; i <= 12; ++i) times.push_back(0.25 * i);
+  AnalysisParams ap;
+  ModelParams truth = mp;
+  truth.c = 0.17;
+  truth.k = 2 * M_PI * 3 / initial.L;
+  const ModelCurves data = model_curves(truth, initial, times, 3, ap);
+  REQUIRE(data.ok);
+  mp.c = 0.1;
+  const ModeScan scan = scan_model_mode(mp, initial, times, data.total.a, true, false, 1, 5, ap);
+  REQUIRE(scan.modes.size() == 5);
+  CHECK(scan.best_mode == 3);
+  REQUIRE(scan.best.ok);
+  CHECK(scan.best.values[0] == Approx(0.17).epsilon(1e-4));
+  for (std::size_t q = 0; q < scan.modes.size(); ++q) {
+    INFO("mode " << scan.modes[q] << " rms " << scan.rms[q]);
+    if (scan.modes[q] != 3) CHECK((!std::isfinite(scan.rms[q]) || scan.rms[q] > 100 * scan.best.rms + 1e-6));
+  }
+}
