@@ -374,7 +374,9 @@ std::string describe_plan(const CaseSpec& spec) {
     s << "  run: t_end = " << p.t_end << " s = " << static_cast<long long>(std::llround(p.t_end / dt)) << " steps, init "
       << p.init << (p.init == "file" ? " (" + p.init_file + ")" : std::string()) << ", noise Gamma = " << p.noise_gamma
       << " g^2 cm^2 s^-3 (" << p.noise << "), integrator " << p.integrator << "\n";
-    s << "  output: frames every " << p.dump_every << " s, series every " << p.series_every << " s, checkpoint "
+    s << "  output: frames every " << p.dump_every << " s";
+    if (p.dump_early_every > 0) s << " (and every " << p.dump_early_every << " s up to t = " << p.dump_early_until << " s)";
+    s << ", series every " << p.series_every << " s, checkpoint "
       << (p.checkpoint_every > 0 ? "every " + std::to_string(p.checkpoint_every) + " s" : std::string("at the end/signal"))
       << ", snapshots at";
     for (double t : p.snapshots) s << " " << t;

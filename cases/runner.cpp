@@ -277,12 +277,11 @@ DemOutcome run_dem_module(const CaseSpec& spec, const RunOptions& opt, bool resu
   }
   out.frames = read_xyz_frames(out.dir + "/frames.xyz");
   json& d = results["dem"];
-  d["grains"] = out.frames.empty() ? 0 : out.frames.back().size();
+  d["grains"] = r.particles;
   d["steps"] = r.steps;
   d["wall_s"] = r.wall_s;
-  d["particle_steps_per_s"] = finite_or_null(r.wall_s > 0 && !out.frames.empty()
-                                                 ? static_cast<double>(r.steps) * out.frames.back().size() / r.wall_s
-                                                 : std::nan(""));
+  d["particle_steps_per_s"] = finite_or_null(r.wall_s > 0 ? static_cast<double>(r.steps) * r.particles / r.wall_s
+                                                          : std::nan(""));
   d["frames"] = out.frames.size();
   if (series.count("delta_v")) {
     double m = 0;
@@ -511,6 +510,11 @@ json run_compare(const CaseSpec& spec, const DemOutcome& dem, const AnalysisResu
   mp.k = 2 * M_PI * m / initial.L;
   mp.init = "file";
   mp.markers = static_cast<int>(initial.X.size());
+  // A comparison needs the interface while it is still a wavy line: once the model folds it
+  // (strong oscillating shear, or a fit's trial c far too large) remeshing multiplies the markers
+  // and one run can take many minutes. 50× the measured markers stops such a run early; the
+  // curves keep what was reached, and a fit treats the trial as failed and steps back.
+  mp.max_markers = std::min(mp.max_markers, std::max(20000, 50 * mp.markers));
   // The DEM box is much longer than the model scene's own: its h_max/h_min would be far too fine
   // here, so the comparison uses the default mesh for L = Lx and the measured markers.
   mp.h_max = mp.h_min = 0;

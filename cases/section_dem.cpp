@@ -126,6 +126,10 @@ DemParams parse_dem(Section& root) {
   p.noise = dem.choice("noise_distribution", "uniform", {"uniform", "gaussian"});
   p.integrator = dem.choice("integrator", "ou_split", {"ou_split", "verlet"});
   p.dump_every = dem.number("dump_every", 1.0, Range::nonnegative());
+  p.dump_early_every = dem.number("dump_early_every", 0.0, Range::nonnegative());
+  p.dump_early_until = dem.number("dump_early_until", 0.0, Range::nonnegative());
+  if (p.dump_early_every > 0 && !(p.dump_early_until > 0))
+    dem.fail("dump_early_until", "must be > 0 when dump_early_every is set (the end of the dense early frames, s)");
   p.series_every = dem.number("series_every", 0.01, Range::nonnegative());
   p.snapshots = dem.numbers("snapshots", {}, Range::nonnegative());
   for (double t : p.snapshots)

@@ -57,6 +57,8 @@ struct DemParams {
   std::string noise = "uniform";        // uniform (variance-matched kicks) | gaussian
   std::string integrator = "ou_split";  // ou_split | verlet
   double dump_every = 1;                // s, frames.xyz
+  double dump_early_every = 0;          // s, extra frames up to dump_early_until (0 = none)
+  double dump_early_until = 0;          // s
   double series_every = 0.01;           // s, series.csv
   std::vector<double> snapshots;        // s
   double checkpoint_every = 0;          // s, 0 = only at the end or on a signal

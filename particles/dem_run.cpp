@@ -33,6 +33,16 @@ std::int64_t next_multiple(std::int64_t step, std::int64_t every) {
   return (step / every + 1) * every;
 }
 
+// Frames: multiples of `every`, plus multiples of `early` up to step `early_until` (dense early
+// frames resolve the growth, sparse late ones the stripes). A function of the step only, so a
+// resumed run writes the same frames.
+std::int64_t next_frame_step(std::int64_t step, std::int64_t every, std::int64_t early, std::int64_t early_until) {
+  std::int64_t next = next_multiple(step, every);
+  const std::int64_t e = next_multiple(step, early);
+  if (e <= early_until) next = std::min(next, e);
+  return next;
+}
+
 void write_series_header(std::ostream& out, const DemParams& p) {
   out << "t";
   for (const auto& s : p.species) out << ",vx_" << s.name << ",ke_" << s.name;
@@ -111,6 +121,8 @@ DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
   const double dt = sim.dt();
   const std::int64_t end_step = to_steps(p.t_end, dt);
   const std::int64_t frame_every = p.dump_every > 0 ? std::max<std::int64_t>(1, to_steps(p.dump_every, dt)) : 0;
+  const std::int64_t frame_early = p.dump_early_every > 0 ? std::max<std::int64_t>(1, to_steps(p.dump_early_every, dt)) : 0;
+  const std::int64_t frame_early_until = frame_early > 0 ? to_steps(p.dump_early_until, dt) : -1;
   const std::int64_t series_every = p.series_every > 0 ? std::max<std::int64_t>(1, to_steps(p.series_every, dt)) : 0;
   const std::int64_t ckpt_every = p.checkpoint_every > 0 ? std::max<std::int64_t>(1, to_steps(p.checkpoint_every, dt)) : 0;
   std::vector<std::int64_t> snaps;
@@ -155,13 +167,13 @@ DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
   const auto rebuilds0 = sim.timings().rebuilds;
   if (!resumed) {
     write_series_header(series.stream(), p);
-    if (frame_every > 0) write_xyz_frame(frames.stream(), sim.configuration());
+    if (frame_every > 0 || frame_early > 0) write_xyz_frame(frames.stream(), sim.configuration());
     if (series_every > 0) write_series_row(series.stream(), sim, p);
     for (auto s : snaps)
       if (s == 0 && opt.on_snapshot) opt.on_snapshot(sim.configuration());
   }
 
-  std::int64_t next_frame = next_multiple(sim.step(), frame_every);
+  std::int64_t next_frame = next_frame_step(sim.step(), frame_every, frame_early, frame_early_until);
   std::int64_t next_series = next_multiple(sim.step(), series_every);
   std::int64_t next_ckpt = next_multiple(sim.step(), ckpt_every);
   auto snap_it = std::upper_bound(snaps.begin(), snaps.end(), sim.step());
@@ -188,7 +200,7 @@ DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
     const std::int64_t st = sim.step();
     if (st == next_frame) {
       write_xyz_frame(frames.stream(), sim.configuration());
-      next_frame = next_multiple(st, frame_every);
+      next_frame = next_frame_step(st, frame_every, frame_early, frame_early_until);
     }
     if (st == next_series) {
       write_series_row(series.stream(), sim, p);

@@ -57,9 +57,12 @@ struct Simulation::Impl {
   std::vector<double> x, y, vx, vy, xref, yref, r, m, inv_m, c, b, s;
   std::vector<std::uint64_t> rng_cache;  // unused 16-bit slices of the last Philox call (see below)
   std::vector<double> ky;  // y contact kick dt·F_y/m of this step (for the wall-hit correction), else 0
-  std::vector<double> y_start;  // y at the start of the step, valid for grains with a contact kick
   std::vector<std::int32_t> id, sp;
   std::vector<double> beta;  // per species pair: γ_n m_red = beta·√m_red
+  // When every grain has its species' mass (the paper; not with mass ∝ D² or a file's own masses)
+  // γ_n m_red is a per-pair-of-species constant: no division or square root per contact.
+  bool species_masses = false;
+  std::vector<double> damping;  // per species pair: beta·√m_red, valid when species_masses
 
   NeighbourList nl;
   struct Touch {
@@ -93,7 +96,6 @@ struct Simulation::Impl {
     }
   }
   void scatter(std::size_t a, std::size_t e, double factor, int T, bool record);
-  void wall_hit_correction(std::size_t a, std::size_t e, int T);
   GRANMIX_KERNEL void forces(int t, int T);
   void synced(std::vector<double>& svx, std::vector<double>& svy) const;
   double time_at(std::int64_t st) const { return t0 + static_cast<double>(st) * dt; }
@@ -178,7 +180,6 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
   nl.configure(Lx, Ly, dmax, skin);
   setup_coefficients();
   ky.assign(n, 0.0);
-  y_start.assign(n, 0.0);
   rng_cache.assign(n, 0u);
   flags.assign(static_cast<std::size_t>(nthreads) * kFlagStride, 0);
   touch.resize(nthreads);
@@ -195,6 +196,19 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
 
 void Simulation::Impl::setup_coefficients() {
   inv_m.resize(n); c.resize(n); b.resize(n); s.resize(n);
+  std::vector<double> species_mass(ns, -1.0);
+  species_masses = true;
+  for (std::size_t i = 0; i < n; ++i) {
+    double& ms = species_mass[sp[i]];
+    if (ms < 0) ms = m[i];
+    if (m[i] != ms) species_masses = false;
+  }
+  damping.assign(static_cast<std::size_t>(ns) * ns, 0.0);
+  for (int a = 0; a < ns; ++a)
+    for (int q = 0; q < ns; ++q) {  // the contact loop's own expression, so results are bit-identical
+      const double ma = species_mass[a], mq = species_mass[q];
+      damping[a * ns + q] = ma > 0 && mq > 0 ? beta[a * ns + q] * std::sqrt(ma * mq / (ma + mq)) : 0.0;
+    }
   const double G = p.noise_gamma;
   const double kick = noise == kUniform ? std::sqrt(12.0 / kCentred8Var12) : 1.0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -341,14 +355,22 @@ int Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st) {
     double vyn = vyo * ci + S[i] * n1;
     const double xn = X[i] + ho * vxo + hn * vxn;
     double yn = Y[i] + ho * vyo + hn * vyn;
-    // Elastic hard walls by reflection: mirror the position, point v_y away from the wall. KY keeps
-    // the contact kick only for grains that were reflected (see wall_hit_correction).
+    // Elastic hard walls by reflection: mirror the position, point v_y away from the wall.
+    // A grain reflected while a contact force acts on it (y kick k = KY = dt F_y/m this step): the
+    // flip happens at the fraction f of the step along the straight path y0 → yn, and the exact
+    // motion under a constant force adds k(1 − 2f) to the flipped velocity. Without it a grain
+    // pressed on the wall gains or loses O(v F dt) energy per hit. Computed for every lane and
+    // selected, so the loop stays branch-free; KY is consumed (zeroed) here.
     const double lo = R[i], hi = ly - R[i];
     const double ay = std::fabs(vyn);
     const double kick = KY[i];
-    KY[i] = (yn < lo || yn > hi) ? kick : 0.0;  // (this form if-converts; named bools do not)
-    vyn = yn < lo ? ay : vyn;
-    vyn = yn > hi ? -ay : vyn;
+    KY[i] = 0.0;
+    const double wall = yn < lo ? lo : hi;
+    const double travel = std::max(std::fabs(yn - Y[i]), 1e-300);
+    const double f = std::min(std::fabs(Y[i] - wall) / travel, 1.0);
+    const double corr = kick * (1.0 - 2.0 * f);
+    vyn = yn < lo ? ay + corr : vyn;  // (one select per wall if-converts; a || does not)
+    vyn = yn > hi ? -ay + corr : vyn;
     yn = std::max(yn, 2.0 * lo - yn);
     yn = std::min(yn, 2.0 * hi - yn);
     X[i] = xn;
@@ -370,45 +392,13 @@ void Simulation::Impl::scatter(std::size_t a, std::size_t e, double factor, int 
       if (i >= lo && i < hi) {
         vx[i] += factor * tb.fx[q] * inv_m[i];
         vy[i] += factor * tb.fy[q] * inv_m[i];
-        if (record) {
-          ky[i] += factor * tb.fy[q] * inv_m[i];
-          y_start[i] = y[i];
-        }
+        if (record) ky[i] += factor * tb.fy[q] * inv_m[i];
       }
       if (j >= lo && j < hi) {
         vx[j] -= factor * tb.fx[q] * inv_m[j];
         vy[j] -= factor * tb.fy[q] * inv_m[j];
-        if (record) {
-          ky[j] -= factor * tb.fy[q] * inv_m[j];
-          y_start[j] = y[j];
-        }
+        if (record) ky[j] -= factor * tb.fy[q] * inv_m[j];
       }
-    }
-  }
-}
-
-// A grain reflected by a wall while a contact force acts on it: the flip happens at the fraction f
-// of the step (linear path from y_start to the unreflected end point), and the exact motion under a
-// constant force adds k(1 − 2f) to the flipped velocity (k = dt F_y/m). Without it a grain pressed
-// on the wall gains or loses O(v F dt) energy per hit. Scalar, over the few kicked grains only.
-void Simulation::Impl::wall_hit_correction(std::size_t a, std::size_t e, int T) {
-  const std::int32_t lo_i = static_cast<std::int32_t>(a), hi_i = static_cast<std::int32_t>(e);
-  auto fix = [&](std::int32_t i) {
-    const double k = ky[i];
-    if (k == 0.0) return;
-    ky[i] = 0.0;
-    const bool lower = y[i] < 0.5 * Ly;
-    const double wall = lower ? r[i] : Ly - r[i];
-    const double y0 = y_start[i], y_unreflected = 2.0 * wall - y[i];
-    const double travel = std::abs(y0 - y_unreflected);
-    const double f = travel > 0 ? std::min(std::max(std::abs(y0 - wall) / travel, 0.0), 1.0) : 0.5;
-    vy[i] += k * (1.0 - 2.0 * f);
-  };
-  for (int u = 0; u < T; ++u) {
-    const Touch& tb = touch[u];
-    for (std::size_t q = 0; q < tb.n; ++q) {
-      if (tb.i[q] >= lo_i && tb.i[q] < hi_i) fix(tb.i[q]);
-      if (tb.j[q] >= lo_i && tb.j[q] < hi_i) fix(tb.j[q]);
     }
   }
 }
@@ -459,8 +449,15 @@ void Simulation::Impl::forces(int t, int T) {
     const double inv_d = d > 0 ? 1.0 / d : 0.0;
     const double nx = dx * inv_d, ny = dy * inv_d;
     const double vn = (vx[i] - vx[j]) * nx + (vy[i] - vy[j]) * ny;
-    const double m_red = m[i] * m[j] / (m[i] + m[j]);
-    double fn = kn * delta - beta[sp[i] * ns + sp[j]] * std::sqrt(m_red) * vn;
+    const int pair = sp[i] * ns + sp[j];
+    double damp;
+    if (species_masses) {
+      damp = damping[pair];
+    } else {
+      const double m_red = m[i] * m[j] / (m[i] + m[j]);
+      damp = beta[pair] * std::sqrt(m_red);
+    }
+    double fn = kn * delta - damp * vn;
     if (clip) fn = std::max(fn, 0.0);
     tb.i[q] = i;
     tb.j[q] = j;
@@ -518,7 +515,6 @@ void Simulation::advance(std::int64_t steps) {
       // Kicks of every buffer (a previous call may have used more threads than this region got).
       S.scatter(a, e, S.dt, S.nthreads, true);
       S.flags[t * kFlagStride] = S.integrate_dispatch(a, e, st);
-      S.wall_hit_correction(a, e, S.nthreads);
 #pragma omp barrier
       if (t == 0) {
         const double now = omp_get_wtime();
@@ -786,7 +782,6 @@ void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
       throw CheckpointError("checkpoint: corrupt particle table");
   S.setup_coefficients();
   S.ky.assign(n, 0.0);
-  S.y_start.assign(n, 0.0);
   S.fill_rng_cache();
   S.nl.build(S.xref.data(), S.yref.data(), S.r.data(), n);
   const auto nt = rd.get<std::uint64_t>();

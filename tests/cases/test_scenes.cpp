@@ -1,5 +1,7 @@
-// End-to-end: the paper's Fig. 1a scene, shortened to 3 s (5085 grains, 5e5 steps, ~1 min), run
-// through the program. The interface modulation must grow, with a fitted dominant mode, and the
+// End-to-end: the paper's Fig. 1a scene, shortened to 6 drive periods, 3.14 s (5085 grains, 5e5
+// steps, ~1 min), with frames every half period and the growth fitted over [0.25, 3.14] s (the
+// first half period moves the light band by ~2 pi A and leaves a jump, not growth), run through
+// the program. The interface modulation must grow, with a fitted dominant mode, and the
 // report must show every figure it names.
 #include <catch2/catch.hpp>
 
@@ -20,7 +22,8 @@ TEST_CASE("fig1a shortened: the interface modulation grows with a dominant mode,
   fs::remove_all(out);
   const std::string cmd = std::string(GRANMIX_BINARY) + " run " + GRANMIX_SOURCE_DIR +
                           "/cases/fig1a_segregated.toml --quiet --threads 1 -o " + out.string() +
-                          " --set dem.t_end=3 --set dem.dump_every=0.1 --set 'dem.snapshots=[0,3]'"
+                          " --set dem.t_end=3.1416 --set dem.dump_every=0.2617993877991494 --set dem.dump_early_every=0"
+                          " --set 'dem.snapshots=[0,3]' --set 'analysis.window=[0.25,3.1416]'"
                           " --set dem.checkpoint_every=0 --set model.t_end=3 --set 'model.snapshots=[0,3]'"
                           " > /dev/null 2>&1";
   const int status = std::system(cmd.c_str());

@@ -64,6 +64,10 @@ TEST_CASE("parse_dem: tray.sine_argument and dem.init_max_overlap", "[section_de
   bad.replace(bad.find("nu = 12.0"), 9, "nu = 12.0\nsine_argument = \"nu\"");
   CHECK_THROWS_WITH(parse(bad), Catch::Contains("tray.sine_argument") && Catch::Contains("\"nu t\""));
   CHECK_THROWS_WITH(parse(kBase + "[dem]\ninit_max_overlap = 0.5\n"), Catch::Contains("dem.init_max_overlap"));
+  CHECK_THROWS_WITH(parse(kBase + "[dem]\ndump_early_every = 0.5\n"), Catch::Contains("dem.dump_early_until"));
+  const DemParams e = parse(kBase + "[dem]\ndump_early_every = 0.5\ndump_early_until = 20.0\n");
+  CHECK(e.dump_early_every == 0.5);
+  CHECK(e.dump_early_until == 20.0);
 }
 
 TEST_CASE("parse_dem: dt auto and pair restitution", "[section_dem]") {

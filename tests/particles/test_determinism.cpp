@@ -167,3 +167,36 @@ TEST_CASE("dt above t_c,min/10 is refused, NaN state gives NumericalError", "[er
   };
   CHECK_THROWS_WITH(run_overlap(), Catch::Contains("runaway overlap") && Catch::Contains("dt"));
 }
+
+// Dense early frames: every 200 steps up to step 2000, then every 1000 steps (the multiples of
+// 1000 below 2000 coincide with early ones and are written once). Interrupted inside the early
+// phase and resumed, the frames are byte-identical to an uninterrupted run.
+TEST_CASE("run_dem: dump_early_every writes dense early frames, also across a resume", "[checkpoint]") {
+  DemParams p = dense_params();  // dt 6 μs: 5000 steps to t_end
+  p.dump_every = 0.006;          // 1000 steps
+  p.dump_early_every = 0.0012;   // 200 steps ...
+  p.dump_early_until = 0.012;    // ... up to step 2000
+  p.checkpoint_every = 0.003;
+  const fs::path d1 = fresh_dir("early_full"), d2 = fresh_dir("early_resumed");
+  DemRunOptions o1;
+  o1.out_dir = d1.string();
+  o1.case_hash = 9;
+  run_dem(p, o1);
+  const auto frames = read_xyz_frames((d1 / "frames.xyz").string());
+  std::vector<long> steps;
+  for (const auto& f : frames) steps.push_back(std::lround(f.time / 6e-6));
+  const std::vector<long> want = {0, 200, 400, 600, 800, 1000, 1200, 1400, 1600, 1800, 2000, 3000, 4000, 5000};
+  CHECK(steps == want);
+
+  p.snapshots = {0.0066};  // step 1100, between two early frames
+  DemRunOptions o2 = o1;
+  o2.out_dir = d2.string();
+  o2.on_snapshot = [&](const Configuration&) { request_stop(); };
+  CHECK(run_dem(p, o2).interrupted);
+  o2.resume = true;
+  o2.on_snapshot = nullptr;
+  CHECK_FALSE(run_dem(p, o2).interrupted);
+  CHECK(slurp((d1 / "frames.xyz").string()) == slurp((d2 / "frames.xyz").string()));
+  fs::remove_all(d1);
+  fs::remove_all(d2);
+}
