@@ -130,16 +130,27 @@ double max_relative_overlap(const Configuration& c) {
   return worst;
 }
 
+namespace {
+// The neighbour list both relaxations use: skin 0.1 D_max (grains move a fraction of D in all).
+struct RelaxNeighbours {
+  double dmax = 0, skin = 0;
+  NeighbourList nl;
+  explicit RelaxNeighbours(const Configuration& c) {
+    for (std::size_t i = 0; i < c.size(); ++i) dmax = std::max(dmax, 2 * c.radius[i]);
+    skin = 0.1 * dmax;
+    nl.configure(c.Lx, c.Ly, dmax, skin);
+  }
+};
+}  // namespace
+
 double relax_overlaps(Configuration& c, double tol, int max_iterations) {
   // Jacobi push-apart: every overlapping pair moves apart by 0.55 (δ + 1e-4 D_max) in total, split
   // equally; walls clamp y to [R, Ly − R]. Gentle enough to keep a near-crystalline start ordered.
   const std::size_t n = c.size();
   if (n == 0) return 0;
-  double dmax = 0;
-  for (std::size_t i = 0; i < n; ++i) dmax = std::max(dmax, 2 * c.radius[i]);
-  const double skin = 0.1 * dmax;
-  NeighbourList nl;
-  nl.configure(c.Lx, c.Ly, dmax, skin);
+  RelaxNeighbours rn(c);
+  const double dmax = rn.dmax, skin = rn.skin;
+  NeighbourList& nl = rn.nl;
   std::vector<double> dx_acc(n), dy_acc(n), xr(n), yr(n);
   auto rebuild = [&] {
     for (std::size_t i = 0; i < n; ++i) wrap_and_clamp(c, i);
@@ -186,16 +197,14 @@ double minimise_overlaps(Configuration& c, double tol, int max_steps) {
   // (unit masses). The stiff walls leave almost no wall overlap for the final clamp to push into
   // the neighbours. Relative overlaps in U match the acceptance bound (max δ/D_min), so the
   // minimiser spreads the residual overlap of a packing above jamming evenly instead of leaving a
-  // few large ones, which is what lets a 17 % polydisperse band reach φ = 0.85 (the Jacobi
-  // push-apart stalls near 0.83 in frustrated spots).
+  // few large ones: with 17 % polydispersity it reaches φ = 0.835–0.84 within 1 %, where the Jacobi
+  // push-apart stalls near 0.83 in frustrated spots.
   constexpr double kWall = 100;
   const std::size_t n = c.size();
   if (n == 0) return 0;
-  double dmax = 0;
-  for (std::size_t i = 0; i < n; ++i) dmax = std::max(dmax, 2 * c.radius[i]);
-  const double skin = 0.1 * dmax;
-  NeighbourList nl;
-  nl.configure(c.Lx, c.Ly, dmax, skin);
+  RelaxNeighbours rn(c);
+  const double dmax = rn.dmax, skin = rn.skin;
+  NeighbourList& nl = rn.nl;
   std::vector<double> fx(n), fy(n), vx(n, 0.0), vy(n, 0.0), xr(n), yr(n);
   auto rebuild = [&] {
     for (std::size_t i = 0; i < n; ++i) {
