@@ -96,6 +96,8 @@ struct Simulation::Impl {
     }
   }
   void scatter(std::size_t a, std::size_t e, double factor, int T, bool record);
+  template <bool Record>
+  void scatter_kicks(std::size_t a, std::size_t e, double factor, int T);
   GRANMIX_KERNEL void forces(int t, int T);
   void synced(std::vector<double>& svx, std::vector<double>& svy) const;
   double time_at(std::int64_t st) const { return t0 + static_cast<double>(st) * dt; }
@@ -384,20 +386,42 @@ int Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st) {
 }
 
 void Simulation::Impl::scatter(std::size_t a, std::size_t e, double factor, int T, bool record) {
+  if (record)
+    scatter_kicks<true>(a, e, factor, T);
+  else
+    scatter_kicks<false>(a, e, factor, T);
+}
+
+// Restrict pointers and one product per component: the same IEEE operations as
+// v += (factor·F)·(1/m) written out per array, without reloads the aliasing rules would force.
+template <bool Record>
+void Simulation::Impl::scatter_kicks(std::size_t a, std::size_t e, double factor, int T) {
   const std::int32_t lo = static_cast<std::int32_t>(a), hi = static_cast<std::int32_t>(e);
+  double* __restrict VX = vx.data();
+  double* __restrict VY = vy.data();
+  double* __restrict KY = ky.data();
+  const double* __restrict IM = inv_m.data();
   for (int u = 0; u < T; ++u) {
     const Touch& tb = touch[u];
-    for (std::size_t q = 0; q < tb.n; ++q) {
-      const std::int32_t i = tb.i[q], j = tb.j[q];
+    const std::int32_t* __restrict TI = tb.i.data();
+    const std::int32_t* __restrict TJ = tb.j.data();
+    const double* __restrict FX = tb.fx.data();
+    const double* __restrict FY = tb.fy.data();
+    const std::size_t nt = tb.n;
+    for (std::size_t q = 0; q < nt; ++q) {
+      const std::int32_t i = TI[q], j = TJ[q];
+      const double kx = factor * FX[q], ky0 = factor * FY[q];
       if (i >= lo && i < hi) {
-        vx[i] += factor * tb.fx[q] * inv_m[i];
-        vy[i] += factor * tb.fy[q] * inv_m[i];
-        if (record) ky[i] += factor * tb.fy[q] * inv_m[i];
+        const double dvy = ky0 * IM[i];
+        VX[i] += kx * IM[i];
+        VY[i] += dvy;
+        if (Record) KY[i] += dvy;
       }
       if (j >= lo && j < hi) {
-        vx[j] -= factor * tb.fx[q] * inv_m[j];
-        vy[j] -= factor * tb.fy[q] * inv_m[j];
-        if (record) ky[j] -= factor * tb.fy[q] * inv_m[j];
+        const double dvy = ky0 * IM[j];
+        VX[j] -= kx * IM[j];
+        VY[j] -= dvy;
+        if (Record) KY[j] -= dvy;
       }
     }
   }
