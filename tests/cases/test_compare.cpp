@@ -53,6 +53,18 @@ TEST_CASE("the fit recovers c from linearised hyperbolic growth a = a0 sinh(sigm
   CHECK(std::fabs(fit.values[0] - c_true) < 5 * fit.errors[0]);  // the error bar covers the truth
 }
 
+// Residuals that do not depend on the parameter: no error bar exists, so no "ok" fit either.
+TEST_CASE("the fit reports an unconstrained parameter instead of a zero error") {
+  auto flat = [](const std::vector<double>&, std::vector<double>& r) {
+    for (std::size_t j = 0; j < r.size(); ++j) r[j] = 0.1 * static_cast<double>(j % 3);
+    return true;
+  };
+  const ParameterFit fit = fit_positive_parameters(flat, {0.1}, 10);
+  CHECK_FALSE(fit.ok);
+  INFO(fit.message);
+  CHECK(fit.message.find("not constrained") != std::string::npos);
+}
+
 TEST_CASE("the fit reports failure instead of returning NaN") {
   auto never = [](const std::vector<double>&, std::vector<double>&) { return false; };
   const ParameterFit fit = fit_positive_parameters(never, {0.1}, 10);
