@@ -133,12 +133,16 @@ ParameterFit fit_positive_parameters(
   fit.ok = std::all_of(fit.values.begin(), fit.values.end(), [](double v) { return std::isfinite(v); }) &&
            std::all_of(fit.errors.begin(), fit.errors.end(), [](double v) { return std::isfinite(v); });
   if (!fit.ok) fit.message = "fit produced non-finite values";
-  if (status == GSL_EMAXITER) fit.message = "stopped at the iteration limit";
+  const bool finite_values = fit.ok;
+  if (status == GSL_EMAXITER) {  // not converged: the values are wherever the last step left them
+    fit.ok = false;
+    fit.message = "stopped at the iteration limit without converging";
+  }
   // A parameter the residuals do not depend on at the optimum (e.g. c driven towards 0 because the
   // model cannot grow like the data in the window) has no error bar: GSL's covariance drops its
   // column and reports 0. Say so instead of returning a value with a zero error.
   const double rnorm = std::sqrt(chisq);
-  for (std::size_t i = 0; fit.ok && i < np; ++i) {
+  for (std::size_t i = 0; finite_values && i < np; ++i) {
     double cn = 0;
     for (std::size_t j = 0; j < n_residuals; ++j) cn += std::pow(gsl_matrix_get(J, j, i), 2);
     if (!(std::sqrt(cn) > 1e-8 * std::max(rnorm, 1e-300)) || !(fit.errors[i] > 0)) {

@@ -557,7 +557,11 @@ json run_compare(const CaseSpec& spec, const DemOutcome& dem, const AnalysisResu
   if ((cp.fit_c || cp.fit_delta || cp.fit_k) && fit_times.size() >= 3) {
     ModelParams fp = mp;
     fp.shear = variants.front().shear;
-    fp.rtol = std::max(fp.rtol, 1e-6);  // a fit needs tens of model runs; 1e-6 is far below the DEM's noise
+    // A fit needs tens of model runs; 1e-4 relative is far below the DEM's amplitude noise (a few
+    // % of the amplitude) and, with a measured Δv(t) that kinks every series sample, ~10× cheaper
+    // than 1e-6 (full Fig. 1a: 3 min instead of over 20).
+    fp.rtol = std::max(fp.rtol, 1e-4);
+    fp.atol = std::max(fp.atol, 1e-6);
     ParameterFit fit;
     if (cp.fit_k) {
       // k = 2 pi m' / Lx over the modes m - 3 ... m + 3 around the DEM's compared mode m.
