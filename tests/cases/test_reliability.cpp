@@ -121,12 +121,17 @@ struct Reference {
   std::string frames, series;
 };
 
+// `granmix run CASE -o OUT --threads 1 --quiet [--resume]`, waited for.
+Result run_granmix(const fs::path& case_file, const fs::path& out, bool resume) {
+  return run(std::string(GRANMIX_BINARY) + " run " + case_file.string() + " -o " + out.string() +
+             " --threads 1 --quiet" + (resume ? " --resume" : ""));
+}
+
 Reference reference_run(const fs::path& w) {
   Reference r;
   r.case_file = write_case(w, "small.toml", small_case(7, 2.0, false));
   r.out = w / "reference";
-  const Result res = run(std::string(GRANMIX_BINARY) + " run " + r.case_file.string() + " -o " + r.out.string() +
-                         " --threads 1 --quiet");
+  const Result res = run_granmix(r.case_file, r.out, false);
   INFO(res.output);
   REQUIRE(res.code == 0);
   r.frames = slurp(r.out / "dem" / "frames.xyz");
@@ -185,8 +190,7 @@ TEST_CASE("a DEM run killed with SIGKILL at random moments and resumed equals th
 
   Result res;
   for (int attempt = 0; attempt < 3; ++attempt) {  // "until it finishes": one resume must do it
-    res = run(std::string(GRANMIX_BINARY) + " run " + ref.case_file.string() + " -o " + out.string() +
-              " --threads 1 --quiet --resume");
+    res = run_granmix(ref.case_file, out, true);
     if (res.code == 0) break;
   }
   INFO(res.output);
@@ -213,8 +217,7 @@ TEST_CASE("SIGTERM and SIGINT write a checkpoint, exit 1 with a resume hint, and
       CHECK(msg.find(out.string()) != std::string::npos);
       CHECK(fs::exists(out / "dem" / "checkpoint.bin"));
       CHECK_FALSE(fs::exists(out / "summary.json"));
-      const Result res = run(std::string(GRANMIX_BINARY) + " run " + ref.case_file.string() + " -o " + out.string() +
-                             " --threads 1 --quiet --resume");
+      const Result res = run_granmix(ref.case_file, out, true);
       INFO(res.output);
       REQUIRE(res.code == 0);
       require_identical(ref, out);
@@ -240,8 +243,7 @@ TEST_CASE("corrupt, truncated, wrong-version and foreign checkpoints are refused
 
   // Another case's finished checkpoint (other seed, shorter): same layout, other case hash.
   const fs::path other_case = write_case(w, "other.toml", small_case(8, 0.1, false));
-  const Result o = run(std::string(GRANMIX_BINARY) + " run " + other_case.string() + " -o " + (w / "other").string() +
-                       " --threads 1 --quiet");
+  const Result o = run_granmix(other_case, w / "other", false);
   INFO(o.output);
   REQUIRE(o.code == 0);
   const std::string foreign = slurp(w / "other" / "dem" / "checkpoint.bin");
@@ -266,8 +268,7 @@ TEST_CASE("corrupt, truncated, wrong-version and foreign checkpoints are refused
         f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
       }
       const auto before = snapshot(dir);
-      const Result res = run(std::string(GRANMIX_BINARY) + " run " + ref.case_file.string() + " -o " + dir.string() +
-                             " --threads 1 --quiet --resume");
+      const Result res = run_granmix(ref.case_file, dir, true);
       INFO(res.output);
       CHECK(res.code == 2);
       CHECK(res.output.find("checkpoint") != std::string::npos);
@@ -337,8 +338,7 @@ TEST_CASE("a DEM run that blows up stops with step, time, particle and cause, ex
         << "[analysis]\nheavy = \"b\"\n";
       const fs::path case_file = write_case(w, name + ".toml", c.str());
       const fs::path out = w / name;
-      const Result r = run(std::string(GRANMIX_BINARY) + " run " + case_file.string() + " -o " + out.string() +
-                           " --threads 1 --quiet");
+      const Result r = run_granmix(case_file, out, false);
       INFO(r.output);
       CHECK(r.code == 1);
       CHECK(std::regex_search(r.output, std::regex(R"(step \d+ \(t = [0-9.e+-]+ s\): particle \d+ \(species [bs])")));
