@@ -283,7 +283,7 @@ CaseSpec load_case_document(toml::table doc, const std::string& path, const std:
   TrayDefaults tray_defaults;
   tray_defaults.A = tray.number("A", 0.0, Range::nonnegative());
   tray_defaults.nu = tray.number("nu", 0.0, Range::nonnegative());
-  tray_defaults.angular_nu = tray.choice("sine_argument", "2 pi nu t", {"2 pi nu t", "nu t"}) == "nu t";
+  tray_defaults.angular_nu = read_angular_nu(tray);
   for (const char* k : {"Lx", "Ly", "theta", "g"}) tray.number(k, 0.0);
   if (has_model) {
     spec.model = parse_model(root, tray_defaults);

@@ -22,6 +22,10 @@ std::string fmt(double v) {
 }
 }  // namespace
 
+bool read_angular_nu(Section& tray) {
+  return tray.choice("sine_argument", "2 pi nu t", {"2 pi nu t", "nu t"}) == "nu t";
+}
+
 DemParams parse_dem(Section& root) {
   DemParams p;
   p.seed = static_cast<std::uint64_t>(root.integer("seed", 1, 0));
@@ -31,7 +35,7 @@ DemParams parse_dem(Section& root) {
   p.tray.Ly = tray.number("Ly", 16, Range::positive());
   p.tray.A = tray.number("A", 0, Range::nonnegative());
   p.tray.nu = tray.number("nu", 0, Range::nonnegative());
-  p.tray.angular_nu = tray.choice("sine_argument", "2 pi nu t", {"2 pi nu t", "nu t"}) == "nu t";
+  p.tray.angular_nu = read_angular_nu(tray);
   p.tray.theta_deg = tray.number("theta", 0, Range::closed_open(0, 90));
   if (p.tray.A > 0 && !(p.tray.nu > 0)) tray.fail("nu", "must be > 0 when A > 0 (the tray oscillates at ν Hz)");
 

@@ -11,4 +11,8 @@ namespace granmix {
 // [tray] (shared with the model) and the root are left to the caller.
 DemParams parse_dem(schema::Section& root);
 
+// tray.sine_argument: true for "nu t" (ν in rad/s), false for "2 pi nu t" (ν in Hz, the default).
+// Read by the DEM and by the model's tray defaults, so both accept the same words.
+bool read_angular_nu(schema::Section& tray);
+
 }  // namespace granmix
