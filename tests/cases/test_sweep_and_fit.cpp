@@ -174,6 +174,8 @@ TEST_CASE("the mode scan recovers a known k = 2 pi m / L and c from synthetic am
   CHECK(scan.best.values[0] == Approx(0.17).epsilon(1e-4));
   for (std::size_t q = 0; q < scan.modes.size(); ++q) {
     INFO("mode " << scan.modes[q] << " rms " << scan.rms[q]);
+    // Measured: the truth leaves 8e-12 cm (integrator noise at rtol 1e-9), the nearest wrong modes
+    // 3.6e-3 cm. The bound 1e-6 cm (1e-4 of the 0.02 cm initial amplitude) sits far between both.
     if (scan.modes[q] != 3) CHECK((!std::isfinite(scan.rms[q]) || scan.rms[q] > 100 * scan.best.rms + 1e-6));
   }
 }
