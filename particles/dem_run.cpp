@@ -25,6 +25,23 @@ static_assert(std::atomic<bool>::is_always_lock_free, "stop flag must be lock-fr
 
 constexpr char kRunMagic[8] = {'G', 'M', 'X', 'D', 'E', 'M', 'R', 'N'};
 
+// One grain of the first species mid-tray: enough to construct a Simulation whose state a
+// checkpoint then replaces.
+Configuration placeholder_configuration(const DemParams& p) {
+  Configuration c;
+  c.Lx = p.tray.Lx;
+  c.Ly = p.tray.Ly;
+  for (const auto& s : p.species) c.species_names.push_back(s.name);
+  c.species = {0};
+  c.x = {0.5 * c.Lx};
+  c.y = {0.5 * c.Ly};
+  c.vx = {0.0};
+  c.vy = {0.0};
+  c.radius = {0.5 * std::min(p.species.at(0).diameter, c.Ly)};
+  c.mass = {p.species.at(0).mass};
+  return c;
+}
+
 std::int64_t to_steps(double t, double dt) { return static_cast<std::int64_t>(std::llround(t / dt)); }
 
 // Next multiple of `every_steps` strictly after `step` (every_steps ≤ 0: never).
@@ -117,7 +134,9 @@ DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
   const std::string ckpt_path = opt.out_dir + "/checkpoint.bin";
   if (!fs::is_directory(opt.out_dir)) throw IoError("DEM output folder " + opt.out_dir + " does not exist");
 
-  Simulation sim(p);
+  // A resume loads every grain from the checkpoint: start from a one-grain placeholder rather than
+  // generating the initial state again (a dense polydisperse start takes a minute to pack).
+  Simulation sim = opt.resume ? Simulation(p, placeholder_configuration(p)) : Simulation(p);
   const double dt = sim.dt();
   const std::int64_t end_step = to_steps(p.t_end, dt);
   const std::int64_t frame_every = p.dump_every > 0 ? std::max<std::int64_t>(1, to_steps(p.dump_every, dt)) : 0;

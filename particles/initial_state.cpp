@@ -1,8 +1,8 @@
 // Initial states: hexagonal lattice with jitter per band (or one mixed band), then overlap removal
-// by Jacobi push-apart (walls clamp y) and, where that stalls, FIRE minimisation. Reaches φ = 0.85
-// monodisperse; with the paper's 17 % polydisperse small grains random packings jam near
-// φ ≈ 0.84, so 0.835 meets the 1 % bound and denser starts need init_max_overlap (the jammed,
-// force-balanced packing). Deterministic from the seed (std::mt19937_64 seeded by seed ^ constant).
+// by Jacobi push-apart (walls clamp y), FIRE minimisation where that stalls, and, above random
+// jamming (φ ≳ 0.835 with the paper's 17 % polydisperse small grains), rounds of size swaps within
+// each species plus short FIRE runs: φ = 0.85 then meets the 1 % bound, segregated and mixed.
+// Deterministic from the seed (std::mt19937_64 seeded by seed ^ constant).
 #include "particles/initial_state.hpp"
 
 #include <algorithm>
@@ -193,12 +193,13 @@ double relax_overlaps(Configuration& c, double tol, int max_iterations) {
 
 double minimise_overlaps(Configuration& c, double tol, int max_steps) {
   // FIRE (Bitzek et al., PRL 97, 170201, 2006) on the soft-disk energy
-  //   U = ½ Σ_pairs (δ_ij / D_ij,min)² + ½ W Σ_walls (δ_i / D_i)²,  W = 100
-  // (unit masses). The stiff walls leave almost no wall overlap for the final clamp to push into
-  // the neighbours. Relative overlaps in U match the acceptance bound (max δ/D_min), so the
-  // minimiser spreads the residual overlap of a packing above jamming evenly instead of leaving a
-  // few large ones: with 17 % polydispersity it reaches φ = 0.835–0.84 within 1 %, where the Jacobi
-  // push-apart stalls near 0.83 in frustrated spots.
+  //   U = ½ Σ_pairs δ_ij² + ½ W Σ_walls δ_i²,  W = 100
+  // (unit stiffness and masses). The stiff walls leave almost no wall overlap for the final clamp
+  // to push into the neighbours. One stiffness for all pairs makes the relative overlaps δ/D
+  // equal across sizes at pressure balance (p ∝ f/D = δ/D): with an energy in (δ/D_min)², as
+  // tried first, the D = 1 grains of a band were twice as soft as the D = 0.7 grains pressing on
+  // them and took overlaps of 0.9 % where the small ones had 0.5 %. Minimising spreads the
+  // residual overlap of a packing above jamming evenly instead of leaving a few large ones.
   constexpr double kWall = 100;
   const std::size_t n = c.size();
   if (n == 0) return 0;
@@ -223,8 +224,8 @@ double minimise_overlaps(Configuration& c, double tol, int max_steps) {
       const double lo = c.radius[i] - c.y[i], hi = c.y[i] + c.radius[i] - c.Ly;
       fx[i] = 0;
       fy[i] = 0;
-      if (lo > 0) fy[i] += kWall * lo / (d * d);
-      if (hi > 0) fy[i] -= kWall * hi / (d * d);
+      if (lo > 0) fy[i] += kWall * lo;
+      if (hi > 0) fy[i] -= kWall * hi;
       worst = std::max(worst, std::max(lo, hi) / d);
     }
     for (std::size_t k = 0; k < nl.size(); ++k) {
@@ -236,7 +237,7 @@ double minimise_overlaps(Configuration& c, double tol, int max_steps) {
       const double dm = 2 * std::min(c.radius[i], c.radius[j]);
       worst = std::max(worst, delta / dm);
       const double ux = r > 0 ? dx / r : 1.0, uy = r > 0 ? dy / r : 0.0;
-      const double f = delta / (dm * dm);
+      const double f = delta;
       fx[i] += f * ux;
       fy[i] += f * uy;
       fx[j] -= f * ux;
@@ -244,17 +245,18 @@ double minimise_overlaps(Configuration& c, double tol, int max_steps) {
     }
     return worst;
   };
-  // FIRE constants of the paper; dt in units where U is dimensionless and masses are 1: the
-  // stiffest mode (a grain on a wall) has ω² ≈ W/D_min², so dt_max = 0.1 D_min gives ω dt ≈ 1 < 2.
+  // FIRE constants of the paper; unit stiffness and masses: the stiffest mode (a grain on a wall)
+  // has ω² ≈ W + z ≈ 106, so dt_max = 0.1 gives ω dt ≈ 1 < 2.
   double dmin = dmax;
   for (std::size_t i = 0; i < n; ++i) dmin = std::min(dmin, 2 * c.radius[i]);
-  const double dt_max = 0.1 * dmin;
-  double dt = 0.02 * dmin, alpha = 0.1;
+  const double dt_max = 0.1;
+  double dt = 0.02, alpha = 0.1;
   int positive = 0;
   rebuild();
   double worst = forces();
-  // Force balance: an RMS force of 1e-9 of a 1 %-overlap force means the overlaps are final.
-  const double f_done = 1e-11 / dmin;
+  // Force balance: an RMS force of 1e-9 of a 1 %-overlap force (0.01 D_min) means the overlaps
+  // are final.
+  const double f_done = 1e-11 * dmin;
   for (int it = 0; it < max_steps && worst >= tol; ++it) {
     double P = 0, vv = 0, ff = 0;
     for (std::size_t i = 0; i < n; ++i) {
@@ -294,6 +296,109 @@ double minimise_overlaps(Configuration& c, double tol, int max_steps) {
   }
   for (std::size_t i = 0; i < n; ++i) wrap_and_clamp(c, i);
   return max_relative_overlap(c);
+}
+
+int swap_diameters(Configuration& c, std::uint64_t seed, int partners) {
+  // Zero-temperature swap moves: exchanging the sizes of two grains of one species keeps every
+  // grain's species and position and the species' size distribution exactly, and lowers the overlap
+  // energy U of minimise_overlaps where a large grain sits in a small hole. Each grain, most
+  // squeezed first, tries `partners` random grains of its species and takes the best swap.
+  const std::size_t n = c.size();
+  if (n < 2) return 0;
+  constexpr double kWall = 100;  // as in minimise_overlaps
+  double dmax = 0, dmin = 1e300;
+  for (std::size_t i = 0; i < n; ++i) {
+    dmax = std::max(dmax, 2 * c.radius[i]);
+    dmin = std::min(dmin, 2 * c.radius[i]);
+  }
+  // Skin D_max − D_min: a pair that could touch after any swap of either member is listed.
+  NeighbourList nl;
+  nl.configure(c.Lx, c.Ly, dmax, dmax - dmin + 1e-9);
+  std::vector<double> xw(c.x), yw(c.y);  // the list wants x in [0, Lx), y in [0, Ly]; c stays
+  for (std::size_t i = 0; i < n; ++i) {
+    xw[i] -= c.Lx * std::floor(xw[i] / c.Lx);
+    if (xw[i] >= c.Lx) xw[i] -= c.Lx;
+    yw[i] = std::min(std::max(yw[i], 0.0), c.Ly);
+  }
+  nl.build(xw.data(), yw.data(), c.radius.data(), n);
+  // Full adjacency (CSR) from the half list: neighbour index and x shift seen from the grain.
+  std::vector<std::int32_t> start(n + 1, 0), nb(2 * nl.size());
+  std::vector<double> nb_shift(2 * nl.size());
+  for (std::size_t k = 0; k < nl.size(); ++k) {
+    ++start[nl.pi[k] + 1];
+    ++start[nl.pj[k] + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+  {
+    std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t k = 0; k < nl.size(); ++k) {
+      const int i = nl.pi[k], j = nl.pj[k];
+      nb[fill[i]] = j;
+      nb_shift[fill[i]++] = nl.shift[k];
+      nb[fill[j]] = i;
+      nb_shift[fill[j]++] = -nl.shift[k];
+    }
+  }
+  // U of grain i if its radius were R, without the pair with `skip` (a swap leaves the i–j pair's
+  // R_i + R_j, hence its energy, unchanged).
+  auto energy = [&](std::size_t i, double R, std::size_t skip) {
+    const double lo = std::max(0.0, R - c.y[i]), hi = std::max(0.0, c.y[i] + R - c.Ly);
+    double u = 0.5 * kWall * (lo * lo + hi * hi);
+    for (std::int32_t k = start[i]; k < start[i + 1]; ++k) {
+      const std::size_t j = static_cast<std::size_t>(nb[k]);
+      if (j == skip) continue;
+      const double dx = xw[i] - xw[j] + nb_shift[k], dy = c.y[i] - c.y[j];
+      const double delta = R + c.radius[j] - std::sqrt(dx * dx + dy * dy);
+      if (delta > 0) u += 0.5 * delta * delta;
+    }
+    return u;
+  };
+  // Swap partners: grains of the same species and smaller size (a larger one can only squeeze i
+  // more). Across species, e.g. D = 1 with D = 0.7, no swap lowers U in a jammed packing: the
+  // grown grain would overlap all its contacts by ~0.15 cm. by_size[s] lists species s by radius;
+  // a swap exchanges two grains' radii, so exchanging their ranks keeps the list sorted.
+  const std::size_t ns = c.species_names.size();
+  std::vector<std::vector<std::size_t>> by_size(ns);
+  std::vector<std::size_t> rank(n);
+  for (std::size_t i = 0; i < n; ++i) by_size[static_cast<std::size_t>(c.species[i])].push_back(i);
+  for (auto& list : by_size) {
+    std::stable_sort(list.begin(), list.end(), [&](std::size_t a, std::size_t b) { return c.radius[a] < c.radius[b]; });
+    for (std::size_t k = 0; k < list.size(); ++k) rank[list[k]] = k;
+  }
+  std::vector<std::pair<double, std::size_t>> order;  // (−U_i, i): most squeezed first
+  for (std::size_t i = 0; i < n; ++i) {
+    const double u = energy(i, c.radius[i], n);
+    if (u > 0) order.push_back({-u, i});
+  }
+  std::sort(order.begin(), order.end());
+  std::mt19937_64 rng(seed);
+  int swaps = 0;
+  for (const auto& entry : order) {
+    const std::size_t i = entry.second;
+    auto& list = by_size[static_cast<std::size_t>(c.species[i])];
+    std::size_t smaller = rank[i];
+    while (smaller > 0 && c.radius[list[smaller - 1]] == c.radius[i]) --smaller;
+    if (smaller == 0) continue;
+    std::uniform_int_distribution<std::size_t> pick(0, smaller - 1);
+    double best = -1e-12;
+    std::size_t best_j = n;
+    for (int t = 0; t < partners; ++t) {
+      const std::size_t j = list[pick(rng)];
+      const double du = energy(i, c.radius[j], j) + energy(j, c.radius[i], i) -
+                        energy(i, c.radius[i], j) - energy(j, c.radius[j], i);
+      if (du < best) {
+        best = du;
+        best_j = j;
+      }
+    }
+    if (best_j == n) continue;
+    std::swap(c.radius[i], c.radius[best_j]);
+    std::swap(c.mass[i], c.mass[best_j]);  // mass goes with size (mass_scales_with_area)
+    std::swap(list[rank[i]], list[rank[best_j]]);
+    std::swap(rank[i], rank[best_j]);
+    ++swaps;
+  }
+  return swaps;
 }
 
 Configuration make_initial_configuration(const DemParams& p) {
@@ -342,13 +447,42 @@ Configuration make_initial_configuration(const DemParams& p) {
   }
   // Gentle push-apart first (keeps a lattice start ordered); where it stalls, FIRE finds the
   // nearest force-balanced packing. Above jamming (random polydisperse or mixed packings jam near
-  // φ ≈ 0.835 here) overlaps remain: refused unless init_max_overlap allows them.
+  // φ ≈ 0.835 here) overlaps remain, which the swaps below remove where sizes differ; what is left
+  // is refused unless init_max_overlap allows it.
   double reached = relax_overlaps(c, 0.005);
   if (reached > 0.005) {
     const Configuration pushed = c;
     const double fire = minimise_overlaps(c, 0.005);
     if (fire > reached) c = pushed;  // keep the better of the two
     reached = std::min(reached, fire);
+  }
+  // Above random jamming (polydisperse species, φ ≳ 0.835): swap sizes within each species where
+  // that lowers the overlap energy, relax briefly, repeat (zero-temperature swap Monte Carlo, which
+  // reaches packings far denser than a quench). Measured at φ = 0.85 with the paper's 17 %
+  // polydisperse small grains (40 × 16 cm): the largest overlap falls from 2–3 % to 0.75 % in
+  // 30–60 rounds. Short FIRE runs (500 steps) between swaps cost less and ended lower than full
+  // minimisations (0.6 % against 0.8 % after 60 rounds); 128 partners per grain reach the bound
+  // where 8 and 32 stalled above 1 %. Rounds stop at 0.75 %, a quarter below the 1 % bound.
+  constexpr double kSwapDone = 0.0075;
+  if (reached > kSwapDone) {
+    Configuration best = c;
+    int stalled = 0;
+    for (int round = 0; round < 150 && reached > kSwapDone && stalled < 25; ++round) {
+      const int swaps = swap_diameters(c, p.seed * 1000003ull + static_cast<std::uint64_t>(round), 128);
+      if (swaps == 0) break;
+      const double fire = minimise_overlaps(c, 0.005, 500);
+      if (fire < reached) {
+        best = c;
+        reached = fire;
+        stalled = 0;
+      } else {
+        ++stalled;
+      }
+    }
+    c = best;
+    const double relaxed = minimise_overlaps(c, 0.005);
+    if (relaxed > reached) c = best;
+    reached = std::min(reached, relaxed);
   }
   if (reached > p.init_max_overlap)
     throw std::invalid_argument(

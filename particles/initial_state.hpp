@@ -1,8 +1,9 @@
 // Initial states of the tray: `segregated` (one band per species stacked in y, band heights in
 // proportion to each species' grain area so all bands have the same packing), `mixed` (species at
 // random on one lattice) and `file`. Grains start on a hexagonal lattice with jitter; overlaps are
-// then removed by iterated pairwise push-apart (and FIRE where it stalls) until none exceeds 0.5 %
-// of the smaller diameter, or refused above p.init_max_overlap.
+// then removed by iterated pairwise push-apart, FIRE where it stalls, and swaps of sizes within
+// polydisperse species where the random packing is jammed, until none exceeds 0.5 % (0.75 % after
+// swaps) of the smaller diameter, or refused above p.init_max_overlap.
 #pragma once
 #include <cstdint>
 #include <random>
@@ -31,5 +32,10 @@ double relax_overlaps(Configuration& c, double tol, int max_iterations = 20000);
 // FIRE minimisation of the soft-disk overlap energy until the largest relative overlap is below tol
 // (or max_steps); returns the overlap reached. Periodic in x, walls at y = 0, Ly.
 double minimise_overlaps(Configuration& c, double tol, int max_steps = 200000);
+
+// Zero-temperature swap moves: exchanges the radii (and masses) of pairs of grains of one species
+// where that lowers the soft-disk overlap energy; each overlapping grain tries `partners` random
+// partners. Positions and the species' set of sizes are unchanged. Returns the number of swaps.
+int swap_diameters(Configuration& c, std::uint64_t seed, int partners);
 
 }  // namespace granmix

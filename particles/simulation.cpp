@@ -804,6 +804,12 @@ void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
   for (std::size_t k = 0; k < n; ++k)
     if (S.sp[k] < 0 || S.sp[k] >= S.ns || S.id[k] < 0 || static_cast<std::size_t>(S.id[k]) >= n)
       throw CheckpointError("checkpoint: corrupt particle table");
+  // The grains may differ from the ones this object was built with (run_dem resumes from a
+  // placeholder instead of generating the initial state again): size the cells from them.
+  double dmax = 0;
+  for (std::size_t k = 0; k < n; ++k) dmax = std::max(dmax, 2 * S.r[k]);
+  S.skin = S.p.skin * dmax;
+  S.nl.configure(S.Lx, S.Ly, dmax, S.skin);
   S.setup_coefficients();
   S.ky.assign(n, 0.0);
   S.fill_rng_cache();

@@ -115,6 +115,11 @@ TEST_CASE("checkpoint save/load continues the trajectory bit for bit", "[checkpo
 
 TEST_CASE("run_dem: interrupted then resumed gives byte-identical outputs", "[checkpoint]") {
   DemParams p = dense_params();
+  // A resume is constructed from a placeholder grain of the first species: make that species the
+  // small polydisperse one (D = 0.7 cm ± 17 %) beside 1 cm grains, so the cells must be sized from
+  // the loaded grains (sized from the placeholder, b–s pairs are missed and the runs differ).
+  p.species[0].diameter = 0.7;
+  p.species[0].polydispersity = 0.17;
   p.snapshots = {0.012306};  // step 2051 (odd)
   p.checkpoint_every = 0.003;
   const fs::path d1 = fresh_dir("full"), d2 = fresh_dir("resumed");

@@ -1,4 +1,4 @@
-// Initial states reach φ = 0.85 monodisperse and 0.835 with 17 % polydispersity with no overlap above 1 % of D, keep the
+// Initial states reach φ = 0.85, monodisperse and with 17 % polydispersity, with no overlap above 1 % of D, keep the
 // bands ordered, and give equal packing in each band (band height ∝ species area).
 #include <catch2/catch.hpp>
 
@@ -19,6 +19,24 @@ double area_fraction(const Configuration& c, int species, double y0, double y1) 
     if ((species < 0 || c.species[i] == species) && c.y[i] >= y0 && c.y[i] < y1)
       a += M_PI * c.radius[i] * c.radius[i];
   return a / (c.Lx * (y1 - y0));
+}
+
+// The soft-disk energy the relaxation and the swaps minimise, by brute force over all pairs:
+// U = ½ Σ_pairs δ² + ½·100 Σ_walls δ², x periodic (minimum image).
+double overlap_energy(const Configuration& c) {
+  double u = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const double lo = std::max(0.0, c.radius[i] - c.y[i]), hi = std::max(0.0, c.y[i] + c.radius[i] - c.Ly);
+    u += 50 * (lo * lo + hi * hi);
+    for (std::size_t j = i + 1; j < c.size(); ++j) {
+      double dx = c.x[i] - c.x[j];
+      dx -= c.Lx * std::round(dx / c.Lx);
+      const double dy = c.y[i] - c.y[j];
+      const double delta = c.radius[i] + c.radius[j] - std::sqrt(dx * dx + dy * dy);
+      if (delta > 0) u += 0.5 * delta * delta;
+    }
+  }
+  return u;
 }
 
 void check_state(const DemParams& p) {
@@ -63,19 +81,89 @@ TEST_CASE("mixed state at φ = 0.85, monodisperse", "[initial]") {
 }
 
 // With the paper's 17 % polydisperse small grains (D = 0.7) beside D = 1 grains, random packings
-// jam near φ ≈ 0.84; push-apart plus FIRE reaches 0.835 within the bound, segregated and mixed.
-TEST_CASE("segregated and mixed states at φ = 0.835, polydisperse (17 %)", "[initial]") {
-  DemParams p = paper_species_params(80, 16);
+// jam near φ ≈ 0.84 (push-apart plus FIRE alone leave 3.3–3.6 % at 0.85); swaps of sizes within
+// the small species bring 0.85 within the bound, segregated (both band orders) and mixed.
+TEST_CASE("segregated and mixed states at φ = 0.85, polydisperse (17 %)", "[initial]") {
+  DemParams p = paper_species_params(40, 16);
   p.species[1].diameter = 0.7;  // the paper's small grains: D = 0.7 cm, 17 % polydispersity
   p.species[1].polydispersity = 0.17;
-  p.species[0].area_fraction = 0.835 * 0.40 / 0.85;
-  p.species[1].area_fraction = 0.835 * 0.45 / 0.85;
+  p.species[0].area_fraction = 0.40;
+  p.species[1].area_fraction = 0.45;
   check_state(p);
   p.init = "mixed";
   check_state(p);
   p.band_order = {"s", "b"};
   p.init = "segregated";
   check_state(p);
+}
+
+// The swap moves keep each species' set of sizes: the diameter distribution asked for is the one
+// simulated, and no grain changes species or position.
+TEST_CASE("swaps keep positions, species and each species' sizes", "[initial]") {
+  DemParams p = paper_species_params(40, 16);
+  p.species[1].diameter = 0.7;
+  p.species[1].polydispersity = 0.17;
+  p.species[0].area_fraction = 0.38;
+  p.species[1].area_fraction = 0.42;
+  p.init = "mixed";
+  // Any dense, overlapping configuration will do: a relaxed φ = 0.80 state (no swaps needed to
+  // reach it) with all grains grown by 3 % (φ ≈ 0.85).
+  Configuration c = make_initial_configuration(p);
+  for (auto& r : c.radius) r *= 1.03;
+  const Configuration before = c;
+  const double u_before = overlap_energy(c);
+  const int swaps = swap_diameters(c, 11, 64);
+  CHECK(swaps > 0);
+  REQUIRE(c.size() == before.size());
+  for (int s = 0; s < 2; ++s) {
+    std::vector<double> a, b;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      REQUIRE(c.species[i] == before.species[i]);
+      REQUIRE(c.x[i] == before.x[i]);
+      REQUIRE(c.y[i] == before.y[i]);
+      if (c.species[i] == s) {
+        a.push_back(c.radius[i]);
+        b.push_back(before.radius[i]);
+      }
+    }
+    std::sort(a.begin(), a.end());
+    std::sort(b.begin(), b.end());
+    CHECK(a == b);
+  }
+  // Each accepted swap lowers U (brute force here, independent of the swap code's neighbour list).
+  CHECK(overlap_energy(c) < u_before);
+}
+
+// Analytic case: a grain too big for its spot (R = 0.6 against the wall at y = 0.5: overlap 0.1)
+// and a grain of its species with room (R = 0.4, alone mid-tray) exchange sizes, masses with
+// them; a grain of another species with room is never a partner. Afterwards nothing overlaps and
+// a second pass finds nothing to swap.
+TEST_CASE("a squeezed grain swaps its size with a same-species grain that has room", "[initial]") {
+  Configuration c;
+  c.Lx = 20;
+  c.Ly = 4;
+  c.species_names = {"b", "s"};
+  auto add = [&](int s, double x, double y, double r, double m) {
+    c.species.push_back(s);
+    c.x.push_back(x);
+    c.y.push_back(y);
+    c.vx.push_back(0);
+    c.vy.push_back(0);
+    c.radius.push_back(r);
+    c.mass.push_back(m);
+  };
+  add(1, 2.0, 0.5, 0.6, 0.036);  // squeezed against the wall y = 0
+  add(1, 10.0, 2.0, 0.4, 0.016);
+  add(0, 15.0, 2.0, 0.3, 0.009);  // other species: would fit too, must stay as it is
+  CHECK(max_relative_overlap(c) > 0.08);
+  CHECK(swap_diameters(c, 1, 16) == 1);
+  CHECK(c.radius[0] == 0.4);
+  CHECK(c.mass[0] == 0.016);
+  CHECK(c.radius[1] == 0.6);
+  CHECK(c.mass[1] == 0.036);
+  CHECK(c.radius[2] == 0.3);
+  CHECK(max_relative_overlap(c) == 0.0);
+  CHECK(swap_diameters(c, 2, 16) == 0);
 }
 
 // Analytic jammed state: N equal disks in one row of a periodic tray shorter than N·D, walls one
@@ -109,14 +197,14 @@ TEST_CASE("FIRE minimisation reaches the equal-overlap state of a compressed row
   }
 }
 
-// Above jamming: φ = 0.85 with the polydisperse small grains, mixed. The default bound refuses it
-// with a message naming the key; with init_max_overlap = 0.05 the jammed packing is accepted, its
-// overlaps are above 1 % (so the refusal was not the relaxation giving up early) and below 5 %,
-// and the DEM starts from it without a blow-up.
-TEST_CASE("mixed polydisperse state at φ = 0.85 is jammed: refused by default, accepted with init_max_overlap", "[initial]") {
+// Above jamming: φ = 0.85 mixed with two monodisperse sizes (D = 1 and 0.7, no polydispersity, so
+// no swap can help: measured 3.7 % at 320 × 16). The default bound refuses it with a message
+// naming the key; with init_max_overlap = 0.05 the jammed packing is accepted, its overlaps are
+// above 1 % (so the refusal was not the relaxation giving up early) and below 5 %, and the DEM
+// starts from it without a blow-up.
+TEST_CASE("mixed bidisperse state at φ = 0.85 is jammed: refused by default, accepted with init_max_overlap", "[initial]") {
   DemParams p = paper_species_params(40, 16);
   p.species[1].diameter = 0.7;
-  p.species[1].polydispersity = 0.17;
   p.species[0].area_fraction = 0.40;
   p.species[1].area_fraction = 0.45;
   p.init = "mixed";
