@@ -2,18 +2,71 @@
 #include "cases/bench_dem.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "cases/case_spec.hpp"
+#include "cases/schema.hpp"
 #include "particles/dem_bench.hpp"
+#include "particles/frames_io.hpp"
 
 namespace granmix {
 
+namespace {
+// The reference workload, or a case's DEM parameters; then, with --state, that configuration as
+// the start (read here so a bad file is reported before any timing).
+DemParams bench_workload(const BenchOptions& opt) {
+  if (opt.particles > 0 && !opt.state_file.empty())
+    throw schema::InputError("bench: --particles and --state exclude each other (the state fixes the grains)");
+  DemParams p;
+  if (opt.case_file.empty()) {
+    p = reference_workload(opt.particles);
+  } else {
+    const CaseSpec spec = load_case(opt.case_file, {}, true);
+    if (!spec.dem) throw schema::InputError(opt.case_file + ": bench needs a [dem] section (the DEM's parameters)");
+    p = *spec.dem;
+    if (opt.particles > 0) {  // a longer (or shorter) tray at the case's density
+      double per_area = 0;
+      for (const auto& s : p.species)
+        per_area += s.area_fraction / (M_PI * 0.25 * s.diameter * s.diameter);
+      if (!(per_area > 0))
+        throw schema::InputError(opt.case_file + ": --particles needs species given by area_fraction");
+      p.tray.Lx = std::max(10.0, static_cast<double>(opt.particles) / (per_area * p.tray.Ly));
+    }
+  }
+  if (!opt.state_file.empty()) {
+    Configuration c;
+    try {
+      c = read_configuration_file(opt.state_file);
+    } catch (const std::exception& e) {
+      throw schema::InputError("bench --state " + opt.state_file + ": " + e.what());
+    }
+    if (c.size() == 0) throw schema::InputError("bench --state " + opt.state_file + ": no grains");
+    if ((c.Lx > 0 && c.Lx != p.tray.Lx) || (c.Ly > 0 && c.Ly != p.tray.Ly))
+      throw schema::InputError("bench --state " + opt.state_file + ": tray " + std::to_string(c.Lx) + " x " +
+                               std::to_string(c.Ly) + " cm differs from the workload's " +
+                               std::to_string(p.tray.Lx) + " x " + std::to_string(p.tray.Ly) +
+                               " cm (give the case it was written by with --case)");
+    for (const auto& name : c.species_names) {
+      bool known = false;
+      for (const auto& s : p.species) known = known || s.name == name;
+      if (!known)
+        throw schema::InputError("bench --state " + opt.state_file + ": species '" + name +
+                                 "' is not in the workload (give the case it was written by with --case)");
+    }
+    p.init = "file";
+    p.init_file = opt.state_file;
+  }
+  return p;
+}
+}  // namespace
+
 int run_bench_command(const BenchOptions& opt) {
   std::vector<int> counts = opt.threads > 0 ? std::vector<int>{opt.threads} : std::vector<int>{1, 2};
-  const DemParams p = reference_workload(opt.particles);
+  const DemParams p = bench_workload(opt);
   nlohmann::json out = nlohmann::json::array();
   for (int t : counts) {
     std::vector<DemBenchResult> runs;

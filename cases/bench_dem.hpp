@@ -1,8 +1,12 @@
 // `granmix bench`: the DEM reference workload (the paper's Fig. 1a system, or a longer tray with
 // N disks at the same density), timed on 1 and 2 threads: particle-steps/s, time split, rebuilds
-// per 1000 steps, bytes per particle. Plain text or JSON on stdout.
+// per 1000 steps, bytes per particle. Plain text or JSON on stdout. --case takes the DEM
+// parameters of a scene instead; --state starts from a saved configuration (e.g. the last frame of
+// a run's frames.xyz), so the contact-heavy sheared states real runs spend their time in can be
+// measured, not only the caged start.
 #pragma once
 #include <cstdint>
+#include <string>
 
 namespace granmix {
 
@@ -12,9 +16,12 @@ struct BenchOptions {
   int threads = 0;             // 0 = run 1 and 2 threads; else only this count
   int repeats = 3;             // runs per thread count; the median is reported
   bool json = false;
+  std::string case_file;   // "" = the reference workload
+  std::string state_file;  // "" = the workload's own initial state
 };
 
-// Runs the benchmark and prints the results; returns the exit code (0).
+// Runs the benchmark and prints the results; returns the exit code (0). Bad --case / --state input
+// throws schema::InputError (exit code 2).
 int run_bench_command(const BenchOptions& opt);
 
 }  // namespace granmix

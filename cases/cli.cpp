@@ -77,6 +77,9 @@ int cli_main(int argc, char** argv) {
   bench->add_option("--threads", bench_opts.threads, "Threads (default: 1 and 2)")->check(CLI::Range(1, 1024));
   bench->add_option("--repeats", bench_opts.repeats, "Runs per thread count (median reported)")->check(CLI::Range(1, 100));
   bench->add_flag("--json", bench_opts.json, "JSON on stdout");
+  bench->add_option("--case", bench_opts.case_file, "Take the DEM parameters from this case file instead of Fig. 1a's");
+  bench->add_option("--state", bench_opts.state_file,
+                    "Start from this configuration (CSV, or extended XYZ: its last frame), e.g. a run's dem/frames.xyz");
 #endif
 
   try {

@@ -107,3 +107,42 @@ TEST_CASE("command-line errors exit 2, --help exits 0") {
   CHECK(run(std::string(GRANMIX_BINARY) + " run x.toml --threads 0").code == 2);
   CHECK(run(std::string(GRANMIX_BINARY) + " --help").code == 0);
 }
+
+// granmix bench --case/--state: the grains come from the state file (10 here, whatever the case's
+// area fractions say), the parameters from the case; inconsistent input exits 2 naming the option.
+TEST_CASE("bench --state times a saved configuration, bad --case/--state input exits 2") {
+  namespace fs = std::filesystem;
+  const fs::path d = fs::temp_directory_path() / ("granmix_bench_state_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  {
+    std::ofstream c(d / "small.toml");
+    c << "name = \"small\"\n[tray]\nLx = 20.0\nLy = 4.0\nA = 1.2\nnu = 12.0\n"
+         "[species.b]\nmass = 1.0\ndiameter = 1.0\nmu = 0.28\narea_fraction = 0.3\n"
+         "[species.s]\nmass = 0.03\ndiameter = 1.0\nmu = 0.34\narea_fraction = 0.3\n"
+         "[dem]\nt_end = 0.01\n";
+    std::ofstream s(d / "state.csv");
+    s << "# Lx=20 Ly=4\nspecies,x,y,vx,vy,radius\n";
+    for (int k = 0; k < 10; ++k) s << (k % 2 ? "s" : "b") << "," << 1.0 + 2 * k << ",2,0,0,0.5\n";
+    std::ofstream w(d / "wrong.csv");
+    w << "# Lx=20 Ly=4\nspecies,x,y,vx,vy,radius\nq,1,2,0,0,0.5\n";
+  }
+  const std::string exe = std::string(GRANMIX_BINARY) + " bench --steps 50 --threads 1 --repeats 1";
+  const std::string small = " --case " + (d / "small.toml").string();
+  const Result ok = run(exe + small + " --state " + (d / "state.csv").string() + " --json");
+  CHECK(ok.code == 0);
+  CHECK(ok.output.find("\"particles\": 10") != std::string::npos);
+  // The reference tray is 320 x 16 cm: a 20 x 4 state needs its case.
+  const Result tray = run(exe + " --state " + (d / "state.csv").string());
+  CHECK(tray.code == 2);
+  CHECK(tray.output.find("--case") != std::string::npos);
+  const Result species = run(exe + small + " --state " + (d / "wrong.csv").string());
+  CHECK(species.code == 2);
+  CHECK(species.output.find("species 'q'") != std::string::npos);
+  const Result missing = run(exe + small + " --state " + (d / "none.xyz").string());
+  CHECK(missing.code == 2);
+  CHECK(missing.output.find("none.xyz") != std::string::npos);
+  CHECK(run(exe + small + " --state " + (d / "state.csv").string() + " --particles 500").code == 2);
+  CHECK(run(exe + " --case " + (d / "nocase.toml").string()).code == 2);
+  fs::remove_all(d);
+}
