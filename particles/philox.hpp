@@ -37,12 +37,6 @@ struct Philox2x32 {
 inline double centred_uniform(std::uint32_t u) {
   return (static_cast<double>(static_cast<std::int32_t>(u)) + 0.5) * (1.0 / 4294967296.0);
 }
-// An 8-bit random value (0 … 255) as a uniform number in (−1/2, 1/2), symmetric about 0: the 256
-// levels (k + 1/2)/256 − 1/2 have mean 0 and variance (1 − 2⁻¹⁶)/12 (kCentred8Var12 = 12 × that).
-inline double centred_uniform8(std::uint32_t u) {
-  return (static_cast<double>(static_cast<std::int32_t>(u)) + 0.5) * (1.0 / 256.0) - 0.5;
-}
-constexpr double kCentred8Var12 = 1.0 - 1.0 / 65536.0;
 // A 32-bit random word as a uniform number in (0, 1].
 inline double open_uniform(std::uint32_t u) {
   return (static_cast<double>(u) + 1.0) * (1.0 / 4294967296.0);

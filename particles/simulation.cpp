@@ -55,7 +55,6 @@ struct Simulation::Impl {
 
   // Per particle, in the current cell-sorted order.
   std::vector<double> x, y, vx, vy, xref, yref, r, m, inv_m, c, b, s;
-  std::vector<std::uint64_t> rng_cache;  // unused 16-bit slices of the last Philox call (see below)
   std::vector<double> ky;  // y contact kick dt·F_y/m of this step (for the wall-hit correction), else 0
   std::vector<std::int32_t> id, sp;
   std::vector<double> beta;  // per species pair: γ_n m_red = beta·√m_red
@@ -77,7 +76,6 @@ struct Simulation::Impl {
   std::vector<std::int32_t> order;
   std::vector<double> scratch_d;
   std::vector<std::int32_t> scratch_i;
-  std::vector<std::uint64_t> scratch_u;
   Timings tm;
   std::string error;
 
@@ -85,14 +83,13 @@ struct Simulation::Impl {
   void setup_coefficients();
   void ensure_touch_capacity(std::size_t at_least = 0);
   void rebuild();
-  template <int N, bool Cached>
+  template <int N>
   GRANMIX_KERNEL int integrate(std::size_t a, std::size_t e, std::int64_t st);
-  void fill_rng_cache();
   int integrate_dispatch(std::size_t a, std::size_t e, std::int64_t st) {
     switch (noise) {
-      case kUniform: return (st & 3) ? integrate<kUniform, true>(a, e, st) : integrate<kUniform, false>(a, e, st);
-      case kGaussian: return integrate<kGaussian, false>(a, e, st);
-      default: return integrate<kNoNoise, false>(a, e, st);
+      case kUniform: return (st & 3) ? integrate<kNoNoise>(a, e, st) : integrate<kUniform>(a, e, st);
+      case kGaussian: return integrate<kGaussian>(a, e, st);
+      default: return integrate<kNoNoise>(a, e, st);
     }
   }
   void scatter(std::size_t a, std::size_t e, double factor, int T, bool record);
@@ -182,7 +179,6 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
   nl.configure(Lx, Ly, dmax, skin);
   setup_coefficients();
   ky.assign(n, 0.0);
-  rng_cache.assign(n, 0u);
   flags.assign(static_cast<std::size_t>(nthreads) * kFlagStride, 0);
   touch.resize(nthreads);
   nl.pi.reserve(4 * n);
@@ -212,7 +208,10 @@ void Simulation::Impl::setup_coefficients() {
       damping[a * ns + q] = ma > 0 && mq > 0 ? beta[a * ns + q] * std::sqrt(ma * mq / (ma + mq)) : 0.0;
     }
   const double G = p.noise_gamma;
-  const double kick = noise == kUniform ? std::sqrt(12.0 / kCentred8Var12) : 1.0;
+  // Uniform kicks come every fourth step (see integrate) and carry the variance of four steps:
+  // Σ_{k<4} c^{2k} var, exact for the OU sub-step (= G/(μm)(1 − c⁸)) and for 4 explicit steps.
+  const int kick_every = noise == kUniform ? 4 : 1;
+  const double kick = noise == kUniform ? std::sqrt(12.0) : 1.0;  // centred uniform: variance 1/12
   for (std::size_t i = 0; i < n; ++i) {
     const double mu = p.species[sp[i]].mu, mi = m[i];
     inv_m[i] = 1.0 / mi;
@@ -231,7 +230,9 @@ void Simulation::Impl::setup_coefficients() {
       b[i] = gsin * dt;
       var = 2 * G * dt / (mi * mi);
     }
-    s[i] = std::sqrt(var) * kick;
+    double sum = 0, ck = 1;
+    for (int k = 0; k < kick_every; ++k, ck *= c[i] * c[i]) sum += ck;
+    s[i] = std::sqrt(var * sum) * kick;
   }
 }
 
@@ -269,9 +270,6 @@ void Simulation::Impl::rebuild() {
   for (auto* v : {&x, &y, &vx, &vy, &r, &m, &inv_m, &c, &b, &s}) permute_d(*v);
   permute_i(id);
   permute_i(sp);
-  scratch_u.resize(n);
-  for (std::size_t k = 0; k < n; ++k) scratch_u[k] = rng_cache[order[k]];
-  rng_cache.swap(scratch_u);
   nl.build(x.data(), y.data(), r.data(), n);
   xref = x;
   yref = y;
@@ -280,37 +278,23 @@ void Simulation::Impl::rebuild() {
   tm.neighbour_s += omp_get_wtime() - tstart;
 }
 
-// Uniform kicks use 8 bits per component, 16 bits per grain-step: one Philox2x32-10 call
-// (counter = (grain id, step/4), key = hash(seed, step/4 high bits)) gives 64 bits, which serve the
-// steps 4k … 4k+3; the 48 unused bits are cached per grain and shifted out 16 at a time.
-// Quality argument: Philox2x32-10 passes TestU01 BigCrush (Salmon et al. 2011), so the four 16-bit
-// slices of one output are as independent as any bits of it, and distinct (id, step/4) counters
-// give independent outputs. Each component is uniform on 256 symmetric levels with mean 0 and
-// variance (1 − 2⁻¹⁶)/12, corrected exactly in the kick scale s. Over one drag time τ (≥ 10⁴ steps
-// here) the kicks sum to a Gaussian whose variance matches the continuous OU noise; the lattice
-// spacing of a single kick (s/256) is smeared by the drag factors c^k. Tested by the equipartition
-// (3 %) and kurtosis checks of tests/particles/test_tray.cpp; noise = "gaussian" draws exact normals.
-void Simulation::Impl::fill_rng_cache() {
-  rng_cache.assign(n, 0u);
-  const unsigned phase = static_cast<unsigned>(step & 3);
-  if (noise != kUniform || phase == 0) return;
-  const std::uint64_t ctr = static_cast<std::uint64_t>(step) >> 2;
-  const std::uint32_t key = Philox2x32::step_key(p.seed, ctr), c1 = static_cast<std::uint32_t>(ctr);
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint32_t o0, o1;
-    Philox2x32::generate(static_cast<std::uint32_t>(id[i]), c1, key, o0, o1);
-    rng_cache[i] = (static_cast<std::uint64_t>(o0) | (static_cast<std::uint64_t>(o1) << 32)) >> (16 * phase);
-  }
-}
-
-template <int N, bool Cached>
+// Uniform kicks (the default): one Philox2x32-10 call per grain every fourth step (counter =
+// (grain id, step/4), key = hash(seed, step/4 high bits)) gives two 32-bit words, one centred
+// uniform per component, and that kick carries the variance of the four steps (setup_coefficients);
+// the other three steps integrate without noise. This is the same SDE with the noise resolved at
+// 4 dt = 24 μs instead of dt: over one drag time τ (≥ 3600 kicks for the paper's light grains,
+// 1.5·10⁵ for the heavy ones) the kicks sum to a Gaussian of the OU variance, and within the four
+// steps the variance deviates from G/(μm) by at most 1 − c⁶ ≈ 6 dt/τ (4·10⁻⁴ for the light grains).
+// Quality: Philox2x32-10 passes TestU01 BigCrush (Salmon et al. 2011); distinct (id, step/4)
+// counters give independent outputs. Tested by the equipartition (3 %) and kurtosis checks of
+// tests/particles/test_tray.cpp; noise = "gaussian" draws exact normals every step.
+template <int N>
 int Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st) {
   // Drive at the centre of the OU sub-step (ou_split) or at t_n (leapfrog).
   const double vt = U * std::sin(omega * (time_at(st) + (verlet ? 0.0 : h)));
   const std::uint64_t ctr = N == kUniform ? static_cast<std::uint64_t>(st) >> 2 : static_cast<std::uint64_t>(st);
   const std::uint32_t key = Philox2x32::step_key(p.seed, ctr);
   const std::uint32_t c1 = static_cast<std::uint32_t>(ctr);
-  std::uint64_t* __restrict RC = rng_cache.data();
   const double ho = verlet ? 0.0 : h, hn = verlet ? dt : h;
   const double thr = 0.25 * skin * skin;
   const double ly = Ly;
@@ -327,23 +311,24 @@ int Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st) {
   const std::int32_t* __restrict ID = id.data();
   double* __restrict KY = ky.data();
   double flag = 0;  // 1 when a grain moved more than skin/2 (or is NaN); a max reduction vectorises
+  // Uniform kicks: the Philox words of a block first, in a loop of their own. Inside the update
+  // loop the ten dependent multiply rounds left the loop latency-bound (measured: 8.6 ns per grain
+  // for ~28 instructions); alone, many grains' rounds overlap.
+  constexpr std::size_t kBlock = N == kUniform ? 512 : static_cast<std::size_t>(-1);
+  alignas(64) std::uint32_t W0[N == kUniform ? kBlock : 1], W1[N == kUniform ? kBlock : 1];
+  for (std::size_t b0 = a; b0 < e; b0 += std::min(kBlock, e - b0)) {
+  const std::size_t b1 = b0 + std::min(kBlock, e - b0);
+  if constexpr (N == kUniform) {
+#pragma omp simd
+    for (std::size_t i = b0; i < b1; ++i)
+      Philox2x32::generate(static_cast<std::uint32_t>(ID[i]), c1, key, W0[i - b0], W1[i - b0]);
+  }
 #pragma omp simd reduction(max : flag)
-  for (std::size_t i = a; i < e; ++i) {
+  for (std::size_t i = b0; i < b1; ++i) {
     double n0 = 0, n1 = 0;
     if constexpr (N == kUniform) {
-      std::uint32_t w;
-      if constexpr (Cached) {
-        const std::uint64_t cw = RC[i];
-        w = static_cast<std::uint32_t>(cw);
-        RC[i] = cw >> 16;
-      } else {
-        std::uint32_t o0, o1;
-        Philox2x32::generate(static_cast<std::uint32_t>(ID[i]), c1, key, o0, o1);
-        w = o0;
-        RC[i] = (o0 >> 16) | (static_cast<std::uint64_t>(o1) << 16);
-      }
-      n0 = centred_uniform8(w & 0xFFu);
-      n1 = centred_uniform8((w >> 8) & 0xFFu);
+      n0 = centred_uniform(W0[i - b0]);
+      n1 = centred_uniform(W1[i - b0]);
     } else if constexpr (N == kGaussian) {
       std::uint32_t o0, o1;
       Philox2x32::generate(static_cast<std::uint32_t>(ID[i]), c1, key, o0, o1);
@@ -381,6 +366,7 @@ int Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st) {
     VY[i] = vyn;
     const double ex = xn - XR[i], ey = yn - YR[i];
     flag = std::max(flag, ex * ex + ey * ey <= thr ? 0.0 : 1.0);  // NaN compares false → 1
+  }
   }
   return flag > 0;
 }
@@ -680,8 +666,7 @@ std::size_t Simulation::memory_bytes() const {
   for (const auto* v : {&S.x, &S.y, &S.vx, &S.vy, &S.xref, &S.yref, &S.r, &S.m, &S.inv_m, &S.c,
                         &S.b, &S.s, &S.scratch_d})
     bytes += v->capacity() * sizeof(double);
-  bytes += (S.id.capacity() + S.sp.capacity() + S.order.capacity() + S.scratch_i.capacity()) * 4 +
-           (S.rng_cache.capacity() + S.scratch_u.capacity()) * 8;
+  bytes += (S.id.capacity() + S.sp.capacity() + S.order.capacity() + S.scratch_i.capacity()) * 4;
   bytes += S.ky.capacity() * sizeof(double);
   for (const auto& tb : S.touch)
     bytes += (tb.idx.capacity() + tb.i.capacity() + tb.j.capacity()) * 4 +
@@ -812,7 +797,6 @@ void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
   S.nl.configure(S.Lx, S.Ly, dmax, S.skin);
   S.setup_coefficients();
   S.ky.assign(n, 0.0);
-  S.fill_rng_cache();
   S.nl.build(S.xref.data(), S.yref.data(), S.r.data(), n);
   const auto nt = rd.get<std::uint64_t>();
   if (nt > S.nl.size()) throw CheckpointError("checkpoint: corrupt contact table");
