@@ -1,4 +1,4 @@
-// DEM step loop. Per step (one OpenMP region per advance call, two barriers per step):
+// DEM step loop. Per step (one OpenMP region per advance call, two barriers per step, SpinBarrier):
 //   1. each thread applies the pending contact kicks dt·F/m to its own particle range (pairs in
 //      global list order → identical sums for any thread count), then integrates that range:
 //      half drift, exact OU step v ← c v + (1−c)(v_tray + g sinθ τ) + σ ξ, half drift, walls;
@@ -20,6 +20,7 @@
 #include "particles/initial_state.hpp"
 #include "particles/neighbour_list.hpp"
 #include "particles/philox.hpp"
+#include "particles/spin_barrier.hpp"
 
 // Function multiversioning for the portable build: the hot kernels get an AVX2 clone chosen at load
 // time (ifunc) on CPUs that have it, and the SSE2 "default" clone elsewhere. The AVX2 target does
@@ -73,6 +74,7 @@ struct Simulation::Impl {
   };
   std::vector<Touch> touch;
   std::vector<int> flags;
+  SpinBarrier barrier;
   std::vector<std::int32_t> order;
   std::vector<double> scratch_d;
   std::vector<std::int32_t> scratch_i;
@@ -514,9 +516,12 @@ void Simulation::advance(std::int64_t steps) {
     const int T = omp_get_num_threads();
     const std::size_t a = S.n * t / T, e = S.n * (t + 1) / T;
 #pragma omp single
-    if (T != S.active_threads) {  // fewer threads than asked (thread limit): larger chunks
-      S.active_threads = T;
-      S.ensure_touch_capacity();
+    {
+      S.barrier.reset(T);
+      if (T != S.active_threads) {  // fewer threads than asked (thread limit): larger chunks
+        S.active_threads = T;
+        S.ensure_touch_capacity();
+      }
     }
     double t_mark = 0;
     for (std::int64_t k = 0; k < steps; ++k) {
@@ -525,7 +530,7 @@ void Simulation::advance(std::int64_t steps) {
       // Kicks of every buffer (a previous call may have used more threads than this region got).
       S.scatter(a, e, S.dt, S.nthreads, true);
       S.flags[t * kFlagStride] = S.integrate_dispatch(a, e, st);
-#pragma omp barrier
+      S.barrier.wait();
       if (t == 0) {
         const double now = omp_get_wtime();
         S.tm.integrate_s += now - t_mark;
@@ -533,12 +538,12 @@ void Simulation::advance(std::int64_t steps) {
       }
       int any = 0;
       for (int u = 0; u < T; ++u) any |= S.flags[u * kFlagStride];
-      if (any) {
-#pragma omp single
-        {
+      if (any) {  // every thread sees the same flags, so all of them wait here
+        if (t == 0) {
           S.step = st + 1;
           S.rebuild();
         }
+        S.barrier.wait();
         if (!S.error.empty()) break;
         if (t == 0) t_mark = omp_get_wtime();
       }
@@ -548,7 +553,7 @@ void Simulation::advance(std::int64_t steps) {
           S.touch[u].n = 0;
           S.touch[u].worst = -1;
         }
-#pragma omp barrier
+      S.barrier.wait();
       if (t == 0) {
         S.tm.forces_s += omp_get_wtime() - t_mark;
         done = k + 1;
