@@ -50,24 +50,70 @@ void NeighbourList::cell_order(const double* x, const double* y, std::size_t n,
 
 void NeighbourList::build(const double* x, const double* y, const double* radius, std::size_t n) {
   cell_order(x, y, n, sorted_);
-  pi.clear();
-  pj.clear();
-  shift.clear();
-  contact2.clear();
+  clear_pairs(pi, pj, shift, contact2);
+  append_pairs(0, nx_, x, y, radius, pi, pj, shift, contact2);
+}
+
+void NeighbourList::build_sorted(const double* x, const double* y, const double* radius, std::size_t n) {
+  prepare_sorted(n, 1);
+  build_part(0, 1, x, y, radius);
+}
+
+void NeighbourList::prepare_sorted(std::size_t n, int parts) {
+  // The cells of the last cell_order hold consecutive indices after the caller's permutation.
+  sorted_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) sorted_[k] = static_cast<std::int32_t>(k);
+  if (part_.size() < static_cast<std::size_t>(parts)) part_.resize(static_cast<std::size_t>(parts));
+}
+
+void NeighbourList::build_part(int part, int parts, const double* x, const double* y, const double* radius) {
+  // Part p takes the cell columns [nx p/P, nx (p+1)/P): the parts in order are the serial list.
+  const int cx0 = nx_ * part / parts, cx1 = nx_ * (part + 1) / parts;
+  if (part == 0) {
+    clear_pairs(pi, pj, shift, contact2);
+    append_pairs(cx0, cx1, x, y, radius, pi, pj, shift, contact2);
+  } else {
+    Part& q = part_[static_cast<std::size_t>(part)];
+    clear_pairs(q.pi, q.pj, q.shift, q.contact2);
+    append_pairs(cx0, cx1, x, y, radius, q.pi, q.pj, q.shift, q.contact2);
+  }
+}
+
+void NeighbourList::merge_parts(int parts) {
+  for (int p = 1; p < parts; ++p) {
+    const Part& q = part_[static_cast<std::size_t>(p)];
+    pi.insert(pi.end(), q.pi.begin(), q.pi.end());
+    pj.insert(pj.end(), q.pj.begin(), q.pj.end());
+    shift.insert(shift.end(), q.shift.begin(), q.shift.end());
+    contact2.insert(contact2.end(), q.contact2.begin(), q.contact2.end());
+  }
+}
+
+void NeighbourList::clear_pairs(std::vector<std::int32_t>& ti, std::vector<std::int32_t>& tj,
+                                std::vector<double>& tshift, std::vector<double>& tc2) {
+  ti.clear();
+  tj.clear();
+  tshift.clear();
+  tc2.clear();
+}
+
+void NeighbourList::append_pairs(int cx0, int cx1, const double* x, const double* y, const double* radius,
+                                 std::vector<std::int32_t>& ti, std::vector<std::int32_t>& tj,
+                                 std::vector<double>& tshift, std::vector<double>& tc2) const {
   auto test_pair = [&](std::int32_t i, std::int32_t j, double sh) {
     const double dx = x[i] - x[j] + sh, dy = y[i] - y[j];
     const double cut = radius[i] + radius[j] + skin_;
     if (dx * dx + dy * dy < cut * cut) {
-      pi.push_back(i);
-      pj.push_back(j);
-      shift.push_back(sh);
+      ti.push_back(i);
+      tj.push_back(j);
+      tshift.push_back(sh);
       const double rs = radius[i] + radius[j];
-      contact2.push_back(rs * rs);
+      tc2.push_back(rs * rs);
     }
   };
   // Half stencil: own cell (k < l), then (0,+1), (+1,−1), (+1,0), (+1,+1).
   static const int stencil[4][2] = {{0, 1}, {1, -1}, {1, 0}, {1, 1}};
-  for (int cx = 0; cx < nx_; ++cx)
+  for (int cx = cx0; cx < cx1; ++cx)
     for (int cy = 0; cy < ny_; ++cy) {
       const int c = cx * ny_ + cy;
       const int a0 = cell_start_[c], a1 = cell_start_[c + 1];
@@ -93,7 +139,14 @@ void NeighbourList::build(const double* x, const double* y, const double* radius
 std::size_t NeighbourList::memory_bytes() const {
   return pi.capacity() * 4 + pj.capacity() * 4 + (shift.capacity() + contact2.capacity()) * 8 +
          (cell_start_.capacity() + cell_fill_.capacity() + cell_index_.capacity() +
-          sorted_.capacity()) * 4;
+          sorted_.capacity()) * 4 +
+         parts_bytes();
+}
+
+std::size_t NeighbourList::parts_bytes() const {
+  std::size_t b = 0;
+  for (const auto& q : part_) b += (q.pi.capacity() + q.pj.capacity()) * 4 + (q.shift.capacity() + q.contact2.capacity()) * 8;
+  return b;
 }
 
 }  // namespace granmix

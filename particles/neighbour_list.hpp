@@ -18,6 +18,15 @@ class NeighbourList {
   void cell_order(const double* x, const double* y, std::size_t n, std::vector<std::int32_t>& order);
   // Builds the half list from positions in [0, Lx) × [0, Ly] and radii.
   void build(const double* x, const double* y, const double* radius, std::size_t n);
+  // The same for particles already permuted into the order of the last cell_order call (same
+  // positions): skips sorting them a second time.
+  void build_sorted(const double* x, const double* y, const double* radius, std::size_t n);
+  // build_sorted split over threads: prepare_sorted once, then build_part(p, P) for p = 0 … P−1
+  // (concurrently: part p writes only its own buffers), then merge_parts(P) once. The list is the
+  // same as build_sorted's, pair for pair, for any P.
+  void prepare_sorted(std::size_t n, int parts);
+  void build_part(int part, int parts, const double* x, const double* y, const double* radius);
+  void merge_parts(int parts);
 
   std::size_t size() const { return pi.size(); }
   double skin() const { return skin_; }
@@ -28,6 +37,17 @@ class NeighbourList {
 
  private:
   int cell_of(double x, double y) const;
+  static void clear_pairs(std::vector<std::int32_t>& ti, std::vector<std::int32_t>& tj,
+                          std::vector<double>& tshift, std::vector<double>& tc2);
+  void append_pairs(int cx0, int cx1, const double* x, const double* y, const double* radius,
+                    std::vector<std::int32_t>& ti, std::vector<std::int32_t>& tj,
+                    std::vector<double>& tshift, std::vector<double>& tc2) const;
+  std::size_t parts_bytes() const;
+  struct Part {
+    std::vector<std::int32_t> pi, pj;
+    std::vector<double> shift, contact2;
+  };
+  std::vector<Part> part_;  // pairs of parts 1 … P−1 (part 0 writes pi, pj, … directly)
   double Lx_ = 0, Ly_ = 0, skin_ = 0, cell_x_ = 1, cell_y_ = 1;
   int nx_ = 0, ny_ = 0;
   std::vector<std::int32_t> cell_start_, cell_fill_, cell_index_, sorted_;

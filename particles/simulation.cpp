@@ -76,8 +76,8 @@ struct Simulation::Impl {
   std::vector<int> flags;
   SpinBarrier barrier;
   std::vector<std::int32_t> order;
-  std::vector<double> scratch_d;
-  std::vector<std::int32_t> scratch_i;
+  std::vector<std::vector<double>> scratch_d;  // per thread (parallel permutation in rebuild)
+  std::vector<std::vector<std::int32_t>> scratch_i;
   Timings tm;
   std::string error;
 
@@ -85,6 +85,7 @@ struct Simulation::Impl {
   void setup_coefficients();
   void ensure_touch_capacity(std::size_t at_least = 0);
   void rebuild();
+  void rebuild(int t, int T);
   template <int N>
   GRANMIX_KERNEL int integrate(std::size_t a, std::size_t e, std::int64_t st);
   int integrate_dispatch(std::size_t a, std::size_t e, std::int64_t st) {
@@ -183,6 +184,8 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
   ky.assign(n, 0.0);
   flags.assign(static_cast<std::size_t>(nthreads) * kFlagStride, 0);
   touch.resize(nthreads);
+  scratch_d.resize(nthreads);
+  scratch_i.resize(nthreads);
   nl.pi.reserve(4 * n);
   nl.pj.reserve(4 * n);
   nl.shift.reserve(4 * n);
@@ -248,36 +251,64 @@ void Simulation::Impl::ensure_touch_capacity(std::size_t at_least) {
     }
 }
 
-void Simulation::Impl::rebuild() {
-  const auto tstart = omp_get_wtime();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!std::isfinite(x[i]) || !std::isfinite(y[i]) || !std::isfinite(vx[i]) || !std::isfinite(vy[i])) {
-      error = describe(static_cast<std::int32_t>(i), "position or velocity is not finite");
-      return;
+void Simulation::Impl::rebuild() { rebuild(0, 1); }
+
+// Thread t of T (all T call it; T = 1 outside the step loop's region): thread 0 wraps x and
+// sorts by cell, the threads permute the per-grain arrays (array k by thread k mod T) and build
+// the pair list for their own cell columns, and thread 0 joins the parts. The list and the new
+// order are those of a serial rebuild for any T.
+void Simulation::Impl::rebuild(int t, int T) {
+  const auto sync = [&] {
+    if (T > 1) barrier.wait();
+  };
+  double tstart = 0;
+  if (t == 0) {
+    tstart = omp_get_wtime();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!std::isfinite(x[i]) || !std::isfinite(y[i]) || !std::isfinite(vx[i]) || !std::isfinite(vy[i])) {
+        error = describe(static_cast<std::int32_t>(i), "position or velocity is not finite");
+        break;
+      }
+      x[i] -= Lx * std::floor(x[i] / Lx);
+      if (x[i] >= Lx) x[i] -= Lx;
     }
-    x[i] -= Lx * std::floor(x[i] / Lx);
-    if (x[i] >= Lx) x[i] -= Lx;
+    if (error.empty()) {
+      nl.cell_order(x.data(), y.data(), n, order);
+      nl.prepare_sorted(n, T);
+    }
   }
-  nl.cell_order(x.data(), y.data(), n, order);
-  auto permute_d = [&](std::vector<double>& v) {
-    scratch_d.resize(n);
-    for (std::size_t k = 0; k < n; ++k) scratch_d[k] = v[order[k]];
-    v.swap(scratch_d);
-  };
-  auto permute_i = [&](std::vector<std::int32_t>& v) {
-    scratch_i.resize(n);
-    for (std::size_t k = 0; k < n; ++k) scratch_i[k] = v[order[k]];
-    v.swap(scratch_i);
-  };
-  for (auto* v : {&x, &y, &vx, &vy, &r, &m, &inv_m, &c, &b, &s}) permute_d(*v);
-  permute_i(id);
-  permute_i(sp);
-  nl.build(x.data(), y.data(), r.data(), n);
-  xref = x;
-  yref = y;
-  ensure_touch_capacity();
-  ++tm.rebuilds;
-  tm.neighbour_s += omp_get_wtime() - tstart;
+  sync();
+  if (!error.empty()) return;
+  std::vector<double>* const doubles[] = {&x, &y, &vx, &vy, &r, &m, &inv_m, &c, &b, &s};
+  std::vector<std::int32_t>* const ints[] = {&id, &sp};
+  constexpr int kArrays = 12;
+  for (int k = t; k < kArrays; k += T) {  // each thread its own scratch buffers
+    if (k < 10) {
+      std::vector<double>& v = *doubles[k];
+      std::vector<double>& tmp = scratch_d[static_cast<std::size_t>(t)];
+      tmp.resize(n);
+      for (std::size_t q = 0; q < n; ++q) tmp[q] = v[order[q]];
+      v.swap(tmp);
+    } else {
+      std::vector<std::int32_t>& v = *ints[k - 10];
+      std::vector<std::int32_t>& tmp = scratch_i[static_cast<std::size_t>(t)];
+      tmp.resize(n);
+      for (std::size_t q = 0; q < n; ++q) tmp[q] = v[order[q]];
+      v.swap(tmp);
+    }
+  }
+  sync();
+  nl.build_part(t, T, x.data(), y.data(), r.data());  // x, y were just put in cell order
+  sync();
+  if (t == 0) {
+    nl.merge_parts(T);
+    xref = x;
+    yref = y;
+    ensure_touch_capacity();
+    ++tm.rebuilds;
+    tm.neighbour_s += omp_get_wtime() - tstart;
+  }
+  sync();
 }
 
 // Uniform kicks (the default): one Philox2x32-10 call per grain every fourth step (counter =
@@ -538,12 +569,9 @@ void Simulation::advance(std::int64_t steps) {
       }
       int any = 0;
       for (int u = 0; u < T; ++u) any |= S.flags[u * kFlagStride];
-      if (any) {  // every thread sees the same flags, so all of them wait here
-        if (t == 0) {
-          S.step = st + 1;
-          S.rebuild();
-        }
-        S.barrier.wait();
+      if (any) {  // every thread sees the same flags, so all of them rebuild together
+        if (t == 0) S.step = st + 1;
+        S.rebuild(t, T);
         if (!S.error.empty()) break;
         if (t == 0) t_mark = omp_get_wtime();
       }
@@ -669,9 +697,11 @@ std::size_t Simulation::memory_bytes() const {
   const Impl& S = *impl_;
   std::size_t bytes = sizeof(Impl) + S.nl.memory_bytes();
   for (const auto* v : {&S.x, &S.y, &S.vx, &S.vy, &S.xref, &S.yref, &S.r, &S.m, &S.inv_m, &S.c,
-                        &S.b, &S.s, &S.scratch_d})
+                        &S.b, &S.s})
     bytes += v->capacity() * sizeof(double);
-  bytes += (S.id.capacity() + S.sp.capacity() + S.order.capacity() + S.scratch_i.capacity()) * 4;
+  for (const auto& v : S.scratch_d) bytes += v.capacity() * sizeof(double);
+  for (const auto& v : S.scratch_i) bytes += v.capacity() * 4;
+  bytes += (S.id.capacity() + S.sp.capacity() + S.order.capacity()) * 4;
   bytes += S.ky.capacity() * sizeof(double);
   for (const auto& tb : S.touch)
     bytes += (tb.idx.capacity() + tb.i.capacity() + tb.j.capacity()) * 4 +
