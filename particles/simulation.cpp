@@ -86,14 +86,18 @@ struct Simulation::Impl {
   void ensure_touch_capacity(std::size_t at_least = 0);
   void rebuild();
   void rebuild(int t, int T);
-  template <int N>
+  template <int N, bool Verlet>
   GRANMIX_KERNEL int integrate(std::size_t a, std::size_t e, std::int64_t st);
-  int integrate_dispatch(std::size_t a, std::size_t e, std::int64_t st) {
+  template <bool Verlet>
+  int integrate_noise(std::size_t a, std::size_t e, std::int64_t st) {
     switch (noise) {
-      case kUniform: return (st & 3) ? integrate<kNoNoise>(a, e, st) : integrate<kUniform>(a, e, st);
-      case kGaussian: return integrate<kGaussian>(a, e, st);
-      default: return integrate<kNoNoise>(a, e, st);
+      case kUniform: return (st & 3) ? integrate<kNoNoise, Verlet>(a, e, st) : integrate<kUniform, Verlet>(a, e, st);
+      case kGaussian: return integrate<kGaussian, Verlet>(a, e, st);
+      default: return integrate<kNoNoise, Verlet>(a, e, st);
     }
+  }
+  int integrate_dispatch(std::size_t a, std::size_t e, std::int64_t st) {
+    return verlet ? integrate_noise<true>(a, e, st) : integrate_noise<false>(a, e, st);
   }
   void scatter(std::size_t a, std::size_t e, double factor, int T, bool record);
   template <bool Record>
@@ -321,14 +325,14 @@ void Simulation::Impl::rebuild(int t, int T) {
 // Quality: Philox2x32-10 passes TestU01 BigCrush (Salmon et al. 2011); distinct (id, step/4)
 // counters give independent outputs. Tested by the equipartition (3 %) and kurtosis checks of
 // tests/particles/test_tray.cpp; noise = "gaussian" draws exact normals every step.
-template <int N>
+template <int N, bool Verlet>
 int Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st) {
   // Drive at the centre of the OU sub-step (ou_split) or at t_n (leapfrog).
-  const double vt = U * std::sin(omega * (time_at(st) + (verlet ? 0.0 : h)));
+  const double vt = U * std::sin(omega * (time_at(st) + (Verlet ? 0.0 : h)));
   const std::uint64_t ctr = N == kUniform ? static_cast<std::uint64_t>(st) >> 2 : static_cast<std::uint64_t>(st);
   const std::uint32_t key = Philox2x32::step_key(p.seed, ctr);
   const std::uint32_t c1 = static_cast<std::uint32_t>(ctr);
-  const double ho = verlet ? 0.0 : h, hn = verlet ? dt : h;
+  const double hs = Verlet ? dt : h;
   const double thr = 0.25 * skin * skin;
   const double ly = Ly;
   double* __restrict X = x.data();
@@ -373,26 +377,30 @@ int Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st) {
     const double vxo = VX[i], vyo = VY[i], ci = C[i];
     const double vxn = vxo * ci + (1.0 - ci) * vt + B[i] + S[i] * n0;
     double vyn = vyo * ci + S[i] * n1;
-    const double xn = X[i] + ho * vxo + hn * vxn;
-    double yn = Y[i] + ho * vyo + hn * vyn;
+    // ou_split: half drift with the old velocity, OU step, half drift with the new one, as
+    // x + (dt/2)(v_old + v_new); leapfrog: x + dt v_new.
+    const double xn = Verlet ? X[i] + hs * vxn : X[i] + hs * (vxo + vxn);
+    double yn = Verlet ? Y[i] + hs * vyn : Y[i] + hs * (vyo + vyn);
     // Elastic hard walls by reflection: mirror the position, point v_y away from the wall.
     // A grain reflected while a contact force acts on it (y kick k = KY = dt F_y/m this step): the
     // flip happens at the fraction f of the step along the straight path y0 → yn, and the exact
     // motion under a constant force adds k(1 − 2f) to the flipped velocity. Without it a grain
     // pressed on the wall gains or loses O(v F dt) energy per hit. Computed for every lane and
     // selected, so the loop stays branch-free; KY is consumed (zeroed) here.
+    // A crossing grain starts inside (lo ≤ y0 ≤ hi, kept by the previous reflection), so
+    // f = (y0 − wall)/(y0 − yn) lies in [0, 1) without abs or clamps; in the other lanes it may be
+    // anything (even 0/0) and is discarded by the selects.
     const double lo = R[i], hi = ly - R[i];
     const double ay = std::fabs(vyn);
     const double kick = KY[i];
     KY[i] = 0.0;
-    const double wall = yn < lo ? lo : hi;
-    const double travel = std::max(std::fabs(yn - Y[i]), 1e-300);
-    const double f = std::min(std::fabs(Y[i] - wall) / travel, 1.0);
+    const bool below = yn < lo;
+    const bool crossed = below | (yn > hi);
+    const double wall = below ? lo : hi;
+    const double f = (Y[i] - wall) / (Y[i] - yn);
     const double corr = kick * (1.0 - 2.0 * f);
-    vyn = yn < lo ? ay + corr : vyn;  // (one select per wall if-converts; a || does not)
-    vyn = yn > hi ? -ay + corr : vyn;
-    yn = std::max(yn, 2.0 * lo - yn);
-    yn = std::min(yn, 2.0 * hi - yn);
+    vyn = crossed ? (below ? ay : -ay) + corr : vyn;
+    yn = crossed ? 2.0 * wall - yn : yn;
     X[i] = xn;
     Y[i] = yn;
     VX[i] = vxn;
