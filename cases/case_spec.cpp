@@ -277,14 +277,14 @@ CaseSpec load_case_document(toml::table doc, const std::string& path, const std:
     root.table("species");   // species/contact belong to the DEM: allowed (shared scenes) but unused
     root.table("contact");
   }
-  // [tray] is shared by the DEM (which validates all of it) and the model (which takes the drive
-  // U = 2 pi A nu from it); every key is read here too so finish() knows them all.
+  // [tray] is shared by the DEM and the model (which takes the drive U = 2 pi A nu from it): read
+  // and validated by one function, also in model-only cases.
   Section tray = root.table("tray");
+  const TrayParams tray_params = parse_tray(tray);
   TrayDefaults tray_defaults;
-  tray_defaults.A = tray.number("A", 0.0, Range::nonnegative());
-  tray_defaults.nu = tray.number("nu", 0.0, Range::nonnegative());
-  tray_defaults.angular_nu = read_angular_nu(tray);
-  for (const char* k : {"Lx", "Ly", "theta", "g"}) tray.number(k, 0.0);
+  tray_defaults.A = tray_params.A;
+  tray_defaults.nu = tray_params.nu;
+  tray_defaults.angular_nu = tray_params.angular_nu;
   if (has_model) {
     spec.model = parse_model(root, tray_defaults);
   }

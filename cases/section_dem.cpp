@@ -22,8 +22,17 @@ std::string fmt(double v) {
 }
 }  // namespace
 
-bool read_angular_nu(Section& tray) {
-  return tray.choice("sine_argument", "2 pi nu t", {"2 pi nu t", "nu t"}) == "nu t";
+TrayParams parse_tray(Section& tray) {
+  TrayParams t;
+  t.Lx = tray.number("Lx", 320, Range::positive());
+  t.Ly = tray.number("Ly", 16, Range::positive());
+  t.A = tray.number("A", 0, Range::nonnegative());
+  t.nu = tray.number("nu", 0, Range::nonnegative());
+  t.angular_nu = tray.choice("sine_argument", "2 pi nu t", {"2 pi nu t", "nu t"}) == "nu t";
+  t.theta_deg = tray.number("theta", 0, Range::closed_open(0, 90));
+  t.g = tray.number("g", 981, Range::positive());
+  if (t.A > 0 && !(t.nu > 0)) tray.fail("nu", "must be > 0 when A > 0 (the tray oscillates at ν Hz)");
+  return t;
 }
 
 DemParams parse_dem(Section& root) {
@@ -31,13 +40,7 @@ DemParams parse_dem(Section& root) {
   p.seed = static_cast<std::uint64_t>(root.integer("seed", 1, 0));
 
   Section tray = root.table("tray");
-  p.tray.Lx = tray.number("Lx", 320, Range::positive());
-  p.tray.Ly = tray.number("Ly", 16, Range::positive());
-  p.tray.A = tray.number("A", 0, Range::nonnegative());
-  p.tray.nu = tray.number("nu", 0, Range::nonnegative());
-  p.tray.angular_nu = read_angular_nu(tray);
-  p.tray.theta_deg = tray.number("theta", 0, Range::closed_open(0, 90));
-  if (p.tray.A > 0 && !(p.tray.nu > 0)) tray.fail("nu", "must be > 0 when A > 0 (the tray oscillates at ν Hz)");
+  p.tray = parse_tray(tray);
 
   Section species = root.table("species");
   const auto names = species.table_keys();

@@ -11,8 +11,9 @@ namespace granmix {
 // [tray] (shared with the model) and the root are left to the caller.
 DemParams parse_dem(schema::Section& root);
 
-// tray.sine_argument: true for "nu t" (ν in rad/s), false for "2 pi nu t" (ν in Hz, the default).
-// Read by the DEM and by the model's tray defaults, so both accept the same words.
-bool read_angular_nu(schema::Section& tray);
+// Reads and validates every [tray] key (Lx, Ly, A, nu, sine_argument, theta, g). Used by the DEM
+// and for the model's drive defaults, so both read the same words with the same checks.
+// sine_argument: "nu t" (ν in rad/s) sets angular_nu; "2 pi nu t" (ν in Hz) is the default.
+TrayParams parse_tray(schema::Section& tray);
 
 }  // namespace granmix

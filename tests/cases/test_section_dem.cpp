@@ -70,6 +70,19 @@ TEST_CASE("parse_dem: tray.sine_argument and dem.init_max_overlap", "[section_de
   CHECK(e.dump_early_until == 20.0);
 }
 
+// tray.g reaches the DEM's tilt force (it used to be accepted and ignored), and is checked.
+TEST_CASE("parse_dem: tray.g sets gravity for the tilt, and is range-checked", "[section_dem]") {
+  CHECK(parse(kBase).tray.g == 981);
+  std::string moon = kBase;
+  moon.replace(moon.find("nu = 12.0"), 9, "nu = 12.0\ntheta = 12.0\ng = 162.0");
+  const DemParams p = parse(moon);
+  CHECK(p.tray.g == 162.0);
+  CHECK(p.tray.theta_deg == 12.0);
+  std::string bad = kBase;
+  bad.replace(bad.find("nu = 12.0"), 9, "nu = 12.0\ng = -1.0");
+  CHECK_THROWS_WITH(parse(bad), Catch::Contains("tray.g") && Catch::Contains("> 0"));
+}
+
 TEST_CASE("parse_dem: dt auto and pair restitution", "[section_dem]") {
   const DemParams p = parse(kBase + "[contact.restitution_pairs]\n\"b-s\" = 0.9\n[dem]\ndt = \"auto\"\n");
   CHECK(p.dt_auto);
