@@ -3,7 +3,4 @@ granmix_module(particles DEPS OpenMP::OpenMP_CXX granmix_random123)
 # The step kernels select between values computed for every lane (wall reflection and its
 # contact-kick correction); with the default -ftrapping-math GCC keeps a division that might trap
 # inside a branch and gives up vectorising the integration loop. No trapping changes no value.
-# -fno-math-errno: std::sqrt may then be a plain instruction, so the contact-force loop vectorises
-# (with errno GCC treats the call as a memory write); the result of every sqrt is unchanged.
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/simulation.cpp PROPERTIES COMPILE_OPTIONS
-                            "-fno-trapping-math;-fno-math-errno")
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/simulation.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)

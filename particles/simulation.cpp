@@ -103,8 +103,6 @@ struct Simulation::Impl {
   template <bool Record>
   void scatter_kicks(std::size_t a, std::size_t e, double factor, int T);
   GRANMIX_KERNEL void forces(int t, int T);
-  template <bool SpeciesMasses>
-  GRANMIX_KERNEL std::int32_t contact_forces(Touch& tb, std::size_t nt);
   void synced(std::vector<double>& svx, std::vector<double>& svy) const;
   double time_at(std::int64_t st) const { return t0 + static_cast<double>(st) * dt; }
   std::string describe(std::int32_t k, const std::string& what) const;
@@ -462,6 +460,7 @@ void Simulation::Impl::forces(int t, int T) {
   Touch& tb = touch[t];
   const double* __restrict X = x.data();
   const double* __restrict Y = y.data();
+  const double* __restrict R = r.data();
   const std::int32_t* __restrict PI = nl.pi.data();
   const std::int32_t* __restrict PJ = nl.pj.data();
   const double* __restrict SH = nl.shift.data();
@@ -479,86 +478,44 @@ void Simulation::Impl::forces(int t, int T) {
     HIT[k - k0] = dx * dx + dy * dy < RC2[k];
   }
   std::memset(HIT + len, 0, 8);
-  // Bytes are 0 or 1, so one multiply gathers a word's 8 flags into its top byte (bit q = pair
-  // q0 + q); the set bits are then visited in increasing order.
   std::size_t nt = 0;
   for (std::size_t q0 = 0; q0 < len; q0 += 8) {
     std::uint64_t word;
     std::memcpy(&word, HIT + q0, 8);
     if (word == 0) continue;
-    unsigned bits = static_cast<unsigned>((word * 0x0102040810204080ull) >> 56);
-    while (bits != 0) {
-      IDX[nt++] = static_cast<std::int32_t>(k0 + q0 + static_cast<unsigned>(__builtin_ctz(bits)));
-      bits &= bits - 1;
+    for (std::size_t q = q0; q < q0 + 8; ++q) {
+      IDX[nt] = static_cast<std::int32_t>(k0 + q);
+      nt += HIT[q];
     }
   }
-  tb.n = nt;
-  if (species_masses)
-    tb.worst = contact_forces<true>(tb, nt);
-  else
-    tb.worst = contact_forces<false>(tb, nt);
-}
-
-// Forces of the touching pairs IDX[0 … nt): branch-free, so the loop vectorises (sqrt and the
-// division four at a time in the AVX2 clone; the same IEEE operations per pair as scalar code).
-// Returns a grain of a pair with δ > R_min or coincident centres (checked by a rare scalar pass),
-// or −1.
-template <bool SpeciesMasses>
-std::int32_t Simulation::Impl::contact_forces(Touch& tb, std::size_t nt) {
-  const double* __restrict X = x.data();
-  const double* __restrict Y = y.data();
-  const double* __restrict R = r.data();
-  const double* __restrict VX = vx.data();
-  const double* __restrict VY = vy.data();
-  const double* __restrict M = m.data();
-  const std::int32_t* __restrict SP = sp.data();
-  const std::int32_t* __restrict PI = nl.pi.data();
-  const std::int32_t* __restrict PJ = nl.pj.data();
-  const double* __restrict SH = nl.shift.data();
-  const double* __restrict DAMP = damping.data();
-  const double* __restrict BETA = beta.data();
-  const std::int32_t* __restrict IDX = tb.idx.data();
-  std::int32_t* __restrict TI = tb.i.data();
-  std::int32_t* __restrict TJ = tb.j.data();
-  double* __restrict FX = tb.fx.data();
-  double* __restrict FY = tb.fy.data();
-  const double k_n = kn, lower = p.contact.clip_attractive ? 0.0 : -HUGE_VAL;
-  const int nsp = ns;
-  double bad = 0;
-#pragma omp simd reduction(max : bad)
+  tb.worst = -1;
+  const bool clip = p.contact.clip_attractive;
   for (std::size_t q = 0; q < nt; ++q) {
     const std::int32_t k = IDX[q];
     const std::int32_t i = PI[k], j = PJ[k];
     const double dx = X[i] - X[j] + SH[k], dy = Y[i] - Y[j];
     const double d = std::sqrt(dx * dx + dy * dy);
     const double delta = R[i] + R[j] - d;
-    bad = std::max(bad, delta > std::min(R[i], R[j]) || !(d > 0) ? 1.0 : 0.0);
+    if (delta > std::min(R[i], R[j]) || !(d > 0)) tb.worst = i;
     const double inv_d = d > 0 ? 1.0 / d : 0.0;
     const double nx = dx * inv_d, ny = dy * inv_d;
-    const double vn = (VX[i] - VX[j]) * nx + (VY[i] - VY[j]) * ny;
-    const int pair = SP[i] * nsp + SP[j];
+    const double vn = (vx[i] - vx[j]) * nx + (vy[i] - vy[j]) * ny;
+    const int pair = sp[i] * ns + sp[j];
     double damp;
-    if constexpr (SpeciesMasses) {
-      damp = DAMP[pair];
+    if (species_masses) {
+      damp = damping[pair];
     } else {
-      const double m_red = M[i] * M[j] / (M[i] + M[j]);
-      damp = BETA[pair] * std::sqrt(m_red);
+      const double m_red = m[i] * m[j] / (m[i] + m[j]);
+      damp = beta[pair] * std::sqrt(m_red);
     }
-    const double fn = std::max(k_n * delta - damp * vn, lower);  // lower = −∞ unless clipped
-    TI[q] = i;
-    TJ[q] = j;
-    FX[q] = fn * nx;
-    FY[q] = fn * ny;
+    double fn = kn * delta - damp * vn;
+    if (clip) fn = std::max(fn, 0.0);
+    tb.i[q] = i;
+    tb.j[q] = j;
+    tb.fx[q] = fn * nx;
+    tb.fy[q] = fn * ny;
   }
-  if (!(bad > 0)) return -1;
-  std::int32_t worst = -1;
-  for (std::size_t q = 0; q < nt; ++q) {
-    const std::int32_t k = IDX[q], i = PI[k], j = PJ[k];
-    const double dx = X[i] - X[j] + SH[k], dy = Y[i] - Y[j];
-    const double d = std::sqrt(dx * dx + dy * dy);
-    if (R[i] + R[j] - d > std::min(R[i], R[j]) || !(d > 0)) worst = i;
-  }
-  return worst;
+  tb.n = nt;
 }
 
 void Simulation::Impl::synced(std::vector<double>& svx, std::vector<double>& svy) const {
