@@ -29,13 +29,7 @@ double measured_restitution(const DemParams& base, std::size_t a, std::size_t b,
   c.Ly = p.tray.Ly;
   for (const auto& s : p.species) c.species_names.push_back(s.name);
   auto add = [&](std::size_t s, double x, double vx, double r) {
-    c.species.push_back(static_cast<int>(s));
-    c.x.push_back(x);
-    c.y.push_back(0.5 * c.Ly);
-    c.vx.push_back(vx);
-    c.vy.push_back(0.0);
-    c.radius.push_back(r);
-    c.mass.push_back(p.species[s].mass);
+    c.add_grain(static_cast<int>(s), x, 0.5 * c.Ly, r, p.species[s].mass, vx, 0.0);
   };
   const double gap = 0.1;  // cm between surfaces at t = 0
   add(a, 10.0 - ra - 0.5 * gap, 5.0, ra);

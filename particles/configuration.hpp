@@ -20,6 +20,16 @@ struct Configuration {
   std::vector<double> mass;                // g
 
   std::size_t size() const { return x.size(); }
+  // Appends one grain (cm, cm/s, g).
+  void add_grain(int s, double gx, double gy, double r, double m, double gvx = 0, double gvy = 0) {
+    species.push_back(s);
+    x.push_back(gx);
+    y.push_back(gy);
+    vx.push_back(gvx);
+    vy.push_back(gvy);
+    radius.push_back(r);
+    mass.push_back(m);
+  }
   int species_id(const std::string& name) const {
     for (std::size_t s = 0; s < species_names.size(); ++s)
       if (species_names[s] == name) return static_cast<int>(s);

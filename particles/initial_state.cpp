@@ -86,13 +86,7 @@ void place_band(std::vector<Grain> grains, double Lx, double y0, double H, std::
     double x = (col + 0.5 * (row % 2) + 0.25) * ax + room * jit(rng);
     double y = y0 + (row + 0.5) * ay + room * jit(rng);
     x -= Lx * std::floor(x / Lx);
-    c.species.push_back(grains[k].species);
-    c.x.push_back(x);
-    c.y.push_back(y);
-    c.vx.push_back(0);
-    c.vy.push_back(0);
-    c.radius.push_back(grains[k].radius);
-    c.mass.push_back(grains[k].mass);
+    c.add_grain(grains[k].species, x, y, grains[k].radius, grains[k].mass);
   }
 }
 

@@ -85,15 +85,7 @@ Configuration two_species_tray() {
   c.Lx = 40;
   c.Ly = 10;
   c.species_names = {"heavy", "light"};
-  auto add = [&](int s, double x, double y, double r) {
-    c.species.push_back(s);
-    c.x.push_back(x);
-    c.y.push_back(y);
-    c.vx.push_back(0);
-    c.vy.push_back(0);
-    c.radius.push_back(r);
-    c.mass.push_back(1);
-  };
+  auto add = [&](int s, double x, double y, double r) { c.add_grain(s, x, y, r, 1.0); };
   add(0, 3.0, 2.0, 0.6);   // heavy, strip 0
   add(1, 23.0, 7.0, 0.6);  // light, strip 2
   add(0, 9.8, 5.0, 0.6);   // heavy, crossing the end of strip 0 into strip 1

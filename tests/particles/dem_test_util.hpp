@@ -27,6 +27,12 @@ struct Grain {
   double x, y, vx, vy, radius;
 };
 
+// The paper's small grains (Fig. 3): D = 0.7 cm with 17 % polydispersity, as species 1.
+inline void with_paper_small_grains(DemParams& p) {
+  p.species[1].diameter = 0.7;
+  p.species[1].polydispersity = 0.17;
+}
+
 inline Configuration make_config(const DemParams& p, const std::vector<Grain>& grains) {
   Configuration c;
   c.Lx = p.tray.Lx;

@@ -85,8 +85,7 @@ TEST_CASE("mixed state at φ = 0.85, monodisperse", "[initial]") {
 // the small species bring 0.85 within the bound, segregated (both band orders) and mixed.
 TEST_CASE("segregated and mixed states at φ = 0.85, polydisperse (17 %)", "[initial]") {
   DemParams p = paper_species_params(40, 16);
-  p.species[1].diameter = 0.7;  // the paper's small grains: D = 0.7 cm, 17 % polydispersity
-  p.species[1].polydispersity = 0.17;
+  with_paper_small_grains(p);
   p.species[0].area_fraction = 0.40;
   p.species[1].area_fraction = 0.45;
   check_state(p);
@@ -101,8 +100,7 @@ TEST_CASE("segregated and mixed states at φ = 0.85, polydisperse (17 %)", "[ini
 // simulated, and no grain changes species or position.
 TEST_CASE("swaps keep positions, species and each species' sizes", "[initial]") {
   DemParams p = paper_species_params(40, 16);
-  p.species[1].diameter = 0.7;
-  p.species[1].polydispersity = 0.17;
+  with_paper_small_grains(p);
   p.species[0].area_fraction = 0.38;
   p.species[1].area_fraction = 0.42;
   p.init = "mixed";
@@ -143,18 +141,9 @@ TEST_CASE("a squeezed grain swaps its size with a same-species grain that has ro
   c.Lx = 20;
   c.Ly = 4;
   c.species_names = {"b", "s"};
-  auto add = [&](int s, double x, double y, double r, double m) {
-    c.species.push_back(s);
-    c.x.push_back(x);
-    c.y.push_back(y);
-    c.vx.push_back(0);
-    c.vy.push_back(0);
-    c.radius.push_back(r);
-    c.mass.push_back(m);
-  };
-  add(1, 2.0, 0.5, 0.6, 0.036);  // squeezed against the wall y = 0
-  add(1, 10.0, 2.0, 0.4, 0.016);
-  add(0, 15.0, 2.0, 0.3, 0.009);  // other species: would fit too, must stay as it is
+  c.add_grain(1, 2.0, 0.5, 0.6, 0.036);  // squeezed against the wall y = 0
+  c.add_grain(1, 10.0, 2.0, 0.4, 0.016);
+  c.add_grain(0, 15.0, 2.0, 0.3, 0.009);  // other species: would fit too, must stay as it is
   CHECK(max_relative_overlap(c) > 0.08);
   CHECK(swap_diameters(c, 1, 16) == 1);
   CHECK(c.radius[0] == 0.4);
@@ -178,14 +167,7 @@ TEST_CASE("FIRE minimisation reaches the equal-overlap state of a compressed row
   c.species_names = {"b"};
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> jit(-0.2, 0.2);
-  for (int k = 0; k < N; ++k) {
-    c.species.push_back(0);
-    c.x.push_back((k + 0.5) * Lx / N + jit(rng));
-    c.y.push_back(0.5 * D);
-    c.vx.push_back(0);
-    c.vy.push_back(0);
-    c.radius.push_back(0.5 * D);
-  }
+  for (int k = 0; k < N; ++k) c.add_grain(0, (k + 0.5) * Lx / N + jit(rng), 0.5 * D, 0.5 * D, 1.0);
   const double reached = minimise_overlaps(c, 0.0);  // tol 0: run to force balance
   // Force balance to RMS 1e-11 per grain leaves the overlaps equal to ~1e-9 D.
   CHECK(std::abs(reached - (1 - Lx / N)) < 1e-6);
@@ -198,7 +180,7 @@ TEST_CASE("FIRE minimisation reaches the equal-overlap state of a compressed row
 }
 
 // Above jamming: φ = 0.85 mixed with two monodisperse sizes (D = 1 and 0.7, no polydispersity, so
-// no swap can help: measured 3.7 % at 320 × 16). The default bound refuses it with a message
+// no swap can help: measured 3.3 % at 320 × 16). The default bound refuses it with a message
 // naming the key; with init_max_overlap = 0.05 the jammed packing is accepted, its overlaps are
 // above 1 % (so the refusal was not the relaxation giving up early) and below 5 %, and the DEM
 // starts from it without a blow-up.

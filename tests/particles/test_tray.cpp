@@ -135,8 +135,7 @@ TEST_CASE("leapfrog integrator option: same terminal velocity, stable for dt < 2
 
 TEST_CASE("mass_scales_with_area gives m ∝ D²", "[tray]") {
   DemParams p = paper_species_params(40, 16);
-  p.species[1].diameter = 0.7;
-  p.species[1].polydispersity = 0.17;
+  with_paper_small_grains(p);
   p.species[1].area_fraction = 0.2;
   p.species[0].count = 5;
   p.mass_scales_with_area = true;
