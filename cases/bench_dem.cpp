@@ -3,6 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <stdexcept>
+#include <string>
 #include <cstdio>
 #include <vector>
 
@@ -16,12 +19,18 @@
 namespace granmix {
 
 namespace {
-// The reference workload, or a case's DEM parameters; then, with --state, that configuration as
-// the start (read here so a bad file is reported before any timing).
-DemParams bench_workload(const BenchOptions& opt) {
+// The reference workload, or a case's DEM parameters; with --state, that configuration as the
+// start (read once here, so a bad file is reported before any timing).
+struct Workload {
+  DemParams params;
+  std::optional<Configuration> start;
+};
+
+Workload bench_workload(const BenchOptions& opt) {
   if (opt.particles > 0 && !opt.state_file.empty())
     throw schema::InputError("bench: --particles and --state exclude each other (the state fixes the grains)");
-  DemParams p;
+  Workload w;
+  DemParams& p = w.params;
   if (opt.case_file.empty()) {
     p = reference_workload(opt.particles);
   } else {
@@ -29,48 +38,59 @@ DemParams bench_workload(const BenchOptions& opt) {
     if (!spec.dem) throw schema::InputError(opt.case_file + ": bench needs a [dem] section (the DEM's parameters)");
     p = *spec.dem;
     if (opt.particles > 0) {  // a longer (or shorter) tray at the case's density
-      double per_area = 0;
-      for (const auto& s : p.species)
-        per_area += s.area_fraction / (M_PI * 0.25 * s.diameter * s.diameter);
-      if (!(per_area > 0))
-        throw schema::InputError(opt.case_file + ": --particles needs species given by area_fraction");
+      double per_area = 0;  // grains per cm² (mean area of a polydisperse grain: (π/4) D² (1 + p²))
+      for (const auto& s : p.species) {
+        if (s.count > 0)
+          throw schema::InputError(opt.case_file + ": --particles needs every species given by area_fraction (species " +
+                                   s.name + " has a count)");
+        per_area += s.area_fraction / (M_PI * 0.25 * s.diameter * s.diameter * (1 + s.polydispersity * s.polydispersity));
+      }
       p.tray.Lx = std::max(10.0, static_cast<double>(opt.particles) / (per_area * p.tray.Ly));
     }
   }
   if (!opt.state_file.empty()) {
+    const std::string what = "bench --state " + opt.state_file + ": ";
     Configuration c;
     try {
       c = read_configuration_file(opt.state_file);
     } catch (const std::exception& e) {
-      throw schema::InputError("bench --state " + opt.state_file + ": " + e.what());
+      throw schema::InputError(what + e.what());
     }
-    if (c.size() == 0) throw schema::InputError("bench --state " + opt.state_file + ": no grains");
+    if (c.size() == 0) throw schema::InputError(what + "no grains");
     if ((c.Lx > 0 && c.Lx != p.tray.Lx) || (c.Ly > 0 && c.Ly != p.tray.Ly))
-      throw schema::InputError("bench --state " + opt.state_file + ": tray " + std::to_string(c.Lx) + " x " +
-                               std::to_string(c.Ly) + " cm differs from the workload's " +
-                               std::to_string(p.tray.Lx) + " x " + std::to_string(p.tray.Ly) +
-                               " cm (give the case it was written by with --case)");
+      throw schema::InputError(what + "tray " + std::to_string(c.Lx) + " x " + std::to_string(c.Ly) +
+                               " cm differs from the workload's " + std::to_string(p.tray.Lx) + " x " +
+                               std::to_string(p.tray.Ly) + " cm (give the case it was written by with --case)");
     for (const auto& name : c.species_names) {
       bool known = false;
       for (const auto& s : p.species) known = known || s.name == name;
       if (!known)
-        throw schema::InputError("bench --state " + opt.state_file + ": species '" + name +
+        throw schema::InputError(what + "species '" + name +
                                  "' is not in the workload (give the case it was written by with --case)");
     }
-    p.init = "file";
-    p.init_file = opt.state_file;
+    c.Lx = p.tray.Lx;
+    c.Ly = p.tray.Ly;
+    w.start = std::move(c);
   }
-  return p;
+  return w;
 }
 }  // namespace
 
 int run_bench_command(const BenchOptions& opt) {
   std::vector<int> counts = opt.threads > 0 ? std::vector<int>{opt.threads} : std::vector<int>{1, 2};
-  const DemParams p = bench_workload(opt);
+  const Workload w = bench_workload(opt);
+  const DemParams& p = w.params;
   nlohmann::json out = nlohmann::json::array();
   for (int t : counts) {
     std::vector<DemBenchResult> runs;
-    for (int r = 0; r < std::max(1, opt.repeats); ++r) runs.push_back(bench_dem(p, opt.steps, t));
+    for (int r = 0; r < std::max(1, opt.repeats); ++r) {
+      try {
+        runs.push_back(bench_dem(p, opt.steps, t, 2000, w.start ? &*w.start : nullptr));
+      } catch (const std::invalid_argument& e) {  // parameters or state the step loop refuses
+        throw schema::InputError(std::string("bench") + (opt.state_file.empty() ? "" : " --state " + opt.state_file) +
+                                 ": " + e.what());
+      }
+    }
     std::sort(runs.begin(), runs.end(), [](const auto& a, const auto& b) {
       return a.particle_steps_per_s < b.particle_steps_per_s;
     });

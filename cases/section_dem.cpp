@@ -31,7 +31,6 @@ TrayParams parse_tray(Section& tray) {
   t.angular_nu = tray.choice("sine_argument", "2 pi nu t", {"2 pi nu t", "nu t"}) == "nu t";
   t.theta_deg = tray.number("theta", 0, Range::closed_open(0, 90));
   t.g = tray.number("g", 981, Range::positive());
-  if (t.A > 0 && !(t.nu > 0)) tray.fail("nu", "must be > 0 when A > 0 (the tray oscillates at ν Hz)");
   return t;
 }
 
@@ -41,6 +40,8 @@ DemParams parse_dem(Section& root) {
 
   Section tray = root.table("tray");
   p.tray = parse_tray(tray);
+  // (The DEM's drive needs ν here; a model-only case may give its frequency in [model.shear].)
+  if (p.tray.A > 0 && !(p.tray.nu > 0)) tray.fail("nu", "must be > 0 when A > 0 (the tray oscillates with frequency ν)");
 
   Section species = root.table("species");
   const auto names = species.table_keys();

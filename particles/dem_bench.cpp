@@ -30,10 +30,11 @@ DemParams reference_workload(std::int64_t n_particles) {
   return p;
 }
 
-DemBenchResult bench_dem(const DemParams& p0, std::int64_t steps, int threads, std::int64_t warmup) {
+DemBenchResult bench_dem(const DemParams& p0, std::int64_t steps, int threads, std::int64_t warmup,
+                         const Configuration* start) {
   DemParams p = p0;
   p.threads = threads;
-  Simulation sim(p);
+  Simulation sim = start ? Simulation(p, *start) : Simulation(p);
   sim.advance(warmup);
   const auto before = sim.timings();
   const auto t0 = std::chrono::steady_clock::now();

@@ -4,6 +4,7 @@
 #pragma once
 #include <cstdint>
 
+#include "particles/configuration.hpp"
 #include "particles/dem_params.hpp"
 
 namespace granmix {
@@ -21,7 +22,9 @@ struct DemBenchResult {
   std::uint64_t state_hash = 0;  // FNV-1a of the final x, y, vx, vy (bit-identity checks across builds)
 };
 
-// Builds the workload, equilibrates `warmup` steps, then times `steps` steps on `threads` threads.
-DemBenchResult bench_dem(const DemParams& p, std::int64_t steps, int threads, std::int64_t warmup = 2000);
+// Builds the workload (from `start` when given, else from p.init), equilibrates `warmup` steps,
+// then times `steps` steps on `threads` threads.
+DemBenchResult bench_dem(const DemParams& p, std::int64_t steps, int threads, std::int64_t warmup = 2000,
+                         const Configuration* start = nullptr);
 
 }  // namespace granmix

@@ -458,8 +458,11 @@ Configuration make_initial_configuration(const DemParams& p) {
   // minimisations (0.6 % against 0.8 % after 60 rounds); 128 partners per grain reach the bound
   // where 8 and 32 stalled above 1 %. Rounds stop at 0.75 %, a quarter below the 1 % bound.
   constexpr double kSwapDone = 0.0075;
-  if (reached > kSwapDone) {
+  bool sizes_differ = false;  // swaps need a species with polydispersity
+  for (const auto& sp : p.species) sizes_differ = sizes_differ || sp.polydispersity > 0;
+  if (reached > kSwapDone && sizes_differ) {
     Configuration best = c;
+    bool improved = false;
     int stalled = 0;
     for (int round = 0; round < 150 && reached > kSwapDone && stalled < 25; ++round) {
       const int swaps = swap_diameters(c, p.seed * 1000003ull + static_cast<std::uint64_t>(round), 128);
@@ -468,15 +471,18 @@ Configuration make_initial_configuration(const DemParams& p) {
       if (fire < reached) {
         best = c;
         reached = fire;
+        improved = true;
         stalled = 0;
       } else {
         ++stalled;
       }
     }
     c = best;
-    const double relaxed = minimise_overlaps(c, 0.005);
-    if (relaxed > reached) c = best;
-    reached = std::min(reached, relaxed);
+    if (improved) {  // the best round's state relaxed fully (the rounds stop FIRE at 500 steps)
+      const double relaxed = minimise_overlaps(c, 0.005);
+      if (relaxed > reached) c = best;
+      reached = std::min(reached, relaxed);
+    }
   }
   if (reached > p.init_max_overlap)
     throw std::invalid_argument(

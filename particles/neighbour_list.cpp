@@ -54,11 +54,6 @@ void NeighbourList::build(const double* x, const double* y, const double* radius
   append_pairs(0, nx_, x, y, radius, pi, pj, shift, contact2);
 }
 
-void NeighbourList::build_sorted(const double* x, const double* y, const double* radius, std::size_t n) {
-  prepare_sorted(n, 1);
-  build_part(0, 1, x, y, radius);
-}
-
 void NeighbourList::prepare_sorted(std::size_t n, int parts) {
   // The cells of the last cell_order hold consecutive indices after the caller's permutation.
   sorted_.resize(n);

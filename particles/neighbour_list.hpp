@@ -19,11 +19,9 @@ class NeighbourList {
   // Builds the half list from positions in [0, Lx) × [0, Ly] and radii.
   void build(const double* x, const double* y, const double* radius, std::size_t n);
   // The same for particles already permuted into the order of the last cell_order call (same
-  // positions): skips sorting them a second time.
-  void build_sorted(const double* x, const double* y, const double* radius, std::size_t n);
-  // build_sorted split over threads: prepare_sorted once, then build_part(p, P) for p = 0 … P−1
-  // (concurrently: part p writes only its own buffers), then merge_parts(P) once. The list is the
-  // same as build_sorted's, pair for pair, for any P.
+  // positions, no second sort), split over threads: prepare_sorted once, then build_part(p, P)
+  // for p = 0 … P−1 (concurrently: part p writes only its own buffers), then merge_parts(P) once.
+  // The list is the same as build's, pair for pair, for any P.
   void prepare_sorted(std::size_t n, int parts);
   void build_part(int part, int parts, const double* x, const double* y, const double* radius);
   void merge_parts(int parts);

@@ -2,7 +2,8 @@
 //   1. each thread applies the pending contact kicks dt·F/m to its own particle range (pairs in
 //      global list order → identical sums for any thread count), then integrates that range:
 //      half drift, exact OU step v ← c v + (1−c)(v_tray + g sinθ τ) + σ ξ, half drift, walls;
-//   2. (if any grain moved more than skin/2) one thread wraps x, re-sorts by cell, rebuilds the list;
+//   2. (if any grain moved more than skin/2) the threads re-sort by cell and rebuild the list
+//      (thread 0 sorts; the permutation and the pair search are split over the threads);
 //   3. each thread tests its contiguous chunk of the pair list branch-free, then computes forces
 //      for the touching pairs only (≈0.1 per grain in the caged state) into its own buffer.
 // Stored velocities are the post-OU ones; v(t) = v + (dt/2)·F/m (the pending half kick).
@@ -389,7 +390,9 @@ int Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st) {
     // selected, so the loop stays branch-free; KY is consumed (zeroed) here.
     // A crossing grain starts inside (lo ≤ y0 ≤ hi, kept by the previous reflection), so
     // f = (y0 − wall)/(y0 − yn) lies in [0, 1) without abs or clamps; in the other lanes it may be
-    // anything (even 0/0) and is discarded by the selects.
+    // anything (even 0/0) and is discarded by the selects. (One reflection per step: a grain that
+    // crossed the whole gap Ly − 2R within one step, possible only for grains almost as wide as
+    // the tray, would need a second one; not handled.)
     const double lo = R[i], hi = ly - R[i];
     const double ay = std::fabs(vyn);
     const double kick = KY[i];
@@ -720,7 +723,9 @@ std::size_t Simulation::memory_bytes() const {
 // ---- checkpoints: "GMXDEMCK", version, case hash, payload size, payload, FNV-1a 64 of all before.
 namespace {
 constexpr char kMagic[8] = {'G', 'M', 'X', 'D', 'E', 'M', 'C', 'K'};
-constexpr std::uint32_t kVersion = 1;
+// Version 2: the uniform noise became one kick every fourth step (third session); a version-1
+// checkpoint would continue with other kicks than the run that wrote it, so it is refused.
+constexpr std::uint32_t kVersion = 2;
 
 std::uint64_t fnv1a(const char* data, std::size_t len) {
   std::uint64_t hsh = 0xcbf29ce484222325ull;
@@ -829,8 +834,10 @@ void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
   rd.get_vec(S.id, n);
   rd.get_vec(S.sp, n);
   for (auto* v : {&S.x, &S.y, &S.vx, &S.vy, &S.xref, &S.yref, &S.r, &S.m}) rd.get_vec(*v, n);
+  if (n == 0) throw CheckpointError("checkpoint: no grains");
   for (std::size_t k = 0; k < n; ++k)
-    if (S.sp[k] < 0 || S.sp[k] >= S.ns || S.id[k] < 0 || static_cast<std::size_t>(S.id[k]) >= n)
+    if (S.sp[k] < 0 || S.sp[k] >= S.ns || S.id[k] < 0 || static_cast<std::size_t>(S.id[k]) >= n ||
+        !(S.r[k] > 0) || !(2 * S.r[k] <= S.Ly))
       throw CheckpointError("checkpoint: corrupt particle table");
   // The grains may differ from the ones this object was built with (run_dem resumes from a
   // placeholder instead of generating the initial state again): size the cells from them.

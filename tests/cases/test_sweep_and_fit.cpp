@@ -179,3 +179,15 @@ TEST_CASE("the mode scan recovers a known k = 2 pi m / L and c from synthetic am
     if (scan.modes[q] != 3) CHECK((!std::isfinite(scan.rms[q]) || scan.rms[q] > 100 * scan.best.rms + 1e-6));
   }
 }
+
+// A model-only case takes A from [tray] and may give the frequency in [model.shear]: the DEM's
+// "A > 0 needs nu" check does not apply; the [tray] keys are still validated.
+TEST_CASE("model-only case: tray A with the frequency in model.shear, tray keys still checked") {
+  const std::string text =
+      "name = \"m\"\n[tray]\nA = 1.2\n[model]\nt_end = 1.0\n[model.shear]\nprotocol = \"oscillating\"\nnu = 2.0\n";
+  const CaseSpec spec = load_case_text(text, "m.toml", ".", {});
+  REQUIRE(spec.model);
+  CHECK_FALSE(spec.dem);
+  CHECK(spec.model->shear(1.0 / 8) == Approx(2 * M_PI * 1.2 * 2).epsilon(1e-12));  // peak at a quarter period
+  CHECK_THROWS_WITH(load_case_text(text, "m.toml", ".", {"tray.Ly=-2"}), Catch::Contains("tray.Ly"));
+}
