@@ -52,10 +52,12 @@ bool same_state(const Configuration& a, const Configuration& b) {
 }
 }  // namespace
 
-TEST_CASE("same seed, 1 and 2 threads: identical frames.xyz, grains stay in the tray", "[determinism]") {
+// 3 threads too: more threads than this machine's cores (the spin barrier must yield) and an
+// uneven three-way split of the rebuild's cell columns and arrays.
+TEST_CASE("same seed, 1, 2 and 3 threads: identical frames.xyz, grains stay in the tray", "[determinism]") {
   DemParams p = dense_params();
-  std::string frames[2];
-  for (int t = 1; t <= 2; ++t) {
+  std::string frames[3];
+  for (int t = 1; t <= 3; ++t) {
     p.threads = t;
     const fs::path dir = fresh_dir("threads" + std::to_string(t));
     DemRunOptions opt;
@@ -77,6 +79,7 @@ TEST_CASE("same seed, 1 and 2 threads: identical frames.xyz, grains stay in the 
   }
   CHECK(frames[0].size() > 1000);
   CHECK(frames[0] == frames[1]);
+  CHECK(frames[0] == frames[2]);
 }
 
 TEST_CASE("checkpoint save/load continues the trajectory bit for bit", "[checkpoint]") {
