@@ -51,14 +51,18 @@ struct FitData {
   std::vector<double> p, r;
 };
 
+constexpr double kFailedResidual = 1e6;
+
 int fit_f(const gsl_vector* x, void* data, gsl_vector* f) {
   auto* d = static_cast<FitData*>(data);
   for (std::size_t i = 0; i < d->p.size(); ++i) d->p[i] = std::exp(gsl_vector_get(x, i));
-  if (!(*d->residuals)(d->p, d->r)) return GSL_EDOM;  // GSL rejects the step and shrinks it
-  for (std::size_t i = 0; i < d->r.size(); ++i) {
-    if (!std::isfinite(d->r[i])) return GSL_EDOM;
-    gsl_vector_set(f, i, d->r[i]);
-  }
+  bool good = (*d->residuals)(d->p, d->r);
+  for (std::size_t i = 0; good && i < d->r.size(); ++i) good = std::isfinite(d->r[i]);
+  // A failed model run (e.g. the interface folds and runs out of markers at a huge c) gets a huge
+  // but finite residual, so the trust region rejects the step and shrinks. Returning an error
+  // instead made GSL retry the very same step until the iteration limit (measured: 38 runs at
+  // c = 835, 4 s each).
+  for (std::size_t i = 0; i < d->r.size(); ++i) gsl_vector_set(f, i, good ? d->r[i] : kFailedResidual);
   return GSL_SUCCESS;
 }
 
@@ -104,8 +108,12 @@ ParameterFit fit_positive_parameters(
   int status = gsl_multifit_nlinear_init(x0, &fdf, w.get());
   gsl_vector_free(x0);
   int info = 0;
+  // Stop when a step changes log p by < 1e-5 (p by 0.001 %) or the gradient is ~1e-6 of the
+  // residuals: the residuals carry the ODE runs' noise (rtol ≥ 1e-4), so tighter tolerances
+  // (1e-10, as before) are never met and the fit ran to the iteration limit although p had long
+  // settled (measured: fig1a shortened, 40 iterations, 184 s).
   if (status == GSL_SUCCESS)
-    status = gsl_multifit_nlinear_driver(static_cast<std::size_t>(max_iterations), 1e-10, 1e-10, 1e-12, nullptr,
+    status = gsl_multifit_nlinear_driver(static_cast<std::size_t>(max_iterations), 1e-5, 1e-6, 0.0, nullptr,
                                          nullptr, &info, w.get());
   if (status != GSL_SUCCESS && status != GSL_EMAXITER) {
     gsl_set_error_handler(old);
@@ -137,6 +145,11 @@ ParameterFit fit_positive_parameters(
   if (status == GSL_EMAXITER) {  // not converged: the values are wherever the last step left them
     fit.ok = false;
     fit.message = "stopped at the iteration limit without converging";
+  }
+  if (gsl_vector_get(f, 0) == kFailedResidual) {  // no evaluable point was ever found
+    fit.ok = false;
+    fit.message = "the model could not be evaluated at the initial parameters (nor near them)";
+    return fit;
   }
   // A parameter the residuals do not depend on at the optimum (e.g. c driven towards 0 because the
   // model cannot grow like the data in the window) has no error bar: GSL's covariance drops its

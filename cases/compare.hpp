@@ -33,7 +33,7 @@ struct ParameterFit {
 
 // Fits strictly positive parameters p (fitted as log p, so they stay positive) minimising
 // sum residual_i(p)². `residuals` fills n_residuals values and returns false if the model could
-// not be evaluated there (the step is then rejected). Errors are sqrt(diag(cov))·p with the
+// not be evaluated there (the step is then rejected and the trust region shrinks). Errors are sqrt(diag(cov))·p with the
 // covariance scaled by the residual variance (chi²/dof).
 ParameterFit fit_positive_parameters(
     const std::function<bool(const std::vector<double>& p, std::vector<double>& residuals)>& residuals,

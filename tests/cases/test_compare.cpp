@@ -69,5 +69,29 @@ TEST_CASE("the fit reports failure instead of returning NaN") {
   auto never = [](const std::vector<double>&, std::vector<double>&) { return false; };
   const ParameterFit fit = fit_positive_parameters(never, {0.1}, 10);
   CHECK_FALSE(fit.ok);
-  CHECK_FALSE(fit.message.empty());
+  CHECK(fit.message.find("could not be evaluated") != std::string::npos);
+}
+
+// The model fails above p = 2 (as the kinematic model does when a large c folds the interface),
+// and the first Gauss-Newton step from p = 0.5 lands at p ≈ 3.7 (r = (p − 1.5) w_j + noise_j,
+// fitted in log p). The fit must shrink its step and still find the least-squares optimum,
+// p* = 1.5 − Σ w_j n_j / Σ w_j² = 1.5 + 0.03/91 (w_j = 1 … 6, n_j = ±0.01 alternating).
+TEST_CASE("a failed model run shrinks the fit's step instead of stalling it") {
+  int failures = 0;
+  auto model = [&](const std::vector<double>& p, std::vector<double>& r) {
+    if (p[0] > 2) {
+      ++failures;
+      return false;
+    }
+    for (std::size_t j = 0; j < r.size(); ++j)
+      r[j] = (p[0] - 1.5) * (1.0 + static_cast<double>(j)) + (j % 2 ? -0.01 : 0.01);
+    return true;
+  };
+  const ParameterFit fit = fit_positive_parameters(model, {0.5}, 6, 40);
+  INFO(fit.message);
+  CHECK(failures >= 1);  // the overshoot really happened
+  CHECK(fit.ok);
+  REQUIRE(fit.values.size() == 1);
+  CHECK(fit.values[0] == Approx(1.5 + 0.03 / 91).epsilon(1e-5));  // xtol 1e-5 in log p
+  CHECK(fit.errors[0] > 0);
 }
