@@ -90,9 +90,17 @@ void place_band(std::vector<Grain> grains, double Lx, double y0, double H, std::
   }
 }
 
+// x mapped into [0, Lx) (the second test catches x just below a multiple of Lx rounding up).
+double wrapped(double x, double Lx) {
+  x -= Lx * std::floor(x / Lx);
+  return x >= Lx ? x - Lx : x;
+}
+
+// Wall stiffness of the soft-disk energy of minimise_overlaps and swap_diameters (pairs: 1).
+constexpr double kWall = 100;
+
 void wrap_and_clamp(Configuration& c, std::size_t i) {
-  c.x[i] -= c.Lx * std::floor(c.x[i] / c.Lx);
-  if (c.x[i] >= c.Lx) c.x[i] -= c.Lx;
+  c.x[i] = wrapped(c.x[i], c.Lx);
   c.y[i] = std::min(std::max(c.y[i], c.radius[i]), c.Ly - c.radius[i]);
 }
 
@@ -110,10 +118,7 @@ double max_relative_overlap(const Configuration& c) {
   NeighbourList nl;
   nl.configure(c.Lx, c.Ly, dmax, 0.0);
   std::vector<double> x(c.x);
-  for (auto& v : x) {
-    v -= c.Lx * std::floor(v / c.Lx);
-    if (v >= c.Lx) v -= c.Lx;
-  }
+  for (auto& v : x) v = wrapped(v, c.Lx);
   nl.build(x.data(), c.y.data(), c.radius.data(), n);
   for (std::size_t k = 0; k < nl.size(); ++k) {
     const int i = nl.pi[k], j = nl.pj[k];
@@ -194,7 +199,6 @@ double minimise_overlaps(Configuration& c, double tol, int max_steps) {
   // tried first, the D = 1 grains of a band were twice as soft as the D = 0.7 grains pressing on
   // them and took overlaps of 0.9 % where the small ones had 0.5 %. Minimising spreads the
   // residual overlap of a packing above jamming evenly instead of leaving a few large ones.
-  constexpr double kWall = 100;
   const std::size_t n = c.size();
   if (n == 0) return 0;
   RelaxNeighbours rn(c);
@@ -202,10 +206,7 @@ double minimise_overlaps(Configuration& c, double tol, int max_steps) {
   NeighbourList& nl = rn.nl;
   std::vector<double> fx(n), fy(n), vx(n, 0.0), vy(n, 0.0), xr(n), yr(n);
   auto rebuild = [&] {
-    for (std::size_t i = 0; i < n; ++i) {
-      c.x[i] -= c.Lx * std::floor(c.x[i] / c.Lx);
-      if (c.x[i] >= c.Lx) c.x[i] -= c.Lx;
-    }
+    for (std::size_t i = 0; i < n; ++i) c.x[i] = wrapped(c.x[i], c.Lx);
     nl.build(c.x.data(), c.y.data(), c.radius.data(), n);
     xr = c.x;
     yr = c.y;
@@ -299,7 +300,6 @@ int swap_diameters(Configuration& c, std::uint64_t seed, int partners) {
   // squeezed first, tries `partners` random grains of its species and takes the best swap.
   const std::size_t n = c.size();
   if (n < 2) return 0;
-  constexpr double kWall = 100;  // as in minimise_overlaps
   double dmax = 0, dmin = 1e300;
   for (std::size_t i = 0; i < n; ++i) {
     dmax = std::max(dmax, 2 * c.radius[i]);
@@ -310,8 +310,7 @@ int swap_diameters(Configuration& c, std::uint64_t seed, int partners) {
   nl.configure(c.Lx, c.Ly, dmax, dmax - dmin + 1e-9);
   std::vector<double> xw(c.x), yw(c.y);  // the list wants x in [0, Lx), y in [0, Ly]; c stays
   for (std::size_t i = 0; i < n; ++i) {
-    xw[i] -= c.Lx * std::floor(xw[i] / c.Lx);
-    if (xw[i] >= c.Lx) xw[i] -= c.Lx;
+    xw[i] = wrapped(xw[i], c.Lx);
     yw[i] = std::min(std::max(yw[i], 0.0), c.Ly);
   }
   nl.build(xw.data(), yw.data(), c.radius.data(), n);
