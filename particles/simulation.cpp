@@ -85,8 +85,7 @@ struct Simulation::Impl {
   void init(const DemParams& params, const Configuration& cfg);
   void setup_coefficients();
   void ensure_touch_capacity(std::size_t at_least = 0);
-  void rebuild();
-  void rebuild(int t, int T);
+  void rebuild(int t = 0, int T = 1);
   template <int N, bool Verlet>
   GRANMIX_KERNEL int integrate(std::size_t a, std::size_t e, std::int64_t st);
   template <bool Verlet>
@@ -256,8 +255,6 @@ void Simulation::Impl::ensure_touch_capacity(std::size_t at_least) {
     }
 }
 
-void Simulation::Impl::rebuild() { rebuild(0, 1); }
-
 // Thread t of T (all T call it; T = 1 outside the step loop's region): thread 0 wraps x and
 // sorts by cell, the threads permute the per-grain arrays (array k by thread k mod T) and build
 // the pair list for their own cell columns, and thread 0 joins the parts. The list and the new
@@ -284,23 +281,19 @@ void Simulation::Impl::rebuild(int t, int T) {
   }
   sync();
   if (!error.empty()) return;
+  const auto permute = [&](auto& v, auto& tmp) {  // tmp: this thread's scratch buffer
+    tmp.resize(n);
+    for (std::size_t q = 0; q < n; ++q) tmp[q] = v[order[q]];
+    v.swap(tmp);
+  };
   std::vector<double>* const doubles[] = {&x, &y, &vx, &vy, &r, &m, &inv_m, &c, &b, &s};
   std::vector<std::int32_t>* const ints[] = {&id, &sp};
-  constexpr int kArrays = 12;
-  for (int k = t; k < kArrays; k += T) {  // each thread its own scratch buffers
-    if (k < 10) {
-      std::vector<double>& v = *doubles[k];
-      std::vector<double>& tmp = scratch_d[static_cast<std::size_t>(t)];
-      tmp.resize(n);
-      for (std::size_t q = 0; q < n; ++q) tmp[q] = v[order[q]];
-      v.swap(tmp);
-    } else {
-      std::vector<std::int32_t>& v = *ints[k - 10];
-      std::vector<std::int32_t>& tmp = scratch_i[static_cast<std::size_t>(t)];
-      tmp.resize(n);
-      for (std::size_t q = 0; q < n; ++q) tmp[q] = v[order[q]];
-      v.swap(tmp);
-    }
+  constexpr int kDoubles = 10, kArrays = 12;
+  for (int k = t; k < kArrays; k += T) {  // array k by thread k mod T
+    if (k < kDoubles)
+      permute(*doubles[k], scratch_d[static_cast<std::size_t>(t)]);
+    else
+      permute(*ints[k - kDoubles], scratch_i[static_cast<std::size_t>(t)]);
   }
   sync();
   nl.build_part(t, T, x.data(), y.data(), r.data());  // x, y were just put in cell order
@@ -354,63 +347,63 @@ int Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st) {
   // for ~28 instructions); alone, many grains' rounds overlap.
   constexpr std::size_t kBlock = N == kUniform ? 512 : static_cast<std::size_t>(-1);
   alignas(64) std::uint32_t W0[N == kUniform ? kBlock : 1], W1[N == kUniform ? kBlock : 1];
-  for (std::size_t b0 = a; b0 < e; b0 += std::min(kBlock, e - b0)) {
-  const std::size_t b1 = b0 + std::min(kBlock, e - b0);
-  if constexpr (N == kUniform) {
-#pragma omp simd
-    for (std::size_t i = b0; i < b1; ++i)
-      Philox2x32::generate(static_cast<std::uint32_t>(ID[i]), c1, key, W0[i - b0], W1[i - b0]);
-  }
-#pragma omp simd reduction(max : flag)
-  for (std::size_t i = b0; i < b1; ++i) {
-    double n0 = 0, n1 = 0;
+  for (std::size_t b0 = a, b1 = a; b0 < e; b0 = b1) {
+    b1 = b0 + std::min(kBlock, e - b0);
     if constexpr (N == kUniform) {
-      n0 = centred_uniform(W0[i - b0]);
-      n1 = centred_uniform(W1[i - b0]);
-    } else if constexpr (N == kGaussian) {
-      std::uint32_t o0, o1;
-      Philox2x32::generate(static_cast<std::uint32_t>(ID[i]), c1, key, o0, o1);
-      const double rad = std::sqrt(-2.0 * std::log(open_uniform(o0)));
-      const double ang = 2.0 * M_PI * (static_cast<double>(o1) * (1.0 / 4294967296.0));
-      n0 = rad * std::cos(ang);
-      n1 = rad * std::sin(ang);
+#pragma omp simd
+      for (std::size_t i = b0; i < b1; ++i)
+        Philox2x32::generate(static_cast<std::uint32_t>(ID[i]), c1, key, W0[i - b0], W1[i - b0]);
     }
-    const double vxo = VX[i], vyo = VY[i], ci = C[i];
-    const double vxn = vxo * ci + (1.0 - ci) * vt + B[i] + S[i] * n0;
-    double vyn = vyo * ci + S[i] * n1;
-    // ou_split: half drift with the old velocity, OU step, half drift with the new one, as
-    // x + (dt/2)(v_old + v_new); leapfrog: x + dt v_new.
-    const double xn = Verlet ? X[i] + hs * vxn : X[i] + hs * (vxo + vxn);
-    double yn = Verlet ? Y[i] + hs * vyn : Y[i] + hs * (vyo + vyn);
-    // Elastic hard walls by reflection: mirror the position, point v_y away from the wall.
-    // A grain reflected while a contact force acts on it (y kick k = KY = dt F_y/m this step): the
-    // flip happens at the fraction f of the step along the straight path y0 → yn, and the exact
-    // motion under a constant force adds k(1 − 2f) to the flipped velocity. Without it a grain
-    // pressed on the wall gains or loses O(v F dt) energy per hit. Computed for every lane and
-    // selected, so the loop stays branch-free; KY is consumed (zeroed) here.
-    // A crossing grain starts inside (lo ≤ y0 ≤ hi, kept by the previous reflection), so
-    // f = (y0 − wall)/(y0 − yn) lies in [0, 1) without abs or clamps; in the other lanes it may be
-    // anything (even 0/0) and is discarded by the selects. (One reflection per step: a grain that
-    // crossed the whole gap Ly − 2R within one step, possible only for grains almost as wide as
-    // the tray, would need a second one; not handled.)
-    const double lo = R[i], hi = ly - R[i];
-    const double ay = std::fabs(vyn);
-    const double kick = KY[i];
-    KY[i] = 0.0;
-    const bool below = yn < lo;
-    const bool crossed = below | (yn > hi);
-    const double wall = below ? lo : hi;
-    const double f = (Y[i] - wall) / (Y[i] - yn);
-    const double corr = kick * (1.0 - 2.0 * f);
-    vyn = crossed ? (below ? ay : -ay) + corr : vyn;
-    yn = crossed ? 2.0 * wall - yn : yn;
-    X[i] = xn;
-    Y[i] = yn;
-    VX[i] = vxn;
-    VY[i] = vyn;
-    const double ex = xn - XR[i], ey = yn - YR[i];
-    flag = std::max(flag, ex * ex + ey * ey <= thr ? 0.0 : 1.0);  // NaN compares false → 1
-  }
+#pragma omp simd reduction(max : flag)
+    for (std::size_t i = b0; i < b1; ++i) {
+      double n0 = 0, n1 = 0;
+      if constexpr (N == kUniform) {
+        n0 = centred_uniform(W0[i - b0]);
+        n1 = centred_uniform(W1[i - b0]);
+      } else if constexpr (N == kGaussian) {
+        std::uint32_t o0, o1;
+        Philox2x32::generate(static_cast<std::uint32_t>(ID[i]), c1, key, o0, o1);
+        const double rad = std::sqrt(-2.0 * std::log(open_uniform(o0)));
+        const double ang = 2.0 * M_PI * (static_cast<double>(o1) * (1.0 / 4294967296.0));
+        n0 = rad * std::cos(ang);
+        n1 = rad * std::sin(ang);
+      }
+      const double vxo = VX[i], vyo = VY[i], ci = C[i];
+      const double vxn = vxo * ci + (1.0 - ci) * vt + B[i] + S[i] * n0;
+      double vyn = vyo * ci + S[i] * n1;
+      // ou_split: half drift with the old velocity, OU step, half drift with the new one, as
+      // x + (dt/2)(v_old + v_new); leapfrog: x + dt v_new.
+      const double xn = Verlet ? X[i] + hs * vxn : X[i] + hs * (vxo + vxn);
+      double yn = Verlet ? Y[i] + hs * vyn : Y[i] + hs * (vyo + vyn);
+      // Elastic hard walls by reflection: mirror the position, point v_y away from the wall.
+      // A grain reflected while a contact force acts on it (y kick k = KY = dt F_y/m this step): the
+      // flip happens at the fraction f of the step along the straight path y0 → yn, and the exact
+      // motion under a constant force adds k(1 − 2f) to the flipped velocity. Without it a grain
+      // pressed on the wall gains or loses O(v F dt) energy per hit. Computed for every lane and
+      // selected, so the loop stays branch-free; KY is consumed (zeroed) here.
+      // A crossing grain starts inside (lo ≤ y0 ≤ hi, kept by the previous reflection), so
+      // f = (y0 − wall)/(y0 − yn) lies in [0, 1) without abs or clamps; in the other lanes it may be
+      // anything (even 0/0) and is discarded by the selects. (One reflection per step: a grain that
+      // crossed the whole gap Ly − 2R within one step, possible only for grains almost as wide as
+      // the tray, would need a second one; not handled.)
+      const double lo = R[i], hi = ly - R[i];
+      const double ay = std::fabs(vyn);
+      const double kick = KY[i];
+      KY[i] = 0.0;
+      const bool below = yn < lo;
+      const bool crossed = below | (yn > hi);
+      const double wall = below ? lo : hi;
+      const double f = (Y[i] - wall) / (Y[i] - yn);
+      const double corr = kick * (1.0 - 2.0 * f);
+      vyn = crossed ? (below ? ay : -ay) + corr : vyn;
+      yn = crossed ? 2.0 * wall - yn : yn;
+      X[i] = xn;
+      Y[i] = yn;
+      VX[i] = vxn;
+      VY[i] = vyn;
+      const double ex = xn - XR[i], ey = yn - YR[i];
+      flag = std::max(flag, ex * ex + ey * ey <= thr ? 0.0 : 1.0);  // NaN compares false → 1
+    }
   }
   return flag > 0;
 }
