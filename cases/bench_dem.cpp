@@ -2,7 +2,6 @@
 #include "cases/bench_dem.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -38,14 +37,11 @@ Workload bench_workload(const BenchOptions& opt) {
     if (!spec.dem) throw schema::InputError(opt.case_file + ": bench needs a [dem] section (the DEM's parameters)");
     p = *spec.dem;
     if (opt.particles > 0) {  // a longer (or shorter) tray at the case's density
-      double per_area = 0;  // grains per cm² (mean area of a polydisperse grain: (π/4) D² (1 + p²))
-      for (const auto& s : p.species) {
+      for (const auto& s : p.species)
         if (s.count > 0)
           throw schema::InputError(opt.case_file + ": --particles needs every species given by area_fraction (species " +
                                    s.name + " has a count)");
-        per_area += s.area_fraction / (M_PI * 0.25 * s.diameter * s.diameter * (1 + s.polydispersity * s.polydispersity));
-      }
-      p.tray.Lx = std::max(10.0, static_cast<double>(opt.particles) / (per_area * p.tray.Ly));
+      p.tray.Lx = tray_length_for(p, opt.particles);
     }
   }
   if (!opt.state_file.empty()) {
@@ -61,13 +57,7 @@ Workload bench_workload(const BenchOptions& opt) {
       throw schema::InputError(what + "tray " + std::to_string(c.Lx) + " x " + std::to_string(c.Ly) +
                                " cm differs from the workload's " + std::to_string(p.tray.Lx) + " x " +
                                std::to_string(p.tray.Ly) + " cm (give the case it was written by with --case)");
-    for (const auto& name : c.species_names) {
-      bool known = false;
-      for (const auto& s : p.species) known = known || s.name == name;
-      if (!known)
-        throw schema::InputError(what + "species '" + name +
-                                 "' is not in the workload (give the case it was written by with --case)");
-    }
+    // Unknown species, grains outside the walls, …: refused by the Simulation (below, exit 2).
     c.Lx = p.tray.Lx;
     c.Ly = p.tray.Ly;
     w.start = std::move(c);

@@ -23,11 +23,15 @@ DemParams reference_workload(std::int64_t n_particles) {
   p.dt = 6e-6;
   p.noise_gamma = 0.2;
   p.init = "segregated";
-  if (n_particles > 0) {
-    const double per_area = (0.37 + 0.41) / (M_PI * 0.25);  // disks per cm²
-    p.tray.Lx = std::max(10.0, n_particles / (per_area * p.tray.Ly));
-  }
+  if (n_particles > 0) p.tray.Lx = tray_length_for(p, n_particles);
   return p;
+}
+
+double tray_length_for(const DemParams& p, std::int64_t n) {
+  double per_area = 0;  // disks per cm²
+  for (const auto& s : p.species)
+    per_area += s.area_fraction / (M_PI * 0.25 * s.diameter * s.diameter * (1 + s.polydispersity * s.polydispersity));
+  return per_area > 0 ? std::max(10.0, static_cast<double>(n) / (per_area * p.tray.Ly)) : p.tray.Lx;
 }
 
 DemBenchResult bench_dem(const DemParams& p0, std::int64_t steps, int threads, std::int64_t warmup,

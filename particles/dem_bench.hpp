@@ -12,6 +12,10 @@ namespace granmix {
 // The Fig. 1a parameters; n_particles > 0 scales Lx so the tray holds about that many disks.
 DemParams reference_workload(std::int64_t n_particles = 0);
 
+// Tray length (cm) that holds about n disks at p's area fractions and Ly (a polydisperse grain's
+// mean area is (π/4) D² (1 + p²)); species given by count are not counted. At least 10 cm.
+double tray_length_for(const DemParams& p, std::int64_t n);
+
 struct DemBenchResult {
   int threads = 1;
   std::int64_t particles = 0, steps = 0;

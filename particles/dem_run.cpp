@@ -32,13 +32,7 @@ Configuration placeholder_configuration(const DemParams& p) {
   c.Lx = p.tray.Lx;
   c.Ly = p.tray.Ly;
   for (const auto& s : p.species) c.species_names.push_back(s.name);
-  c.species = {0};
-  c.x = {0.5 * c.Lx};
-  c.y = {0.5 * c.Ly};
-  c.vx = {0.0};
-  c.vy = {0.0};
-  c.radius = {0.5 * std::min(p.species.at(0).diameter, c.Ly)};
-  c.mass = {p.species.at(0).mass};
+  c.add_grain(0, 0.5 * c.Lx, 0.5 * c.Ly, 0.5 * std::min(p.species.at(0).diameter, c.Ly), p.species.at(0).mass);
   return c;
 }
 
