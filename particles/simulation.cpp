@@ -21,6 +21,7 @@
 #include "particles/initial_state.hpp"
 #include "particles/neighbour_list.hpp"
 #include "particles/philox.hpp"
+#include "particles/philox_block.hpp"
 #include "particles/spin_barrier.hpp"
 
 // Function multiversioning for the portable build: the hot kernels get an AVX2 clone chosen at load
@@ -342,18 +343,14 @@ int Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st) {
   const std::int32_t* __restrict ID = id.data();
   double* __restrict KY = ky.data();
   double flag = 0;  // 1 when a grain moved more than skin/2 (or is NaN); a max reduction vectorises
-  // Uniform kicks: the Philox words of a block first, in a loop of their own. Inside the update
-  // loop the ten dependent multiply rounds left the loop latency-bound (measured: 8.6 ns per grain
-  // for ~28 instructions); alone, many grains' rounds overlap.
+  // Uniform kicks: the Philox words of a block first, by the hand-vectorised philox_block. Inside
+  // the update loop the ten dependent multiply rounds left the loop latency-bound (measured: 8.6 ns
+  // per grain for ~28 instructions); GCC's own vectorisation of a separate loop still took 5.5 ns.
   constexpr std::size_t kBlock = N == kUniform ? 512 : static_cast<std::size_t>(-1);
   alignas(64) std::uint32_t W0[N == kUniform ? kBlock : 1], W1[N == kUniform ? kBlock : 1];
   for (std::size_t b0 = a, b1 = a; b0 < e; b0 = b1) {
     b1 = b0 + std::min(kBlock, e - b0);
-    if constexpr (N == kUniform) {
-#pragma omp simd
-      for (std::size_t i = b0; i < b1; ++i)
-        Philox2x32::generate(static_cast<std::uint32_t>(ID[i]), c1, key, W0[i - b0], W1[i - b0]);
-    }
+    if constexpr (N == kUniform) philox_block(ID + b0, b1 - b0, c1, key, W0, W1);
 #pragma omp simd reduction(max : flag)
     for (std::size_t i = b0; i < b1; ++i) {
       double n0 = 0, n1 = 0;

@@ -5,6 +5,9 @@
 #include <catch2/catch.hpp>
 
 #include "particles/philox.hpp"
+#include "particles/philox_block.hpp"
+
+#include <vector>
 
 using namespace granmix;
 
@@ -37,4 +40,37 @@ TEST_CASE("centred uniforms have mean 0 and variance 1/12", "[rng]") {
   // Sampling errors: σ_mean = √(1/12/n) ≈ 6.5e-4, σ_var ≈ 0.3/√n/… ≈ 1.5e-4; 5σ bounds.
   CHECK(std::abs(s1 / n) < 3.5e-3);
   CHECK(std::abs(s2 / n - 1.0 / 12) < 1e-3);
+}
+
+// The hand-vectorised block generator must give Philox2x32::generate's words bit for bit in every
+// variant this CPU runs, including the scalar tail of a block whose length is no multiple of the
+// vector width (1, 7, 33, 517 grains), for ids that use the top bit and for any counter and key.
+TEST_CASE("philox_block equals Philox2x32::generate in every variant", "[rng]") {
+  std::vector<std::int32_t> id(517);
+  for (std::size_t i = 0; i < id.size(); ++i)
+    id[i] = static_cast<std::int32_t>(static_cast<std::uint32_t>(i) * 2654435761u);  // spread, some negative
+  int variants = 0;
+  for (const char* v : {"scalar", "sse2", "avx2", "avx512"}) {
+    const PhiloxBlockFn fn = philox_block_named(v);
+    if (!fn) continue;
+    ++variants;
+    for (std::size_t n : {std::size_t{1}, std::size_t{7}, std::size_t{33}, id.size()})
+      for (std::uint32_t c1 : {0u, 5u, 0xFFFFFFFFu})
+        for (std::uint32_t key : {0u, 0x12345678u}) {
+          std::vector<std::uint32_t> w0(n + 1, 0xAAAAAAAAu), w1(n + 1, 0xAAAAAAAAu);
+          fn(id.data(), n, c1, key, w0.data(), w1.data());
+          std::size_t bad = 0;
+          for (std::size_t i = 0; i < n; ++i) {
+            std::uint32_t o0, o1;
+            Philox2x32::generate(static_cast<std::uint32_t>(id[i]), c1, key, o0, o1);
+            bad += (w0[i] != o0) + (w1[i] != o1);
+          }
+          INFO("variant " << v << ", n = " << n << ", c1 = " << c1 << ", key = " << key);
+          CHECK(bad == 0);
+          CHECK(w0[n] == 0xAAAAAAAAu);  // nothing written past the block
+          CHECK(w1[n] == 0xAAAAAAAAu);
+        }
+  }
+  CHECK(variants >= 1);
+  CHECK(philox_block_named(philox_block_variant()) != nullptr);
 }
