@@ -121,8 +121,8 @@ double max_relative_overlap(const Configuration& c) {
   for (auto& v : x) v = wrapped(v, c.Lx);
   nl.build(x.data(), c.y.data(), c.radius.data(), n);
   for (std::size_t k = 0; k < nl.size(); ++k) {
-    const int i = nl.pi[k], j = nl.pj[k];
-    const double dx = x[i] - x[j] + nl.shift[k], dy = c.y[i] - c.y[j];
+    const int i = nl.pairs.i[k], j = nl.pairs.j[k];
+    const double dx = x[i] - x[j] + nl.pairs.shift[k], dy = c.y[i] - c.y[j];
     const double delta = c.radius[i] + c.radius[j] - std::sqrt(dx * dx + dy * dy);
     worst = std::max(worst, delta / (2 * std::min(c.radius[i], c.radius[j])));
   }
@@ -163,8 +163,8 @@ double relax_overlaps(Configuration& c, double tol, int max_iterations) {
     std::fill(dy_acc.begin(), dy_acc.end(), 0.0);
     double worst = 0;
     for (std::size_t k = 0; k < nl.size(); ++k) {
-      const int i = nl.pi[k], j = nl.pj[k];
-      const double dx = c.x[i] - c.x[j] + nl.shift[k], dy = c.y[i] - c.y[j];
+      const int i = nl.pairs.i[k], j = nl.pairs.j[k];
+      const double dx = c.x[i] - c.x[j] + nl.pairs.shift[k], dy = c.y[i] - c.y[j];
       const double d = std::sqrt(dx * dx + dy * dy);
       const double delta = c.radius[i] + c.radius[j] - d;
       if (delta <= 0) continue;
@@ -224,8 +224,8 @@ double minimise_overlaps(Configuration& c, double tol, int max_steps) {
       worst = std::max(worst, std::max(lo, hi) / d);
     }
     for (std::size_t k = 0; k < nl.size(); ++k) {
-      const int i = nl.pi[k], j = nl.pj[k];
-      const double dx = c.x[i] - c.x[j] + nl.shift[k], dy = c.y[i] - c.y[j];
+      const int i = nl.pairs.i[k], j = nl.pairs.j[k];
+      const double dx = c.x[i] - c.x[j] + nl.pairs.shift[k], dy = c.y[i] - c.y[j];
       const double r = std::sqrt(dx * dx + dy * dy);
       const double delta = c.radius[i] + c.radius[j] - r;
       if (delta <= 0) continue;
@@ -318,18 +318,18 @@ int swap_diameters(Configuration& c, std::uint64_t seed, int partners) {
   std::vector<std::int32_t> start(n + 1, 0), nb(2 * nl.size());
   std::vector<double> nb_shift(2 * nl.size());
   for (std::size_t k = 0; k < nl.size(); ++k) {
-    ++start[nl.pi[k] + 1];
-    ++start[nl.pj[k] + 1];
+    ++start[nl.pairs.i[k] + 1];
+    ++start[nl.pairs.j[k] + 1];
   }
   for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
   {
     std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
     for (std::size_t k = 0; k < nl.size(); ++k) {
-      const int i = nl.pi[k], j = nl.pj[k];
+      const int i = nl.pairs.i[k], j = nl.pairs.j[k];
       nb[fill[i]] = j;
-      nb_shift[fill[i]++] = nl.shift[k];
+      nb_shift[fill[i]++] = nl.pairs.shift[k];
       nb[fill[j]] = i;
-      nb_shift[fill[j]++] = -nl.shift[k];
+      nb_shift[fill[j]++] = -nl.pairs.shift[k];
     }
   }
   // U of grain i if its radius were R, without the pair with `skip` (a swap leaves the i–j pair's

@@ -48,10 +48,31 @@ void NeighbourList::cell_order(const double* x, const double* y, std::size_t n,
   for (std::size_t i = 0; i < n; ++i) order[cell_fill_[cell_index_[i]]++] = static_cast<std::int32_t>(i);
 }
 
+void PairList::reserve(std::size_t cap) {
+  if (cap <= i.size()) return;
+  i.resize(cap);
+  j.resize(cap);
+  shift.resize(cap);
+  contact2.resize(cap);
+}
+
+void PairList::append(const PairList& o) {
+  reserve(n + o.n);
+  std::copy_n(o.i.begin(), o.n, i.begin() + n);
+  std::copy_n(o.j.begin(), o.n, j.begin() + n);
+  std::copy_n(o.shift.begin(), o.n, shift.begin() + n);
+  std::copy_n(o.contact2.begin(), o.n, contact2.begin() + n);
+  n += o.n;
+}
+
+std::size_t PairList::memory_bytes() const {
+  return (i.capacity() + j.capacity()) * 4 + (shift.capacity() + contact2.capacity()) * 8;
+}
+
 void NeighbourList::build(const double* x, const double* y, const double* radius, std::size_t n) {
   cell_order(x, y, n, sorted_);
-  clear_pairs(pi, pj, shift, contact2);
-  append_pairs(0, nx_, x, y, radius, pi, pj, shift, contact2);
+  pairs.n = 0;
+  append_pairs(0, nx_, x, y, radius, pairs);
 }
 
 void NeighbourList::prepare_sorted(std::size_t n, int parts) {
@@ -64,56 +85,50 @@ void NeighbourList::prepare_sorted(std::size_t n, int parts) {
 void NeighbourList::build_part(int part, int parts, const double* x, const double* y, const double* radius) {
   // Part p takes the cell columns [nx p/P, nx (p+1)/P): the parts in order are the serial list.
   const int cx0 = nx_ * part / parts, cx1 = nx_ * (part + 1) / parts;
-  if (part == 0) {
-    clear_pairs(pi, pj, shift, contact2);
-    append_pairs(cx0, cx1, x, y, radius, pi, pj, shift, contact2);
-  } else {
-    Part& q = part_[static_cast<std::size_t>(part)];
-    clear_pairs(q.pi, q.pj, q.shift, q.contact2);
-    append_pairs(cx0, cx1, x, y, radius, q.pi, q.pj, q.shift, q.contact2);
-  }
+  PairList& out = part == 0 ? pairs : part_[static_cast<std::size_t>(part)];
+  out.n = 0;
+  append_pairs(cx0, cx1, x, y, radius, out);
 }
 
 void NeighbourList::merge_parts(int parts) {
-  for (int p = 1; p < parts; ++p) {
-    const Part& q = part_[static_cast<std::size_t>(p)];
-    pi.insert(pi.end(), q.pi.begin(), q.pi.end());
-    pj.insert(pj.end(), q.pj.begin(), q.pj.end());
-    shift.insert(shift.end(), q.shift.begin(), q.shift.end());
-    contact2.insert(contact2.end(), q.contact2.begin(), q.contact2.end());
-  }
-}
-
-void NeighbourList::clear_pairs(std::vector<std::int32_t>& ti, std::vector<std::int32_t>& tj,
-                                std::vector<double>& tshift, std::vector<double>& tc2) {
-  ti.clear();
-  tj.clear();
-  tshift.clear();
-  tc2.clear();
+  for (int p = 1; p < parts; ++p) pairs.append(part_[static_cast<std::size_t>(p)]);
 }
 
 void NeighbourList::append_pairs(int cx0, int cx1, const double* x, const double* y, const double* radius,
-                                 std::vector<std::int32_t>& ti, std::vector<std::int32_t>& tj,
-                                 std::vector<double>& tshift, std::vector<double>& tc2) const {
+                                 PairList& out) const {
+  // Branch-free: every tested pair is written at slot nt and kept by nt += hit (about half of the
+  // tested pairs are listed, so a branch here mispredicts often; measured 9-10 % of a step).
+  // Before each cell the storage is grown to hold all of that cell's tests.
+  std::size_t nt = out.n;
+  std::int32_t* PI = out.i.data();
+  std::int32_t* PJ = out.j.data();
+  double* SH = out.shift.data();
+  double* C2 = out.contact2.data();
+  const std::int32_t* order = sorted_.data();
+  const double skin = skin_;
   auto test_pair = [&](std::int32_t i, std::int32_t j, double sh) {
     const double dx = x[i] - x[j] + sh, dy = y[i] - y[j];
-    const double cut = radius[i] + radius[j] + skin_;
-    if (dx * dx + dy * dy < cut * cut) {
-      ti.push_back(i);
-      tj.push_back(j);
-      tshift.push_back(sh);
-      const double rs = radius[i] + radius[j];
-      tc2.push_back(rs * rs);
-    }
+    const double rs = radius[i] + radius[j], cut = rs + skin;
+    PI[nt] = i;
+    PJ[nt] = j;
+    SH[nt] = sh;
+    C2[nt] = rs * rs;
+    nt += dx * dx + dy * dy < cut * cut;
   };
   // Half stencil: own cell (k < l), then (0,+1), (+1,−1), (+1,0), (+1,+1).
   static const int stencil[4][2] = {{0, 1}, {1, -1}, {1, 0}, {1, 1}};
+  struct Neighbour {
+    int b0, b1;
+    double sh;
+  };
   for (int cx = cx0; cx < cx1; ++cx)
     for (int cy = 0; cy < ny_; ++cy) {
       const int c = cx * ny_ + cy;
       const int a0 = cell_start_[c], a1 = cell_start_[c + 1];
-      for (int k = a0; k < a1; ++k)
-        for (int l = k + 1; l < a1; ++l) test_pair(sorted_[k], sorted_[l], 0.0);
+      if (a0 == a1) continue;
+      Neighbour nb[4];
+      int nnb = 0;
+      std::size_t tests = static_cast<std::size_t>(a1 - a0) * static_cast<std::size_t>(a1 - a0 - 1) / 2;
       for (const auto& s : stencil) {
         const int ncy = cy + s[1];
         if (ncy < 0 || ncy >= ny_) continue;
@@ -123,25 +138,31 @@ void NeighbourList::append_pairs(int cx0, int cx1, const double* x, const double
           ncx -= nx_;
           sh = -Lx_;
         }
-        const int nc = ncx * ny_ + ncy;
-        const int b0 = cell_start_[nc], b1 = cell_start_[nc + 1];
-        for (int k = a0; k < a1; ++k)
-          for (int l = b0; l < b1; ++l) test_pair(sorted_[k], sorted_[l], sh);
+        const int ncell = ncx * ny_ + ncy;
+        nb[nnb++] = {cell_start_[ncell], cell_start_[ncell + 1], sh};
+        tests += static_cast<std::size_t>(a1 - a0) * static_cast<std::size_t>(cell_start_[ncell + 1] - cell_start_[ncell]);
       }
+      if (nt + tests > out.i.size()) {
+        out.n = nt;
+        out.reserve(2 * (nt + tests) + 64);
+        PI = out.i.data();
+        PJ = out.j.data();
+        SH = out.shift.data();
+        C2 = out.contact2.data();
+      }
+      for (int k = a0; k < a1; ++k)
+        for (int l = k + 1; l < a1; ++l) test_pair(order[k], order[l], 0.0);
+      for (int q = 0; q < nnb; ++q)
+        for (int k = a0; k < a1; ++k)
+          for (int l = nb[q].b0; l < nb[q].b1; ++l) test_pair(order[k], order[l], nb[q].sh);
     }
+  out.n = nt;
 }
 
 std::size_t NeighbourList::memory_bytes() const {
-  return pi.capacity() * 4 + pj.capacity() * 4 + (shift.capacity() + contact2.capacity()) * 8 +
-         (cell_start_.capacity() + cell_fill_.capacity() + cell_index_.capacity() +
-          sorted_.capacity()) * 4 +
-         parts_bytes();
-}
-
-std::size_t NeighbourList::parts_bytes() const {
-  std::size_t b = 0;
-  for (const auto& q : part_) b += (q.pi.capacity() + q.pj.capacity()) * 4 + (q.shift.capacity() + q.contact2.capacity()) * 8;
-  return b;
+  std::size_t b = pairs.memory_bytes();
+  for (const auto& q : part_) b += q.memory_bytes();
+  return b + (cell_start_.capacity() + cell_fill_.capacity() + cell_index_.capacity() + sorted_.capacity()) * 4;
 }
 
 }  // namespace granmix

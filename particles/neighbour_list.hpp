@@ -8,6 +8,22 @@
 
 namespace granmix {
 
+// Listed pairs as a structure of arrays. The vectors are storage: they only grow (to the largest
+// list seen, so a rebuild neither reallocates nor re-initialises them) and n pairs are valid.
+struct PairList {
+  std::vector<std::int32_t> i, j;  // pair members, i < j not implied
+  std::vector<double> shift;       // cm, added to x_i − x_j
+  std::vector<double> contact2;    // (R_i + R_j)², the squared contact distance of the pair
+  std::size_t n = 0;
+
+  std::size_t size() const { return n; }
+  // Grows the storage to at least cap pairs, keeping the first n.
+  void reserve(std::size_t cap);
+  // Appends o's pairs after these.
+  void append(const PairList& o);
+  std::size_t memory_bytes() const;
+};
+
 class NeighbourList {
  public:
   // Sets the geometry; cell side ≥ max diameter + skin. Throws std::invalid_argument when the tray
@@ -26,26 +42,16 @@ class NeighbourList {
   void build_part(int part, int parts, const double* x, const double* y, const double* radius);
   void merge_parts(int parts);
 
-  std::size_t size() const { return pi.size(); }
+  std::size_t size() const { return pairs.size(); }
   double skin() const { return skin_; }
-  std::vector<std::int32_t> pi, pj;  // pair members, pi < pj not implied
-  std::vector<double> shift;         // cm, added to x_i − x_j
-  std::vector<double> contact2;      // (R_i + R_j)², the squared contact distance of the pair
+  PairList pairs;
   std::size_t memory_bytes() const;
 
  private:
   int cell_of(double x, double y) const;
-  static void clear_pairs(std::vector<std::int32_t>& ti, std::vector<std::int32_t>& tj,
-                          std::vector<double>& tshift, std::vector<double>& tc2);
-  void append_pairs(int cx0, int cx1, const double* x, const double* y, const double* radius,
-                    std::vector<std::int32_t>& ti, std::vector<std::int32_t>& tj,
-                    std::vector<double>& tshift, std::vector<double>& tc2) const;
-  std::size_t parts_bytes() const;
-  struct Part {
-    std::vector<std::int32_t> pi, pj;
-    std::vector<double> shift, contact2;
-  };
-  std::vector<Part> part_;  // pairs of parts 1 … P−1 (part 0 writes pi, pj, … directly)
+  // Appends the pairs of cell columns [cx0, cx1) to out (after its first out.n).
+  void append_pairs(int cx0, int cx1, const double* x, const double* y, const double* radius, PairList& out) const;
+  std::vector<PairList> part_;  // pairs of parts 1 … P−1 (part 0 writes pairs directly)
   double Lx_ = 0, Ly_ = 0, skin_ = 0, cell_x_ = 1, cell_y_ = 1;
   int nx_ = 0, ny_ = 0;
   std::vector<std::int32_t> cell_start_, cell_fill_, cell_index_, sorted_;

@@ -191,10 +191,7 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
   touch.resize(nthreads);
   scratch_d.resize(nthreads);
   scratch_i.resize(nthreads);
-  nl.pi.reserve(4 * n);
-  nl.pj.reserve(4 * n);
-  nl.shift.reserve(4 * n);
-  nl.contact2.reserve(4 * n);
+  nl.pairs.reserve(4 * n);
   rebuild();
   if (!error.empty()) throw NumericalError(error);
   // Initial forces with v(0); stored velocity is v − (dt/2) F/m so the first kick gives v + (dt/2) F/m.
@@ -454,10 +451,10 @@ void Simulation::Impl::forces(int t, int T) {
   const double* __restrict X = x.data();
   const double* __restrict Y = y.data();
   const double* __restrict R = r.data();
-  const std::int32_t* __restrict PI = nl.pi.data();
-  const std::int32_t* __restrict PJ = nl.pj.data();
-  const double* __restrict SH = nl.shift.data();
-  const double* __restrict RC2 = nl.contact2.data();
+  const std::int32_t* __restrict PI = nl.pairs.i.data();
+  const std::int32_t* __restrict PJ = nl.pairs.j.data();
+  const double* __restrict SH = nl.pairs.shift.data();
+  const double* __restrict RC2 = nl.pairs.contact2.data();
   std::int32_t* __restrict IDX = tb.idx.data();
   std::uint8_t* __restrict HIT = tb.hit.data();
   // Distance test in two passes: a branch-free one the compiler vectorises (AVX2 gathers in the
