@@ -92,6 +92,10 @@ __attribute__((target("avx2"))) void block_avx2(const std::int32_t* id, std::siz
 }
 
 // AVX-512 adds the three-way xor in one instruction (ternary logic 0x96 = a ^ b ^ c).
+// GCC 12 warns that the "undefined" pass-through operand inside _mm512_cvtepu32_epi64 may be
+// uninitialised; with no mask it is never read.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 __attribute__((target("avx512f"))) void block_avx512(const std::int32_t* id, std::size_t n, std::uint32_t c1,
                                                      std::uint32_t key, std::uint32_t* w0, std::uint32_t* w1) {
   const __m512i M = _mm512_set1_epi64(Philox2x32::kM);
@@ -119,6 +123,7 @@ __attribute__((target("avx512f"))) void block_avx512(const std::int32_t* id, std
   }
   block_scalar(id + i, n - i, c1, key, w0 + i, w1 + i);
 }
+#pragma GCC diagnostic pop
 #endif
 
 struct Variant {
