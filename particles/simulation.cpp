@@ -73,6 +73,16 @@ struct Simulation::Impl {
     std::vector<std::uint8_t> hit;  // per listed pair of the chunk: 1 when touching (padded to 8)
     std::size_t n = 0;
     std::int32_t worst = -1;  // a particle with δ > R_min, or −1
+    // The touching pairs q (in increasing order) with a member outside the particle range
+    // [lo, hi) of the thread that computed them. A scatter over a range disjoint from [lo, hi)
+    // reads only these (few: the pairs across a range boundary). lo = hi: none known local.
+    std::vector<std::int32_t> foreign;
+    std::size_t n_foreign = 0;
+    std::int32_t lo = 0, hi = 0;
+    void clear() {
+      n = n_foreign = 0;
+      worst = -1;
+    }
   };
   std::vector<Touch> touch;
   std::vector<int> flags;
@@ -249,6 +259,7 @@ void Simulation::Impl::ensure_touch_capacity(std::size_t at_least) {
     if (t.idx.size() < chunk || t.i.size() < chunk) {
       const std::size_t cap = chunk + chunk / 4;
       t.idx.resize(cap); t.i.resize(cap); t.j.resize(cap); t.fx.resize(cap); t.fy.resize(cap);
+      t.foreign.resize(cap);
       t.hit.assign(cap + 8, 0);
     }
 }
@@ -418,14 +429,20 @@ void Simulation::Impl::scatter_kicks(std::size_t a, std::size_t e, double factor
   double* __restrict VY = vy.data();
   double* __restrict KY = ky.data();
   const double* __restrict IM = inv_m.data();
+  // Buffers in thread order, each in pair order: every grain sums its kicks in the global pair
+  // order, whatever the thread count. Another thread's buffer (its range disjoint from this one)
+  // is read only through its foreign list, which holds all of its pairs that can touch this range.
   for (int u = 0; u < T; ++u) {
     const Touch& tb = touch[u];
     const std::int32_t* __restrict TI = tb.i.data();
     const std::int32_t* __restrict TJ = tb.j.data();
     const double* __restrict FX = tb.fx.data();
     const double* __restrict FY = tb.fy.data();
-    const std::size_t nt = tb.n;
-    for (std::size_t q = 0; q < nt; ++q) {
+    const bool only_foreign = tb.hi <= lo || tb.lo >= hi;
+    const std::int32_t* __restrict FOREIGN = tb.foreign.data();
+    const std::size_t nt = only_foreign ? tb.n_foreign : tb.n;
+    for (std::size_t p = 0; p < nt; ++p) {
+      const std::size_t q = only_foreign ? static_cast<std::size_t>(FOREIGN[p]) : p;
       const std::int32_t i = TI[q], j = TJ[q];
       const double kx = factor * FX[q], ky0 = factor * FY[q];
       if (i >= lo && i < hi) {
@@ -480,6 +497,9 @@ void Simulation::Impl::forces(int t, int T) {
   }
   tb.worst = -1;
   const bool clip = p.contact.clip_attractive;
+  const std::int32_t lo = static_cast<std::int32_t>(n * t / T), hi = static_cast<std::int32_t>(n * (t + 1) / T);
+  std::int32_t* __restrict FOREIGN = tb.foreign.data();
+  std::size_t nf = 0;
   for (std::size_t q = 0; q < nt; ++q) {
     const std::int32_t k = IDX[q];
     const std::int32_t i = PI[k], j = PJ[k];
@@ -504,8 +524,13 @@ void Simulation::Impl::forces(int t, int T) {
     tb.j[q] = j;
     tb.fx[q] = fn * nx;
     tb.fy[q] = fn * ny;
+    FOREIGN[nf] = static_cast<std::int32_t>(q);
+    nf += (i < lo) | (i >= hi) | (j < lo) | (j >= hi);
   }
   tb.n = nt;
+  tb.n_foreign = nf;
+  tb.lo = lo;
+  tb.hi = hi;
 }
 
 void Simulation::Impl::synced(std::vector<double>& svx, std::vector<double>& svy) const {
@@ -575,10 +600,7 @@ void Simulation::advance(std::int64_t steps) {
       }
       S.forces(t, T);
       if (t == 0)
-        for (int u = T; u < S.nthreads; ++u) {  // consumed above; not refilled by this region
-          S.touch[u].n = 0;
-          S.touch[u].worst = -1;
-        }
+        for (int u = T; u < S.nthreads; ++u) S.touch[u].clear();  // consumed above; not refilled here
       S.barrier.wait();
       if (t == 0) {
         S.tm.forces_s += omp_get_wtime() - t_mark;
@@ -703,7 +725,7 @@ std::size_t Simulation::memory_bytes() const {
   bytes += S.ky.capacity() * sizeof(double);
   for (const auto& tb : S.touch)
     bytes += (tb.idx.capacity() + tb.i.capacity() + tb.j.capacity()) * 4 +
-             (tb.fx.capacity() + tb.fy.capacity()) * 8 + tb.hit.capacity();
+             (tb.fx.capacity() + tb.fy.capacity()) * 8 + tb.hit.capacity() + tb.foreign.capacity() * 4;
   return bytes;
 }
 
@@ -712,7 +734,10 @@ namespace {
 constexpr char kMagic[8] = {'G', 'M', 'X', 'D', 'E', 'M', 'C', 'K'};
 // Version 2: the uniform noise became one kick every fourth step (third session); a version-1
 // checkpoint would continue with other kicks than the run that wrote it, so it is refused.
-constexpr std::uint32_t kVersion = 2;
+// Version 3: the contact table is written as all i, all j, all fx, all fy. Version 2 wrote them
+// per thread buffer, which the reader took for that layout only when one thread wrote it: a
+// checkpoint of a multi-threaded run was refused as corrupt (or worse), so version 2 is refused.
+constexpr std::uint32_t kVersion = 3;
 
 std::uint64_t fnv1a(const char* data, std::size_t len) {
   std::uint64_t hsh = 0xcbf29ce484222325ull;
@@ -772,12 +797,11 @@ void Simulation::save_checkpoint(std::ostream& out, std::uint64_t case_hash) con
   std::uint64_t nt = 0;
   for (const auto& tb : S.touch) nt += tb.n;
   pl.put(nt);
-  for (const auto& tb : S.touch) {
-    pl.put_vec(tb.i, tb.n);
-    pl.put_vec(tb.j, tb.n);
-    pl.put_vec(tb.fx, tb.n);
-    pl.put_vec(tb.fy, tb.n);
-  }
+  // All buffers' i, then all j, fx, fy (in thread order, as load_checkpoint reads them).
+  for (const auto& tb : S.touch) pl.put_vec(tb.i, tb.n);
+  for (const auto& tb : S.touch) pl.put_vec(tb.j, tb.n);
+  for (const auto& tb : S.touch) pl.put_vec(tb.fx, tb.n);
+  for (const auto& tb : S.touch) pl.put_vec(tb.fy, tb.n);
   w.put(static_cast<std::uint64_t>(pl.buf.size()));
   w.buf += pl.buf;
   w.put(fnv1a(w.buf.data(), w.buf.size()));
@@ -847,13 +871,17 @@ void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
     if (ti[q] < 0 || tj[q] < 0 || static_cast<std::size_t>(ti[q]) >= n || static_cast<std::size_t>(tj[q]) >= n)
       throw CheckpointError("checkpoint: corrupt contact table");
   S.ensure_touch_capacity(nt);
-  for (auto& tb : S.touch) tb.n = 0;
+  for (auto& tb : S.touch) tb.clear();
   Impl::Touch& t0 = S.touch[0];
   std::copy(ti.begin(), ti.end(), t0.i.begin());
   std::copy(tj.begin(), tj.end(), t0.j.begin());
   std::copy(fx.begin(), fx.end(), t0.fx.begin());
   std::copy(fy.begin(), fy.end(), t0.fy.begin());
   t0.n = nt;
+  // Computed by no thread: no local range, every pair foreign (each scatter reads all of them).
+  t0.lo = t0.hi = 0;
+  for (std::size_t q = 0; q < nt; ++q) t0.foreign[q] = static_cast<std::int32_t>(q);
+  t0.n_foreign = nt;
 }
 
 }  // namespace granmix

@@ -84,6 +84,7 @@ TEST_CASE("same seed, 1, 2 and 3 threads: identical frames.xyz, grains stay in t
 
 TEST_CASE("checkpoint save/load continues the trajectory bit for bit", "[checkpoint]") {
   DemParams p = dense_params();
+  p.threads = 2;
   Simulation a(p);
   a.advance(1501);  // odd: the uniform kicks' cached second Philox word must be rebuilt on load
   std::stringstream ck;
@@ -98,6 +99,21 @@ TEST_CASE("checkpoint save/load continues the trajectory bit for bit", "[checkpo
   CHECK(b.step() == 1501);
   b.advance(1500);
   CHECK(same_state(a.configuration(), b.configuration()));
+
+  SECTION("resumed with another thread count") {
+    // The restored contact kicks belong to no thread's range: with 1 or 3 threads every thread
+    // must still read all of them (a scatter that skipped them would diverge at once).
+    for (int threads : {1, 3}) {
+      DemParams q = p;
+      q.threads = threads;
+      Simulation c(q);
+      std::istringstream in(bytes);
+      c.load_checkpoint(in, 77);
+      c.advance(1500);
+      INFO("threads " << threads);
+      CHECK(same_state(a.configuration(), c.configuration()));
+    }
+  }
 
   SECTION("corrupt, foreign and truncated checkpoints are refused") {
     Simulation c(p);
