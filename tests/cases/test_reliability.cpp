@@ -66,10 +66,11 @@ fs::path write_case(const fs::path& dir, const std::string& name, const std::str
   return p;
 }
 
-// granmix run CASE -o OUT --threads 1 --quiet [--resume] as a child process we can signal; its
+// granmix run CASE -o OUT --threads T --quiet [--resume] as a child process we can signal; its
 // stdout and stderr go to log.
-pid_t spawn_run(const fs::path& case_file, const fs::path& out, bool resume, const fs::path& log) {
-  std::vector<std::string> args = {GRANMIX_BINARY, "run", case_file.string(), "-o", out.string(), "--threads", "1", "--quiet"};
+pid_t spawn_run(const fs::path& case_file, const fs::path& out, bool resume, const fs::path& log, int threads = 1) {
+  std::vector<std::string> args = {GRANMIX_BINARY, "run", case_file.string(), "-o", out.string(), "--threads",
+                                   std::to_string(threads), "--quiet"};
   if (resume) args.push_back("--resume");
   const pid_t pid = ::fork();
   REQUIRE(pid >= 0);
@@ -151,8 +152,8 @@ void require_identical(const Reference& ref, const fs::path& out) {
 
 // Interrupts the run in `out` with `sig` at output progress `progress`; returns the wait status.
 int interrupt_run(const Reference& ref, const fs::path& out, bool resume, int sig, double progress,
-                  std::chrono::milliseconds extra, const fs::path& log) {
-  const pid_t pid = spawn_run(ref.case_file, out, resume, log);
+                  std::chrono::milliseconds extra, const fs::path& log, int threads = 1) {
+  const pid_t pid = spawn_run(ref.case_file, out, resume, log, threads);
   const bool alive = wait_for_progress(pid, out, ref.frames.size(), progress, extra);
   if (alive) ::kill(pid, sig);
   const int status = wait_status(pid);
@@ -177,15 +178,17 @@ TEST_CASE("a DEM run killed with SIGKILL at random moments and resumed equals th
   std::uniform_int_distribution<int> jitter_ms(0, 20);  // decorrelates the kill from frame writes
   const fs::path out = w / "killed";
 
-  // First kill in the fresh run, a second one in the resumed run, then resume to the end.
+  // First kill in the fresh run, a second one in the resumed run, then resume to the end. The
+  // interrupted runs use 2 threads and the last one 1 (the reference: 1): checkpoints of a
+  // multi-threaded run resume on any thread count (a bug until checkpoint format 3).
   const double p1 = where(rng);
   const double p2 = p1 + (1.0 - p1) * where(rng) * 0.8;
-  int status = interrupt_run(ref, out, false, SIGKILL, p1, std::chrono::milliseconds(jitter_ms(rng)), w / "run1.log");
+  int status = interrupt_run(ref, out, false, SIGKILL, p1, std::chrono::milliseconds(jitter_ms(rng)), w / "run1.log", 2);
   REQUIRE(WIFSIGNALED(status));
   CHECK(WTERMSIG(status) == SIGKILL);
   CHECK_FALSE(fs::exists(out / "summary.json"));
   CHECK_FALSE(fs::exists(out / "dem" / "frames.xyz"));  // only the .part: never a truncated file that looks whole
-  status = interrupt_run(ref, out, true, SIGKILL, p2, std::chrono::milliseconds(jitter_ms(rng)), w / "run2.log");
+  status = interrupt_run(ref, out, true, SIGKILL, p2, std::chrono::milliseconds(jitter_ms(rng)), w / "run2.log", 2);
   REQUIRE(WIFSIGNALED(status));
 
   Result res;
