@@ -49,6 +49,18 @@ namespace {
 struct FitData {
   const std::function<bool(const std::vector<double>&, std::vector<double>&)>* residuals;
   std::vector<double> p, r;
+  // Every point GSL evaluated (in log p) and whether the model ran there: the fit's final
+  // position is one of them, so the end can tell whether it is an evaluable point.
+  std::vector<std::vector<double>> tried;
+  std::vector<bool> tried_good;
+  bool evaluable(const gsl_vector* x) const {
+    for (std::size_t k = tried.size(); k-- > 0;) {
+      bool same = true;
+      for (std::size_t i = 0; same && i < tried[k].size(); ++i) same = tried[k][i] == gsl_vector_get(x, i);
+      if (same) return tried_good[k];
+    }
+    return false;
+  }
 };
 
 constexpr double kFailedResidual = 1e6;
@@ -63,6 +75,10 @@ int fit_f(const gsl_vector* x, void* data, gsl_vector* f) {
   // instead made GSL retry the very same step until the iteration limit (measured: 38 runs at
   // c = 835, 4 s each).
   for (std::size_t i = 0; i < d->r.size(); ++i) gsl_vector_set(f, i, good ? d->r[i] : kFailedResidual);
+  std::vector<double> at(d->p.size());
+  for (std::size_t i = 0; i < at.size(); ++i) at[i] = gsl_vector_get(x, i);
+  d->tried.push_back(std::move(at));
+  d->tried_good.push_back(good);
   return GSL_SUCCESS;
 }
 
@@ -89,7 +105,7 @@ ParameterFit fit_positive_parameters(
       fit.message = "initial parameters must be positive";
       return fit;
     }
-  FitData data{&residuals, std::vector<double>(np), std::vector<double>(n_residuals)};
+  FitData data{&residuals, std::vector<double>(np), std::vector<double>(n_residuals), {}, {}};
   gsl_multifit_nlinear_fdf fdf{};
   fdf.f = fit_f;
   fdf.df = nullptr;  // finite-difference Jacobian: each residual evaluation is a model run
@@ -146,7 +162,7 @@ ParameterFit fit_positive_parameters(
     fit.ok = false;
     fit.message = "stopped at the iteration limit without converging";
   }
-  if (gsl_vector_get(f, 0) == kFailedResidual) {  // no evaluable point was ever found
+  if (!data.evaluable(x)) {  // the fit never left the failed start: no evaluable point was found
     fit.ok = false;
     fit.message = "the model could not be evaluated at the initial parameters (nor near them)";
     return fit;

@@ -95,3 +95,19 @@ TEST_CASE("a failed model run shrinks the fit's step instead of stalling it") {
   CHECK(fit.values[0] == Approx(1.5 + 0.03 / 91).epsilon(1e-5));  // xtol 1e-5 in log p
   CHECK(fit.errors[0] > 0);
 }
+
+// "Never evaluable" is told from the record of evaluated points, not from the residual value
+// used for failed runs (1e6): a model whose first residual is exactly 1e6 at every point is
+// fitted normally (r_j = 1e6 δ_j0 + 1e6 (p − 1) j, optimum p = 1; the other residuals carry the
+// same scale, so that GSL's relative tolerances do not stop the fit beside a huge constant).
+TEST_CASE("a residual equal to the failed-run penalty is not taken for a failed fit") {
+  auto model = [](const std::vector<double>& p, std::vector<double>& r) {
+    for (std::size_t j = 0; j < r.size(); ++j) r[j] = j == 0 ? 1e6 : 1e6 * (p[0] - 1.0) * static_cast<double>(j);
+    return true;
+  };
+  const ParameterFit fit = fit_positive_parameters(model, {0.5}, 6, 40);
+  INFO(fit.message);
+  CHECK(fit.message.find("could not be evaluated") == std::string::npos);
+  REQUIRE(fit.values.size() == 1);
+  CHECK(fit.values[0] == Approx(1.0).epsilon(1e-4));
+}
