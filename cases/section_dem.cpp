@@ -143,7 +143,9 @@ DemParams parse_dem(Section& root) {
   for (double t : p.snapshots)
     if (t > p.t_end) dem.fail("snapshots", "snapshot time " + fmt(t) + " s is after t_end = " + fmt(p.t_end) + " s");
   p.checkpoint_every = dem.number("checkpoint_every", 0.0, Range::nonnegative());
-  p.skin = dem.number("skin", 0.02, Range::open_closed(0, 1));
+  double skin = 0;
+  const auto skin_word = dem.number_or_word("skin", &skin, Range::open_closed(0, 1), {"auto"});
+  p.skin = skin_word ? 0.0 : skin;  // 0 = auto (resolved_skin)
   p.mass_scales_with_area = dem.boolean("mass_scales_with_area", false);
   p.threads = static_cast<int>(dem.integer("threads", 0, 0, 1024));
 
@@ -151,9 +153,10 @@ DemParams parse_dem(Section& root) {
   if (!p.dt_auto && p.dt > tc / 10)
     dem.fail("dt", "dt = " + fmt(p.dt) + " s is above the limit t_c,min/10 = " + fmt(tc / 10) +
                        " s (stiffest pair contact time " + fmt(tc) + " s); use a smaller dt or dt = \"auto\"");
-  if (p.tray.Lx < 3 * max_d * (1 + p.skin))
+  const double skin_used = resolved_skin(p);
+  if (p.tray.Lx < 3 * max_d * (1 + skin_used))
     tray.fail("Lx", "must be at least three cells (3 × (largest diameter + skin) = " +
-                        fmt(3 * max_d * (1 + p.skin)) + " cm)");
+                        fmt(3 * max_d * (1 + skin_used)) + " cm)");
   dem.finish();
   return p;
 }

@@ -62,7 +62,7 @@ struct DemParams {
   double series_every = 0.01;           // s, series.csv
   std::vector<double> snapshots;        // s
   double checkpoint_every = 0;          // s, 0 = only at the end or on a signal
-  double skin = 0.02;                   // Verlet skin in units of the largest diameter
+  double skin = 0;                      // Verlet skin in units of the largest diameter; 0 = auto
   std::uint64_t seed = 1;
   int threads = 0;  // 0 = OpenMP default
 };
@@ -80,6 +80,10 @@ double min_grain_mass(const DemParams& p, std::size_t species);
 double min_contact_time(const DemParams& p);
 // The time step the run uses: dt, or t_c,min / 50 when dt_auto.
 double resolved_dt(const DemParams& p);
+// The Verlet skin the run uses (units of the largest diameter): skin, or when 0 ("auto")
+// 0.02 × max(1, dt / 6 μs), at most 0.1: grains move ∝ dt per step, so the skin grows with dt
+// to keep rebuilds as rare (in steps) as at the paper's dt.
+double resolved_skin(const DemParams& p);
 // Diameter cut-offs (relative to the mean) of the truncated Gaussian polydispersity:
 // [max(0.1, 1 − 3p), 1 + 3p].
 double min_relative_diameter(double polydispersity);

@@ -193,7 +193,7 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
     y[i] = std::min(std::max(y[i], r[i]), Ly - r[i]);
     dmax = std::max(dmax, 2 * r[i]);
   }
-  skin = p.skin * dmax;
+  skin = resolved_skin(p) * dmax;
   nl.configure(Lx, Ly, dmax, skin);
   setup_coefficients();
   ky.assign(n, 0.0);
@@ -854,7 +854,7 @@ void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
   // placeholder instead of generating the initial state again): size the cells from them.
   double dmax = 0;
   for (std::size_t k = 0; k < n; ++k) dmax = std::max(dmax, 2 * S.r[k]);
-  S.skin = S.p.skin * dmax;
+  S.skin = resolved_skin(S.p) * dmax;
   S.nl.configure(S.Lx, S.Ly, dmax, S.skin);
   S.setup_coefficients();
   S.ky.assign(n, 0.0);

@@ -92,6 +92,24 @@ TEST_CASE("parse_dem: dt auto and pair restitution", "[section_dem]") {
   CHECK(p.contact.restitution[0] == 0.8);
 }
 
+// The skin defaults to "auto": 0.02 D at the paper's dt = 6 μs, ∝ dt above it, at most 0.1 D.
+TEST_CASE("parse_dem: skin auto grows with dt, an explicit skin is kept", "[section_dem]") {
+  const DemParams paper = parse(kBase);
+  CHECK(paper.skin == 0);  // auto
+  CHECK(resolved_skin(paper) == Approx(0.02));
+  const DemParams automatic = parse(kBase + "[dem]\ndt = \"auto\"\n");
+  CHECK(resolved_skin(automatic) == Approx(0.02 * resolved_dt(automatic) / 6e-6));
+  CHECK(resolved_skin(automatic) > 0.05);  // dt auto = 17 μs for the paper's grains
+  const DemParams small = parse(kBase + "[dem]\ndt = 2e-6\n");
+  CHECK(resolved_skin(small) == Approx(0.02));  // never below 0.02
+  const DemParams large = parse(kBase + "[dem]\ndt = 8e-5\n");
+  CHECK(resolved_skin(large) == Approx(0.1));  // capped
+  CHECK(parse(kBase + "[dem]\nskin = 0.3\n").skin == 0.3);
+  CHECK(parse(kBase + "[dem]\nskin = \"auto\"\ndt = \"auto\"\n").skin == 0);
+  CHECK_THROWS_WITH(parse(kBase + "[dem]\nskin = 0.0\n"), Catch::Contains("dem.skin"));
+  CHECK_THROWS_WITH(parse(kBase + "[dem]\nskin = \"wide\"\n"), Catch::Contains("dem.skin") && Catch::Contains("auto"));
+}
+
 TEST_CASE("parse_dem refuses bad input with the key named", "[section_dem]") {
   CHECK_THROWS_WITH(parse(kBase + "[dem]\ndt = 1e-4\n"), Catch::Contains("dem.dt") && Catch::Contains("t_c,min/10"));
   std::string too_dense = kBase;
