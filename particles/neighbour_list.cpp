@@ -72,7 +72,20 @@ std::size_t PairList::memory_bytes() const {
 void NeighbourList::build(const double* x, const double* y, const double* radius, std::size_t n) {
   cell_order(x, y, n, sorted_);
   pairs.n = 0;
+  parts_ = 1;
   append_pairs(0, nx_, x, y, radius, pairs);
+}
+
+std::size_t NeighbourList::size() const {
+  std::size_t total = 0;
+  for (int p = 0; p < parts_; ++p) total += part(p).n;
+  return total;
+}
+
+std::size_t NeighbourList::largest_part() const {
+  std::size_t most = 0;
+  for (int p = 0; p < parts_; ++p) most = std::max(most, part(p).n);
+  return most;
 }
 
 void NeighbourList::prepare_sorted(std::size_t n, int parts) {
@@ -80,6 +93,7 @@ void NeighbourList::prepare_sorted(std::size_t n, int parts) {
   sorted_.resize(n);
   for (std::size_t k = 0; k < n; ++k) sorted_[k] = static_cast<std::int32_t>(k);
   if (part_.size() < static_cast<std::size_t>(parts)) part_.resize(static_cast<std::size_t>(parts));
+  parts_ = parts;
 }
 
 void NeighbourList::build_part(int part, int parts, const double* x, const double* y, const double* radius) {
@@ -90,8 +104,9 @@ void NeighbourList::build_part(int part, int parts, const double* x, const doubl
   append_pairs(cx0, cx1, x, y, radius, out);
 }
 
-void NeighbourList::merge_parts(int parts) {
-  for (int p = 1; p < parts; ++p) pairs.append(part_[static_cast<std::size_t>(p)]);
+void NeighbourList::merge_parts() {
+  for (int p = 1; p < parts_; ++p) pairs.append(part_[static_cast<std::size_t>(p)]);
+  parts_ = 1;
 }
 
 void NeighbourList::append_pairs(int cx0, int cx1, const double* x, const double* y, const double* radius,

@@ -36,15 +36,19 @@ class NeighbourList {
   void build(const double* x, const double* y, const double* radius, std::size_t n);
   // The same for particles already permuted into the order of the last cell_order call (same
   // positions, no second sort), split over threads: prepare_sorted once, then build_part(p, P)
-  // for p = 0 … P−1 (concurrently: part p writes only its own buffers), then merge_parts(P) once.
-  // The list is the same as build's, pair for pair, for any P.
+  // for p = 0 … P−1 (concurrently: part p writes only its own buffers). The parts in order are
+  // build's list, pair for pair, for any P; the thread that built a part can use it in place
+  // (part(p)), or merge_parts() joins them into one (part(0)).
   void prepare_sorted(std::size_t n, int parts);
   void build_part(int part, int parts, const double* x, const double* y, const double* radius);
-  void merge_parts(int parts);
+  void merge_parts();
 
-  std::size_t size() const { return pairs.size(); }
+  int parts() const { return parts_; }
+  const PairList& part(int p) const { return p == 0 ? pairs : part_[static_cast<std::size_t>(p)]; }
+  std::size_t size() const;              // pairs over all parts
+  std::size_t largest_part() const;
   double skin() const { return skin_; }
-  PairList pairs;
+  PairList pairs;  // the whole list after build or merge_parts, else part 0
   std::size_t memory_bytes() const;
 
  private:
@@ -52,6 +56,7 @@ class NeighbourList {
   // Appends the pairs of cell columns [cx0, cx1) to out (after its first out.n).
   void append_pairs(int cx0, int cx1, const double* x, const double* y, const double* radius, PairList& out) const;
   std::vector<PairList> part_;  // pairs of parts 1 … P−1 (part 0 writes pairs directly)
+  int parts_ = 1;
   double Lx_ = 0, Ly_ = 0, skin_ = 0, cell_x_ = 1, cell_y_ = 1;
   int nx_ = 0, ny_ = 0;
   std::vector<std::int32_t> cell_start_, cell_fill_, cell_index_, sorted_;

@@ -88,8 +88,9 @@ struct Simulation::Impl {
   std::vector<int> flags;
   SpinBarrier barrier;
   std::vector<std::int32_t> order;
-  std::vector<std::vector<double>> scratch_d;  // per thread (parallel permutation in rebuild)
-  std::vector<std::vector<std::int32_t>> scratch_i;
+  std::vector<double> scratch_d;  // the parallel permutation in rebuild (shared, by range)
+  std::vector<std::int32_t> scratch_i;
+  std::vector<std::int64_t> not_finite;  // per thread: first non-finite grain of its range, or −1
   Timings tm;
   std::string error;
 
@@ -199,8 +200,7 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
   ky.assign(n, 0.0);
   flags.assign(static_cast<std::size_t>(nthreads) * kFlagStride, 0);
   touch.resize(nthreads);
-  scratch_d.resize(nthreads);
-  scratch_i.resize(nthreads);
+  not_finite.assign(static_cast<std::size_t>(nthreads), -1);
   nl.pairs.reserve(4 * n);
   rebuild();
   if (!error.empty()) throw NumericalError(error);
@@ -254,7 +254,9 @@ void Simulation::Impl::setup_coefficients() {
 }
 
 void Simulation::Impl::ensure_touch_capacity(std::size_t at_least) {
-  const std::size_t chunk = std::max(nl.size() / active_threads + 2, at_least);
+  // A thread tests either its own part of the list or an equal share of the whole list.
+  const std::size_t share = nl.parts() == active_threads ? nl.largest_part() : nl.size() / active_threads;
+  const std::size_t chunk = std::max(share + 2, at_least);
   for (auto& t : touch)
     if (t.idx.size() < chunk || t.i.size() < chunk) {
       const std::size_t cap = chunk + chunk / 4;
@@ -264,53 +266,67 @@ void Simulation::Impl::ensure_touch_capacity(std::size_t at_least) {
     }
 }
 
-// Thread t of T (all T call it; T = 1 outside the step loop's region): thread 0 wraps x and
-// sorts by cell, the threads permute the per-grain arrays (array k by thread k mod T) and build
-// the pair list for their own cell columns, and thread 0 joins the parts. The list and the new
-// order are those of a serial rebuild for any T.
+// Thread t of T (all T call it; T = 1 outside the step loop's region). Each thread checks and
+// wraps its own particle range, thread 0 sorts by cell, the threads permute every per-grain array
+// for their own destination range and build the pair list for their own cell columns, and thread
+// 0 joins the parts. The list and the new order are those of a serial rebuild for any T.
+// Permuting by destination range (not array by array, as before) leaves each thread's range of
+// every array in its own cache for the steps that follow; measured on the sheared state at
+// dt = "auto" with 2 threads, the array-per-thread split made a rebuild 2× slower than serial.
 void Simulation::Impl::rebuild(int t, int T) {
   const auto sync = [&] {
     if (T > 1) barrier.wait();
   };
   double tstart = 0;
-  if (t == 0) {
-    tstart = omp_get_wtime();
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!std::isfinite(x[i]) || !std::isfinite(y[i]) || !std::isfinite(vx[i]) || !std::isfinite(vy[i])) {
-        error = describe(static_cast<std::int32_t>(i), "position or velocity is not finite");
-        break;
-      }
-      x[i] -= Lx * std::floor(x[i] / Lx);
-      if (x[i] >= Lx) x[i] -= Lx;
+  if (t == 0) tstart = omp_get_wtime();
+  const std::size_t a = n * t / T, e = n * (t + 1) / T;
+  std::int64_t bad = -1;
+  for (std::size_t i = a; i < e; ++i) {
+    if (!std::isfinite(x[i]) || !std::isfinite(y[i]) || !std::isfinite(vx[i]) || !std::isfinite(vy[i])) {
+      bad = static_cast<std::int64_t>(i);
+      break;
     }
+    x[i] -= Lx * std::floor(x[i] / Lx);
+    if (x[i] >= Lx) x[i] -= Lx;
+  }
+  not_finite[static_cast<std::size_t>(t)] = bad;
+  sync();
+  if (t == 0) {
+    for (int u = 0; u < T && error.empty(); ++u)  // the first such grain in particle order
+      if (not_finite[static_cast<std::size_t>(u)] >= 0)
+        error = describe(static_cast<std::int32_t>(not_finite[static_cast<std::size_t>(u)]),
+                         "position or velocity is not finite");
     if (error.empty()) {
       nl.cell_order(x.data(), y.data(), n, order);
       nl.prepare_sorted(n, T);
+      scratch_d.resize(n);
+      scratch_i.resize(n);
+      xref.resize(n);
+      yref.resize(n);
     }
   }
   sync();
   if (!error.empty()) return;
-  const auto permute = [&](auto& v, auto& tmp) {  // tmp: this thread's scratch buffer
-    tmp.resize(n);
-    for (std::size_t q = 0; q < n; ++q) tmp[q] = v[order[q]];
-    v.swap(tmp);
+  // Array by array: gather this range into the shared scratch, wait until every thread has read
+  // the array, copy the range back. The next array's gather writes only this thread's range of
+  // the scratch, so one barrier per array suffices.
+  const std::int32_t* const ord = order.data();
+  const auto permute = [&](auto& v, auto& tmp, double* ref) {
+    for (std::size_t q = a; q < e; ++q) tmp[q] = v[ord[q]];
+    sync();
+    for (std::size_t q = a; q < e; ++q) v[q] = tmp[q];
+    if (ref)
+      for (std::size_t q = a; q < e; ++q) ref[q] = tmp[q];
   };
-  std::vector<double>* const doubles[] = {&x, &y, &vx, &vy, &r, &m, &inv_m, &c, &b, &s};
-  std::vector<std::int32_t>* const ints[] = {&id, &sp};
-  constexpr int kDoubles = 10, kArrays = 12;
-  for (int k = t; k < kArrays; k += T) {  // array k by thread k mod T
-    if (k < kDoubles)
-      permute(*doubles[k], scratch_d[static_cast<std::size_t>(t)]);
-    else
-      permute(*ints[k - kDoubles], scratch_i[static_cast<std::size_t>(t)]);
-  }
+  permute(x, scratch_d, xref.data());  // the reference positions of the skin check
+  permute(y, scratch_d, yref.data());
+  for (std::vector<double>* v : {&vx, &vy, &r, &m, &inv_m, &c, &b, &s}) permute(*v, scratch_d, nullptr);
+  permute(id, scratch_i, nullptr);
+  permute(sp, scratch_i, nullptr);
   sync();
   nl.build_part(t, T, x.data(), y.data(), r.data());  // x, y were just put in cell order
   sync();
-  if (t == 0) {
-    nl.merge_parts(T);
-    xref = x;
-    yref = y;
+  if (t == 0) {  // each thread keeps its part: merging meant pulling part t into thread 0's cache
     ensure_touch_capacity();
     ++tm.rebuilds;
     tm.neighbour_s += omp_get_wtime() - tstart;
@@ -462,16 +478,21 @@ void Simulation::Impl::scatter_kicks(std::size_t a, std::size_t e, double factor
 }
 
 void Simulation::Impl::forces(int t, int T) {
-  const std::size_t np = nl.size();
-  const std::size_t k0 = np * t / T, k1 = np * (t + 1) / T;
+  // Thread t tests the part of the list it built (rebuilt in this region), or, when the list is
+  // whole (built outside the region, or merged because the thread count changed), an equal share
+  // of it. Either way the touching pairs of threads 0 … T−1 in turn are the list's, in order.
+  const bool own_part = nl.parts() == T;
+  const PairList& list = nl.part(own_part ? t : 0);
+  const std::size_t np = list.size();
+  const std::size_t k0 = own_part ? 0 : np * t / T, k1 = own_part ? np : np * (t + 1) / T;
   Touch& tb = touch[t];
   const double* __restrict X = x.data();
   const double* __restrict Y = y.data();
   const double* __restrict R = r.data();
-  const std::int32_t* __restrict PI = nl.pairs.i.data();
-  const std::int32_t* __restrict PJ = nl.pairs.j.data();
-  const double* __restrict SH = nl.pairs.shift.data();
-  const double* __restrict RC2 = nl.pairs.contact2.data();
+  const std::int32_t* __restrict PI = list.i.data();
+  const std::int32_t* __restrict PJ = list.j.data();
+  const double* __restrict SH = list.shift.data();
+  const double* __restrict RC2 = list.contact2.data();
   std::int32_t* __restrict IDX = tb.idx.data();
   std::uint8_t* __restrict HIT = tb.hit.data();
   // Distance test in two passes: a branch-free one the compiler vectorises (AVX2 gathers in the
@@ -572,6 +593,7 @@ void Simulation::advance(std::int64_t steps) {
 #pragma omp single
     {
       S.barrier.reset(T);
+      if (S.nl.parts() > 1 && S.nl.parts() != T) S.nl.merge_parts();  // built by another team size
       if (T != S.active_threads) {  // fewer threads than asked (thread limit): larger chunks
         S.active_threads = T;
         S.ensure_touch_capacity();
@@ -719,8 +741,7 @@ std::size_t Simulation::memory_bytes() const {
   for (const auto* v : {&S.x, &S.y, &S.vx, &S.vy, &S.xref, &S.yref, &S.r, &S.m, &S.inv_m, &S.c,
                         &S.b, &S.s})
     bytes += v->capacity() * sizeof(double);
-  for (const auto& v : S.scratch_d) bytes += v.capacity() * sizeof(double);
-  for (const auto& v : S.scratch_i) bytes += v.capacity() * 4;
+  bytes += S.scratch_d.capacity() * sizeof(double) + S.scratch_i.capacity() * 4;
   bytes += (S.id.capacity() + S.sp.capacity() + S.order.capacity()) * 4;
   bytes += S.ky.capacity() * sizeof(double);
   for (const auto& tb : S.touch)

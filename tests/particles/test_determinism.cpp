@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include <omp.h>
 #include <unistd.h>
 
 #include "dem_test_util.hpp"
@@ -80,6 +81,30 @@ TEST_CASE("same seed, 1, 2 and 3 threads: identical frames.xyz, grains stay in t
   CHECK(frames[0].size() > 1000);
   CHECK(frames[0] == frames[1]);
   CHECK(frames[0] == frames[2]);
+}
+
+// An advance call nested in an active parallel region gets a team of one thread (nesting off),
+// so the same Simulation alternates between 2-thread and 1-thread steps: its pair list (built in
+// two parts by two threads) must be joined, its contact buffers read by one thread. The
+// trajectory must stay that of a 1-thread run.
+TEST_CASE("a team size that changes between advance calls keeps the trajectory", "[determinism]") {
+  DemParams p = dense_params();
+  p.threads = 1;
+  Simulation one(p);
+  one.advance(3000);
+  p.threads = 2;
+  Simulation mixed(p);
+  omp_set_max_active_levels(1);
+  for (int round = 0; round < 3; ++round) {
+    mixed.advance(500);  // 2 threads
+#pragma omp parallel num_threads(2)
+    {
+#pragma omp master
+      mixed.advance(500);  // nested: 1 thread
+    }
+  }
+  CHECK(mixed.step() == 3000);
+  CHECK(same_state(one.configuration(), mixed.configuration()));
 }
 
 TEST_CASE("checkpoint save/load continues the trajectory bit for bit", "[checkpoint]") {
