@@ -17,6 +17,7 @@
 #include <istream>
 #include <ostream>
 #include <sstream>
+#include <utility>
 
 #include "particles/initial_state.hpp"
 #include "particles/neighbour_list.hpp"
@@ -75,7 +76,7 @@ struct Simulation::Impl {
     std::int32_t worst = -1;  // a particle with δ > R_min, or −1
     // The touching pairs q (in increasing order) with a member outside the particle range
     // [lo, hi) of the thread that computed them. A scatter over a range disjoint from [lo, hi)
-    // reads only these (few: the pairs across a range boundary). lo = hi: none known local.
+    // reads only these (few: the pairs across a range boundary); any other reads every pair.
     std::vector<std::int32_t> foreign;
     std::size_t n_foreign = 0;
     std::int32_t lo = 0, hi = 0;
@@ -97,6 +98,11 @@ struct Simulation::Impl {
   void init(const DemParams& params, const Configuration& cfg);
   void setup_coefficients();
   void ensure_touch_capacity(std::size_t at_least = 0);
+  // Thread t's particle range [first, second) out of T: integration, scatter and rebuild share it.
+  std::pair<std::size_t, std::size_t> particle_range(int t, int T) const {
+    return {n * static_cast<std::size_t>(t) / static_cast<std::size_t>(T),
+            n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(T)};
+  }
   void rebuild(int t = 0, int T = 1);
   template <int N, bool Verlet>
   GRANMIX_KERNEL int integrate(std::size_t a, std::size_t e, std::int64_t st);
@@ -268,18 +274,19 @@ void Simulation::Impl::ensure_touch_capacity(std::size_t at_least) {
 
 // Thread t of T (all T call it; T = 1 outside the step loop's region). Each thread checks and
 // wraps its own particle range, thread 0 sorts by cell, the threads permute every per-grain array
-// for their own destination range and build the pair list for their own cell columns, and thread
-// 0 joins the parts. The list and the new order are those of a serial rebuild for any T.
-// Permuting by destination range (not array by array, as before) leaves each thread's range of
-// every array in its own cache for the steps that follow; measured on the sheared state at
-// dt = "auto" with 2 threads, the array-per-thread split made a rebuild 2× slower than serial.
+// for their own destination range and build the pair list for their own cell columns; each keeps
+// its part (forces tests it in place). The parts in order and the new order are those of a serial
+// rebuild for any T. Working by range keeps each thread's share of the arrays and of the list in
+// its own cache; thread 0 merging the parts made thread 1's next pair search 3× slower (measured,
+// sheared state at dt = "auto", 2 threads).
 void Simulation::Impl::rebuild(int t, int T) {
   const auto sync = [&] {
     if (T > 1) barrier.wait();
   };
   double tstart = 0;
   if (t == 0) tstart = omp_get_wtime();
-  const std::size_t a = n * t / T, e = n * (t + 1) / T;
+  const auto range = particle_range(t, T);
+  const std::size_t a = range.first, e = range.second;  // (plain names: the permute lambda uses them)
   std::int64_t bad = -1;
   for (std::size_t i = a; i < e; ++i) {
     if (!std::isfinite(x[i]) || !std::isfinite(y[i]) || !std::isfinite(vx[i]) || !std::isfinite(vy[i])) {
@@ -518,9 +525,6 @@ void Simulation::Impl::forces(int t, int T) {
   }
   tb.worst = -1;
   const bool clip = p.contact.clip_attractive;
-  const std::int32_t lo = static_cast<std::int32_t>(n * t / T), hi = static_cast<std::int32_t>(n * (t + 1) / T);
-  std::int32_t* __restrict FOREIGN = tb.foreign.data();
-  std::size_t nf = 0;
   for (std::size_t q = 0; q < nt; ++q) {
     const std::int32_t k = IDX[q];
     const std::int32_t i = PI[k], j = PJ[k];
@@ -545,10 +549,21 @@ void Simulation::Impl::forces(int t, int T) {
     tb.j[q] = j;
     tb.fx[q] = fn * nx;
     tb.fy[q] = fn * ny;
-    FOREIGN[nf] = static_cast<std::int32_t>(q);
-    nf += (i < lo) | (i >= hi) | (j < lo) | (j >= hi);
   }
   tb.n = nt;
+  // The pairs other threads' scatters need (none with one thread: its range is every grain).
+  const auto range = particle_range(t, T);
+  const auto lo = static_cast<std::int32_t>(range.first), hi = static_cast<std::int32_t>(range.second);
+  std::size_t nf = 0;
+  if (T > 1) {
+    const std::int32_t* __restrict TI = tb.i.data();
+    const std::int32_t* __restrict TJ = tb.j.data();
+    std::int32_t* __restrict FOREIGN = tb.foreign.data();
+    for (std::size_t q = 0; q < nt; ++q) {
+      FOREIGN[nf] = static_cast<std::int32_t>(q);
+      nf += (TI[q] < lo) | (TI[q] >= hi) | (TJ[q] < lo) | (TJ[q] >= hi);
+    }
+  }
   tb.n_foreign = nf;
   tb.lo = lo;
   tb.hi = hi;
@@ -589,7 +604,8 @@ void Simulation::advance(std::int64_t steps) {
   {
     const int t = omp_get_thread_num();
     const int T = omp_get_num_threads();
-    const std::size_t a = S.n * t / T, e = S.n * (t + 1) / T;
+    const auto range = S.particle_range(t, T);
+    const std::size_t a = range.first, e = range.second;
 #pragma omp single
     {
       S.barrier.reset(T);
@@ -899,10 +915,9 @@ void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
   std::copy(fx.begin(), fx.end(), t0.fx.begin());
   std::copy(fy.begin(), fy.end(), t0.fy.begin());
   t0.n = nt;
-  // Computed by no thread: no local range, every pair foreign (each scatter reads all of them).
-  t0.lo = t0.hi = 0;
-  for (std::size_t q = 0; q < nt; ++q) t0.foreign[q] = static_cast<std::int32_t>(q);
-  t0.n_foreign = nt;
+  // Computed by no thread: its range is all grains, so every scatter reads all of its pairs.
+  t0.lo = 0;
+  t0.hi = static_cast<std::int32_t>(n);
 }
 
 }  // namespace granmix
