@@ -109,5 +109,5 @@ TEST_CASE("a residual equal to the failed-run penalty is not taken for a failed 
   INFO(fit.message);
   CHECK(fit.message.find("could not be evaluated") == std::string::npos);
   REQUIRE(fit.values.size() == 1);
-  CHECK(fit.values[0] == Approx(1.0).epsilon(1e-4));
+  CHECK(fit.values[0] == Approx(1.0).epsilon(1e-4));  // 10× the fit's xtol (1e-5 in log p)
 }

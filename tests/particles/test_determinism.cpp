@@ -94,6 +94,7 @@ TEST_CASE("a team size that changes between advance calls keeps the trajectory",
   one.advance(3000);
   p.threads = 2;
   Simulation mixed(p);
+  const int levels = omp_get_max_active_levels();
   omp_set_max_active_levels(1);
   for (int round = 0; round < 3; ++round) {
     mixed.advance(500);  // 2 threads
@@ -103,6 +104,7 @@ TEST_CASE("a team size that changes between advance calls keeps the trajectory",
       mixed.advance(500);  // nested: 1 thread
     }
   }
+  omp_set_max_active_levels(levels);
   CHECK(mixed.step() == 3000);
   CHECK(same_state(one.configuration(), mixed.configuration()));
 }
@@ -111,7 +113,7 @@ TEST_CASE("checkpoint save/load continues the trajectory bit for bit", "[checkpo
   DemParams p = dense_params();
   p.threads = 2;
   Simulation a(p);
-  a.advance(1501);  // odd: the uniform kicks' cached second Philox word must be rebuilt on load
+  a.advance(1501);  // not a multiple of 4: the resumed run must keep the kick-every-4th-step phase
   std::stringstream ck;
   a.save_checkpoint(ck, 77);
   a.advance(1500);

@@ -71,6 +71,8 @@ TEST_CASE("philox_block equals Philox2x32::generate in every variant", "[rng]") 
           CHECK(w1[n] == 0xAAAAAAAAu);
         }
   }
-  CHECK(variants >= 1);
-  CHECK(philox_block_named(philox_block_variant()) != nullptr);
+#if defined(__x86_64__)
+  CHECK(variants >= 2);  // the scalar reference and at least SSE2, which every x86-64 runs
+#endif
+  CHECK(philox_block_named(philox_block_variant()) != nullptr);  // the one in use was compared
 }
