@@ -101,7 +101,8 @@ int run_bench_command(const BenchOptions& opt) {
                      {"time_split_s", {{"neighbour", m.neighbour_s}, {"forces", m.forces_s},
                                        {"integrate", m.integrate_s}, {"output", 0.0}}},
                      {"rebuilds_per_1000_steps", m.rebuilds_per_1000_steps},
-                     {"bytes_per_particle", m.bytes_per_particle}});
+                     {"bytes_per_particle", m.bytes_per_particle},
+                     {"grain_share_per_thread", m.grain_share}});
     } else {
       std::printf("threads %d: %.3e particle-steps/s (median of %zu; min %.3e, max %.3e), %.2f ns per particle-step\n",
                   m.threads, m.particle_steps_per_s, runs.size(), runs.front().particle_steps_per_s,
@@ -112,6 +113,12 @@ int run_bench_command(const BenchOptions& opt) {
                   100 * m.neighbour_s / total, 100 * m.forces_s / total, 100 * m.integrate_s / total);
       std::printf("  neighbour rebuilds per 1000 steps: %.1f; memory: %.0f bytes per particle\n",
                   m.rebuilds_per_1000_steps, m.bytes_per_particle);
+      if (m.grain_share.size() > 1) {  // the load balance's split: unequal when a core is slower
+        std::printf("  grains per thread (load balance):");
+        for (std::size_t u = 0; u < m.grain_share.size(); ++u)
+          std::printf("%s %.1f %%", u ? " /" : "", 100 * m.grain_share[u]);
+        std::printf("\n");
+      }
     }
   }
   if (opt.json) std::printf("%s\n", out.dump(2).c_str());

@@ -96,9 +96,7 @@ void NeighbourList::prepare_sorted(std::size_t n, int parts) {
   parts_ = parts;
 }
 
-void NeighbourList::build_part(int part, int parts, const double* x, const double* y, const double* radius) {
-  // Part p takes the cell columns [nx p/P, nx (p+1)/P): the parts in order are the serial list.
-  const int cx0 = nx_ * part / parts, cx1 = nx_ * (part + 1) / parts;
+void NeighbourList::build_part(int part, int cx0, int cx1, const double* x, const double* y, const double* radius) {
   PairList& out = part == 0 ? pairs : part_[static_cast<std::size_t>(part)];
   out.n = 0;
   append_pairs(cx0, cx1, x, y, radius, out);

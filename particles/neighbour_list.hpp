@@ -35,13 +35,17 @@ class NeighbourList {
   // Builds the half list from positions in [0, Lx) × [0, Ly] and radii.
   void build(const double* x, const double* y, const double* radius, std::size_t n);
   // The same for particles already permuted into the order of the last cell_order call (same
-  // positions, no second sort), split over threads: prepare_sorted once, then build_part(p, P)
-  // for p = 0 … P−1 (concurrently: part p writes only its own buffers). The parts in order are
-  // build's list, pair for pair, for any P; the thread that built a part can use it in place
-  // (part(p)), or merge_parts() joins them into one (part(0)).
+  // positions, no second sort), split over threads: prepare_sorted once, then build_part(p, …)
+  // for p = 0 … P−1 (concurrently: part p writes only its own buffers), part p taking the cell
+  // columns [cx0, cx1) with the parts' columns consecutive from 0 to columns(). The parts in
+  // order are build's list, pair for pair, for any P and any such split; the thread that built a
+  // part can use it in place (part(p)), or merge_parts() joins them into one (part(0)).
   void prepare_sorted(std::size_t n, int parts);
-  void build_part(int part, int parts, const double* x, const double* y, const double* radius);
+  void build_part(int part, int cx0, int cx1, const double* x, const double* y, const double* radius);
   void merge_parts();
+  int columns() const { return nx_; }
+  // After cell_order and the permutation: the grains of columns [0, cx) are slots [0, first_in_column(cx)).
+  std::int32_t first_in_column(int cx) const { return cell_start_[static_cast<std::size_t>(cx) * ny_]; }
 
   int parts() const { return parts_; }
   const PairList& part(int p) const { return p == 0 ? pairs : part_[static_cast<std::size_t>(p)]; }

@@ -25,6 +25,10 @@
 #include "particles/philox_block.hpp"
 #include "particles/spin_barrier.hpp"
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <x86intrin.h>
+#endif
+
 // Function multiversioning for the portable build: the hot kernels get an AVX2 clone chosen at load
 // time (ifunc) on CPUs that have it, and the SSE2 "default" clone elsewhere. The AVX2 target does
 // not enable FMA, so no multiply-add is contracted in either clone: both execute the same IEEE
@@ -42,6 +46,16 @@ namespace granmix {
 namespace {
 constexpr int kFlagStride = 16;  // ints between per-thread flags (one cache line each)
 enum Noise { kNoNoise = 0, kUniform = 1, kGaussian = 2 };
+
+// A cheap clock for the load balance (only ratios between threads are used): the TSC, constant
+// rate on current x86-64, ≈ 10 ns a read against ≈ 25 ns for omp_get_wtime.
+inline std::uint64_t ticks() {
+#if defined(__x86_64__) && defined(__GNUC__)
+  return __rdtsc();
+#else
+  return static_cast<std::uint64_t>(omp_get_wtime() * 1e9);
+#endif
+}
 }  // namespace
 
 struct Simulation::Impl {
@@ -86,6 +100,19 @@ struct Simulation::Impl {
     }
   };
   std::vector<Touch> touch;
+  // Load balance. The threads' particle ranges are the grains of consecutive runs of cell columns
+  // (column_split, T + 1 column boundaries; split, the matching grain boundaries), chosen at each
+  // rebuild from each thread's busy time since the last one (see balance). No result depends on
+  // the split (the list parts in order are the serial list, the sums run in global pair order),
+  // so the threads' speeds, which differ by 1.1–1.5× on the project's VMs and change from run to
+  // run, decide only the speed. An empty split means equal shares of the grains.
+  std::vector<std::size_t> split;
+  std::vector<int> column_split;
+  struct alignas(64) Busy {
+    std::uint64_t ticks = 0;
+  };
+  std::vector<Busy> busy;
+  std::vector<double> fixed_speed;  // set_thread_speeds: used instead of the measured speeds
   std::vector<int> flags;
   SpinBarrier barrier;
   std::vector<std::int32_t> order;
@@ -100,10 +127,13 @@ struct Simulation::Impl {
   void ensure_touch_capacity(std::size_t at_least = 0);
   // Thread t's particle range [first, second) out of T: integration, scatter and rebuild share it.
   std::pair<std::size_t, std::size_t> particle_range(int t, int T) const {
+    if (split.size() == static_cast<std::size_t>(T) + 1)
+      return {split[static_cast<std::size_t>(t)], split[static_cast<std::size_t>(t) + 1]};
     return {n * static_cast<std::size_t>(t) / static_cast<std::size_t>(T),
             n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(T)};
   }
   void rebuild(int t = 0, int T = 1);
+  void balance(int T);
   template <int N, bool Verlet>
   GRANMIX_KERNEL int integrate(std::size_t a, std::size_t e, std::int64_t st);
   template <bool Verlet>
@@ -207,6 +237,7 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
   flags.assign(static_cast<std::size_t>(nthreads) * kFlagStride, 0);
   touch.resize(nthreads);
   not_finite.assign(static_cast<std::size_t>(nthreads), -1);
+  busy.assign(static_cast<std::size_t>(nthreads), Busy{});
   nl.pairs.reserve(4 * n);
   rebuild();
   if (!error.empty()) throw NumericalError(error);
@@ -285,10 +316,9 @@ void Simulation::Impl::rebuild(int t, int T) {
   };
   double tstart = 0;
   if (t == 0) tstart = omp_get_wtime();
-  const auto range = particle_range(t, T);
-  const std::size_t a = range.first, e = range.second;  // (plain names: the permute lambda uses them)
+  const auto old_range = particle_range(t, T);
   std::int64_t bad = -1;
-  for (std::size_t i = a; i < e; ++i) {
+  for (std::size_t i = old_range.first; i < old_range.second; ++i) {
     if (!std::isfinite(x[i]) || !std::isfinite(y[i]) || !std::isfinite(vx[i]) || !std::isfinite(vy[i])) {
       bad = static_cast<std::int64_t>(i);
       break;
@@ -305,6 +335,7 @@ void Simulation::Impl::rebuild(int t, int T) {
                          "position or velocity is not finite");
     if (error.empty()) {
       nl.cell_order(x.data(), y.data(), n, order);
+      balance(T);
       nl.prepare_sorted(n, T);
       scratch_d.resize(n);
       scratch_i.resize(n);
@@ -314,6 +345,9 @@ void Simulation::Impl::rebuild(int t, int T) {
   }
   sync();
   if (!error.empty()) return;
+  const std::uint64_t work0 = ticks();
+  const auto range = particle_range(t, T);  // the new split
+  const std::size_t a = range.first, e = range.second;  // (plain names: the permute lambda uses them)
   // Array by array: gather this range into the shared scratch, wait until every thread has read
   // the array, copy the range back. The next array's gather writes only this thread's range of
   // the scratch, so one barrier per array suffices.
@@ -331,7 +365,9 @@ void Simulation::Impl::rebuild(int t, int T) {
   permute(id, scratch_i, nullptr);
   permute(sp, scratch_i, nullptr);
   sync();
-  nl.build_part(t, T, x.data(), y.data(), r.data());  // x, y were just put in cell order
+  nl.build_part(t, column_split[static_cast<std::size_t>(t)], column_split[static_cast<std::size_t>(t) + 1],
+                x.data(), y.data(), r.data());  // x, y were just put in cell order
+  busy[static_cast<std::size_t>(t)].ticks += ticks() - work0;
   sync();
   if (t == 0) {  // each thread keeps its part: merging meant pulling part t into thread 0's cache
     ensure_touch_capacity();
@@ -339,6 +375,53 @@ void Simulation::Impl::rebuild(int t, int T) {
     tm.neighbour_s += omp_get_wtime() - tstart;
   }
   sync();
+}
+
+// Thread 0, after cell_order: the new split. Thread u's speed is the grains it handled per tick of
+// busy time (scatter, integration, its share of the rebuild and the forces, barrier waits left
+// out); the new shares are proportional to the speeds, moved halfway from the old shares (a
+// measurement spoiled by a preempted thread shifts the split by half at most) and kept within
+// [1/2, 3/2] of equal. Boundaries fall between cell columns, ≈ Ly/D grains apart.
+void Simulation::Impl::balance(int T) {
+  const std::size_t Tz = static_cast<std::size_t>(T);
+  std::vector<double> share(Tz, 1.0 / T);
+  if (split.size() == Tz + 1) {
+    const bool fixed = fixed_speed.size() >= Tz;
+    std::vector<double> speed(Tz);
+    double total = 0;
+    bool measured = true;  // every thread had grains and time (else: equal shares)
+    for (std::size_t u = 0; u < Tz; ++u) {
+      const double grains = static_cast<double>(split[u + 1] - split[u]);
+      const double spent = static_cast<double>(busy[u].ticks);
+      measured = measured && (fixed || (grains > 0 && spent > 0));
+      speed[u] = fixed ? fixed_speed[u] : spent > 0 ? grains / spent : 0.0;
+      total += speed[u];
+    }
+    if (measured && total > 0) {
+      double sum = 0;
+      for (std::size_t u = 0; u < Tz; ++u) {
+        const double old_share = static_cast<double>(split[u + 1] - split[u]) / static_cast<double>(n);
+        share[u] = std::clamp(0.5 * old_share + 0.5 * speed[u] / total, 0.5 / T, 1.5 / T);
+        sum += share[u];
+      }
+      for (double& w : share) w /= sum;
+    }
+  }
+  for (auto& bz : busy) bz.ticks = 0;
+  const int nx = nl.columns();
+  column_split.assign(Tz + 1, 0);
+  column_split[Tz] = nx;
+  double cumulative = 0;
+  for (std::size_t u = 1; u < Tz; ++u) {
+    cumulative += share[u - 1];
+    const double target = cumulative * static_cast<double>(n);
+    int cx = column_split[u - 1];
+    while (cx < nx && nl.first_in_column(cx) < target) ++cx;
+    if (cx > column_split[u - 1] && target - nl.first_in_column(cx - 1) < nl.first_in_column(cx) - target) --cx;
+    column_split[u] = cx;
+  }
+  split.assign(Tz + 1, 0);
+  for (std::size_t u = 0; u <= Tz; ++u) split[u] = static_cast<std::size_t>(nl.first_in_column(column_split[u]));
 }
 
 // Uniform kicks (the default): one Philox2x32-10 call per grain every fourth step (counter =
@@ -604,12 +687,12 @@ void Simulation::advance(std::int64_t steps) {
   {
     const int t = omp_get_thread_num();
     const int T = omp_get_num_threads();
-    const auto range = S.particle_range(t, T);
-    const std::size_t a = range.first, e = range.second;
+    std::uint64_t& busy = S.busy[static_cast<std::size_t>(t)].ticks;
 #pragma omp single
     {
       S.barrier.reset(T);
       if (S.nl.parts() > 1 && S.nl.parts() != T) S.nl.merge_parts();  // built by another team size
+      if (S.split.size() != static_cast<std::size_t>(T) + 1) S.split.clear();
       if (T != S.active_threads) {  // fewer threads than asked (thread limit): larger chunks
         S.active_threads = T;
         S.ensure_touch_capacity();
@@ -619,9 +702,12 @@ void Simulation::advance(std::int64_t steps) {
     for (std::int64_t k = 0; k < steps; ++k) {
       const std::int64_t st = step0 + k;
       if (t == 0) t_mark = omp_get_wtime();
+      const auto range = S.particle_range(t, T);  // the split changes at rebuilds
+      std::uint64_t work0 = ticks();
       // Kicks of every buffer (a previous call may have used more threads than this region got).
-      S.scatter(a, e, S.dt, S.nthreads, true);
-      S.flags[t * kFlagStride] = S.integrate_dispatch(a, e, st);
+      S.scatter(range.first, range.second, S.dt, S.nthreads, true);
+      S.flags[t * kFlagStride] = S.integrate_dispatch(range.first, range.second, st);
+      busy += ticks() - work0;
       S.barrier.wait();
       if (t == 0) {
         const double now = omp_get_wtime();
@@ -636,7 +722,9 @@ void Simulation::advance(std::int64_t steps) {
         if (!S.error.empty()) break;
         if (t == 0) t_mark = omp_get_wtime();
       }
+      work0 = ticks();
       S.forces(t, T);
+      busy += ticks() - work0;
       if (t == 0)
         for (int u = T; u < S.nthreads; ++u) S.touch[u].clear();  // consumed above; not refilled here
       S.barrier.wait();
@@ -663,7 +751,21 @@ std::int64_t Simulation::step() const { return impl_->step; }
 double Simulation::dt() const { return impl_->dt; }
 std::size_t Simulation::size() const { return impl_->n; }
 int Simulation::threads() const { return impl_->nthreads; }
-Simulation::Timings Simulation::timings() const { return impl_->tm; }
+void Simulation::set_thread_speeds(std::vector<double> speeds) {
+  for (double v : speeds)
+    if (!(v > 0) || !std::isfinite(v)) throw std::invalid_argument("set_thread_speeds: speeds must be finite and > 0");
+  impl_->fixed_speed = std::move(speeds);
+}
+
+Simulation::Timings Simulation::timings() const {
+  Timings out = impl_->tm;
+  const int T = impl_->split.empty() ? 1 : static_cast<int>(impl_->split.size()) - 1;
+  for (int t = 0; t < T; ++t) {
+    const auto range = impl_->particle_range(t, T);
+    out.grain_share.push_back(static_cast<double>(range.second - range.first) / static_cast<double>(impl_->n));
+  }
+  return out;
+}
 
 Configuration Simulation::configuration() const {
   const Impl& S = *impl_;
@@ -893,6 +995,7 @@ void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
   for (std::size_t k = 0; k < n; ++k) dmax = std::max(dmax, 2 * S.r[k]);
   S.skin = resolved_skin(S.p) * dmax;
   S.nl.configure(S.Lx, S.Ly, dmax, S.skin);
+  S.split.clear();  // the grain count may differ
   S.setup_coefficients();
   S.ky.assign(n, 0.0);
   S.nl.build(S.xref.data(), S.yref.data(), S.r.data(), n);

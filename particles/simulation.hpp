@@ -62,8 +62,15 @@ class Simulation {
   struct Timings {
     double neighbour_s = 0, forces_s = 0, integrate_s = 0;
     std::int64_t rebuilds = 0;
+    // Share of the grains each thread handles now (set by the load balance at each rebuild;
+    // equal shares before the first rebuild on a team).
+    std::vector<double> grain_share;
   };
   Timings timings() const;
+  // The load balance gives each thread a share of the grains in proportion to its measured speed.
+  // With relative speeds given here (one per thread, > 0) it uses them instead; empty: measure
+  // again. For tests (any split gives the same trajectory) and for studies of the balance.
+  void set_thread_speeds(std::vector<double> speeds);
   std::size_t memory_bytes() const;
   int threads() const;
 

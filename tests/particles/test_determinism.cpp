@@ -109,6 +109,52 @@ TEST_CASE("a team size that changes between advance calls keeps the trajectory",
   CHECK(same_state(one.configuration(), mixed.configuration()));
 }
 
+// The load balance moves grains to the faster thread; any split must keep the trajectory. Fixed
+// speeds make the split reproducible: 1 : 3 asks for shares 1/4 : 3/4 (the clamp's edge). Each
+// rebuild moves the share halfway to that and rounds to a cell boundary, so it settles within
+// about a column (≈ 16 of the strip's ≈ 480 grains, 3.4 %) of it; the margin allows 1.5 columns.
+// 4 : 1 : 4 asks for ≈ 0.16 for the middle thread (equal would be 1/3).
+TEST_CASE("the load balance follows the thread speeds and no split changes the trajectory", "[determinism]") {
+  DemParams p = dense_params();
+  p.threads = 1;
+  Simulation one(p);
+  one.advance(3000);
+  const Configuration want = one.configuration();
+  SECTION("2 threads, speeds 1 : 3") {
+    p.threads = 2;
+    Simulation two(p);
+    two.set_thread_speeds({1.0, 3.0});
+    two.advance(3000);
+    const auto share = two.timings().grain_share;
+    REQUIRE(share.size() == 2);
+    CHECK(share[0] == Approx(0.25).margin(0.05));
+    CHECK(share[0] + share[1] == Approx(1.0));
+    CHECK(same_state(want, two.configuration()));
+  }
+  SECTION("3 threads, speeds 4 : 1 : 4") {
+    p.threads = 3;
+    Simulation three(p);
+    three.set_thread_speeds({4.0, 1.0, 4.0});
+    three.advance(3000);
+    const auto share = three.timings().grain_share;
+    REQUIRE(share.size() == 3);
+    CHECK(share[1] < 0.16 + 0.05);
+    CHECK(share[0] > 0.42 - 0.05);
+    CHECK(same_state(want, three.configuration()));
+  }
+  SECTION("measured speeds stay within the clamp") {
+    p.threads = 2;
+    Simulation two(p);
+    two.advance(3000);
+    const auto share = two.timings().grain_share;
+    REQUIRE(share.size() == 2);
+    CHECK(share[0] >= 0.25 - 0.05);
+    CHECK(share[0] <= 0.75 + 0.05);
+    CHECK(same_state(want, two.configuration()));
+  }
+  CHECK_THROWS_AS(one.set_thread_speeds({1.0, 0.0}), std::invalid_argument);
+}
+
 TEST_CASE("checkpoint save/load continues the trajectory bit for bit", "[checkpoint]") {
   DemParams p = dense_params();
   p.threads = 2;
