@@ -1,15 +1,16 @@
-// Marker ODEs of the kinematic model (paper Eq. 1) integrated with SUNDIALS CVODE (BDF + Newton +
-// band(1,1) analytic Jacobian, or Adams + fixed point) and with GSL odeiv2 as a cross-check.
+// Marker ODEs of the kinematic model (paper Eq. 1) integrated with SUNDIALS CVODE (BDF + Newton with
+// the analytic Jacobian and a block-diagonal 2×2 solve, or Adams + fixed point) and with GSL odeiv2 as a cross-check.
 // State layout y = [X0, Y0, X1, Y1, …]; f_2i = Δv(t) tanh(Y_i/δ), f_2i+1 = c sin(k X_i).
 #include "interface/cvode_advector.hpp"
 
 #include <cmath>
 #include <cstdlib>
+#include <vector>
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_band.h>
+#include <sundials/sundials_linearsolver.h>
 #include <sunmatrix/sunmatrix_band.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
@@ -82,6 +83,70 @@ struct NonlinSolDeleter {
 struct CvodeDeleter {
   void operator()(void* mem) const { CVodeFree(&mem); }
 };
+
+// The Newton matrix M = I − γJ of the marker ODEs is block diagonal: marker i's (X_i, Y_i) couple
+// only to each other (∂f_X/∂Y and ∂f_Y/∂X, see jac). CVODE still assembles M in the band(1,1)
+// matrix; this solver inverts its 2×2 diagonal blocks in closed form instead of the band LU with
+// pivoting (SUNLinSol_Band), which took ≈ 30 % of a model run (perf, the Fig. 1a model).
+struct BlockDiagonal2 {
+  std::vector<double> inv;  // per block: (M⁻¹)00, 01, 10, 11
+};
+BlockDiagonal2* block_content(SUNLinearSolver S) { return static_cast<BlockDiagonal2*>(S->content); }
+SUNLinearSolver_Type block_type(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
+int block_setup(SUNLinearSolver S, SUNMatrix A) {
+  const sunindextype n = SUNBandMatrix_Columns(A);
+  if (n % 2 != 0 || SUNBandMatrix_LowerBandwidth(A) < 1 || SUNBandMatrix_UpperBandwidth(A) < 1)
+    return SUNLS_ILL_INPUT;
+  BlockDiagonal2& c = *block_content(S);
+  c.inv.resize(static_cast<std::size_t>(2 * n));
+  for (sunindextype b = 0; 2 * b < n; ++b) {
+    const sunindextype r = 2 * b;
+    // A coupling between blocks would make this solve wrong: refuse it (never set by jac).
+    if (r + 2 < n && (SM_ELEMENT_B(A, r + 1, r + 2) != 0.0 || SM_ELEMENT_B(A, r + 2, r + 1) != 0.0))
+      return SUNLS_PACKAGE_FAIL_UNREC;
+    const double m00 = SM_ELEMENT_B(A, r, r), m01 = SM_ELEMENT_B(A, r, r + 1);
+    const double m10 = SM_ELEMENT_B(A, r + 1, r), m11 = SM_ELEMENT_B(A, r + 1, r + 1);
+    const double det = m00 * m11 - m01 * m10;
+    if (!(det != 0.0) || !std::isfinite(det)) return SUNLS_LUFACT_FAIL;  // recoverable: CVODE retries
+    double* q = c.inv.data() + 4 * b;
+    q[0] = m11 / det;
+    q[1] = -m01 / det;
+    q[2] = -m10 / det;
+    q[3] = m00 / det;
+  }
+  return SUNLS_SUCCESS;
+}
+int block_solve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, realtype) {
+  const BlockDiagonal2& c = *block_content(S);
+  const double* bb = N_VGetArrayPointer(b);
+  double* xx = N_VGetArrayPointer(x);
+  const std::size_t n = static_cast<std::size_t>(N_VGetLength(b));
+  if (c.inv.size() != 2 * n) return SUNLS_MEM_FAIL;  // solve before setup
+  for (std::size_t k = 0; k < n; k += 2) {
+    const double* q = c.inv.data() + 2 * k;
+    const double b0 = bb[k], b1 = bb[k + 1];  // (x may alias b)
+    xx[k] = q[0] * b0 + q[1] * b1;
+    xx[k + 1] = q[2] * b0 + q[3] * b1;
+  }
+  return SUNLS_SUCCESS;
+}
+int block_free(SUNLinearSolver S) {
+  if (!S) return SUNLS_SUCCESS;
+  delete block_content(S);
+  S->content = nullptr;
+  SUNLinSolFreeEmpty(S);
+  return SUNLS_SUCCESS;
+}
+SUNLinearSolver block_diagonal_solver(SUNContext ctx) {
+  SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
+  if (!S) return nullptr;
+  S->ops->gettype = block_type;
+  S->ops->setup = block_setup;
+  S->ops->solve = block_solve;
+  S->ops->free = block_free;
+  S->content = new BlockDiagonal2;
+  return S;
+}
 }  // namespace
 
 struct CvodeAdvector::Impl {
@@ -206,7 +271,7 @@ void CvodeAdvector::reset(double t0, const std::vector<double>& y) {
     im->check(CVodeSetMaxStep(mem, options_.max_step), "CVodeSetMaxStep");
   if (method_ == Method::bdf) {
     im->A.reset(Impl::created(SUNBandMatrix(n, 1, 1, ctx), "SUNBandMatrix"));
-    im->LS.reset(Impl::created(SUNLinSol_Band(im->y.get(), im->A.get(), ctx), "SUNLinSol_Band"));
+    im->LS.reset(Impl::created(block_diagonal_solver(ctx), "block_diagonal_solver"));
     im->check(CVodeSetLinearSolver(mem, im->LS.get(), im->A.get()), "CVodeSetLinearSolver");
     im->check(CVodeSetJacFn(mem, &Impl::jac), "CVodeSetJacFn");
   } else {

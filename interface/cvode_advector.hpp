@@ -49,7 +49,8 @@ std::unique_ptr<MarkerIntegrator> make_integrator(const std::string& method,
                                                   const IntegratorOptions& options);
 const std::vector<std::string>& integrator_methods();
 
-// CVODE with BDF + Newton + band(1,1) analytic Jacobian, or Adams + fixed-point iteration.
+// CVODE with BDF + Newton (analytic Jacobian; the Newton matrix's 2×2 marker blocks inverted in
+// closed form), or Adams + fixed-point iteration.
 class CvodeAdvector final : public MarkerIntegrator {
  public:
   enum class Method { bdf, adams };
