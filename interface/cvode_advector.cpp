@@ -137,6 +137,30 @@ int block_free(SUNLinearSolver S) {
   SUNLinSolFreeEmpty(S);
   return SUNLS_SUCCESS;
 }
+// CVODE's weighted RMS norm (error test, Newton convergence): Debian's build sums one product at a
+// time, each add waiting for the last; it took 29 % of the Fig. 1a model run after the block
+// solve. Four partial sums break that chain. (Summed in another order, so the norms differ from
+// the library's in the last bits.) Set on the state vector before CVodeInit: clones copy the ops.
+realtype wsqrsum(N_Vector x, N_Vector w) {
+  const double* a = N_VGetArrayPointer(x);
+  const double* b = N_VGetArrayPointer(w);
+  const std::size_t n = static_cast<std::size_t>(N_VGetLength(x));
+  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    const double p0 = a[i] * b[i], p1 = a[i + 1] * b[i + 1], p2 = a[i + 2] * b[i + 2], p3 = a[i + 3] * b[i + 3];
+    s0 += p0 * p0;
+    s1 += p1 * p1;
+    s2 += p2 * p2;
+    s3 += p3 * p3;
+  }
+  for (; i < n; ++i) s0 += (a[i] * b[i]) * (a[i] * b[i]);
+  return (s0 + s1) + (s2 + s3);
+}
+realtype wrmsnorm(N_Vector x, N_Vector w) {
+  return std::sqrt(wsqrsum(x, w) / static_cast<double>(N_VGetLength(x)));
+}
+
 SUNLinearSolver block_diagonal_solver(SUNContext ctx) {
   SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
   if (!S) return nullptr;
@@ -258,6 +282,8 @@ void CvodeAdvector::reset(double t0, const std::vector<double>& y) {
   im->ctx.reset(ctx);
   const auto n = static_cast<sunindextype>(y.size());
   im->y.reset(Impl::created(N_VNew_Serial(n, ctx), "N_VNew_Serial"));
+  im->y->ops->nvwsqrsumlocal = wsqrsum;
+  im->y->ops->nvwrmsnorm = wrmsnorm;
   std::copy(y.begin(), y.end(), N_VGetArrayPointer(im->y.get()));
   im->mem.reset(Impl::created(CVodeCreate(method_ == Method::bdf ? CV_BDF : CV_ADAMS, ctx),
                               "CVodeCreate"));
