@@ -1,10 +1,12 @@
 // Marker ODEs of the kinematic model (paper Eq. 1) integrated with SUNDIALS CVODE (BDF + Newton with
-// the analytic Jacobian and a block-diagonal 2×2 solve, or Adams + fixed point) and with GSL odeiv2 as a cross-check.
+// the analytic Jacobian and a block-diagonal 2×2 solve, or Adams + fixed point) and with GSL odeiv2
+// as a cross-check.
 // State layout y = [X0, Y0, X1, Y1, …]; f_2i = Δv(t) tanh(Y_i/δ), f_2i+1 = c sin(k X_i).
 #include "interface/cvode_advector.hpp"
 
 #include <cmath>
 #include <cstdlib>
+#include <memory>
 #include <vector>
 
 #include <cvode/cvode.h>
@@ -162,13 +164,14 @@ realtype wrmsnorm(N_Vector x, N_Vector w) {
 }
 
 SUNLinearSolver block_diagonal_solver(SUNContext ctx) {
+  auto content = std::make_unique<BlockDiagonal2>();  // first, so a failed allocation leaks nothing
   SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
   if (!S) return nullptr;
   S->ops->gettype = block_type;
   S->ops->setup = block_setup;
   S->ops->solve = block_solve;
   S->ops->free = block_free;
-  S->content = new BlockDiagonal2;
+  S->content = content.release();
   return S;
 }
 }  // namespace
