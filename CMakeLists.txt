@@ -32,12 +32,8 @@ if(GRANMIX_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# The git commit goes into summary.json so every report says which code made it.
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE GRANMIX_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT GRANMIX_GIT_COMMIT)
-  set(GRANMIX_GIT_COMMIT "unknown")
-endif()
+# The git commit goes into summary.json so every report says which code made it: written at every
+# build by cases/CMakeLists.txt (cmake/GitCommit.cmake).
 
 foreach(module particles continuum interface analysis cases)
   add_subdirectory(${module})
