@@ -34,8 +34,8 @@
 // particles module is compiled with -ffp-contract=off (particles/CMakeLists.txt; GCC's avx512f
 // target would otherwise fuse multiply-adds), so every clone, and a -march=native build, executes
 // the same IEEE double operations in the same order and gives bit-identical results (the same
-// trajectory on any x86-64, any thread count). The AVX-512 clone: caged bench 2.10 → 2.49·10⁸ on 1 thread, 2.96 → 3.39·10⁸ on 2
-// (interleaved, 6 rounds). Builds that already target AVX2 (-march=native) skip the clones.
+// trajectory on any x86-64, any thread count). The AVX-512 clone: caged bench 2.10 → 2.49·10⁸ on
+// 1 thread, 2.96 → 3.39·10⁸ on 2 (interleaved, 6 rounds). Builds that already target AVX2 (-march=native) skip the clones.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__AVX2__) && \
     !defined(GRANMIX_NO_CLONES)
 #define GRANMIX_KERNEL __attribute__((target_clones("avx512f", "avx2", "default")))
@@ -50,8 +50,10 @@ constexpr int kFlagStride = 16;  // ints between per-thread flags (one cache lin
 enum Noise { kNoNoise = 0, kUniform = 1, kGaussian = 2 };
 
 // A cheap clock for the load balance (only ratios between threads are used): the TSC, constant
-// rate on current x86-64, ≈ 10 ns a read against ≈ 25 ns for omp_get_wtime.
-inline std::uint64_t ticks() {
+// rate on current x86-64, ≈ 10 ns a read against ≈ 25 ns for omp_get_wtime. Busy times matter
+// only to the balance between two threads or more, so a team of one reads no clock.
+inline std::uint64_t busy_clock(int T) {
+  if (T <= 1) return 0;
 #if defined(__x86_64__) && defined(__GNUC__)
   return __rdtsc();
 #else
@@ -347,7 +349,7 @@ void Simulation::Impl::rebuild(int t, int T) {
   }
   sync();
   if (!error.empty()) return;
-  const std::uint64_t work0 = ticks();
+  const std::uint64_t work0 = busy_clock(T);
   const auto range = particle_range(t, T);  // the new split
   const std::size_t a = range.first, e = range.second;  // (plain names: the permute lambda uses them)
   // Array by array: gather this range into the shared scratch, wait until every thread has read
@@ -369,7 +371,7 @@ void Simulation::Impl::rebuild(int t, int T) {
   sync();
   nl.build_part(t, column_split[static_cast<std::size_t>(t)], column_split[static_cast<std::size_t>(t) + 1],
                 x.data(), y.data(), r.data());  // x, y were just put in cell order
-  busy[static_cast<std::size_t>(t)].ticks += ticks() - work0;
+  busy[static_cast<std::size_t>(t)].ticks += busy_clock(T) - work0;
   sync();
   if (t == 0) {  // each thread keeps its part: merging meant pulling part t into thread 0's cache
     ensure_touch_capacity();
@@ -705,11 +707,11 @@ void Simulation::advance(std::int64_t steps) {
       const std::int64_t st = step0 + k;
       if (t == 0) t_mark = omp_get_wtime();
       const auto range = S.particle_range(t, T);  // the split changes at rebuilds
-      std::uint64_t work0 = ticks();
+      std::uint64_t work0 = busy_clock(T);
       // Kicks of every buffer (a previous call may have used more threads than this region got).
       S.scatter(range.first, range.second, S.dt, S.nthreads, true);
       S.flags[t * kFlagStride] = S.integrate_dispatch(range.first, range.second, st);
-      busy += ticks() - work0;
+      busy += busy_clock(T) - work0;
       S.barrier.wait();
       if (t == 0) {
         const double now = omp_get_wtime();
@@ -724,9 +726,9 @@ void Simulation::advance(std::int64_t steps) {
         if (!S.error.empty()) break;
         if (t == 0) t_mark = omp_get_wtime();
       }
-      work0 = ticks();
+      work0 = busy_clock(T);
       S.forces(t, T);
-      busy += ticks() - work0;
+      busy += busy_clock(T) - work0;
       if (t == 0)
         for (int u = T; u < S.nthreads; ++u) S.touch[u].clear();  // consumed above; not refilled here
       S.barrier.wait();

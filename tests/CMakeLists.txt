@@ -28,16 +28,11 @@ granmix_test_folder(analysis LIBS granmix_analysis)
 granmix_test_folder(cases LIBS granmix_cases)
 
 # The portable build's DEM kernels have AVX-512 and AVX2 clones chosen from the CPU at load time.
-# An SSE2-only build of the same sources (GRANMIX_NO_CLONES; the same flags that keep them free of
-# FMA contraction) must give the same trajectory bit for bit as whichever clone this CPU runs.
-# Not with --native (no clones) nor the sanitizer build (it would only double that compile).
-if(NOT GRANMIX_NATIVE AND NOT GRANMIX_SANITIZE AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
-  file(GLOB particles_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/particles/*.cpp)
-  add_executable(dem_bench_sse2 ${PROJECT_SOURCE_DIR}/bench/dem_bench_main.cpp ${particles_sources})
-  target_include_directories(dem_bench_sse2 PRIVATE ${PROJECT_SOURCE_DIR})
-  target_compile_definitions(dem_bench_sse2 PRIVATE GRANMIX_NO_CLONES)
-  target_compile_options(dem_bench_sse2 PRIVATE -ffp-contract=off -fno-trapping-math)
-  target_link_libraries(dem_bench_sse2 PRIVATE OpenMP::OpenMP_CXX granmix_random123)
+# The SSE2-only twin of the particles library (particles/CMakeLists.txt) must give the same
+# trajectory bit for bit as whichever clone this CPU runs.
+if(TARGET granmix_particles_sse2)
+  add_executable(dem_bench_sse2 ${PROJECT_SOURCE_DIR}/bench/dem_bench_main.cpp)
+  target_link_libraries(dem_bench_sse2 PRIVATE granmix_particles_sse2)
   add_test(NAME "particles: an SSE2-only build and the multiversioned build give the same trajectory"
            COMMAND ${CMAKE_COMMAND} -DA=$<TARGET_FILE:dem_bench> -DB=$<TARGET_FILE:dem_bench_sse2>
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/same_state_hash.cmake)
