@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstring>
 #include <istream>
+#include <limits>
 #include <ostream>
 #include <sstream>
 #include <utility>
@@ -39,14 +40,15 @@
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__AVX2__) && \
     !defined(GRANMIX_NO_CLONES)
 #define GRANMIX_KERNEL __attribute__((target_clones("avx512f", "avx2", "default")))
+#define GRANMIX_X86_DISPATCH 1
 #else
 #define GRANMIX_KERNEL
+#define GRANMIX_X86_DISPATCH 0
 #endif
 
 namespace granmix {
 
 namespace {
-constexpr int kFlagStride = 16;  // ints between per-thread flags (one cache line each)
 enum Noise { kNoNoise = 0, kUniform = 1, kGaussian = 2 };
 
 // A cheap clock for the load balance (only ratios between threads are used): the TSC, constant
@@ -60,6 +62,53 @@ inline std::uint64_t busy_clock(int T) {
   return static_cast<std::uint64_t>(omp_get_wtime() * 1e9);
 #endif
 }
+
+// The distance test of the listed pairs [k0, k1) and the list of the touching ones, in increasing
+// order, into IDX (which has room for k1 − k0 + 8). The same IEEE operations in the same order as
+// the portable loop in forces, so the touching set is the same; with AVX-512 the eight pairs'
+// coordinates come by gathers and the touching indices by one compress (the portable loop's byte
+// per pair and scan took ≈ 18 instructions per pair in the sheared Fig. 1a state).
+#if GRANMIX_X86_DISPATCH
+// Four grains' (x, y) from the interleaved positions into one register, lanes (x, y) per pair.
+__attribute__((target("avx512f,avx512vl,avx512dq"), always_inline)) inline __m512d load4(
+    const double* __restrict XY, const std::int32_t* __restrict P) {
+  __m512d v = _mm512_castpd128_pd512(_mm_loadu_pd(XY + 2 * static_cast<std::ptrdiff_t>(P[0])));
+  v = _mm512_insertf64x2(v, _mm_loadu_pd(XY + 2 * static_cast<std::ptrdiff_t>(P[1])), 1);
+  v = _mm512_insertf64x2(v, _mm_loadu_pd(XY + 2 * static_cast<std::ptrdiff_t>(P[2])), 2);
+  return _mm512_insertf64x2(v, _mm_loadu_pd(XY + 2 * static_cast<std::ptrdiff_t>(P[3])), 3);
+}
+
+// Eight pairs per round: each grain's (x, y) is one 16-byte load from the interleaved copy XY
+// (hardware gathers ran at 2.0 ns per pair here, slower than the portable loop's 1.35–1.6;
+// these loads: 0.76–0.94, measured on the sheared Fig. 1a state's list).
+__attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t touching_avx512(
+    const std::int32_t* __restrict PI, const std::int32_t* __restrict PJ, const double* __restrict SH,
+    const double* __restrict RC2, const double* __restrict XY, std::size_t k0, std::size_t k1,
+    std::int32_t* __restrict IDX) {
+  std::size_t nt = 0, k = k0;
+  __m256i kk = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k0)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+  const __m256i eight = _mm256_set1_epi32(8);
+  const __m512i even = _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), odd = _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15);
+  for (; k + 8 <= k1; k += 8) {
+    const __m512d d0 = _mm512_sub_pd(load4(XY, PI + k), load4(XY, PJ + k));          // pairs k … k+3
+    const __m512d d1 = _mm512_sub_pd(load4(XY, PI + k + 4), load4(XY, PJ + k + 4));  // pairs k+4 … k+7
+    const __m512d dx = _mm512_add_pd(_mm512_permutex2var_pd(d0, even, d1), _mm512_loadu_pd(SH + k));
+    const __m512d dy = _mm512_permutex2var_pd(d0, odd, d1);
+    const __m512d r2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
+    const __mmask8 hit = _mm512_cmp_pd_mask(r2, _mm512_loadu_pd(RC2 + k), _CMP_LT_OQ);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(IDX + nt), _mm256_maskz_compress_epi32(hit, kk));
+    nt += static_cast<std::size_t>(__builtin_popcount(hit));
+    kk = _mm256_add_epi32(kk, eight);
+  }
+  for (; k < k1; ++k) {
+    const std::int32_t i = PI[k], j = PJ[k];
+    const double dx = XY[2 * i] - XY[2 * j] + SH[k], dy = XY[2 * i + 1] - XY[2 * j + 1];
+    IDX[nt] = static_cast<std::int32_t>(k);
+    nt += dx * dx + dy * dy < RC2[k];
+  }
+  return nt;
+}
+#endif
 }  // namespace
 
 struct Simulation::Impl {
@@ -69,6 +118,8 @@ struct Simulation::Impl {
   std::size_t n = 0;
   int nthreads = 1;
   int active_threads = 1;  // threads the last parallel region really got (sizes the contact buffers)
+  // The CPU runs AVX-512 (F and VL): the distance test takes touching_avx512. Results are the same.
+  bool avx512 = false;
   double dt = 0, h = 0, Lx = 0, Ly = 0, kn = 0, skin = 0, t0 = 0;
   double U = 0, omega = 0, gsin = 0;
   std::int64_t step = 0;
@@ -77,6 +128,7 @@ struct Simulation::Impl {
 
   // Per particle, in the current cell-sorted order.
   std::vector<double> x, y, vx, vy, xref, yref, r, m, inv_m, c, b, s;
+  std::vector<double> xy;  // x, y interleaved (2n): a copy for the AVX-512 distance test
   std::vector<double> ky;  // y contact kick dt·F_y/m of this step (for the wall-hit correction), else 0
   std::vector<std::int32_t> id, sp;
   std::vector<double> beta;  // per species pair: γ_n m_red = beta·√m_red
@@ -117,7 +169,24 @@ struct Simulation::Impl {
   };
   std::vector<Busy> busy;
   std::vector<double> fixed_speed;  // set_thread_speeds: used instead of the measured speeds
-  std::vector<int> flags;
+  // The skin check. Each thread's integrate reports, for its range, whether a grain moved more than
+  // skin/2 from a centre c (or is not finite) and the bounding box of the displacements d since
+  // the last rebuild. The list still holds every touching pair while either all d lie within
+  // skin/2 of c or the box's diagonal is at most the skin: both bound |d_i − d_j| by the skin for
+  // every pair, for any c. c is the box centre after the last step plus its change per step, so a
+  // collective drift (grains carried along by the tray) costs no rebuild.
+  struct alignas(64) Drift {
+    double far = 0, bad = 0;  // 1 when a grain left the skin/2 disc around c / is not finite
+    double x0 = 0, x1 = 0, y0 = 0, y1 = 0;  // bounding box of the displacements (cm)
+  };
+  std::vector<Drift> drift;
+  struct Centre {
+    double box_x = 0, box_y = 0;    // cm: box centre after the last step (0 after a rebuild)
+    double rate_x = 0, rate_y = 0;  // cm per step: its change over the last step without a rebuild
+    double x() const { return box_x + rate_x; }
+    double y() const { return box_y + rate_y; }
+  };
+  Centre centre;  // between advance calls (the step loop's threads hold copies); in checkpoints
   SpinBarrier barrier;
   std::vector<std::int32_t> order;
   std::vector<double> scratch_d;  // the parallel permutation in rebuild (shared, by range)
@@ -139,22 +208,30 @@ struct Simulation::Impl {
   void rebuild(int t = 0, int T = 1);
   void balance(int T);
   template <int N, bool Verlet>
-  GRANMIX_KERNEL int integrate(std::size_t a, std::size_t e, std::int64_t st);
+  GRANMIX_KERNEL void integrate(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, Drift& out);
   template <bool Verlet>
-  int integrate_noise(std::size_t a, std::size_t e, std::int64_t st) {
+  void integrate_noise(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, Drift& out) {
     switch (noise) {
-      case kUniform: return (st & 3) ? integrate<kNoNoise, Verlet>(a, e, st) : integrate<kUniform, Verlet>(a, e, st);
-      case kGaussian: return integrate<kGaussian, Verlet>(a, e, st);
-      default: return integrate<kNoNoise, Verlet>(a, e, st);
+      case kUniform:
+        return (st & 3) ? integrate<kNoNoise, Verlet>(a, e, st, cx, cy, out)
+                        : integrate<kUniform, Verlet>(a, e, st, cx, cy, out);
+      case kGaussian: return integrate<kGaussian, Verlet>(a, e, st, cx, cy, out);
+      default: return integrate<kNoNoise, Verlet>(a, e, st, cx, cy, out);
     }
   }
-  int integrate_dispatch(std::size_t a, std::size_t e, std::int64_t st) {
-    return verlet ? integrate_noise<true>(a, e, st) : integrate_noise<false>(a, e, st);
+  void integrate_dispatch(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, Drift& out) {
+    return verlet ? integrate_noise<true>(a, e, st, cx, cy, out) : integrate_noise<false>(a, e, st, cx, cy, out);
   }
+  // After every thread's integrate: whether the list must be rebuilt; updates the centre.
+  bool needs_rebuild(int T, Centre& c) const;
   void scatter(std::size_t a, std::size_t e, double factor, int T, bool record);
   template <bool Record>
   void scatter_kicks(std::size_t a, std::size_t e, double factor, int T);
   GRANMIX_KERNEL void forces(int t, int T);
+  // The touching pairs tb.idx[0, nt) of list: their forces into tb (i, j, fx, fy). Returns the
+  // last q whose overlap ran away (δ > R_min, or coincident centres), else −1.
+  template <bool SpeciesMasses, bool Clip>
+  GRANMIX_KERNEL std::int32_t contact_forces(const PairList& list, Touch& tb, std::size_t nt) const;
   void synced(std::vector<double>& svx, std::vector<double>& svy) const;
   double time_at(std::int64_t st) const { return t0 + static_cast<double>(st) * dt; }
   std::string describe(std::int32_t k, const std::string& what) const;
@@ -198,6 +275,9 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
   verlet = p.integrator == "verlet";
   nthreads = p.threads > 0 ? p.threads : omp_get_max_threads();
   active_threads = nthreads;
+#if GRANMIX_X86_DISPATCH
+  avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+#endif
 
   beta.assign(ns * ns, 0.0);
   for (int a = 0; a < ns; ++a)
@@ -238,7 +318,7 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
   nl.configure(Lx, Ly, dmax, skin);
   setup_coefficients();
   ky.assign(n, 0.0);
-  flags.assign(static_cast<std::size_t>(nthreads) * kFlagStride, 0);
+  drift.assign(static_cast<std::size_t>(nthreads), Drift{});
   touch.resize(nthreads);
   not_finite.assign(static_cast<std::size_t>(nthreads), -1);
   busy.assign(static_cast<std::size_t>(nthreads), Busy{});
@@ -301,7 +381,8 @@ void Simulation::Impl::ensure_touch_capacity(std::size_t at_least) {
   for (auto& t : touch)
     if (t.idx.size() < chunk || t.i.size() < chunk) {
       const std::size_t cap = chunk + chunk / 4;
-      t.idx.resize(cap); t.i.resize(cap); t.j.resize(cap); t.fx.resize(cap); t.fy.resize(cap);
+      t.idx.resize(cap + 8);  // touching_avx512 stores eight lanes at a time
+      t.i.resize(cap); t.j.resize(cap); t.fx.resize(cap); t.fy.resize(cap);
       t.foreign.resize(cap);
       t.hit.assign(cap + 8, 0);
     }
@@ -345,6 +426,7 @@ void Simulation::Impl::rebuild(int t, int T) {
       scratch_i.resize(n);
       xref.resize(n);
       yref.resize(n);
+      xy.resize(2 * n);
     }
   }
   sync();
@@ -368,6 +450,10 @@ void Simulation::Impl::rebuild(int t, int T) {
   for (std::vector<double>* v : {&vx, &vy, &r, &m, &inv_m, &c, &b, &s}) permute(*v, scratch_d, nullptr);
   permute(id, scratch_i, nullptr);
   permute(sp, scratch_i, nullptr);
+  for (std::size_t q = a; q < e; ++q) {
+    xy[2 * q] = x[q];
+    xy[2 * q + 1] = y[q];
+  }
   sync();
   nl.build_part(t, column_split[static_cast<std::size_t>(t)], column_split[static_cast<std::size_t>(t) + 1],
                 x.data(), y.data(), r.data());  // x, y were just put in cell order
@@ -439,7 +525,7 @@ void Simulation::Impl::balance(int T) {
 // counters give independent outputs. Tested by the equipartition (3 %) and kurtosis checks of
 // tests/particles/test_tray.cpp; noise = "gaussian" draws exact normals every step.
 template <int N, bool Verlet>
-int Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st) {
+void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, Drift& out) {
   // Drive at the centre of the OU sub-step (ou_split) or at t_n (leapfrog).
   const double vt = U * std::sin(omega * (time_at(st) + (Verlet ? 0.0 : h)));
   const std::uint64_t ctr = N == kUniform ? static_cast<std::uint64_t>(st) >> 2 : static_cast<std::uint64_t>(st);
@@ -460,7 +546,10 @@ int Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st) {
   const double* __restrict S = s.data();
   const std::int32_t* __restrict ID = id.data();
   double* __restrict KY = ky.data();
-  double flag = 0;  // 1 when a grain moved more than skin/2 (or is NaN); a max reduction vectorises
+  double* __restrict XY = xy.data();
+  // Max and min reductions vectorise (see Drift).
+  double far = 0, bad = 0;
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   // Uniform kicks: the Philox words of a block first, by the hand-vectorised philox_block. Inside
   // the update loop the ten dependent multiply rounds left the loop latency-bound (measured: 8.6 ns
   // per grain for ~28 instructions); GCC's own vectorisation of a separate loop still took 5.5 ns.
@@ -469,7 +558,7 @@ int Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st) {
   for (std::size_t b0 = a, b1 = a; b0 < e; b0 = b1) {
     b1 = b0 + std::min(kBlock, e - b0);
     if constexpr (N == kUniform) philox_block(ID + b0, b1 - b0, c1, key, W0, W1);
-#pragma omp simd reduction(max : flag)
+#pragma omp simd reduction(max : far, bad, x1, y1) reduction(min : x0, y0)
     for (std::size_t i = b0; i < b1; ++i) {
       double n0 = 0, n1 = 0;
       if constexpr (N == kUniform) {
@@ -514,13 +603,52 @@ int Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st) {
       yn = crossed ? 2.0 * wall - yn : yn;
       X[i] = xn;
       Y[i] = yn;
+      XY[2 * i] = xn;
+      XY[2 * i + 1] = yn;
       VX[i] = vxn;
       VY[i] = vyn;
       const double ex = xn - XR[i], ey = yn - YR[i];
-      flag = std::max(flag, ex * ex + ey * ey <= thr ? 0.0 : 1.0);  // NaN compares false → 1
+      const double fx = ex - cx, fy = ey - cy;
+      far = std::max(far, fx * fx + fy * fy <= thr ? 0.0 : 1.0);  // NaN compares false → 1
+      bad = std::max(bad, ex == ex && ey == ey ? 0.0 : 1.0);     // the box would skip a NaN
+      x0 = std::min(x0, ex);
+      x1 = std::max(x1, ex);
+      y0 = std::min(y0, ey);
+      y1 = std::max(y1, ey);
     }
   }
-  return flag > 0;
+  out.far = far;
+  out.bad = bad;
+  out.x0 = x0;
+  out.x1 = x1;
+  out.y0 = y0;
+  out.y1 = y1;
+}
+
+bool Simulation::Impl::needs_rebuild(int T, Centre& c) const {
+  Drift all = drift[0];
+  for (int u = 1; u < T; ++u) {
+    const Drift& d = drift[static_cast<std::size_t>(u)];
+    all.far = std::max(all.far, d.far);
+    all.bad = std::max(all.bad, d.bad);
+    all.x0 = std::min(all.x0, d.x0);
+    all.x1 = std::max(all.x1, d.x1);
+    all.y0 = std::min(all.y0, d.y0);
+    all.y1 = std::max(all.y1, d.y1);
+  }
+  const double wx = all.x1 - all.x0, wy = all.y1 - all.y0;
+  const bool rebuild = all.bad > 0 || (all.far > 0 && !(wx * wx + wy * wy <= skin * skin));
+  // min and max are exact, so the centre is the same for any split of the grains.
+  if (rebuild) {  // d = 0 after it; the drift rate carries over
+    c.box_x = c.box_y = 0;
+  } else {
+    const double bx = 0.5 * (all.x0 + all.x1), by = 0.5 * (all.y0 + all.y1);
+    c.rate_x = bx - c.box_x;
+    c.rate_y = by - c.box_y;
+    c.box_x = bx;
+    c.box_y = by;
+  }
+  return rebuild;
 }
 
 void Simulation::Impl::scatter(std::size_t a, std::size_t e, double factor, int T, bool record) {
@@ -571,6 +699,61 @@ void Simulation::Impl::scatter_kicks(std::size_t a, std::size_t e, double factor
   }
 }
 
+// One loop without branches over the touching pairs, so it vectorises (gathers in the AVX2 and
+// AVX-512 clones): sqrt and division are correctly rounded in every lane, so the forces are the
+// scalar loop's bit for bit.
+template <bool SpeciesMasses, bool Clip>
+std::int32_t Simulation::Impl::contact_forces(const PairList& list, Touch& tb, std::size_t nt) const {
+  const double* __restrict X = x.data();
+  const double* __restrict Y = y.data();
+  const double* __restrict VX = vx.data();
+  const double* __restrict VY = vy.data();
+  const double* __restrict R = r.data();
+  const double* __restrict M = m.data();
+  const std::int32_t* __restrict SP = sp.data();
+  const double* __restrict DAMP = damping.data();
+  const double* __restrict BETA = beta.data();
+  const std::int32_t* __restrict PI = list.i.data();
+  const std::int32_t* __restrict PJ = list.j.data();
+  const double* __restrict SH = list.shift.data();
+  const std::int32_t* __restrict IDX = tb.idx.data();
+  std::int32_t* __restrict TI = tb.i.data();
+  std::int32_t* __restrict TJ = tb.j.data();
+  double* __restrict FX = tb.fx.data();
+  double* __restrict FY = tb.fy.data();
+  const double k_n = kn;
+  const int nsp = ns;
+  std::int32_t bad = -1;
+#pragma omp simd reduction(max : bad)
+  for (std::size_t q = 0; q < nt; ++q) {
+    const std::int32_t k = IDX[q];
+    const std::int32_t i = PI[k], j = PJ[k];
+    const double dx = X[i] - X[j] + SH[k], dy = Y[i] - Y[j];
+    const double d = std::sqrt(dx * dx + dy * dy);
+    const double delta = R[i] + R[j] - d;
+    const bool runaway = delta > std::min(R[i], R[j]) || !(d > 0);
+    bad = std::max(bad, runaway ? static_cast<std::int32_t>(q) : -1);
+    const double inv_d = d > 0 ? 1.0 / d : 0.0;
+    const double nx = dx * inv_d, ny = dy * inv_d;
+    const double vn = (VX[i] - VX[j]) * nx + (VY[i] - VY[j]) * ny;
+    const int pair = SP[i] * nsp + SP[j];
+    double damp;
+    if constexpr (SpeciesMasses) {
+      damp = DAMP[pair];
+    } else {
+      const double m_red = M[i] * M[j] / (M[i] + M[j]);
+      damp = BETA[pair] * std::sqrt(m_red);
+    }
+    double fn = k_n * delta - damp * vn;
+    if constexpr (Clip) fn = std::max(fn, 0.0);
+    TI[q] = i;
+    TJ[q] = j;
+    FX[q] = fn * nx;
+    FY[q] = fn * ny;
+  }
+  return bad;
+}
+
 void Simulation::Impl::forces(int t, int T) {
   // Thread t tests the part of the list it built (rebuilt in this region), or, when the list is
   // whole (built outside the region, or merged because the thread count changed), an equal share
@@ -582,7 +765,6 @@ void Simulation::Impl::forces(int t, int T) {
   Touch& tb = touch[t];
   const double* __restrict X = x.data();
   const double* __restrict Y = y.data();
-  const double* __restrict R = r.data();
   const std::int32_t* __restrict PI = list.i.data();
   const std::int32_t* __restrict PJ = list.j.data();
   const double* __restrict SH = list.shift.data();
@@ -593,50 +775,40 @@ void Simulation::Impl::forces(int t, int T) {
   // AVX2 clone) writes one byte per pair; a scan then skips 8 pairs per zero word (≈ 7 % of the
   // listed pairs touch) and lists the touching ones in increasing pair order.
   const std::size_t len = k1 - k0;
-#pragma omp simd
-  for (std::size_t k = k0; k < k1; ++k) {
-    const std::int32_t i = PI[k], j = PJ[k];
-    const double dx = X[i] - X[j] + SH[k], dy = Y[i] - Y[j];
-    HIT[k - k0] = dx * dx + dy * dy < RC2[k];
-  }
-  std::memset(HIT + len, 0, 8);
   std::size_t nt = 0;
-  for (std::size_t q0 = 0; q0 < len; q0 += 8) {
-    std::uint64_t word;
-    std::memcpy(&word, HIT + q0, 8);
-    if (word == 0) continue;
-    for (std::size_t q = q0; q < q0 + 8; ++q) {
-      IDX[nt] = static_cast<std::int32_t>(k0 + q);
-      nt += HIT[q];
+#if GRANMIX_X86_DISPATCH
+  if (avx512) {
+    nt = touching_avx512(PI, PJ, SH, RC2, xy.data(), k0, k1, IDX);
+  } else
+#endif
+  {
+#pragma omp simd
+    for (std::size_t k = k0; k < k1; ++k) {
+      const std::int32_t i = PI[k], j = PJ[k];
+      const double dx = X[i] - X[j] + SH[k], dy = Y[i] - Y[j];
+      HIT[k - k0] = dx * dx + dy * dy < RC2[k];
+    }
+    std::memset(HIT + len, 0, 8);
+    for (std::size_t q0 = 0; q0 < len; q0 += 8) {
+      std::uint64_t word;
+      std::memcpy(&word, HIT + q0, 8);
+      if (word == 0) continue;
+      for (std::size_t q = q0; q < q0 + 8; ++q) {
+        IDX[nt] = static_cast<std::int32_t>(k0 + q);
+        nt += HIT[q];
+      }
     }
   }
   tb.worst = -1;
-  const bool clip = p.contact.clip_attractive;
-  for (std::size_t q = 0; q < nt; ++q) {
-    const std::int32_t k = IDX[q];
-    const std::int32_t i = PI[k], j = PJ[k];
-    const double dx = X[i] - X[j] + SH[k], dy = Y[i] - Y[j];
-    const double d = std::sqrt(dx * dx + dy * dy);
-    const double delta = R[i] + R[j] - d;
-    if (delta > std::min(R[i], R[j]) || !(d > 0)) tb.worst = i;
-    const double inv_d = d > 0 ? 1.0 / d : 0.0;
-    const double nx = dx * inv_d, ny = dy * inv_d;
-    const double vn = (vx[i] - vx[j]) * nx + (vy[i] - vy[j]) * ny;
-    const int pair = sp[i] * ns + sp[j];
-    double damp;
-    if (species_masses) {
-      damp = damping[pair];
-    } else {
-      const double m_red = m[i] * m[j] / (m[i] + m[j]);
-      damp = beta[pair] * std::sqrt(m_red);
-    }
-    double fn = kn * delta - damp * vn;
-    if (clip) fn = std::max(fn, 0.0);
-    tb.i[q] = i;
-    tb.j[q] = j;
-    tb.fx[q] = fn * nx;
-    tb.fy[q] = fn * ny;
+  const int variant = (species_masses ? 2 : 0) + (p.contact.clip_attractive ? 1 : 0);
+  std::int32_t bad;
+  switch (variant) {
+    case 3: bad = contact_forces<true, true>(list, tb, nt); break;
+    case 2: bad = contact_forces<true, false>(list, tb, nt); break;
+    case 1: bad = contact_forces<false, true>(list, tb, nt); break;
+    default: bad = contact_forces<false, false>(list, tb, nt); break;
   }
+  if (bad >= 0) tb.worst = PI[IDX[bad]];
   tb.n = nt;
   // The pairs other threads' scatters need (none with one thread: its range is every grain).
   const auto range = particle_range(t, T);
@@ -703,6 +875,7 @@ void Simulation::advance(std::int64_t steps) {
       }
     }
     double t_mark = 0;
+    Impl::Centre centre = S.centre;  // every thread holds the same copy
     for (std::int64_t k = 0; k < steps; ++k) {
       const std::int64_t st = step0 + k;
       if (t == 0) t_mark = omp_get_wtime();
@@ -710,7 +883,7 @@ void Simulation::advance(std::int64_t steps) {
       std::uint64_t work0 = busy_clock(T);
       // Kicks of every buffer (a previous call may have used more threads than this region got).
       S.scatter(range.first, range.second, S.dt, S.nthreads, true);
-      S.flags[t * kFlagStride] = S.integrate_dispatch(range.first, range.second, st);
+      S.integrate_dispatch(range.first, range.second, st, centre.x(), centre.y(), S.drift[static_cast<std::size_t>(t)]);
       busy += busy_clock(T) - work0;
       S.barrier.wait();
       if (t == 0) {
@@ -718,9 +891,7 @@ void Simulation::advance(std::int64_t steps) {
         S.tm.integrate_s += now - t_mark;
         t_mark = now;
       }
-      int any = 0;
-      for (int u = 0; u < T; ++u) any |= S.flags[u * kFlagStride];
-      if (any) {  // every thread sees the same flags, so all of them rebuild together
+      if (S.needs_rebuild(T, centre)) {  // every thread reads the same drifts: all rebuild together
         if (t == 0) S.step = st + 1;
         S.rebuild(t, T);
         if (!S.error.empty()) break;
@@ -744,6 +915,7 @@ void Simulation::advance(std::int64_t steps) {
         break;
       }
     }
+    if (t == 0) S.centre = centre;
   }
   S.step = step0 + done;
   if (!S.error.empty()) throw NumericalError(S.error);
@@ -865,7 +1037,7 @@ std::size_t Simulation::memory_bytes() const {
     bytes += v->capacity() * sizeof(double);
   bytes += S.scratch_d.capacity() * sizeof(double) + S.scratch_i.capacity() * 4;
   bytes += (S.id.capacity() + S.sp.capacity() + S.order.capacity()) * 4;
-  bytes += S.ky.capacity() * sizeof(double);
+  bytes += (S.ky.capacity() + S.xy.capacity()) * sizeof(double);
   for (const auto& tb : S.touch)
     bytes += (tb.idx.capacity() + tb.i.capacity() + tb.j.capacity()) * 4 +
              (tb.fx.capacity() + tb.fy.capacity()) * 8 + tb.hit.capacity() + tb.foreign.capacity() * 4;
@@ -880,7 +1052,9 @@ constexpr char kMagic[8] = {'G', 'M', 'X', 'D', 'E', 'M', 'C', 'K'};
 // Version 3: the contact table is written as all i, all j, all fx, all fy. Version 2 wrote them
 // per thread buffer, which the reader took for that layout only when one thread wrote it: a
 // checkpoint of a multi-threaded run was refused as corrupt (or worse), so version 2 is refused.
-constexpr std::uint32_t kVersion = 3;
+// Version 4: the skin check's centre (box centre and its rate, 4 doubles) follows dt; without it
+// a resumed run would rebuild its list at other steps than the run that wrote it.
+constexpr std::uint32_t kVersion = 4;
 
 std::uint64_t fnv1a(const char* data, std::size_t len) {
   std::uint64_t hsh = 0xcbf29ce484222325ull;
@@ -934,6 +1108,7 @@ void Simulation::save_checkpoint(std::ostream& out, std::uint64_t case_hash) con
   pl.put(S.step);
   pl.put(S.t0);
   pl.put(S.dt);
+  for (double v : {S.centre.box_x, S.centre.box_y, S.centre.rate_x, S.centre.rate_y}) pl.put(v);
   pl.put_vec(S.id, S.n);
   pl.put_vec(S.sp, S.n);
   for (const auto* v : {&S.x, &S.y, &S.vx, &S.vy, &S.xref, &S.yref, &S.r, &S.m}) pl.put_vec(*v, S.n);
@@ -984,6 +1159,9 @@ void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
   S.t0 = rd.get<double>();
   const double dt = rd.get<double>();
   if (dt != S.dt) throw CheckpointError("checkpoint: written with another dt");
+  for (double* v : {&S.centre.box_x, &S.centre.box_y, &S.centre.rate_x, &S.centre.rate_y}) *v = rd.get<double>();
+  if (!std::isfinite(S.centre.box_x + S.centre.box_y + S.centre.rate_x + S.centre.rate_y))
+    throw CheckpointError("checkpoint: corrupt skin-check centre");
   S.n = n;
   rd.get_vec(S.id, n);
   rd.get_vec(S.sp, n);
@@ -1002,6 +1180,11 @@ void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
   S.split.clear();  // the grain count may differ
   S.setup_coefficients();
   S.ky.assign(n, 0.0);
+  S.xy.resize(2 * n);
+  for (std::size_t k = 0; k < n; ++k) {
+    S.xy[2 * k] = S.x[k];
+    S.xy[2 * k + 1] = S.y[k];
+  }
   S.nl.build(S.xref.data(), S.yref.data(), S.r.data(), n);
   const auto nt = rd.get<std::uint64_t>();
   if (nt > S.nl.size()) throw CheckpointError("checkpoint: corrupt contact table");

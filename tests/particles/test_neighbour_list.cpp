@@ -1,0 +1,108 @@
+// The Verlet list must hold every touching pair between rebuilds. The skin check accepts the list
+// while the grains' displacements since the build stay within skin/2 of a common centre, or while
+// their bounding box has a diagonal of at most the skin (Simulation::Impl::needs_rebuild). Checked
+// here against all N² pairs at every step: the list's elastic energy ½ kn Σ δ² must equal the one
+// of every overlapping pair. A missed contact makes the list's energy smaller.
+#include <catch2/catch.hpp>
+
+#include <random>
+
+#include "dem_test_util.hpp"
+#include "particles/initial_state.hpp"
+#include "particles/simulation.hpp"
+
+using namespace granmix;
+using namespace granmix::test;
+
+namespace {
+
+struct BruteForce {
+  double energy = 0;
+  int contacts = 0;
+};
+
+BruteForce all_pairs(const Configuration& c, double kn) {
+  BruteForce out;
+  for (std::size_t i = 0; i < c.size(); ++i)
+    for (std::size_t j = i + 1; j < c.size(); ++j) {
+      double dx = c.x[i] - c.x[j];
+      dx -= c.Lx * std::round(dx / c.Lx);
+      const double dy = c.y[i] - c.y[j];
+      const double delta = c.radius[i] + c.radius[j] - std::sqrt(dx * dx + dy * dy);
+      if (delta > 0) {
+        out.energy += 0.5 * kn * delta * delta;
+        ++out.contacts;
+      }
+    }
+  return out;
+}
+
+// A dense gas (φ = 0.6, kn = 2e5, e = 1, no drag or noise) with thermal velocities of 20 cm/s and
+// a drift vx(y): drift(y) = U for a translation, ±U for the lower and upper half for a shear.
+struct Run {
+  std::int64_t rebuilds = 0;
+  int steps_with_contacts = 0;
+  double worst = 0;  // largest relative energy shortfall of the list against all pairs
+};
+
+template <class Drift>
+Run run(Drift drift, int threads) {
+  DemParams p = paper_species_params(16, 8);
+  p.species[0].mu = p.species[1].mu = 0;
+  p.species[0].area_fraction = p.species[1].area_fraction = 0.3;
+  p.contact.restitution = {1.0};
+  p.init = "mixed";
+  p.threads = threads;
+  Configuration c = make_initial_configuration(p);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> g(0.0, 20.0);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    c.vx[i] = drift(c.y[i]) + g(rng);
+    c.vy[i] = g(rng);
+  }
+  Simulation sim(p, c);
+  Run r;
+  for (int k = 0; k < 3000; ++k) {
+    sim.advance(1);
+    const BruteForce want = all_pairs(sim.configuration(), p.contact.kn);
+    if (want.contacts == 0) continue;
+    ++r.steps_with_contacts;
+    r.worst = std::max(r.worst, (want.energy - sim.elastic_energy()) / want.energy);
+  }
+  r.rebuilds = sim.timings().rebuilds;
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("the pair list keeps every contact while all grains drift together, and the drift costs no rebuild", "[neighbours]") {
+  // A uniform vx = U is a Galilean symmetry of this tray (periodic in x, walls only in y): the
+  // relative motion, and so the rebuilds a correct skin check needs, are those of U = 0. U carries
+  // every grain 5.4 cm in the 3000 steps (dt = 6 μs), 540 half-skins (skin 0.02 cm); a check of
+  // each grain's own displacement rebuilt 660 times here, against 245 at U = 0.
+  const double U = 300;  // cm/s
+  const Run still = run([](double) { return 0.0; }, 1);
+  for (int threads : {1, 2}) {
+    const Run r = run([&](double) { return U; }, threads);
+    INFO("threads " << threads << ", rebuilds " << r.rebuilds << " (U = 0: " << still.rebuilds
+                    << "), steps with contacts " << r.steps_with_contacts);
+    CHECK(r.steps_with_contacts > 2500);  // a dense gas: contacts at nearly every step
+    CHECK(r.worst < 1e-12);  // rounding only: the same per-pair overlaps, summed in another order
+    // The same up to rounding (positions differ by U t, so a rebuild may come a step earlier).
+    CHECK(std::abs(static_cast<double>(r.rebuilds - still.rebuilds)) <= 0.05 * static_cast<double>(still.rebuilds) + 2);
+  }
+  CHECK(still.worst < 1e-12);
+}
+
+TEST_CASE("the pair list keeps every contact across a shear band", "[neighbours]") {
+  // Lower half at +U, upper half at −U: the grains at the middle meet new neighbours at 2U, and no
+  // common centre helps, so the list is rebuilt often and must still miss nothing.
+  const double U = 150;
+  const Run r = run([&](double y) { return y < 4 ? U : -U; }, 1);
+  INFO("rebuilds " << r.rebuilds);
+  CHECK(r.steps_with_contacts > 2500);
+  CHECK(r.worst < 1e-12);
+  // The box spans the relative drift 2U t (0.0018 cm a step) and more: at least one rebuild per
+  // skin of it, 270 in the 3000 steps.
+  CHECK(r.rebuilds >= 270);
+}
