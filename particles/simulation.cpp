@@ -2,8 +2,9 @@
 //   1. each thread applies the pending contact kicks dt·F/m to its own particle range (pairs in
 //      global list order → identical sums for any thread count), then integrates that range:
 //      half drift, exact OU step v ← c v + (1−c)(v_tray + g sinθ τ) + σ ξ, half drift, walls;
-//   2. (if any grain moved more than skin/2) the threads re-sort by cell and rebuild the list
-//      (thread 0 sorts; the permutation and the pair search are split over the threads);
+//   2. (if two grains may have moved closer by more than the skin since the last build; see
+//      Drift) the threads re-sort by cell and rebuild the list (thread 0 sorts; the permutation
+//      and the pair search are split over the threads);
 //   3. each thread tests its contiguous chunk of the pair list branch-free, then computes forces
 //      for the touching pairs only (≈0.1 per grain in the caged state) into its own buffer.
 // Stored velocities are the post-OU ones; v(t) = v + (dt/2)·F/m (the pending half kick).
@@ -771,9 +772,10 @@ void Simulation::Impl::forces(int t, int T) {
   const double* __restrict RC2 = list.contact2.data();
   std::int32_t* __restrict IDX = tb.idx.data();
   std::uint8_t* __restrict HIT = tb.hit.data();
-  // Distance test in two passes: a branch-free one the compiler vectorises (AVX2 gathers in the
-  // AVX2 clone) writes one byte per pair; a scan then skips 8 pairs per zero word (≈ 7 % of the
-  // listed pairs touch) and lists the touching ones in increasing pair order.
+  // Distance test. With AVX-512, touching_avx512. Elsewhere two passes: a branch-free one the
+  // compiler vectorises writes one byte per pair; a scan then skips 8 pairs per zero word (7 % of
+  // the listed pairs touch in the caged state, 25 % in the sheared one) and lists the touching
+  // ones in increasing pair order.
   const std::size_t len = k1 - k0;
   std::size_t nt = 0;
 #if GRANMIX_X86_DISPATCH
