@@ -41,9 +41,15 @@
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__AVX2__) && \
     !defined(GRANMIX_NO_CLONES)
 #define GRANMIX_KERNEL __attribute__((target_clones("avx512f", "avx2", "default")))
-#define GRANMIX_X86_DISPATCH 1
 #else
 #define GRANMIX_KERNEL
+#endif
+// The hand-written AVX-512 distance test (touching_avx512) is compiled in every GCC x86-64 build,
+// -march=native included, and chosen at run time when the CPU has AVX-512 F and VL. The SSE2-only
+// twin of the tests (GRANMIX_NO_CLONES) leaves it out, so that it checks the portable loops.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(GRANMIX_NO_CLONES)
+#define GRANMIX_X86_DISPATCH 1
+#else
 #define GRANMIX_X86_DISPATCH 0
 #endif
 
