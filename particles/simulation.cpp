@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <istream>
 #include <limits>
@@ -72,9 +73,10 @@ inline std::uint64_t busy_clock(int T) {
 
 // The distance test of the listed pairs [k0, k1) and the list of the touching ones, in increasing
 // order, into IDX (which has room for k1 − k0 + 8). The same IEEE operations in the same order as
-// the portable loop in forces, so the touching set is the same; with AVX-512 the eight pairs'
-// coordinates come by gathers and the touching indices by one compress (the portable loop's byte
-// per pair and scan took ≈ 18 instructions per pair in the sheared Fig. 1a state).
+// the portable loop in forces, so the touching set is the same. Each grain's (x, y) is one
+// 16-byte load from the interleaved copy XY; the touching indices come by one compress (AVX-512)
+// or a table of lane orders (AVX2). The portable loop's byte per pair and scan took ≈ 18
+// instructions per pair in the sheared Fig. 1a state.
 #if GRANMIX_X86_DISPATCH
 // Four grains' (x, y) from the interleaved positions into one register, lanes (x, y) per pair.
 __attribute__((target("avx512f,avx512vl,avx512dq"), always_inline)) inline __m512d load4(
@@ -115,7 +117,64 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t touching_avx512
   }
   return nt;
 }
+
+// Two grains' (x, y) in one register.
+__attribute__((target("avx2"), always_inline)) inline __m256d load2(const double* __restrict XY, std::int32_t a,
+                                                                      std::int32_t b) {
+  return _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(XY + 2 * static_cast<std::ptrdiff_t>(a))),
+                              _mm_loadu_pd(XY + 2 * static_cast<std::ptrdiff_t>(b)), 1);
+}
+
+// The same with AVX2, four pairs per round; the touching lanes' indices by a table of lane orders.
+__attribute__((target("avx2"))) std::size_t touching_avx2(
+    const std::int32_t* __restrict PI, const std::int32_t* __restrict PJ, const double* __restrict SH,
+    const double* __restrict RC2, const double* __restrict XY, std::size_t k0, std::size_t k1,
+    std::int32_t* __restrict IDX) {
+  // For each 4-bit mask of touching lanes, those lanes in increasing order (then padding).
+  alignas(16) static const std::int32_t lanes[16][4] = {
+      {0, 0, 0, 0}, {0, 0, 0, 0}, {1, 0, 0, 0}, {0, 1, 0, 0}, {2, 0, 0, 0}, {0, 2, 0, 0}, {1, 2, 0, 0}, {0, 1, 2, 0},
+      {3, 0, 0, 0}, {0, 3, 0, 0}, {1, 3, 0, 0}, {0, 1, 3, 0}, {2, 3, 0, 0}, {0, 2, 3, 0}, {1, 2, 3, 0}, {0, 1, 2, 3}};
+  std::size_t nt = 0, k = k0;
+  for (; k + 4 <= k1; k += 4) {
+    const std::int32_t* pi = PI + k;
+    const std::int32_t* pj = PJ + k;
+    const __m256d d0 = _mm256_sub_pd(load2(XY, pi[0], pi[1]), load2(XY, pj[0], pj[1]));  // Δx0 Δy0 Δx1 Δy1
+    const __m256d d1 = _mm256_sub_pd(load2(XY, pi[2], pi[3]), load2(XY, pj[2], pj[3]));  // Δx2 Δy2 Δx3 Δy3
+    const __m256d dx = _mm256_add_pd(_mm256_permute4x64_pd(_mm256_unpacklo_pd(d0, d1), 0xD8), _mm256_loadu_pd(SH + k));
+    const __m256d dy = _mm256_permute4x64_pd(_mm256_unpackhi_pd(d0, d1), 0xD8);
+    const __m256d r2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+    const int hit = _mm256_movemask_pd(_mm256_cmp_pd(r2, _mm256_loadu_pd(RC2 + k), _CMP_LT_OQ));
+    const __m128i order = _mm_load_si128(reinterpret_cast<const __m128i*>(lanes[hit]));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(IDX + nt), _mm_add_epi32(order, _mm_set1_epi32(static_cast<int>(k))));
+    nt += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(hit)));
+  }
+  for (; k < k1; ++k) {
+    const std::int32_t i = PI[k], j = PJ[k];
+    const double dx = XY[2 * i] - XY[2 * j] + SH[k], dy = XY[2 * i + 1] - XY[2 * j + 1];
+    IDX[nt] = static_cast<std::int32_t>(k);
+    nt += dx * dx + dy * dy < RC2[k];
+  }
+  return nt;
+}
 #endif
+
+// The fastest distance-test kernel this CPU runs, or the one GRANMIX_PAIR_KERNEL names (one the CPU
+// lacks falls back to the portable loop: the results are the same).
+int choose_pair_kernel() {
+  const char* env = std::getenv("GRANMIX_PAIR_KERNEL");
+  const std::string want = env ? env : "";
+  if (!want.empty() && want != "portable" && want != "avx2" && want != "avx512")
+    throw std::invalid_argument("GRANMIX_PAIR_KERNEL = '" + want + "': expected portable, avx2 or avx512");
+#if GRANMIX_X86_DISPATCH
+  const bool has512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+                      __builtin_cpu_supports("avx512dq");
+  const bool has2 = __builtin_cpu_supports("avx2");
+  if (want.empty()) return has512 ? 2 : has2 ? 1 : 0;
+  if (want == "avx512" && has512) return 2;
+  if (want == "avx2" && has2) return 1;
+#endif
+  return 0;
+}
 }  // namespace
 
 struct Simulation::Impl {
@@ -125,8 +184,11 @@ struct Simulation::Impl {
   std::size_t n = 0;
   int nthreads = 1;
   int active_threads = 1;  // threads the last parallel region really got (sizes the contact buffers)
-  // The CPU runs AVX-512 (F and VL): the distance test takes touching_avx512. Results are the same.
-  bool avx512 = false;
+  // The distance test: touching_avx512 or touching_avx2 when the CPU has them, else the portable
+  // loop (the environment variable GRANMIX_PAIR_KERNEL=portable|avx2|avx512 picks one, for tests
+  // and benchmarks). Results are the same bit for bit.
+  enum PairKernel { kPortable = 0, kAvx2 = 1, kAvx512 = 2 };
+  int pair_kernel = kPortable;
   double dt = 0, h = 0, Lx = 0, Ly = 0, kn = 0, skin = 0, t0 = 0;
   double U = 0, omega = 0, gsin = 0;
   std::int64_t step = 0;
@@ -282,9 +344,7 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
   verlet = p.integrator == "verlet";
   nthreads = p.threads > 0 ? p.threads : omp_get_max_threads();
   active_threads = nthreads;
-#if GRANMIX_X86_DISPATCH
-  avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
-#endif
+  pair_kernel = choose_pair_kernel();
 
   beta.assign(ns * ns, 0.0);
   for (int a = 0; a < ns; ++a)
@@ -785,8 +845,10 @@ void Simulation::Impl::forces(int t, int T) {
   const std::size_t len = k1 - k0;
   std::size_t nt = 0;
 #if GRANMIX_X86_DISPATCH
-  if (avx512) {
+  if (pair_kernel == kAvx512) {
     nt = touching_avx512(PI, PJ, SH, RC2, xy.data(), k0, k1, IDX);
+  } else if (pair_kernel == kAvx2) {
+    nt = touching_avx2(PI, PJ, SH, RC2, xy.data(), k0, k1, IDX);
   } else
 #endif
   {

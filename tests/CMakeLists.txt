@@ -37,6 +37,14 @@ if(TARGET granmix_particles_sse2)
            COMMAND ${CMAKE_COMMAND} -DA=$<TARGET_FILE:dem_bench> -DB=$<TARGET_FILE:dem_bench_sse2>
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/same_state_hash.cmake)
 endif()
+# The distance-test kernels (AVX-512, AVX2, the portable loop; particles/simulation.cpp) must give
+# the same trajectory; a kernel this CPU lacks falls back to the portable loop.
+foreach(kernel portable avx2)
+  add_test(NAME "particles: the ${kernel} distance test and the default one give the same trajectory, 2 threads"
+           COMMAND ${CMAKE_COMMAND} -DA=$<TARGET_FILE:dem_bench> -DB=$<TARGET_FILE:dem_bench>
+                   -DENV_B=GRANMIX_PAIR_KERNEL=${kernel} -DTHREADS=2
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/same_state_hash.cmake)
+endforeach()
 
 # libFuzzer target for the case parser (clang only): cmake -DGRANMIX_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++
 if(GRANMIX_FUZZ)
