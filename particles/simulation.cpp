@@ -888,9 +888,21 @@ void Simulation::Impl::forces(int t, int T) {
     const std::int32_t* __restrict TI = tb.i.data();
     const std::int32_t* __restrict TJ = tb.j.data();
     std::int32_t* __restrict FOREIGN = tb.foreign.data();
-    for (std::size_t q = 0; q < nt; ++q) {
-      FOREIGN[nf] = static_cast<std::int32_t>(q);
-      nf += (TI[q] < lo) | (TI[q] >= hi) | (TJ[q] < lo) | (TJ[q] >= hi);
+    std::uint8_t* __restrict OUT = tb.hit.data();  // free again: one byte per touching pair
+    // A vectorised flag pass, then a scan that skips 8 pairs per zero word: few pairs cross a
+    // range boundary, and the former single loop (its store index carried from pair to pair) took
+    // 5 % of a 2-thread step in the sheared Fig. 1a state.
+#pragma omp simd
+    for (std::size_t q = 0; q < nt; ++q) OUT[q] = (TI[q] < lo) | (TI[q] >= hi) | (TJ[q] < lo) | (TJ[q] >= hi);
+    std::memset(OUT + nt, 0, 8);
+    for (std::size_t q0 = 0; q0 < nt; q0 += 8) {
+      std::uint64_t word;
+      std::memcpy(&word, OUT + q0, 8);
+      if (word == 0) continue;
+      for (std::size_t q = q0; q < q0 + 8; ++q) {
+        FOREIGN[nf] = static_cast<std::int32_t>(q);
+        nf += OUT[q];
+      }
     }
   }
   tb.n_foreign = nf;
