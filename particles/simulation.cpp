@@ -45,9 +45,10 @@
 #else
 #define GRANMIX_KERNEL
 #endif
-// The hand-written AVX-512 distance test (touching_avx512) is compiled in every GCC x86-64 build,
-// -march=native included, and chosen at run time when the CPU has AVX-512 F and VL. The SSE2-only
-// twin of the tests (GRANMIX_NO_CLONES) leaves it out, so that it checks the portable loops.
+// The hand-written distance tests (touching_avx512, touching_avx2) are compiled in every GCC x86-64
+// build, -march=native included, and chosen at run time from the CPU (choose_pair_kernel). The
+// SSE2-only twin of the tests (GRANMIX_NO_CLONES) leaves them out, so that it checks the portable
+// loops.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(GRANMIX_NO_CLONES)
 #define GRANMIX_X86_DISPATCH 1
 #else
@@ -78,6 +79,20 @@ inline std::uint64_t busy_clock(int T) {
 // or a table of lane orders (AVX2). The portable loop's byte per pair and scan took ≈ 18
 // instructions per pair in the sheared Fig. 1a state.
 #if GRANMIX_X86_DISPATCH
+// The pairs [k, k1) one by one (the kernels' last few), appending to IDX[0, nt).
+inline std::size_t touching_rest(const std::int32_t* __restrict PI, const std::int32_t* __restrict PJ,
+                                 const double* __restrict SH, const double* __restrict RC2,
+                                 const double* __restrict XY, std::size_t k, std::size_t k1,
+                                 std::int32_t* __restrict IDX, std::size_t nt) {
+  for (; k < k1; ++k) {
+    const std::int32_t i = PI[k], j = PJ[k];
+    const double dx = XY[2 * i] - XY[2 * j] + SH[k], dy = XY[2 * i + 1] - XY[2 * j + 1];
+    IDX[nt] = static_cast<std::int32_t>(k);
+    nt += dx * dx + dy * dy < RC2[k];
+  }
+  return nt;
+}
+
 // Four grains' (x, y) from the interleaved positions into one register, lanes (x, y) per pair.
 __attribute__((target("avx512f,avx512vl,avx512dq"), always_inline)) inline __m512d load4(
     const double* __restrict XY, const std::int32_t* __restrict P) {
@@ -109,13 +124,7 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t touching_avx512
     nt += static_cast<std::size_t>(__builtin_popcount(hit));
     kk = _mm256_add_epi32(kk, eight);
   }
-  for (; k < k1; ++k) {
-    const std::int32_t i = PI[k], j = PJ[k];
-    const double dx = XY[2 * i] - XY[2 * j] + SH[k], dy = XY[2 * i + 1] - XY[2 * j + 1];
-    IDX[nt] = static_cast<std::int32_t>(k);
-    nt += dx * dx + dy * dy < RC2[k];
-  }
-  return nt;
+  return touching_rest(PI, PJ, SH, RC2, XY, k, k1, IDX, nt);
 }
 
 // Two grains' (x, y) in one register.
@@ -148,13 +157,7 @@ __attribute__((target("avx2"))) std::size_t touching_avx2(
     _mm_storeu_si128(reinterpret_cast<__m128i*>(IDX + nt), _mm_add_epi32(order, _mm_set1_epi32(static_cast<int>(k))));
     nt += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(hit)));
   }
-  for (; k < k1; ++k) {
-    const std::int32_t i = PI[k], j = PJ[k];
-    const double dx = XY[2 * i] - XY[2 * j] + SH[k], dy = XY[2 * i + 1] - XY[2 * j + 1];
-    IDX[nt] = static_cast<std::int32_t>(k);
-    nt += dx * dx + dy * dy < RC2[k];
-  }
-  return nt;
+  return touching_rest(PI, PJ, SH, RC2, XY, k, k1, IDX, nt);
 }
 #endif
 
@@ -197,7 +200,7 @@ struct Simulation::Impl {
 
   // Per particle, in the current cell-sorted order.
   std::vector<double> x, y, vx, vy, xref, yref, r, m, inv_m, c, b, s;
-  std::vector<double> xy;  // x, y interleaved (2n): a copy for the AVX-512 distance test
+  std::vector<double> xy;  // x, y interleaved (2n): a copy for touching_avx512 / touching_avx2
   std::vector<double> ky;  // y contact kick dt·F_y/m of this step (for the wall-hit correction), else 0
   std::vector<std::int32_t> id, sp;
   std::vector<double> beta;  // per species pair: γ_n m_red = beta·√m_red
