@@ -687,12 +687,7 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
       y1 = std::max(y1, ey);
     }
   }
-  out.far = far;
-  out.bad = bad;
-  out.x0 = x0;
-  out.x1 = x1;
-  out.y0 = y0;
-  out.y1 = y1;
+  out = Drift{far, bad, x0, x1, y0, y1};
 }
 
 bool Simulation::Impl::needs_rebuild(int T, Centre& c) const {
