@@ -96,6 +96,13 @@ int cli_main(int argc, char** argv) {
   }
 
   try {
+    check_pair_kernel_setting();  // a bad GRANMIX_PAIR_KERNEL: exit 2 before anything is written
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "granmix: error: " << e.what() << "\n";
+    return 2;
+  }
+
+  try {
 #ifdef GRANMIX_HAVE_RUNNER
     if (*run) {
       run_opts.self_exe = self_path(argv[0]);

@@ -921,6 +921,8 @@ void Simulation::Impl::synced(std::vector<double>& svx, std::vector<double>& svy
     }
 }
 
+void check_pair_kernel_setting() { choose_pair_kernel(); }
+
 Simulation::Simulation(const DemParams& p) : impl_(std::make_unique<Impl>()) {
   impl_->init(p, make_initial_configuration(p));
 }

@@ -24,6 +24,11 @@ struct CheckpointError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The environment variable GRANMIX_PAIR_KERNEL (portable, avx2 or avx512; unset: the fastest
+// this CPU runs) picks the distance-test kernel, for tests and benchmarks: every kernel gives the
+// same results. Throws std::invalid_argument when it names none of them.
+void check_pair_kernel_setting();
+
 class Simulation {
  public:
   // Builds the initial state from p.init (segregated, mixed or file). Throws std::invalid_argument

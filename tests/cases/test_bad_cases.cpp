@@ -106,6 +106,11 @@ TEST_CASE("command-line errors exit 2, --help exits 0") {
   CHECK(run(std::string(GRANMIX_BINARY) + " frobnicate").code == 2);       // unknown command
   CHECK(run(std::string(GRANMIX_BINARY) + " run x.toml --threads 0").code == 2);
   CHECK(run(std::string(GRANMIX_BINARY) + " --help").code == 0);
+  // The distance-kernel switch of the environment: an unknown name is refused before any work.
+  const Result bad = run("GRANMIX_PAIR_KERNEL=avx3 " + std::string(GRANMIX_BINARY) + " bench --steps 10 --threads 1");
+  CHECK(bad.code == 2);
+  CHECK(bad.output.find("GRANMIX_PAIR_KERNEL") != std::string::npos);
+  CHECK(run("GRANMIX_PAIR_KERNEL=portable " + std::string(GRANMIX_BINARY) + " bench --steps 10 --threads 1").code == 0);
 }
 
 // granmix bench --case/--state: the grains come from the state file (10 here, whatever the case's
