@@ -836,10 +836,10 @@ void Simulation::Impl::forces(int t, int T) {
   const double* __restrict RC2 = list.contact2.data();
   std::int32_t* __restrict IDX = tb.idx.data();
   std::uint8_t* __restrict HIT = tb.hit.data();
-  // Distance test. With AVX-512, touching_avx512. Elsewhere two passes: a branch-free one the
-  // compiler vectorises writes one byte per pair; a scan then skips 8 pairs per zero word (7 % of
-  // the listed pairs touch in the caged state, 25 % in the sheared one) and lists the touching
-  // ones in increasing pair order.
+  // Distance test: touching_avx512 or touching_avx2 (pair_kernel). The portable one has two
+  // passes: a branch-free one the compiler vectorises writes one byte per pair; a scan then skips
+  // 8 pairs per zero word (7 % of the listed pairs touch in the caged state, 25 % in the sheared
+  // one) and lists the touching ones in increasing pair order.
   const std::size_t len = k1 - k0;
   std::size_t nt = 0;
 #if GRANMIX_X86_DISPATCH
