@@ -200,7 +200,9 @@ struct Simulation::Impl {
 
   // Per particle, in the current cell-sorted order.
   std::vector<double> x, y, vx, vy, xref, yref, r, m, inv_m, c, b, s;
-  std::vector<double> xy;  // x, y interleaved (2n): a copy for touching_avx512 / touching_avx2
+  // x, y interleaved (2n): the copy touching_avx512 / touching_avx2 read. Kept in step by integrate
+  // on every CPU (16 bytes per grain and step; one code path, and a cheap store next to x and y).
+  std::vector<double> xy;
   std::vector<double> ky;  // y contact kick dt·F_y/m of this step (for the wall-hit correction), else 0
   std::vector<std::int32_t> id, sp;
   std::vector<double> beta;  // per species pair: γ_n m_red = beta·√m_red
@@ -278,6 +280,13 @@ struct Simulation::Impl {
             n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(T)};
   }
   void rebuild(int t = 0, int T = 1);
+  // xy = (x, y) for the grains [a, e) (integrate keeps it in step after that).
+  void interleave_positions(std::size_t a, std::size_t e) {
+    for (std::size_t q = a; q < e; ++q) {
+      xy[2 * q] = x[q];
+      xy[2 * q + 1] = y[q];
+    }
+  }
   void balance(int T);
   template <int N, bool Verlet>
   GRANMIX_KERNEL void integrate(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, Drift& out);
@@ -520,10 +529,7 @@ void Simulation::Impl::rebuild(int t, int T) {
   for (std::vector<double>* v : {&vx, &vy, &r, &m, &inv_m, &c, &b, &s}) permute(*v, scratch_d, nullptr);
   permute(id, scratch_i, nullptr);
   permute(sp, scratch_i, nullptr);
-  for (std::size_t q = a; q < e; ++q) {
-    xy[2 * q] = x[q];
-    xy[2 * q + 1] = y[q];
-  }
+  interleave_positions(a, e);
   sync();
   nl.build_part(t, column_split[static_cast<std::size_t>(t)], column_split[static_cast<std::size_t>(t) + 1],
                 x.data(), y.data(), r.data());  // x, y were just put in cell order
@@ -828,8 +834,6 @@ void Simulation::Impl::forces(int t, int T) {
   const std::size_t np = list.size();
   const std::size_t k0 = own_part ? 0 : np * t / T, k1 = own_part ? np : np * (t + 1) / T;
   Touch& tb = touch[t];
-  const double* __restrict X = x.data();
-  const double* __restrict Y = y.data();
   const std::int32_t* __restrict PI = list.i.data();
   const std::int32_t* __restrict PJ = list.j.data();
   const double* __restrict SH = list.shift.data();
@@ -850,6 +854,10 @@ void Simulation::Impl::forces(int t, int T) {
   } else
 #endif
   {
+    // From x and y, not xy: the compiler's strided loads of xy ran 4 % slower here (sheared
+    // state, GRANMIX_PAIR_KERNEL=portable, 1 thread, 5 interleaved rounds: 1.13 vs 1.18·10⁸).
+    const double* __restrict X = x.data();
+    const double* __restrict Y = y.data();
 #pragma omp simd
     for (std::size_t k = k0; k < k1; ++k) {
       const std::int32_t i = PI[k], j = PJ[k];
@@ -1263,10 +1271,7 @@ void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
   S.setup_coefficients();
   S.ky.assign(n, 0.0);
   S.xy.resize(2 * n);
-  for (std::size_t k = 0; k < n; ++k) {
-    S.xy[2 * k] = S.x[k];
-    S.xy[2 * k + 1] = S.y[k];
-  }
+  S.interleave_positions(0, n);
   S.nl.build(S.xref.data(), S.yref.data(), S.r.data(), n);
   const auto nt = rd.get<std::uint64_t>();
   if (nt > S.nl.size()) throw CheckpointError("checkpoint: corrupt contact table");
