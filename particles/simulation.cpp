@@ -203,7 +203,11 @@ struct Simulation::Impl {
   // x, y interleaved (2n): the copy touching_avx512 / touching_avx2 read. Kept in step by integrate
   // on every CPU (16 bytes per grain and step; one code path, and a cheap store next to x and y).
   std::vector<double> xy;
-  std::vector<double> ky;  // y contact kick dt·F_y/m of this step (for the wall-hit correction), else 0
+  // This step's contact kicks dt·F/m, x and y interleaved (2n): summed by scatter_kicks<true> and
+  // consumed (added to v, then zeroed) by integrate, which also needs the y kick for the wall-hit
+  // correction. One 16-byte read-modify-write per grain and contact instead of three scalar ones
+  // (vx, vy and a y-kick record): the scatter's chains through memory were 15 % of a step.
+  std::vector<double> kick;
   std::vector<std::int32_t> id, sp;
   std::vector<double> beta;  // per species pair: γ_n m_red = beta·√m_red
   // When every grain has its species' mass (the paper; not with mass ∝ D² or a file's own masses)
@@ -305,8 +309,10 @@ struct Simulation::Impl {
   }
   // After every thread's integrate: whether the list must be rebuilt; updates the centre.
   bool needs_rebuild(int T, Centre& c) const;
-  void scatter(std::size_t a, std::size_t e, double factor, int T, bool record);
-  template <bool Record>
+  // Kicks factor·F/m of every thread's buffer onto the grains [a, e): into kick (the step loop,
+  // integrate adds them) or straight into the velocities.
+  void scatter(std::size_t a, std::size_t e, double factor, int T, bool to_kicks);
+  template <bool ToKicks>
   void scatter_kicks(std::size_t a, std::size_t e, double factor, int T);
   GRANMIX_KERNEL void forces(int t, int T);
   // The touching pairs tb.idx[0, nt) of list: their forces into tb (i, j, fx, fy). Returns the
@@ -396,7 +402,7 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
   skin = resolved_skin(p) * dmax;
   nl.configure(Lx, Ly, dmax, skin);
   setup_coefficients();
-  ky.assign(n, 0.0);
+  kick.assign(2 * n, 0.0);
   drift.assign(static_cast<std::size_t>(nthreads), Drift{});
   touch.resize(nthreads);
   not_finite.assign(static_cast<std::size_t>(nthreads), -1);
@@ -621,7 +627,7 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
   const double* __restrict B = b.data();
   const double* __restrict S = s.data();
   const std::int32_t* __restrict ID = id.data();
-  double* __restrict KY = ky.data();
+  double* __restrict K = kick.data();
   double* __restrict XY = xy.data();
   // Max and min reductions vectorise (see Drift).
   double far = 0, bad = 0;
@@ -648,7 +654,10 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
         n0 = rad * std::cos(ang);
         n1 = rad * std::sin(ang);
       }
-      const double vxo = VX[i], vyo = VY[i], ci = C[i];
+      const double kx = K[2 * i], ky = K[2 * i + 1];  // this step's contact kicks
+      K[2 * i] = 0.0;
+      K[2 * i + 1] = 0.0;
+      const double vxo = VX[i] + kx, vyo = VY[i] + ky, ci = C[i];
       const double vxn = vxo * ci + (1.0 - ci) * vt + B[i] + S[i] * n0;
       double vyn = vyo * ci + S[i] * n1;
       // ou_split: half drift with the old velocity, OU step, half drift with the new one, as
@@ -656,11 +665,11 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
       const double xn = Verlet ? X[i] + hs * vxn : X[i] + hs * (vxo + vxn);
       double yn = Verlet ? Y[i] + hs * vyn : Y[i] + hs * (vyo + vyn);
       // Elastic hard walls by reflection: mirror the position, point v_y away from the wall.
-      // A grain reflected while a contact force acts on it (y kick k = KY = dt F_y/m this step): the
+      // A grain reflected while a contact force acts on it (y kick k = ky = dt F_y/m this step): the
       // flip happens at the fraction f of the step along the straight path y0 → yn, and the exact
       // motion under a constant force adds k(1 − 2f) to the flipped velocity. Without it a grain
       // pressed on the wall gains or loses O(v F dt) energy per hit. Computed for every lane and
-      // selected, so the loop stays branch-free; KY is consumed (zeroed) here.
+      // selected, so the loop stays branch-free.
       // A crossing grain starts inside (lo ≤ y0 ≤ hi, kept by the previous reflection), so
       // f = (y0 − wall)/(y0 − yn) lies in [0, 1) without abs or clamps; in the other lanes it may be
       // anything (even 0/0) and is discarded by the selects. (One reflection per step: a grain that
@@ -668,13 +677,11 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
       // the tray, would need a second one; not handled.)
       const double lo = R[i], hi = ly - R[i];
       const double ay = std::fabs(vyn);
-      const double kick = KY[i];
-      KY[i] = 0.0;
       const bool below = yn < lo;
       const bool crossed = below | (yn > hi);
       const double wall = below ? lo : hi;
       const double f = (Y[i] - wall) / (Y[i] - yn);
-      const double corr = kick * (1.0 - 2.0 * f);
+      const double corr = ky * (1.0 - 2.0 * f);
       vyn = crossed ? (below ? ay : -ay) + corr : vyn;
       yn = crossed ? 2.0 * wall - yn : yn;
       X[i] = xn;
@@ -722,8 +729,8 @@ bool Simulation::Impl::needs_rebuild(int T, Centre& c) const {
   return rebuild;
 }
 
-void Simulation::Impl::scatter(std::size_t a, std::size_t e, double factor, int T, bool record) {
-  if (record)
+void Simulation::Impl::scatter(std::size_t a, std::size_t e, double factor, int T, bool to_kicks) {
+  if (to_kicks)
     scatter_kicks<true>(a, e, factor, T);
   else
     scatter_kicks<false>(a, e, factor, T);
@@ -731,13 +738,27 @@ void Simulation::Impl::scatter(std::size_t a, std::size_t e, double factor, int 
 
 // Restrict pointers and one product per component: the same IEEE operations as
 // v += (factor·F)·(1/m) written out per array, without reloads the aliasing rules would force.
-template <bool Record>
+// ToKicks: into the interleaved kick array, one 16-byte read-modify-write per grain (GCC's vector
+// extension; two lanes, the same IEEE operations per lane); else straight into vx, vy.
+template <bool ToKicks>
 void Simulation::Impl::scatter_kicks(std::size_t a, std::size_t e, double factor, int T) {
+  typedef double Pair2 __attribute__((vector_size(16)));
   const std::int32_t lo = static_cast<std::int32_t>(a), hi = static_cast<std::int32_t>(e);
   double* __restrict VX = vx.data();
   double* __restrict VY = vy.data();
-  double* __restrict KY = ky.data();
+  double* __restrict K = kick.data();
   const double* __restrict IM = inv_m.data();
+  const auto add = [&](std::int32_t k, double kx, double ky) {
+    if constexpr (ToKicks) {
+      Pair2 acc;
+      __builtin_memcpy(&acc, K + 2 * k, sizeof acc);
+      acc += Pair2{kx, ky} * IM[k];
+      __builtin_memcpy(K + 2 * k, &acc, sizeof acc);
+    } else {
+      VX[k] += kx * IM[k];
+      VY[k] += ky * IM[k];
+    }
+  };
   // Buffers in thread order, each in pair order: every grain sums its kicks in the global pair
   // order, whatever the thread count. Another thread's buffer (its range disjoint from this one)
   // is read only through its foreign list, which holds all of its pairs that can touch this range.
@@ -753,19 +774,9 @@ void Simulation::Impl::scatter_kicks(std::size_t a, std::size_t e, double factor
     for (std::size_t p = 0; p < nt; ++p) {
       const std::size_t q = only_foreign ? static_cast<std::size_t>(FOREIGN[p]) : p;
       const std::int32_t i = TI[q], j = TJ[q];
-      const double kx = factor * FX[q], ky0 = factor * FY[q];
-      if (i >= lo && i < hi) {
-        const double dvy = ky0 * IM[i];
-        VX[i] += kx * IM[i];
-        VY[i] += dvy;
-        if (Record) KY[i] += dvy;
-      }
-      if (j >= lo && j < hi) {
-        const double dvy = ky0 * IM[j];
-        VX[j] -= kx * IM[j];
-        VY[j] -= dvy;
-        if (Record) KY[j] -= dvy;
-      }
+      const double kx = factor * FX[q], ky = factor * FY[q];
+      if (i >= lo && i < hi) add(i, kx, ky);
+      if (j >= lo && j < hi) add(j, -kx, -ky);
     }
   }
 }
@@ -1127,7 +1138,7 @@ std::size_t Simulation::memory_bytes() const {
     bytes += v->capacity() * sizeof(double);
   bytes += S.scratch_d.capacity() * sizeof(double) + S.scratch_i.capacity() * 4;
   bytes += (S.id.capacity() + S.sp.capacity() + S.order.capacity()) * 4;
-  bytes += (S.ky.capacity() + S.xy.capacity()) * sizeof(double);
+  bytes += (S.kick.capacity() + S.xy.capacity()) * sizeof(double);
   for (const auto& tb : S.touch)
     bytes += (tb.idx.capacity() + tb.i.capacity() + tb.j.capacity()) * 4 +
              (tb.fx.capacity() + tb.fy.capacity()) * 8 + tb.hit.capacity() + tb.foreign.capacity() * 4;
@@ -1269,7 +1280,7 @@ void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
   S.nl.configure(S.Lx, S.Ly, dmax, S.skin);
   S.split.clear();  // the grain count may differ
   S.setup_coefficients();
-  S.ky.assign(n, 0.0);
+  S.kick.assign(2 * n, 0.0);
   S.xy.resize(2 * n);
   S.interleave_positions(0, n);
   S.nl.build(S.xref.data(), S.yref.data(), S.r.data(), n);
