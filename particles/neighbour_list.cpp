@@ -109,66 +109,59 @@ void NeighbourList::merge_parts() {
 
 void NeighbourList::append_pairs(int cx0, int cx1, const double* x, const double* y, const double* radius,
                                  PairList& out) const {
+  // Half stencil: own cell (k < l), then (0,+1), (+1,−1), (+1,0), (+1,+1). Cells are x-major, so
+  // in slot order a grain's candidates are two runs: the rest of its own cell with the cell above,
+  // and the three cells of the next column. Each grain is tested against run A, then run B.
   // Branch-free: every tested pair is written at slot nt and kept by nt += hit (about half of the
   // tested pairs are listed, so a branch here mispredicts often; measured 9-10 % of a step).
-  // Before each cell the storage is grown to hold all of that cell's tests.
+  // Before each cell the storage is grown to hold all of that cell's tests (+ 8 for the vector
+  // kernel's full-width stores).
   std::size_t nt = out.n;
-  std::int32_t* PI = out.i.data();
-  std::int32_t* PJ = out.j.data();
-  double* SH = out.shift.data();
-  double* C2 = out.contact2.data();
   const std::int32_t* order = sorted_.data();
   const double skin = skin_;
-  auto test_pair = [&](std::int32_t i, std::int32_t j, double sh) {
-    const double dx = x[i] - x[j] + sh, dy = y[i] - y[j];
-    const double rs = radius[i] + radius[j], cut = rs + skin;
-    PI[nt] = i;
-    PJ[nt] = j;
-    SH[nt] = sh;
-    C2[nt] = rs * rs;
-    nt += dx * dx + dy * dy < cut * cut;
-  };
-  // Half stencil: own cell (k < l), then (0,+1), (+1,−1), (+1,0), (+1,+1).
-  static const int stencil[4][2] = {{0, 1}, {1, -1}, {1, 0}, {1, 1}};
-  struct Neighbour {
-    int b0, b1;
-    double sh;
-  };
-  for (int cx = cx0; cx < cx1; ++cx)
+  for (int cx = cx0; cx < cx1; ++cx) {
+    int ncx = cx + 1;
+    double sh = 0.0;
+    if (ncx >= nx_) {  // the next column is the periodic image at x + Lx
+      ncx -= nx_;
+      sh = -Lx_;
+    }
     for (int cy = 0; cy < ny_; ++cy) {
       const int c = cx * ny_ + cy;
       const int a0 = cell_start_[c], a1 = cell_start_[c + 1];
       if (a0 == a1) continue;
-      Neighbour nb[4];
-      int nnb = 0;
-      std::size_t tests = static_cast<std::size_t>(a1 - a0) * static_cast<std::size_t>(a1 - a0 - 1) / 2;
-      for (const auto& s : stencil) {
-        const int ncy = cy + s[1];
-        if (ncy < 0 || ncy >= ny_) continue;
-        int ncx = cx + s[0];
-        double sh = 0.0;
-        if (ncx >= nx_) {  // neighbour cell is the periodic image at x + Lx
-          ncx -= nx_;
-          sh = -Lx_;
-        }
-        const int ncell = ncx * ny_ + ncy;
-        nb[nnb++] = {cell_start_[ncell], cell_start_[ncell + 1], sh};
-        tests += static_cast<std::size_t>(a1 - a0) * static_cast<std::size_t>(cell_start_[ncell + 1] - cell_start_[ncell]);
-      }
-      if (nt + tests > out.i.size()) {
+      const int up = std::min(cy + 1, ny_ - 1), down = std::max(cy - 1, 0);
+      const int endA = cell_start_[cx * ny_ + up + 1];
+      const int b0 = cell_start_[ncx * ny_ + down], b1 = cell_start_[ncx * ny_ + up + 1];
+      const std::size_t tests = static_cast<std::size_t>(a1 - a0) * static_cast<std::size_t>(endA - a0 + b1 - b0);
+      if (nt + tests + 8 > out.i.size()) {
         out.n = nt;
         out.reserve(2 * (nt + tests) + 64);
-        PI = out.i.data();
-        PJ = out.j.data();
-        SH = out.shift.data();
-        C2 = out.contact2.data();
       }
-      for (int k = a0; k < a1; ++k)
-        for (int l = k + 1; l < a1; ++l) test_pair(order[k], order[l], 0.0);
-      for (int q = 0; q < nnb; ++q)
-        for (int k = a0; k < a1; ++k)
-          for (int l = nb[q].b0; l < nb[q].b1; ++l) test_pair(order[k], order[l], nb[q].sh);
+      std::int32_t* PI = out.i.data();
+      std::int32_t* PJ = out.j.data();
+      double* SH = out.shift.data();
+      double* C2 = out.contact2.data();
+      for (int k = a0; k < a1; ++k) {
+        const std::int32_t i = order[k];
+        const double xi = x[i], yi = y[i], ri = radius[i];
+        const auto run = [&](int l0, int l1, double shift) {
+          for (int l = l0; l < l1; ++l) {
+            const std::int32_t j = order[l];
+            const double dx = xi - x[j] + shift, dy = yi - y[j];
+            const double rs = ri + radius[j], cut = rs + skin;
+            PI[nt] = i;
+            PJ[nt] = j;
+            SH[nt] = shift;
+            C2[nt] = rs * rs;
+            nt += dx * dx + dy * dy < cut * cut;
+          }
+        };
+        run(k + 1, endA, 0.0);
+        run(b0, b1, sh);
+      }
     }
+  }
   out.n = nt;
 }
 
