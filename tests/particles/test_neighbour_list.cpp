@@ -6,9 +6,12 @@
 #include <catch2/catch.hpp>
 
 #include <random>
+#include <set>
+#include <utility>
 
 #include "dem_test_util.hpp"
 #include "particles/initial_state.hpp"
+#include "particles/neighbour_list.hpp"
 #include "particles/simulation.hpp"
 
 using namespace granmix;
@@ -105,4 +108,55 @@ TEST_CASE("the pair list keeps every contact across a shear band", "[neighbours]
   // The box spans the relative drift 2U t (0.0018 cm a step) and more: at least one rebuild per
   // skin of it, 270 in the 3000 steps.
   CHECK(r.rebuilds >= 270);
+}
+
+TEST_CASE("the list holds exactly the pairs closer than R_i + R_j + skin", "[neighbours]") {
+  // A dense polydisperse mixture (φ = 0.8, D_s = 0.7 ± 17 %) on a short tray, positions put in
+  // slot order as the simulation keeps them. Every pair is checked against all N² pairs (periodic
+  // in x): none missing, none extra, none twice, and each with the image shift that makes it near.
+  DemParams p = paper_species_params(24, 8);
+  p.species[1].diameter = 0.7;
+  p.species[1].polydispersity = 0.17;
+  p.species[0].area_fraction = p.species[1].area_fraction = 0.4;
+  p.init = "mixed";
+  const Configuration c = make_initial_configuration(p);
+  const std::size_t n = c.size();
+  const double skin = 0.06;
+  double dmax = 0;
+  for (double rk : c.radius) dmax = std::max(dmax, 2 * rk);
+  NeighbourList nl;
+  nl.configure(c.Lx, c.Ly, dmax, skin);
+  std::vector<std::int32_t> order;
+  nl.cell_order(c.x.data(), c.y.data(), n, order);
+  std::vector<double> x(n), y(n), r(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    x[k] = c.x[static_cast<std::size_t>(order[k])];
+    y[k] = c.y[static_cast<std::size_t>(order[k])];
+    r[k] = c.radius[static_cast<std::size_t>(order[k])];
+  }
+  nl.build(x.data(), y.data(), r.data(), n);
+  const PairList scalar = nl.pairs;
+  std::set<std::pair<std::int32_t, std::int32_t>> listed;
+  for (std::size_t q = 0; q < scalar.n; ++q) {
+    const std::int32_t i = scalar.i[q], j = scalar.j[q];
+    CHECK(listed.insert({std::min(i, j), std::max(i, j)}).second);  // no pair twice
+    const double rs = r[static_cast<std::size_t>(i)] + r[static_cast<std::size_t>(j)];
+    CHECK(scalar.contact2[q] == rs * rs);
+    // The stored image shift gives the minimum-image separation.
+    const double dx = x[static_cast<std::size_t>(i)] - x[static_cast<std::size_t>(j)] + scalar.shift[q];
+    CHECK(std::abs(dx) < 0.5 * c.Lx);
+  }
+  std::size_t within = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      double dx = x[i] - x[j];
+      dx -= c.Lx * std::round(dx / c.Lx);
+      const double dy = y[i] - y[j], cut = r[i] + r[j] + skin;
+      if (dx * dx + dy * dy < cut * cut) {
+        ++within;
+        CHECK(listed.count({static_cast<std::int32_t>(i), static_cast<std::int32_t>(j)}) == 1);
+      }
+    }
+  CHECK(within == scalar.n);
+  CHECK(scalar.n > 3 * n / 2);  // dense: about two listed neighbours per grain (575 for 289 grains)
 }
