@@ -114,8 +114,7 @@ void NeighbourList::append_pairs(int cx0, int cx1, const double* x, const double
   // and the three cells of the next column. Each grain is tested against run A, then run B.
   // Branch-free: every tested pair is written at slot nt and kept by nt += hit (about half of the
   // tested pairs are listed, so a branch here mispredicts often; measured 9-10 % of a step).
-  // Before each cell the storage is grown to hold all of that cell's tests (+ 8 for the vector
-  // kernel's full-width stores).
+  // Before each cell the storage is grown to hold all of that cell's tests.
   std::size_t nt = out.n;
   const std::int32_t* order = sorted_.data();
   const double skin = skin_;
@@ -134,7 +133,7 @@ void NeighbourList::append_pairs(int cx0, int cx1, const double* x, const double
       const int endA = cell_start_[cx * ny_ + up + 1];
       const int b0 = cell_start_[ncx * ny_ + down], b1 = cell_start_[ncx * ny_ + up + 1];
       const std::size_t tests = static_cast<std::size_t>(a1 - a0) * static_cast<std::size_t>(endA - a0 + b1 - b0);
-      if (nt + tests + 8 > out.i.size()) {
+      if (nt + tests > out.i.size()) {
         out.n = nt;
         out.reserve(2 * (nt + tests) + 64);
       }
