@@ -1,6 +1,7 @@
 #include "cases/report.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -131,9 +132,24 @@ void write_summary(const std::string& folder, const nlohmann::json& summary) {
 }
 
 namespace {
+// A spread over sweep points ({n, mean, std, min, max}) as one row: "mean ± std (min … max, n = N)".
+bool spread_line(std::ostringstream& md, const std::string& key, const nlohmann::json& v) {
+  if (!v.is_object() || !v.contains("n") || !v.contains("mean") || !v.contains("min") || !v.contains("max")) return false;
+  char buf[160];
+  const double std_dev = v.contains("std") && v["std"].is_number() ? v["std"].get<double>() : -1;
+  if (std_dev >= 0)
+    std::snprintf(buf, sizeof buf, "%.4g ± %.2g (%.4g … %.4g, n = %d)", v["mean"].get<double>(), std_dev,
+                  v["min"].get<double>(), v["max"].get<double>(), v["n"].get<int>());
+  else
+    std::snprintf(buf, sizeof buf, "%.4g (n = %d)", v["mean"].get<double>(), v["n"].get<int>());
+  md << "| " << key << " | " << buf << " |\n";
+  return true;
+}
+
 void headline_lines(std::ostringstream& md, const nlohmann::json& j, const std::string& prefix, int depth) {
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
+    if (spread_line(md, key, *it)) continue;
     if (it->is_object() && depth < 3) {
       headline_lines(md, *it, key, depth + 1);
     } else if (it->is_primitive()) {

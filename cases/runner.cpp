@@ -761,6 +761,8 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
     if (fs::exists(report.path("lambda.png")))
       report.add("lambda.png", "Stripe wavelength at late times against the swept parameter (Fig. 3b, c)");
     results["sweep"]["points"] = sweep_points(*spec.sweep).size();
+    const json spread = sweep_headline_spread(folder.path);  // e.g. over seeds: realisations
+    if (!spread.empty()) results["sweep"]["spread"] = spread;
   } else {
     if (spec.dem) install_stop_handlers();  // only the DEM checkpoints on a signal
     DemOutcome dem;

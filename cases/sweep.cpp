@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
@@ -65,7 +66,72 @@ std::string csv_cell(const json& v) {
   return v.dump();
 }
 
+// The dotted names of every number, string or bool under j (nested objects included, arrays
+// left out), e.g. "compare.fit.c", appended to keys in first-seen order without repeats.
+// Timings differ between machines and runs; sweep.csv holds only reproducible numbers.
+void collect_result_keys(const json& j, const std::string& prefix, std::vector<std::string>& keys) {
+  for (auto k = j.begin(); k != j.end(); ++k) {
+    const std::string name = prefix.empty() ? k.key() : prefix + "." + k.key();
+    if (k->is_object()) {
+      collect_result_keys(*k, name, keys);
+    } else if (k->is_primitive() && !k->is_null()) {
+      if (k.key().find("wall_s") != std::string::npos || k.key().find("per_s") != std::string::npos) continue;
+      if (std::find(keys.begin(), keys.end(), name) == keys.end()) keys.push_back(name);
+    }
+  }
+}
+
+// Per result key over the points that report it as a number: count, mean, sample standard
+// deviation (null below two points), min and max. For a sweep over seeds these are the spread
+// of a result over realisations of one scene.
+json result_statistics(const json& rows, const std::vector<std::string>& keys) {
+  json out = json::object();
+  for (const auto& k : keys) {
+    std::vector<double> v;
+    for (const auto& row : rows) {
+      if (!row.contains("results")) continue;
+      const json x = row["results"].value(k, json());
+      if (x.is_number()) v.push_back(x.get<double>());
+    }
+    if (v.empty()) continue;
+    double mean = 0;
+    for (double a : v) mean += a;
+    mean /= static_cast<double>(v.size());
+    json st;
+    st["n"] = v.size();
+    st["mean"] = mean;
+    if (v.size() >= 2) {
+      double ss = 0;
+      for (double a : v) ss += (a - mean) * (a - mean);
+      st["std"] = std::sqrt(ss / static_cast<double>(v.size() - 1));
+    } else {
+      st["std"] = nullptr;
+    }
+    st["min"] = *std::min_element(v.begin(), v.end());
+    st["max"] = *std::max_element(v.begin(), v.end());
+    out[k] = st;
+  }
+  return out;
+}
+
 }  // namespace
+
+json sweep_headline_spread(const std::string& folder) {
+  const fs::path file = fs::path(folder) / "sweep.json";
+  json out = json::object();
+  if (!fs::exists(file)) return out;
+  const json all = json::parse(read_text(file));
+  if (!all.contains("statistics")) return out;
+  const json& stats = all["statistics"];
+  for (auto it = stats.begin(); it != stats.end(); ++it) {
+    const std::string& k = it.key();
+    const bool headline = k == "analysis.growth_rate" || k == "analysis.lambda_peak" || k == "analysis.lambda_mean" ||
+                          k == "analysis.stripe_contrast" || k == "analysis.dominant_mode" ||
+                          k.rfind("compare.fit.", 0) == 0 || k.find(".rms_total") != std::string::npos;
+    if (headline && k.find("_err") == std::string::npos) out[k] = *it;
+  }
+  return out;
+}
 
 std::string point_folder_name(std::size_t index) {
   char buf[32];
@@ -193,22 +259,11 @@ int summarise_sweep(const std::vector<std::string>& folders, const std::string& 
   if (!spec.sweep) throw schema::InputError(case_file + ": the case has no [sweep]");
   const auto points = sweep_points(*spec.sweep);
 
-  // Columns: the swept keys, then every headline number any point reported (sorted, stable).
+  // Columns: the swept keys, then every headline result any point reported, nested ones by
+  // their dotted path (sorted, stable).
   std::vector<std::string> result_keys;
-  for (const auto& [i, s] : results) {
-    if (!s.contains("results")) continue;
-    for (auto m = s["results"].begin(); m != s["results"].end(); ++m) {
-      if (!m->is_object()) continue;
-      for (auto k = m->begin(); k != m->end(); ++k)
-        if (k->is_primitive()) {
-          // Timings differ between machines and runs; sweep.csv holds only reproducible numbers.
-          if (k.key().find("wall_s") != std::string::npos || k.key().find("per_s") != std::string::npos) continue;
-          const std::string name = m.key() + "." + k.key();
-          if (std::find(result_keys.begin(), result_keys.end(), name) == result_keys.end())
-            result_keys.push_back(name);
-        }
-    }
-  }
+  for (const auto& [i, s] : results)
+    if (s.contains("results") && s["results"].is_object()) collect_result_keys(s["results"], "", result_keys);
   std::sort(result_keys.begin(), result_keys.end());
   std::ostringstream csv;
   csv << "point";
@@ -242,7 +297,17 @@ int summarise_sweep(const std::vector<std::string>& folders, const std::string& 
   summary["points_total"] = points.size();
   summary["points_finished"] = results.size();
   summary["points"] = all;
+  const json stats = result_statistics(all, result_keys);
+  summary["statistics"] = stats;
   write_file_atomic((fs::path(out_dir) / "sweep.json").string(), summary.dump(2) + "\n");
+  std::ostringstream st_csv;
+  st_csv << "result,n,mean,std,min,max\n";
+  for (auto it = stats.begin(); it != stats.end(); ++it) {
+    const json& q = *it;
+    st_csv << it.key() << "," << q["n"].get<std::size_t>() << "," << csv_cell(q["mean"]) << "," << csv_cell(q["std"])
+           << "," << csv_cell(q["min"]) << "," << csv_cell(q["max"]) << "\n";
+  }
+  write_file_atomic((fs::path(out_dir) / "sweep_statistics.csv").string(), st_csv.str());
 
   // Plots of the paper's Fig. 3.
   if (spec.sweep->plot == "phase_diagram") {

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "cases/case_spec.hpp"
 #include "cases/runner.hpp"
 
@@ -24,6 +26,11 @@ int run_sweep(const CaseSpec& spec, const RunOptions& options, const std::string
 // Returns the number of points found. Throws schema::InputError for folders of other cases.
 int summarise_sweep(const std::vector<std::string>& folders, const std::string& out_dir);
 
+// The spread over the finished points (n, mean, std, min, max, from sweep.json as
+// summarise_sweep wrote it into `folder`) of the headline results they report: growth rate,
+// wavelengths, stripe contrast, the fitted model parameters, the DEM-model differences. Empty
+// when there are none. For report.md and summary.json.
+nlohmann::json sweep_headline_spread(const std::string& folder);
 // Point folder name: points/0007.
 std::string point_folder_name(std::size_t index);
 

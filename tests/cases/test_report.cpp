@@ -93,3 +93,21 @@ TEST_CASE("summary numbers are never NaN") {
   CHECK(finite_or_null(1.0 / 0.0).is_null());
   CHECK(finite_or_null(2.5).get<double>() == 2.5);
 }
+
+TEST_CASE("report.md shows a spread over sweep points as one row, and other results as they are") {
+  const fs::path dir = fresh_dir("spread");
+  nlohmann::json summary;
+  summary["modules"] = {"sweep"};
+  summary["results"]["sweep"]["points"] = 8;
+  summary["results"]["sweep"]["spread"]["compare.fit.c"] = {{"n", 8}, {"mean", 0.794}, {"std", 0.143},
+                                                            {"min", 0.661}, {"max", 1.09}};
+  summary["results"]["sweep"]["spread"]["analysis.growth_rate"] = {{"n", 1}, {"mean", 0.4}, {"std", nullptr},
+                                                                   {"min", 0.4}, {"max", 0.4}};
+  write_report_md(dir.string(), "t", summary, {});
+  const std::string md = slurp(dir / "report.md");
+  CHECK(md.find("| sweep.points | 8 |") != std::string::npos);
+  CHECK(md.find("| sweep.spread.compare.fit.c | 0.794 ± 0.14 (0.661 … 1.09, n = 8) |") != std::string::npos);
+  CHECK(md.find("| sweep.spread.analysis.growth_rate | 0.4 (n = 1) |") != std::string::npos);  // no spread from one point
+  CHECK(md.find(".mean |") == std::string::npos);
+  fs::remove_all(dir);
+}

@@ -106,6 +106,35 @@ TEST_CASE("a sweep split in two shards and gathered equals the unsplit sweep, an
   fs::remove_all(dir);
 }
 
+TEST_CASE("gather lists nested results by their dotted path and their spread over the points") {
+  // Three finished points of a sweep over seeds with made-up results: c = 0.5, 0.7, 0.9 (mean
+  // 0.7, sample standard deviation 0.2 exactly), a growth rate only two points report, and a
+  // boolean, which has no mean.
+  const fs::path dir = work_dir("statistics");
+  std::string text(kSweepCase);
+  text.replace(text.find("\"model.c\" = [0.1, 0.2, 0.3]"), 27, "seed = [1, 2, 3]");
+  text.replace(text.find("\"model.delta\""), text.find(")", text.find("\"model.delta\"")) - text.find("\"model.delta\"") + 2, "");
+  std::ofstream(dir / "case.toml") << text;
+  const char* results[3] = {
+      R"({"results": {"compare": {"fit": {"c": 0.5, "ok": true}}, "analysis": {"growth_rate": 1.0}}})",
+      R"({"results": {"compare": {"fit": {"c": 0.7, "ok": true}}, "analysis": {"growth_rate": 2.0}}})",
+      R"({"results": {"compare": {"fit": {"c": 0.9, "ok": false}}}})"};
+  for (int p = 0; p < 3; ++p) {
+    const fs::path point = dir / "points" / ("000" + std::to_string(p));
+    fs::create_directories(point);
+    std::ofstream(point / "summary.json") << results[p];
+  }
+  REQUIRE(run(std::string(GRANMIX_BINARY) + " gather " + dir.string() + " --quiet -o " + (dir / "out").string()) == 0);
+  const std::string csv = slurp(dir / "out" / "sweep.csv");
+  CHECK(csv.rfind("point,seed,analysis.growth_rate,compare.fit.c,compare.fit.ok\n", 0) == 0);
+  CHECK(csv.find("\n2,3,,0.9,false\n") != std::string::npos);  // the missing growth rate stays empty
+  const std::string stats = slurp(dir / "out" / "sweep_statistics.csv");
+  CHECK(stats.find("analysis.growth_rate,2,1.5,0.7071067812,1,2\n") != std::string::npos);
+  CHECK(stats.find("compare.fit.c,3,0.7,0.2,0.5,0.9\n") != std::string::npos);
+  CHECK(stats.find("compare.fit.ok") == std::string::npos);
+  fs::remove_all(dir);
+}
+
 TEST_CASE("the model fit recovers a known c from synthetic amplitude data") {
   ModelParams mp;
   mp.shear = ShearProtocol::constant(1.0);  // cm/s
