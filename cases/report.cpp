@@ -135,6 +135,7 @@ namespace {
 // A spread over sweep points ({n, mean, std, min, max}) as one row: "mean ± std (min … max, n = N)".
 bool spread_line(std::ostringstream& md, const std::string& key, const nlohmann::json& v) {
   if (!v.is_object() || !v.contains("n") || !v.contains("mean") || !v.contains("min") || !v.contains("max")) return false;
+  if (!v["n"].is_number() || !v["mean"].is_number() || !v["min"].is_number() || !v["max"].is_number()) return false;
   char buf[160];
   const double std_dev = v.contains("std") && v["std"].is_number() ? v["std"].get<double>() : -1;
   if (std_dev >= 0)

@@ -99,11 +99,11 @@ json result_statistics(const json& rows, const std::vector<std::string>& keys) {
     mean /= static_cast<double>(v.size());
     json st;
     st["n"] = v.size();
-    st["mean"] = mean;
+    st["mean"] = finite_or_null(mean);  // (a sum of huge values may overflow)
     if (v.size() >= 2) {
       double ss = 0;
       for (double a : v) ss += (a - mean) * (a - mean);
-      st["std"] = std::sqrt(ss / static_cast<double>(v.size() - 1));
+      st["std"] = finite_or_null(std::sqrt(ss / static_cast<double>(v.size() - 1)));
     } else {
       st["std"] = nullptr;
     }
