@@ -1,7 +1,7 @@
 // Sweeps: a case with [sweep] runs each point as a child `granmix run --sweep-point` in
 // points/<index>/ (one per core), skips points that already finished (resume), runs only its
-// shard with --shard i/n, and summarises all finished points into sweep.csv / sweep.json and a
-// plot (the paper's Fig. 3a phase diagram, or λ against a swept key as in Fig. 3b, c).
+// shard with --shard i/n, and summarises all finished points into sweep.csv / sweep.json (with
+// each result's spread over the points, also in sweep_statistics.csv) and a plot (the paper's Fig. 3a phase diagram, or λ against a swept key as in Fig. 3b, c).
 #pragma once
 #include <string>
 #include <vector>
@@ -21,7 +21,7 @@ void validate_sweep_points(const CaseSpec& spec, const std::vector<std::string>&
 // shard finished, 1 otherwise.
 int run_sweep(const CaseSpec& spec, const RunOptions& options, const std::string& folder);
 
-// Writes sweep.csv, sweep.json (and the plot) for the finished points found under `folders`
+// Writes sweep.csv, sweep.json, sweep_statistics.csv (and the plot) for the finished points found under `folders`
 // (each a sweep folder or a shard of one, all of the same case) into out_dir.
 // Returns the number of points found. Throws schema::InputError for folders of other cases.
 int summarise_sweep(const std::vector<std::string>& folders, const std::string& out_dir);
