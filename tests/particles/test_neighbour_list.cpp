@@ -135,15 +135,15 @@ TEST_CASE("the list holds exactly the pairs closer than R_i + R_j + skin", "[nei
     r[k] = c.radius[static_cast<std::size_t>(order[k])];
   }
   nl.build(x.data(), y.data(), r.data(), n);
-  const PairList scalar = nl.pairs;
+  const PairList& list = nl.pairs;
   std::set<std::pair<std::int32_t, std::int32_t>> listed;
-  for (std::size_t q = 0; q < scalar.n; ++q) {
-    const std::int32_t i = scalar.i[q], j = scalar.j[q];
+  for (std::size_t q = 0; q < list.n; ++q) {
+    const std::int32_t i = list.i[q], j = list.j[q];
     CHECK(listed.insert({std::min(i, j), std::max(i, j)}).second);  // no pair twice
     const double rs = r[static_cast<std::size_t>(i)] + r[static_cast<std::size_t>(j)];
-    CHECK(scalar.contact2[q] == rs * rs);
+    CHECK(list.contact2[q] == rs * rs);
     // The stored image shift gives the minimum-image separation.
-    const double dx = x[static_cast<std::size_t>(i)] - x[static_cast<std::size_t>(j)] + scalar.shift[q];
+    const double dx = x[static_cast<std::size_t>(i)] - x[static_cast<std::size_t>(j)] + list.shift[q];
     CHECK(std::abs(dx) < 0.5 * c.Lx);
   }
   std::size_t within = 0;
@@ -157,6 +157,6 @@ TEST_CASE("the list holds exactly the pairs closer than R_i + R_j + skin", "[nei
         CHECK(listed.count({static_cast<std::int32_t>(i), static_cast<std::int32_t>(j)}) == 1);
       }
     }
-  CHECK(within == scalar.n);
-  CHECK(scalar.n > 3 * n / 2);  // dense: about two listed neighbours per grain (575 for 289 grains)
+  CHECK(within == list.n);
+  CHECK(list.n > 3 * n / 2);  // dense: about two listed neighbours per grain (575 for 289 grains)
 }
