@@ -341,7 +341,7 @@ std::string describe_plan(const CaseSpec& spec) {
     s << "\n[sweep] " << points.size() << " points (" << spec.sweep->combine << ") over:";
     for (const auto& a : spec.sweep->axes) s << " " << a.key << " (" << a.values.size() << " values)";
     s << "\n  each point runs as: granmix run " << spec.file << " --sweep-point --set ... in points/NNNN/\n";
-    files.insert(files.end(), {"sweep.csv", "sweep.json", "points/NNNN/..."});
+    files.insert(files.end(), {"sweep.csv", "sweep.json", "sweep_statistics.csv", "points/NNNN/..."});
     if (spec.sweep->plot == "phase_diagram") files.push_back("phase_diagram.png");
     if (spec.sweep->plot == "lambda") files.push_back("lambda.png");
   }
