@@ -161,6 +161,28 @@ __attribute__((target("avx2"))) std::size_t touching_avx2(
 }
 #endif
 
+// Appends base + q for every q in [0, len) with flags[q] set, in increasing order, to out from
+// index nt; returns the new count. Zeroes the 8 bytes after flags[len) (they must exist) and skips
+// 8 flags per zero word: few are set (touching pairs, pairs across a range boundary), and a loop
+// carrying its store index from one flag to the next cost 5 % of a 2-thread step.
+inline std::size_t list_flagged(std::uint8_t* __restrict flags, std::size_t len, std::size_t base,
+                                std::int32_t* __restrict out, std::size_t nt) {
+  std::memset(flags + len, 0, 8);
+  for (std::size_t q0 = 0; q0 < len; q0 += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, flags + q0, 8);
+    if (word == 0) continue;
+    for (std::size_t q = q0; q < q0 + 8; ++q) {
+      out[nt] = static_cast<std::int32_t>(base + q);
+      nt += flags[q];
+    }
+  }
+  return nt;
+}
+
+// The distance-test kernels.
+enum PairKernel { kPortable = 0, kAvx2 = 1, kAvx512 = 2 };
+
 // The fastest distance-test kernel this CPU runs, or the one GRANMIX_PAIR_KERNEL names (one the CPU
 // lacks falls back to the portable loop: the results are the same).
 int choose_pair_kernel() {
@@ -172,11 +194,11 @@ int choose_pair_kernel() {
   const bool has512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
                       __builtin_cpu_supports("avx512dq");
   const bool has2 = __builtin_cpu_supports("avx2");
-  if (want.empty()) return has512 ? 2 : has2 ? 1 : 0;
-  if (want == "avx512" && has512) return 2;
-  if (want == "avx2" && has2) return 1;
+  if (want.empty()) return has512 ? kAvx512 : has2 ? kAvx2 : kPortable;
+  if (want == "avx512" && has512) return kAvx512;
+  if (want == "avx2" && has2) return kAvx2;
 #endif
-  return 0;
+  return kPortable;
 }
 }  // namespace
 
@@ -190,7 +212,6 @@ struct Simulation::Impl {
   // The distance test: touching_avx512 or touching_avx2 when the CPU has them, else the portable
   // loop (the environment variable GRANMIX_PAIR_KERNEL=portable|avx2|avx512 picks one, for tests
   // and benchmarks). Results are the same bit for bit.
-  enum PairKernel { kPortable = 0, kAvx2 = 1, kAvx512 = 2 };
   int pair_kernel = kPortable;
   double dt = 0, h = 0, Lx = 0, Ly = 0, kn = 0, skin = 0, t0 = 0;
   double U = 0, omega = 0, gsin = 0;
@@ -875,16 +896,7 @@ void Simulation::Impl::forces(int t, int T) {
       const double dx = X[i] - X[j] + SH[k], dy = Y[i] - Y[j];
       HIT[k - k0] = dx * dx + dy * dy < RC2[k];
     }
-    std::memset(HIT + len, 0, 8);
-    for (std::size_t q0 = 0; q0 < len; q0 += 8) {
-      std::uint64_t word;
-      std::memcpy(&word, HIT + q0, 8);
-      if (word == 0) continue;
-      for (std::size_t q = q0; q < q0 + 8; ++q) {
-        IDX[nt] = static_cast<std::int32_t>(k0 + q);
-        nt += HIT[q];
-      }
-    }
+    nt = list_flagged(HIT, len, k0, IDX, 0);
   }
   tb.worst = -1;
   const int variant = (species_masses ? 2 : 0) + (p.contact.clip_attractive ? 1 : 0);
@@ -906,21 +918,10 @@ void Simulation::Impl::forces(int t, int T) {
     const std::int32_t* __restrict TJ = tb.j.data();
     std::int32_t* __restrict FOREIGN = tb.foreign.data();
     std::uint8_t* __restrict OUT = tb.hit.data();  // free again: one byte per touching pair
-    // A vectorised flag pass, then a scan that skips 8 pairs per zero word: few pairs cross a
-    // range boundary, and the former single loop (its store index carried from pair to pair) took
-    // 5 % of a 2-thread step in the sheared Fig. 1a state.
+    // A vectorised flag pass, then the zero-word scan (few pairs cross a range boundary).
 #pragma omp simd
     for (std::size_t q = 0; q < nt; ++q) OUT[q] = (TI[q] < lo) | (TI[q] >= hi) | (TJ[q] < lo) | (TJ[q] >= hi);
-    std::memset(OUT + nt, 0, 8);
-    for (std::size_t q0 = 0; q0 < nt; q0 += 8) {
-      std::uint64_t word;
-      std::memcpy(&word, OUT + q0, 8);
-      if (word == 0) continue;
-      for (std::size_t q = q0; q < q0 + 8; ++q) {
-        FOREIGN[nf] = static_cast<std::int32_t>(q);
-        nf += OUT[q];
-      }
-    }
+    nf = list_flagged(OUT, nt, 0, FOREIGN, 0);
   }
   tb.n_foreign = nf;
   tb.lo = lo;
