@@ -112,8 +112,9 @@ TEST_CASE("gather lists nested results by their dotted path and their spread ove
   // boolean, which has no mean.
   const fs::path dir = work_dir("statistics");
   std::string text(kSweepCase);
-  text.replace(text.find("\"model.c\" = [0.1, 0.2, 0.3]"), 27, "seed = [1, 2, 3]");
-  text.replace(text.find("\"model.delta\""), text.find(")", text.find("\"model.delta\"")) - text.find("\"model.delta\"") + 2, "");
+  const std::string axes = "\"model.c\" = [0.1, 0.2, 0.3]";
+  text.erase(text.find("\"model.delta\""));  // the last line: the sweep's second axis
+  text.replace(text.find(axes), axes.size(), "seed = [1, 2, 3]\n");
   std::ofstream(dir / "case.toml") << text;
   const char* results[3] = {
       R"({"results": {"compare": {"fit": {"c": 0.5, "ok": true}}, "analysis": {"growth_rate": 1.0}}})",
