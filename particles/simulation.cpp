@@ -13,6 +13,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -72,22 +73,36 @@ inline std::uint64_t busy_clock(int T) {
 #endif
 }
 
-// The distance test of the listed pairs [k0, k1) and the list of the touching ones, in increasing
-// order, into IDX (which has room for k1 − k0 + 8). The same IEEE operations in the same order as
-// the portable loop in forces, so the touching set is the same. Each grain's (x, y) is one
-// 16-byte load from the interleaved copy XY; the touching indices come by one compress (AVX-512)
-// or a table of lane orders (AVX2). The portable loop's byte per pair and scan took ≈ 18
+// The distance test of the listed pairs [k0, k1) and the touching ones' members and separations,
+// in increasing pair order, into out (which has room for k1 − k0 + 8). The same IEEE operations
+// in the same order as the portable loop in forces, so the touching set and the separations are
+// the same. Each grain's (x, y) is one 16-byte load from the interleaved copy XY; the touching
+// lanes are packed by compresses (AVX-512) or a table of lane orders (AVX2). The portable loop's byte per pair and scan took ≈ 18
 // instructions per pair in the sheared Fig. 1a state.
 #if GRANMIX_X86_DISPATCH
-// The pairs [k, k1) one by one (the kernels' last few), appending to IDX[0, nt).
+// The touching pairs' members and separations, in increasing pair order: what the distance test
+// has in registers already, so the force loop reads them contiguously instead of going back
+// through the list to the positions (sheared Fig. 1a state: 0.5 touching pairs per grain, the
+// force loop's 15 scattered loads per pair were a third of a step).
+struct TouchingOut {
+  std::int32_t* __restrict i;
+  std::int32_t* __restrict j;
+  double* __restrict dx;
+  double* __restrict dy;
+};
+
+// The pairs [k, k1) one by one (the kernels' last few), appending to out[0, nt).
 inline std::size_t touching_rest(const std::int32_t* __restrict PI, const std::int32_t* __restrict PJ,
                                  const double* __restrict SH, const double* __restrict RC2,
                                  const double* __restrict XY, std::size_t k, std::size_t k1,
-                                 std::int32_t* __restrict IDX, std::size_t nt) {
+                                 const TouchingOut& out, std::size_t nt) {
   for (; k < k1; ++k) {
     const std::int32_t i = PI[k], j = PJ[k];
     const double dx = XY[2 * i] - XY[2 * j] + SH[k], dy = XY[2 * i + 1] - XY[2 * j + 1];
-    IDX[nt] = static_cast<std::int32_t>(k);
+    out.i[nt] = i;
+    out.j[nt] = j;
+    out.dx[nt] = dx;
+    out.dy[nt] = dy;
     nt += dx * dx + dy * dy < RC2[k];
   }
   return nt;
@@ -108,10 +123,13 @@ __attribute__((target("avx512f,avx512vl,avx512dq"), always_inline)) inline __m51
 __attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t touching_avx512(
     const std::int32_t* __restrict PI, const std::int32_t* __restrict PJ, const double* __restrict SH,
     const double* __restrict RC2, const double* __restrict XY, std::size_t k0, std::size_t k1,
-    std::int32_t* __restrict IDX) {
+    const TouchingOut& out) {
+  // Local copies: through the reference GCC reloaded the four pointers after every store.
+  std::int32_t* __restrict OI = out.i;
+  std::int32_t* __restrict OJ = out.j;
+  double* __restrict ODX = out.dx;
+  double* __restrict ODY = out.dy;
   std::size_t nt = 0, k = k0;
-  __m256i kk = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k0)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-  const __m256i eight = _mm256_set1_epi32(8);
   const __m512i even = _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), odd = _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15);
   for (; k + 8 <= k1; k += 8) {
     const __m512d d0 = _mm512_sub_pd(load4(XY, PI + k), load4(XY, PJ + k));          // pairs k … k+3
@@ -120,11 +138,16 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t touching_avx512
     const __m512d dy = _mm512_permutex2var_pd(d0, odd, d1);
     const __m512d r2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
     const __mmask8 hit = _mm512_cmp_pd_mask(r2, _mm512_loadu_pd(RC2 + k), _CMP_LT_OQ);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(IDX + nt), _mm256_maskz_compress_epi32(hit, kk));
+    // Register compresses and full stores (a compress straight to memory is microcoded on AMD).
+    const __m256i pi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(PI + k));
+    const __m256i pj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(PJ + k));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(OI + nt), _mm256_maskz_compress_epi32(hit, pi));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(OJ + nt), _mm256_maskz_compress_epi32(hit, pj));
+    _mm512_storeu_pd(ODX + nt, _mm512_maskz_compress_pd(hit, dx));
+    _mm512_storeu_pd(ODY + nt, _mm512_maskz_compress_pd(hit, dy));
     nt += static_cast<std::size_t>(__builtin_popcount(hit));
-    kk = _mm256_add_epi32(kk, eight);
   }
-  return touching_rest(PI, PJ, SH, RC2, XY, k, k1, IDX, nt);
+  return touching_rest(PI, PJ, SH, RC2, XY, k, k1, out, nt);
 }
 
 // Two grains' (x, y) in one register.
@@ -134,15 +157,29 @@ __attribute__((target("avx2"), always_inline)) inline __m256d load2(const double
                               _mm_loadu_pd(XY + 2 * static_cast<std::ptrdiff_t>(b)), 1);
 }
 
-// The same with AVX2, four pairs per round; the touching lanes' indices by a table of lane orders.
+// The same with AVX2, four pairs per round; the touching lanes by a table of lane orders.
 __attribute__((target("avx2"))) std::size_t touching_avx2(
     const std::int32_t* __restrict PI, const std::int32_t* __restrict PJ, const double* __restrict SH,
     const double* __restrict RC2, const double* __restrict XY, std::size_t k0, std::size_t k1,
-    std::int32_t* __restrict IDX) {
-  // For each 4-bit mask of touching lanes, those lanes in increasing order (then padding).
+    const TouchingOut& out) {
+  std::int32_t* __restrict OI = out.i;
+  std::int32_t* __restrict OJ = out.j;
+  double* __restrict ODX = out.dx;
+  double* __restrict ODY = out.dy;
+  // For each 4-bit mask of touching lanes, those lanes in increasing order (then padding), as
+  // 32-bit lanes of the 4 indices and as pairs of 32-bit halves of the 4 doubles.
   alignas(16) static const std::int32_t lanes[16][4] = {
       {0, 0, 0, 0}, {0, 0, 0, 0}, {1, 0, 0, 0}, {0, 1, 0, 0}, {2, 0, 0, 0}, {0, 2, 0, 0}, {1, 2, 0, 0}, {0, 1, 2, 0},
       {3, 0, 0, 0}, {0, 3, 0, 0}, {1, 3, 0, 0}, {0, 1, 3, 0}, {2, 3, 0, 0}, {0, 2, 3, 0}, {1, 2, 3, 0}, {0, 1, 2, 3}};
+  alignas(32) static const auto halves = [] {
+    std::array<std::array<std::int32_t, 8>, 16> h{};
+    for (int m = 0; m < 16; ++m)
+      for (int q = 0; q < 4; ++q) {
+        h[m][2 * q] = 2 * lanes[m][q];
+        h[m][2 * q + 1] = 2 * lanes[m][q] + 1;
+      }
+    return h;
+  }();
   std::size_t nt = 0, k = k0;
   for (; k + 4 <= k1; k += 4) {
     const std::int32_t* pi = PI + k;
@@ -154,10 +191,16 @@ __attribute__((target("avx2"))) std::size_t touching_avx2(
     const __m256d r2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
     const int hit = _mm256_movemask_pd(_mm256_cmp_pd(r2, _mm256_loadu_pd(RC2 + k), _CMP_LT_OQ));
     const __m128i order = _mm_load_si128(reinterpret_cast<const __m128i*>(lanes[hit]));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(IDX + nt), _mm_add_epi32(order, _mm_set1_epi32(static_cast<int>(k))));
+    const __m256i order2 = _mm256_load_si256(reinterpret_cast<const __m256i*>(halves[hit].data()));
+    const __m128 ii = _mm_castsi128_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(pi)));
+    const __m128 jj = _mm_castsi128_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(pj)));
+    _mm_storeu_ps(reinterpret_cast<float*>(OI + nt), _mm_permutevar_ps(ii, order));
+    _mm_storeu_ps(reinterpret_cast<float*>(OJ + nt), _mm_permutevar_ps(jj, order));
+    _mm256_storeu_ps(reinterpret_cast<float*>(ODX + nt), _mm256_permutevar8x32_ps(_mm256_castpd_ps(dx), order2));
+    _mm256_storeu_ps(reinterpret_cast<float*>(ODY + nt), _mm256_permutevar8x32_ps(_mm256_castpd_ps(dy), order2));
     nt += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(hit)));
   }
-  return touching_rest(PI, PJ, SH, RC2, XY, k, k1, IDX, nt);
+  return touching_rest(PI, PJ, SH, RC2, XY, k, k1, out, nt);
 }
 #endif
 
@@ -238,8 +281,10 @@ struct Simulation::Impl {
 
   NeighbourList nl;
   struct Touch {
+    // The touching pairs in pair order: members i < j in list order, separation (dx, dy) = r_i − r_j
+    // (periodic image), force on i; idx: their list indices (the portable distance test only).
     std::vector<std::int32_t> idx, i, j;
-    std::vector<double> fx, fy;
+    std::vector<double> dx, dy, fx, fy;
     std::vector<std::uint8_t> hit;  // per listed pair of the chunk: 1 when touching (padded to 8)
     std::size_t n = 0;
     std::int32_t worst = -1;  // a particle with δ > R_min, or −1
@@ -336,10 +381,10 @@ struct Simulation::Impl {
   template <bool ToKicks>
   void scatter_kicks(std::size_t a, std::size_t e, double factor, int T);
   GRANMIX_KERNEL void forces(int t, int T);
-  // The touching pairs tb.idx[0, nt) of list: their forces into tb (i, j, fx, fy). Returns the
-  // last q whose overlap ran away (δ > R_min, or coincident centres), else −1.
+  // The touching pairs tb (i, j, dx, dy)[0, nt): their forces into tb (fx, fy). Returns the last q
+  // whose overlap ran away (δ > R_min, or coincident centres), else −1.
   template <bool SpeciesMasses, bool Clip>
-  GRANMIX_KERNEL std::int32_t contact_forces(const PairList& list, Touch& tb, std::size_t nt) const;
+  GRANMIX_KERNEL std::int32_t contact_forces(Touch& tb, std::size_t nt) const;
   void synced(std::vector<double>& svx, std::vector<double>& svy) const;
   double time_at(std::int64_t st) const { return t0 + static_cast<double>(st) * dt; }
   std::string describe(std::int32_t k, const std::string& what) const;
@@ -487,8 +532,9 @@ void Simulation::Impl::ensure_touch_capacity(std::size_t at_least) {
   for (auto& t : touch)
     if (t.idx.size() < chunk || t.i.size() < chunk) {
       const std::size_t cap = chunk + chunk / 4;
-      t.idx.resize(cap + 8);  // touching_avx512 stores eight lanes at a time
-      t.i.resize(cap); t.j.resize(cap); t.fx.resize(cap); t.fy.resize(cap);
+      // touching_avx512 stores eight lanes at a time
+      t.idx.resize(cap + 8); t.i.resize(cap + 8); t.j.resize(cap + 8); t.dx.resize(cap + 8); t.dy.resize(cap + 8);
+      t.fx.resize(cap); t.fy.resize(cap);
       t.foreign.resize(cap);
       t.hit.assign(cap + 8, 0);
     }
@@ -806,9 +852,7 @@ void Simulation::Impl::scatter_kicks(std::size_t a, std::size_t e, double factor
 // AVX-512 clones): sqrt and division are correctly rounded in every lane, so the forces are the
 // scalar loop's bit for bit.
 template <bool SpeciesMasses, bool Clip>
-std::int32_t Simulation::Impl::contact_forces(const PairList& list, Touch& tb, std::size_t nt) const {
-  const double* __restrict X = x.data();
-  const double* __restrict Y = y.data();
+std::int32_t Simulation::Impl::contact_forces(Touch& tb, std::size_t nt) const {
   const double* __restrict VX = vx.data();
   const double* __restrict VY = vy.data();
   const double* __restrict R = r.data();
@@ -816,12 +860,10 @@ std::int32_t Simulation::Impl::contact_forces(const PairList& list, Touch& tb, s
   const std::int32_t* __restrict SP = sp.data();
   const double* __restrict DAMP = damping.data();
   const double* __restrict BETA = beta.data();
-  const std::int32_t* __restrict PI = list.i.data();
-  const std::int32_t* __restrict PJ = list.j.data();
-  const double* __restrict SH = list.shift.data();
-  const std::int32_t* __restrict IDX = tb.idx.data();
-  std::int32_t* __restrict TI = tb.i.data();
-  std::int32_t* __restrict TJ = tb.j.data();
+  const std::int32_t* __restrict TI = tb.i.data();
+  const std::int32_t* __restrict TJ = tb.j.data();
+  const double* __restrict DX = tb.dx.data();
+  const double* __restrict DY = tb.dy.data();
   double* __restrict FX = tb.fx.data();
   double* __restrict FY = tb.fy.data();
   const double k_n = kn;
@@ -829,9 +871,8 @@ std::int32_t Simulation::Impl::contact_forces(const PairList& list, Touch& tb, s
   std::int32_t bad = -1;
 #pragma omp simd reduction(max : bad)
   for (std::size_t q = 0; q < nt; ++q) {
-    const std::int32_t k = IDX[q];
-    const std::int32_t i = PI[k], j = PJ[k];
-    const double dx = X[i] - X[j] + SH[k], dy = Y[i] - Y[j];
+    const std::int32_t i = TI[q], j = TJ[q];
+    const double dx = DX[q], dy = DY[q];
     const double d = std::sqrt(dx * dx + dy * dy);
     const double delta = R[i] + R[j] - d;
     const bool runaway = delta > std::min(R[i], R[j]) || !(d > 0);
@@ -849,8 +890,6 @@ std::int32_t Simulation::Impl::contact_forces(const PairList& list, Touch& tb, s
     }
     double fn = k_n * delta - damp * vn;
     if constexpr (Clip) fn = std::max(fn, 0.0);
-    TI[q] = i;
-    TJ[q] = j;
     FX[q] = fn * nx;
     FY[q] = fn * ny;
   }
@@ -879,10 +918,11 @@ void Simulation::Impl::forces(int t, int T) {
   const std::size_t len = k1 - k0;
   std::size_t nt = 0;
 #if GRANMIX_X86_DISPATCH
+  const TouchingOut out{tb.i.data(), tb.j.data(), tb.dx.data(), tb.dy.data()};
   if (pair_kernel == kAvx512) {
-    nt = touching_avx512(PI, PJ, SH, RC2, xy.data(), k0, k1, IDX);
+    nt = touching_avx512(PI, PJ, SH, RC2, xy.data(), k0, k1, out);
   } else if (pair_kernel == kAvx2) {
-    nt = touching_avx2(PI, PJ, SH, RC2, xy.data(), k0, k1, IDX);
+    nt = touching_avx2(PI, PJ, SH, RC2, xy.data(), k0, k1, out);
   } else
 #endif
   {
@@ -897,17 +937,28 @@ void Simulation::Impl::forces(int t, int T) {
       HIT[k - k0] = dx * dx + dy * dy < RC2[k];
     }
     nt = list_flagged(HIT, len, k0, IDX, 0);
+    std::int32_t* __restrict TI = tb.i.data();
+    std::int32_t* __restrict TJ = tb.j.data();
+    double* __restrict DX = tb.dx.data();
+    double* __restrict DY = tb.dy.data();
+    for (std::size_t q = 0; q < nt; ++q) {
+      const std::int32_t k = IDX[q], i = PI[k], j = PJ[k];
+      TI[q] = i;
+      TJ[q] = j;
+      DX[q] = X[i] - X[j] + SH[k];
+      DY[q] = Y[i] - Y[j];
+    }
   }
   tb.worst = -1;
   const int variant = (species_masses ? 2 : 0) + (p.contact.clip_attractive ? 1 : 0);
   std::int32_t bad;
   switch (variant) {
-    case 3: bad = contact_forces<true, true>(list, tb, nt); break;
-    case 2: bad = contact_forces<true, false>(list, tb, nt); break;
-    case 1: bad = contact_forces<false, true>(list, tb, nt); break;
-    default: bad = contact_forces<false, false>(list, tb, nt); break;
+    case 3: bad = contact_forces<true, true>(tb, nt); break;
+    case 2: bad = contact_forces<true, false>(tb, nt); break;
+    case 1: bad = contact_forces<false, true>(tb, nt); break;
+    default: bad = contact_forces<false, false>(tb, nt); break;
   }
-  if (bad >= 0) tb.worst = PI[IDX[bad]];
+  if (bad >= 0) tb.worst = tb.i[static_cast<std::size_t>(bad)];
   tb.n = nt;
   // The pairs other threads' scatters need (none with one thread: its range is every grain).
   const auto range = particle_range(t, T);
@@ -1142,7 +1193,7 @@ std::size_t Simulation::memory_bytes() const {
   bytes += (S.kick.capacity() + S.xy.capacity()) * sizeof(double);
   for (const auto& tb : S.touch)
     bytes += (tb.idx.capacity() + tb.i.capacity() + tb.j.capacity()) * 4 +
-             (tb.fx.capacity() + tb.fy.capacity()) * 8 + tb.hit.capacity() + tb.foreign.capacity() * 4;
+             (tb.dx.capacity() + tb.dy.capacity() + tb.fx.capacity() + tb.fy.capacity()) * 8 + tb.hit.capacity() + tb.foreign.capacity() * 4;
   return bytes;
 }
 
