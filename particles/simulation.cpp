@@ -530,7 +530,7 @@ void Simulation::Impl::ensure_touch_capacity(std::size_t at_least) {
   const std::size_t share = nl.parts() == active_threads ? nl.largest_part() : nl.size() / active_threads;
   const std::size_t chunk = std::max(share + 2, at_least);
   for (auto& t : touch)
-    if (t.idx.size() < chunk || t.i.size() < chunk) {
+    if (t.fx.size() < chunk) {  // the smallest (the others have 8 spare lanes)
       const std::size_t cap = chunk + chunk / 4;
       // touching_avx512 stores eight lanes at a time
       t.idx.resize(cap + 8); t.i.resize(cap + 8); t.j.resize(cap + 8); t.dx.resize(cap + 8); t.dy.resize(cap + 8);
