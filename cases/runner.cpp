@@ -9,9 +9,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <iostream>
 #include <sstream>
+#include <thread>
 
+#include <gsl/gsl_errno.h>
 #include <nlohmann/json.hpp>
 
 #include "analysis/analyze_run.hpp"
@@ -834,7 +837,22 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
       }
     }
 
+    // The model module and the comparison are independent (the comparison starts the model from
+    // the DEM's interface): with two threads or more the model runs beside it (Fig. 1a: 20 s of
+    // model beside 25 s of comparison). Each writes its own files; the figures are listed in the
+    // same order either way.
+    const int threads = opt.threads > 0                    ? opt.threads
+                        : spec.dem && spec.dem->threads > 0 ? spec.dem->threads
+                                                            : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const bool beside = spec.model && spec.compare && threads >= 2;
+    // GSL's handler is one global: with it off before the threads start, the modules' local
+    // off/restore pairs cannot restore GSL's aborting default while the other thread needs it off.
+    if (beside) gsl_set_error_handler_off();
     ModelParams mparams;
+    std::string model_dir;
+    ModelRunOptions mo;
+    std::unique_ptr<Progress> model_progress;
+    std::future<std::pair<ModelResult, double>> model_run;  // the result and its wall seconds
     if (spec.model) {
       modules.push_back("model");
       mparams = *spec.model;
@@ -843,22 +861,27 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
           throw schema::InputError(spec.file + ": model.shear.protocol = \"dem\" needs a [dem] section (or compare.dem_run)");
         mparams.shear = ShearProtocol::from_csv(dem.dir + "/series.csv", mparams.shear_column);
       }
-      const std::string dir = module_folder(folder.path, "model");
-      ModelRunOptions mo;
-      mo.out_dir = dir;
-      Progress progress("model " + spec.name, opt.quiet);
-      mo.on_progress = [&](double t, double t_end) { progress.update(t, t_end, 0.0, ""); };
-      const auto t0 = std::chrono::steady_clock::now();
-      const ModelResult r = run_model(mparams, mo);
-      progress.done();
-      wall["model"] = seconds_since(t0);
+      model_dir = module_folder(folder.path, "model");
+      mo.out_dir = model_dir;
+      model_progress = std::make_unique<Progress>("model " + spec.name, opt.quiet);
+      mo.on_progress = [p = model_progress.get()](double t, double t_end) { p->update(t, t_end, 0.0, ""); };
+      model_run = std::async(beside ? std::launch::async : std::launch::deferred, [&mparams, &mo] {
+        const auto t0 = std::chrono::steady_clock::now();
+        ModelResult r = run_model(mparams, mo);
+        return std::make_pair(std::move(r), seconds_since(t0));
+      });
+    }
+    const auto finish_model = [&] {
+      auto [r, seconds] = model_run.get();  // runs it here when not beside; rethrows its error
+      model_progress->done();
+      wall["model"] = seconds;
       results["model"] = model_summary(r);
       model_pictures(mparams, r, report, "model", "model");
       if (!r.completed) std::cerr << "granmix: model stopped early: " << r.stop_reason << "\n";
       if (!mparams.wp_methods.empty()) {
         const auto tw = std::chrono::steady_clock::now();
         const auto rows = work_precision(mparams, mparams.wp_methods, mparams.wp_rtols);
-        write_work_precision_csv(rows, dir + "/work_precision.csv");
+        write_work_precision_csv(rows, model_dir + "/work_precision.csv");
         work_precision_plot(rows, report);
         wall["model_work_precision"] = seconds_since(tw);
         json wp = json::array();
@@ -869,15 +892,19 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
         results["model_work_precision"]["runs"] = rows.size();
         summary["work_precision"] = wp;
       }
-    }
+    };
+    if (spec.model && !beside) finish_model();
 
     if (spec.compare) {
       modules.push_back("compare");
       if (!have_dem_analysis || dem.frames.size() < 3)
         throw schema::InputError(spec.file + ": [compare] needs a DEM run with at least 3 frames (set dem.dump_every)");
       const auto t0 = std::chrono::steady_clock::now();
-      results["compare"] = run_compare(spec, dem, dem_analysis, aparams, mparams, report);
+      Report compare_report{report.folder, {}};
+      results["compare"] = run_compare(spec, dem, dem_analysis, aparams, mparams, compare_report);
       wall["compare"] = seconds_since(t0);
+      if (beside) finish_model();  // its figures first, as in a run one after the other
+      report.figures.insert(report.figures.end(), compare_report.figures.begin(), compare_report.figures.end());
     }
   }
 

@@ -283,12 +283,17 @@ TEST_CASE("corrupt, truncated, wrong-version and foreign checkpoints are refused
   fs::remove_all(w);
 }
 
-TEST_CASE("the same case and seed give identical DEM and analysis files for 1 and 2 threads and on a rerun",
+TEST_CASE("the same case and seed give identical DEM, analysis, model and comparison files for 1 and 2 threads "
+          "and on a rerun",
           "[reliability][determinism]") {
   const fs::path w = work_dir("determinism");
   // 0.3 s: 50000 steps, 16 frames for the analysis. Two OpenMP threads on a loaded 2-core machine
-  // spend much of each step in barriers, so this case is kept short.
-  const fs::path case_file = write_case(w, "det.toml", small_case(11, 0.3, true));
+  // spend much of each step in barriers, so this case is kept short. With 2 threads the model
+  // module runs beside the comparison (without a fit, which would take seconds here).
+  const fs::path case_file =
+      write_case(w, "det.toml",
+                 small_case(11, 0.3, true) +
+                     "[model]\nt_end = 0.3\nc = 0.1\n[model.shear]\nprotocol = \"oscillating\"\n[compare]\nfit = []\n");
   const std::string exe = GRANMIX_BINARY;
   // OMP_WAIT_POLICY=passive: threads sleep at barriers instead of spinning, which on an
   // oversubscribed CI machine is much faster; results do not depend on it.
@@ -307,6 +312,7 @@ TEST_CASE("the same case and seed give identical DEM and analysis files for 1 an
   for (const auto& e : fs::directory_iterator(w / "t1" / "analysis"))
     if (e.path().extension() == ".csv") files.push_back("analysis/" + e.path().filename().string());
   REQUIRE(files.size() >= 5);  // modes, growth, stripes, spectrum_final, gr at least
+  files.insert(files.end(), {"model/amplitude.csv", "compare/amplitudes.csv"});
   for (const auto& f : files)
     for (const char* other : {"t1-again", "t2"}) {
       INFO(f << " against " << other);
@@ -314,6 +320,17 @@ TEST_CASE("the same case and seed give identical DEM and analysis files for 1 an
       CHECK(!a.empty());
       CHECK((a == slurp(w / other / f)));
     }
+  // report.md lists the same figures in the same order (the model's before the comparison's).
+  const auto figures = [](const std::string& md) {
+    std::vector<std::string> out;
+    std::istringstream in(md);
+    for (std::string line; std::getline(in, line);)
+      if (line.rfind("![", 0) == 0) out.push_back(line);
+    return out;
+  };
+  const auto listed = figures(slurp(w / "t1" / "report.md"));
+  CHECK(listed.size() >= 9);  // DEM, analysis, model and comparison figures
+  CHECK(listed == figures(slurp(w / "t2" / "report.md")));
   fs::remove_all(w);
 }
 
