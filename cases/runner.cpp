@@ -845,6 +845,8 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
                         : spec.dem && spec.dem->threads > 0 ? spec.dem->threads
                                                             : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     const bool beside = spec.model && spec.compare && threads >= 2;
+    if (spec.compare && (!have_dem_analysis || dem.frames.size() < 3))  // before the model starts
+      throw schema::InputError(spec.file + ": [compare] needs a DEM run with at least 3 frames (set dem.dump_every)");
     // GSL's handler is one global: with it off before the threads start, the modules' local
     // off/restore pairs cannot restore GSL's aborting default while the other thread needs it off.
     if (beside) gsl_set_error_handler_off();
@@ -897,8 +899,6 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
 
     if (spec.compare) {
       modules.push_back("compare");
-      if (!have_dem_analysis || dem.frames.size() < 3)
-        throw schema::InputError(spec.file + ": [compare] needs a DEM run with at least 3 frames (set dem.dump_every)");
       const auto t0 = std::chrono::steady_clock::now();
       Report compare_report{report.folder, {}};
       results["compare"] = run_compare(spec, dem, dem_analysis, aparams, mparams, compare_report);
