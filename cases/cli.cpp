@@ -46,7 +46,8 @@ int cli_main(int argc, char** argv) {
   run->add_option("-o,--output", run_opts.out_dir, "Report folder (default runs/<case name>, numbered if taken)");
   run->add_option("--set", run_opts.overrides, "Override a case key: section.key=value (repeatable)");
   run->add_option("--threads", run_opts.threads,
-                  "Threads for the DEM; with two or more the model runs beside the comparison (default: all cores)")
+                  "Threads for the DEM; with two or more the model runs beside the comparison "
+                  "(default: all cores)")
       ->check(CLI::Range(1, 1024));
   run->add_flag("--resume", run_opts.resume, "Continue an interrupted run in its folder");
   run->add_flag("--force", run_opts.force, "Replace an earlier run in the -o folder");

@@ -841,12 +841,13 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
     // the DEM's interface): with two threads or more the model runs beside it (Fig. 1a: 20 s of
     // model beside 25 s of comparison). Each writes its own files; the figures are listed in the
     // same order either way.
-    const int threads = opt.threads > 0                    ? opt.threads
-                        : spec.dem && spec.dem->threads > 0 ? spec.dem->threads
-                                                            : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const int dem_threads = spec.dem ? spec.dem->threads : 0;
+    const int threads = opt.threads > 0 ? opt.threads : dem_threads > 0 ? dem_threads : cores;
     const bool beside = spec.model && spec.compare && threads >= 2;
     if (spec.compare && (!have_dem_analysis || dem.frames.size() < 3))  // before the model starts
-      throw schema::InputError(spec.file + ": [compare] needs a DEM run with at least 3 frames (set dem.dump_every)");
+      throw schema::InputError(spec.file +
+                               ": [compare] needs a DEM run with at least 3 frames (set dem.dump_every)");
     // GSL's handler is one global: with it off before the threads start, the modules' local
     // off/restore pairs cannot restore GSL's aborting default while the other thread needs it off.
     if (beside) gsl_set_error_handler_off();
@@ -904,7 +905,8 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
       results["compare"] = run_compare(spec, dem, dem_analysis, aparams, mparams, compare_report);
       wall["compare"] = seconds_since(t0);
       if (beside) finish_model();  // its figures first, as in a run one after the other
-      report.figures.insert(report.figures.end(), compare_report.figures.begin(), compare_report.figures.end());
+      const auto& more = compare_report.figures;
+      report.figures.insert(report.figures.end(), more.begin(), more.end());
     }
   }
 

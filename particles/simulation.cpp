@@ -77,8 +77,8 @@ inline std::uint64_t busy_clock(int T) {
 // in increasing pair order, into out (which has room for k1 − k0 + 8). The same IEEE operations
 // in the same order as the portable loop in forces, so the touching set and the separations are
 // the same. Each grain's (x, y) is one 16-byte load from the interleaved copy XY; the touching
-// lanes are packed by compresses (AVX-512) or a table of lane orders (AVX2). The portable loop's byte per pair and scan took ≈ 18
-// instructions per pair in the sheared Fig. 1a state.
+// lanes are packed by compresses (AVX-512) or a table of lane orders (AVX2). The portable loop's
+// byte per pair and scan took ≈ 18 instructions per pair in the sheared Fig. 1a state.
 #if GRANMIX_X86_DISPATCH
 // The touching pairs' members and separations, in increasing pair order: what the distance test
 // has in registers already, so the force loop reads them contiguously instead of going back
@@ -196,8 +196,10 @@ __attribute__((target("avx2"))) std::size_t touching_avx2(
     const __m128 jj = _mm_castsi128_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(pj)));
     _mm_storeu_ps(reinterpret_cast<float*>(OI + nt), _mm_permutevar_ps(ii, order));
     _mm_storeu_ps(reinterpret_cast<float*>(OJ + nt), _mm_permutevar_ps(jj, order));
-    _mm256_storeu_ps(reinterpret_cast<float*>(ODX + nt), _mm256_permutevar8x32_ps(_mm256_castpd_ps(dx), order2));
-    _mm256_storeu_ps(reinterpret_cast<float*>(ODY + nt), _mm256_permutevar8x32_ps(_mm256_castpd_ps(dy), order2));
+    const __m256 dx_packed = _mm256_permutevar8x32_ps(_mm256_castpd_ps(dx), order2);
+    const __m256 dy_packed = _mm256_permutevar8x32_ps(_mm256_castpd_ps(dy), order2);
+    _mm256_storeu_ps(reinterpret_cast<float*>(ODX + nt), dx_packed);
+    _mm256_storeu_ps(reinterpret_cast<float*>(ODY + nt), dy_packed);
     nt += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(hit)));
   }
   return touching_rest(PI, PJ, SH, RC2, XY, k, k1, out, nt);
@@ -281,8 +283,9 @@ struct Simulation::Impl {
 
   NeighbourList nl;
   struct Touch {
-    // The touching pairs in pair order: members i < j in list order, separation (dx, dy) = r_i − r_j
-    // (periodic image), force on i; idx: their list indices (the portable distance test only).
+    // The touching pairs in pair order: members i, j as listed, separation (dx, dy) = r_i − r_j
+    // (the near periodic image), force (fx, fy) on i; idx: their list indices (the portable
+    // distance test only).
     std::vector<std::int32_t> idx, i, j;
     std::vector<double> dx, dy, fx, fy;
     std::vector<std::uint8_t> hit;  // per listed pair of the chunk: 1 when touching (padded to 8)
@@ -533,7 +536,9 @@ void Simulation::Impl::ensure_touch_capacity(std::size_t at_least) {
     if (t.fx.size() < chunk) {  // the smallest (the others have 8 spare lanes)
       const std::size_t cap = chunk + chunk / 4;
       // touching_avx512 stores eight lanes at a time
-      t.idx.resize(cap + 8); t.i.resize(cap + 8); t.j.resize(cap + 8); t.dx.resize(cap + 8); t.dy.resize(cap + 8);
+      for (auto* v : {&t.idx, &t.i, &t.j}) v->resize(cap + 8);
+      t.dx.resize(cap + 8);
+      t.dy.resize(cap + 8);
       t.fx.resize(cap); t.fy.resize(cap);
       t.foreign.resize(cap);
       t.hit.assign(cap + 8, 0);
@@ -1192,8 +1197,9 @@ std::size_t Simulation::memory_bytes() const {
   bytes += (S.id.capacity() + S.sp.capacity() + S.order.capacity()) * 4;
   bytes += (S.kick.capacity() + S.xy.capacity()) * sizeof(double);
   for (const auto& tb : S.touch)
-    bytes += (tb.idx.capacity() + tb.i.capacity() + tb.j.capacity()) * 4 +
-             (tb.dx.capacity() + tb.dy.capacity() + tb.fx.capacity() + tb.fy.capacity()) * 8 + tb.hit.capacity() + tb.foreign.capacity() * 4;
+    bytes += (tb.idx.capacity() + tb.i.capacity() + tb.j.capacity() + tb.foreign.capacity()) * 4 +
+             (tb.dx.capacity() + tb.dy.capacity() + tb.fx.capacity() + tb.fy.capacity()) * 8 +
+             tb.hit.capacity();
   return bytes;
 }
 

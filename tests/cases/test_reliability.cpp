@@ -283,17 +283,16 @@ TEST_CASE("corrupt, truncated, wrong-version and foreign checkpoints are refused
   fs::remove_all(w);
 }
 
-TEST_CASE("the same case and seed give identical DEM, analysis, model and comparison files for 1 and 2 threads "
-          "and on a rerun",
+TEST_CASE("the same case and seed give identical DEM, analysis, model and comparison files "
+          "for 1 and 2 threads and on a rerun",
           "[reliability][determinism]") {
   const fs::path w = work_dir("determinism");
   // 0.3 s: 50000 steps, 16 frames for the analysis. Two OpenMP threads on a loaded 2-core machine
   // spend much of each step in barriers, so this case is kept short. With 2 threads the model
   // module runs beside the comparison (without a fit, which would take seconds here).
-  const fs::path case_file =
-      write_case(w, "det.toml",
-                 small_case(11, 0.3, true) +
-                     "[model]\nt_end = 0.3\nc = 0.1\n[model.shear]\nprotocol = \"oscillating\"\n[compare]\nfit = []\n");
+  const std::string model_and_compare =
+      "[model]\nt_end = 0.3\nc = 0.1\n[model.shear]\nprotocol = \"oscillating\"\n[compare]\nfit = []\n";
+  const fs::path case_file = write_case(w, "det.toml", small_case(11, 0.3, true) + model_and_compare);
   const std::string exe = GRANMIX_BINARY;
   // OMP_WAIT_POLICY=passive: threads sleep at barriers instead of spinning, which on an
   // oversubscribed CI machine is much faster; results do not depend on it.
