@@ -83,7 +83,7 @@ inline std::uint64_t busy_clock(int T) {
 // The touching pairs' members and separations, in increasing pair order: what the distance test
 // has in registers already, so the force loop reads them contiguously instead of going back
 // through the list to the positions (sheared Fig. 1a state: 0.5 touching pairs per grain, the
-// force loop's 16 scattered loads per pair, 9 now, were a third of a step).
+// force loop's 16 scattered loads per pair were a third of a step; it now has 9).
 struct TouchingOut {
   std::int32_t* __restrict i;
   std::int32_t* __restrict j;
