@@ -289,6 +289,7 @@ struct Simulation::Impl {
     std::vector<std::int32_t> idx, i, j;
     std::vector<double> dx, dy, fx, fy;
     std::vector<std::uint8_t> hit;  // per listed pair of the chunk: 1 when touching (padded to 8)
+    std::size_t room = 0;           // pairs every array above holds (each has 8 more lanes)
     std::size_t n = 0;
     std::int32_t worst = -1;  // a particle with δ > R_min, or −1
     // The touching pairs q (in increasing order) with a member outside the particle range
@@ -533,15 +534,13 @@ void Simulation::Impl::ensure_touch_capacity(std::size_t at_least) {
   const std::size_t share = nl.parts() == active_threads ? nl.largest_part() : nl.size() / active_threads;
   const std::size_t chunk = std::max(share + 2, at_least);
   for (auto& t : touch)
-    if (t.fx.size() < chunk) {  // the smallest (the others have 8 spare lanes)
-      const std::size_t cap = chunk + chunk / 4;
-      // touching_avx512 stores eight lanes at a time
-      for (auto* v : {&t.idx, &t.i, &t.j}) v->resize(cap + 8);
-      t.dx.resize(cap + 8);
-      t.dy.resize(cap + 8);
-      t.fx.resize(cap); t.fy.resize(cap);
-      t.foreign.resize(cap);
-      t.hit.assign(cap + 8, 0);
+    if (t.room < chunk) {
+      t.room = chunk + chunk / 4;
+      // + 8: touching_avx512 stores eight lanes at a time, list_flagged reads 8 flags past the end
+      const std::size_t len = t.room + 8;
+      for (auto* v : {&t.idx, &t.i, &t.j, &t.foreign}) v->resize(len);
+      for (auto* v : {&t.dx, &t.dy, &t.fx, &t.fy}) v->resize(len);
+      t.hit.assign(len, 0);
     }
 }
 
