@@ -12,7 +12,6 @@
 #include <future>
 #include <iostream>
 #include <sstream>
-#include <thread>
 
 #include <gsl/gsl_errno.h>
 #include <nlohmann/json.hpp>
@@ -32,6 +31,7 @@
 #include "interface/work_precision.hpp"
 #include "particles/dem_run.hpp"
 #include "particles/atomic_file.hpp"
+#include "particles/dem_params.hpp"
 #include "particles/frames_io.hpp"
 
 namespace granmix {
@@ -841,9 +841,10 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
     // the DEM's interface): with two threads or more the model runs beside it (Fig. 1a: 20 s of
     // model beside 25 s of comparison). Each writes its own files; the figures are listed in the
     // same order either way.
-    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    const int dem_threads = spec.dem ? spec.dem->threads : 0;
-    const int threads = opt.threads > 0 ? opt.threads : dem_threads > 0 ? dem_threads : cores;
+    // The run's threads, resolved as the DEM resolves them (--threads, [dem] threads, OpenMP).
+    DemParams thread_params;
+    thread_params.threads = opt.threads > 0 ? opt.threads : spec.dem ? spec.dem->threads : 0;
+    const int threads = resolved_threads(thread_params);
     const bool beside = spec.model && spec.compare && threads >= 2;
     if (spec.compare && (!have_dem_analysis || dem.frames.size() < 3))  // before the model starts
       throw schema::InputError(spec.file +

@@ -2,6 +2,8 @@
 // e = exp(−γ_n t_c / 2) and contact time t_c = π/√(ω0² − γ_n²/4); inverted for γ_n below.
 #include "particles/dem_params.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -57,6 +59,8 @@ double resolved_dt(const DemParams& p) { return p.dt_auto ? min_contact_time(p) 
 // Measured on the sheared Fig. 1a state (2.1 listed pairs and 0.5 contacts per grain at 0.02):
 // at dt = 6 μs skins 0.02–0.16 ran within the VM's noise (the caged bench state prefers 0.02);
 // at dt = "auto" (17 μs) 0.02 rebuilt every 9 steps and 0.05–0.1 ran 1.15–1.2× faster, 0.2 slower.
+int resolved_threads(const DemParams& p) { return p.threads > 0 ? p.threads : omp_get_max_threads(); }
+
 double resolved_skin(const DemParams& p) {
   if (p.skin > 0) return p.skin;
   return std::min(0.1, 0.02 * std::max(1.0, resolved_dt(p) / 6e-6));

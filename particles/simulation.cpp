@@ -430,7 +430,7 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
   if (p.integrator != "ou_split" && p.integrator != "verlet")
     throw std::invalid_argument("DEM: integrator must be ou_split or verlet");
   verlet = p.integrator == "verlet";
-  nthreads = p.threads > 0 ? p.threads : omp_get_max_threads();
+  nthreads = resolved_threads(p);
   active_threads = nthreads;
   pair_kernel = choose_pair_kernel();
 
