@@ -26,22 +26,32 @@ void NeighbourList::configure(double Lx, double Ly, double max_diameter, double 
   cell_fill_.assign(cell_start_.size(), 0);
 }
 
+// Clamped before the conversion, so that a non-finite position gives a cell instead of undefined
+// behaviour (the step loop stops such a run anyway); for finite positions this is the truncation
+// clamped to [0, n − 1].
 int NeighbourList::cell_of(double x, double y) const {
-  int cx = static_cast<int>(x / cell_x_);
-  int cy = static_cast<int>(y / cell_y_);
-  cx = std::min(std::max(cx, 0), nx_ - 1);
-  cy = std::min(std::max(cy, 0), ny_ - 1);
-  return cx * ny_ + cy;
+  double fx = x / cell_x_, fy = y / cell_y_;
+  fx = fx > 0 ? (fx < nx_ - 1 ? fx : nx_ - 1) : 0;
+  fy = fy > 0 ? (fy < ny_ - 1 ? fy : ny_ - 1) : 0;
+  return static_cast<int>(fx) * ny_ + static_cast<int>(fy);
 }
 
 void NeighbourList::cell_order(const double* x, const double* y, std::size_t n,
                                std::vector<std::int32_t>& order) {
-  cell_index_.resize(n);
+  prepare_cells(n);
+  assign_cells(x, y, 0, n);
+  cell_order_assigned(n, order);
+}
+
+void NeighbourList::assign_cells(const double* x, const double* y, std::size_t a, std::size_t e) {
+  std::int32_t* __restrict cell = cell_index_.data();
+#pragma omp simd
+  for (std::size_t i = a; i < e; ++i) cell[i] = cell_of(x[i], y[i]);
+}
+
+void NeighbourList::cell_order_assigned(std::size_t n, std::vector<std::int32_t>& order) {
   std::fill(cell_start_.begin(), cell_start_.end(), 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    cell_index_[i] = cell_of(x[i], y[i]);
-    ++cell_start_[cell_index_[i] + 1];
-  }
+  for (std::size_t i = 0; i < n; ++i) ++cell_start_[cell_index_[i] + 1];
   for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
   std::copy(cell_start_.begin(), cell_start_.end(), cell_fill_.begin());
   order.resize(n);
@@ -73,7 +83,7 @@ void NeighbourList::build(const double* x, const double* y, const double* radius
   cell_order(x, y, n, sorted_);
   pairs.n = 0;
   parts_ = 1;
-  append_pairs(0, nx_, x, y, radius, pairs);
+  append_pairs<false>(0, nx_, x, y, radius, pairs);
 }
 
 std::size_t NeighbourList::size() const {
@@ -88,10 +98,9 @@ std::size_t NeighbourList::largest_part() const {
   return most;
 }
 
-void NeighbourList::prepare_sorted(std::size_t n, int parts) {
-  // The cells of the last cell_order hold consecutive indices after the caller's permutation.
-  sorted_.resize(n);
-  for (std::size_t k = 0; k < n; ++k) sorted_[k] = static_cast<std::int32_t>(k);
+void NeighbourList::prepare_sorted(int parts) {
+  // The cells of the last cell_order hold consecutive indices after the caller's permutation:
+  // build_part reads slot k as grain k.
   if (part_.size() < static_cast<std::size_t>(parts)) part_.resize(static_cast<std::size_t>(parts));
   parts_ = parts;
 }
@@ -99,7 +108,7 @@ void NeighbourList::prepare_sorted(std::size_t n, int parts) {
 void NeighbourList::build_part(int part, int cx0, int cx1, const double* x, const double* y, const double* radius) {
   PairList& out = part == 0 ? pairs : part_[static_cast<std::size_t>(part)];
   out.n = 0;
-  append_pairs(cx0, cx1, x, y, radius, out);
+  append_pairs<true>(cx0, cx1, x, y, radius, out);
 }
 
 void NeighbourList::merge_parts() {
@@ -107,6 +116,7 @@ void NeighbourList::merge_parts() {
   parts_ = 1;
 }
 
+template <bool Sorted>
 void NeighbourList::append_pairs(int cx0, int cx1, const double* x, const double* y, const double* radius,
                                  PairList& out) const {
   // Half stencil: own cell (k < l), then (0,+1), (+1,−1), (+1,0), (+1,+1). Cells are x-major, so
@@ -142,11 +152,12 @@ void NeighbourList::append_pairs(int cx0, int cx1, const double* x, const double
       double* SH = out.shift.data();
       double* C2 = out.contact2.data();
       for (int k = a0; k < a1; ++k) {
-        const std::int32_t i = order[k];
+        // Sorted: the grains are in cell order (build_part), slot l holds grain l.
+        const std::int32_t i = Sorted ? k : order[k];
         const double xi = x[i], yi = y[i], ri = radius[i];
         const auto run = [&](int l0, int l1, double shift) {
           for (int l = l0; l < l1; ++l) {
-            const std::int32_t j = order[l];
+            const std::int32_t j = Sorted ? l : order[l];
             const double dx = xi - x[j] + shift, dy = yi - y[j];
             const double rs = ri + radius[j], cut = rs + skin;
             PI[nt] = i;

@@ -32,6 +32,12 @@ class NeighbourList {
   // Cell-sorted order of the particles (stable counting sort, cells x-major): order[k] is the old
   // index of the particle that goes to slot k. x must lie in [0, Lx).
   void cell_order(const double* x, const double* y, std::size_t n, std::vector<std::int32_t>& order);
+  // The same in two steps, the first one split over threads: prepare_cells(n) once, then
+  // assign_cells for disjoint ranges [a, e) that cover [0, n) (concurrently), then
+  // cell_order_assigned.
+  void prepare_cells(std::size_t n) { cell_index_.resize(n); }
+  void assign_cells(const double* x, const double* y, std::size_t a, std::size_t e);
+  void cell_order_assigned(std::size_t n, std::vector<std::int32_t>& order);
   // Builds the half list from positions in [0, Lx) × [0, Ly] and radii.
   void build(const double* x, const double* y, const double* radius, std::size_t n);
   // The same for particles already permuted into the order of the last cell_order call (same
@@ -40,7 +46,7 @@ class NeighbourList {
   // columns [cx0, cx1) with the parts' columns consecutive from 0 to columns(). The parts in
   // order are build's list, pair for pair, for any P and any such split; the thread that built a
   // part can use it in place (part(p)), or merge_parts() joins them into one (part(0)).
-  void prepare_sorted(std::size_t n, int parts);
+  void prepare_sorted(int parts);
   void build_part(int part, int cx0, int cx1, const double* x, const double* y, const double* radius);
   void merge_parts();
   int columns() const { return nx_; }
@@ -57,7 +63,9 @@ class NeighbourList {
 
  private:
   int cell_of(double x, double y) const;
-  // Appends the pairs of cell columns [cx0, cx1) to out (after its first out.n).
+  // Appends the pairs of cell columns [cx0, cx1) to out (after its first out.n); Sorted: slot k
+  // holds grain k (after prepare_sorted), else sorted_ maps slots to grains.
+  template <bool Sorted>
   void append_pairs(int cx0, int cx1, const double* x, const double* y, const double* radius, PairList& out) const;
   std::vector<PairList> part_;  // pairs of parts 1 … P−1 (part 0 writes pairs directly)
   int parts_ = 1;

@@ -280,6 +280,15 @@ struct Simulation::Impl {
   // γ_n m_red is a per-pair-of-species constant: no division or square root per contact.
   bool species_masses = false;
   std::vector<double> damping;  // per species pair: beta·√m_red, valid when species_masses
+  // Each species' m, 1/m, c, b, s (valid when species_masses) and radius (when species_radii:
+  // every grain has its species' radius, no polydispersity): the rebuild fills the per-grain
+  // arrays from these instead of permuting them (5–6 of its 12 permuted arrays). The same
+  // values bit for bit: every grain's were computed from the same mass and species.
+  bool species_radii = false;
+  struct SpeciesConstants {
+    double m = 0, inv_m = 0, c = 0, b = 0, s = 0, r = 0;
+  };
+  std::vector<SpeciesConstants> per_species;
 
   NeighbourList nl;
   struct Touch {
@@ -354,6 +363,9 @@ struct Simulation::Impl {
             n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(T)};
   }
   void rebuild(int t = 0, int T = 1);
+  // Wraps x of the grains [a, e) into [0, Lx); false when a position or velocity there is not
+  // finite.
+  GRANMIX_KERNEL bool wrap_positions(std::size_t a, std::size_t e);
   // xy = (x, y) for the grains [a, e) (integrate keeps it in step after that).
   void interleave_positions(std::size_t a, std::size_t e) {
     for (std::size_t q = a; q < e; ++q) {
@@ -471,6 +483,7 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
   }
   skin = resolved_skin(p) * dmax;
   nl.configure(Lx, Ly, dmax, skin);
+  nl.prepare_cells(n);
   setup_coefficients();
   kick.assign(2 * n, 0.0);
   drift.assign(static_cast<std::size_t>(nthreads), Drift{});
@@ -527,6 +540,17 @@ void Simulation::Impl::setup_coefficients() {
     for (int k = 0; k < kick_every; ++k, ck *= c[i] * c[i]) sum += ck;
     s[i] = std::sqrt(var * sum) * kick;
   }
+  per_species.assign(static_cast<std::size_t>(ns), SpeciesConstants{});
+  std::vector<bool> seen(static_cast<std::size_t>(ns), false);
+  species_radii = true;
+  for (std::size_t i = 0; i < n; ++i) {
+    SpeciesConstants& k = per_species[static_cast<std::size_t>(sp[i])];
+    if (!seen[static_cast<std::size_t>(sp[i])]) {
+      seen[static_cast<std::size_t>(sp[i])] = true;
+      k = SpeciesConstants{m[i], inv_m[i], c[i], b[i], s[i], r[i]};
+    }
+    species_radii = species_radii && r[i] == k.r;
+  }
 }
 
 void Simulation::Impl::ensure_touch_capacity(std::size_t at_least) {
@@ -551,23 +575,44 @@ void Simulation::Impl::ensure_touch_capacity(std::size_t at_least) {
 // rebuild for any T. Working by range keeps each thread's share of the arrays and of the list in
 // its own cache; thread 0 merging the parts made thread 1's next pair search 3× slower (measured,
 // sheared state at dt = "auto", 2 threads).
+bool Simulation::Impl::wrap_positions(std::size_t a, std::size_t e) {
+  double* __restrict X = x.data();
+  const double* __restrict Y = y.data();
+  const double* __restrict VX = vx.data();
+  const double* __restrict VY = vy.data();
+  const double lx = Lx;
+  double finite = 0;  // 0 · v is 0 for finite v, NaN otherwise
+#pragma omp simd reduction(+ : finite)
+  for (std::size_t i = a; i < e; ++i) {
+    finite += 0.0 * X[i] + 0.0 * Y[i] + 0.0 * VX[i] + 0.0 * VY[i];
+    double xi = X[i] - lx * std::floor(X[i] / lx);
+    xi = xi >= lx ? xi - lx : xi;
+    X[i] = xi;
+  }
+  return finite == 0;
+}
+
 void Simulation::Impl::rebuild(int t, int T) {
   const auto sync = [&] {
     if (T > 1) barrier.wait();
   };
   double tstart = 0;
   if (t == 0) tstart = omp_get_wtime();
+  // Wrap x into [0, Lx) and find each grain's cell, for this thread's old range, in one loop the
+  // compiler vectorises (a scalar one, stopping at the first non-finite grain, took 13 μs of a
+  // 126 μs rebuild on one thread); the first non-finite grain is looked up only when there is one.
   const auto old_range = particle_range(t, T);
-  std::int64_t bad = -1;
-  for (std::size_t i = old_range.first; i < old_range.second; ++i) {
-    if (!std::isfinite(x[i]) || !std::isfinite(y[i]) || !std::isfinite(vx[i]) || !std::isfinite(vy[i])) {
-      bad = static_cast<std::int64_t>(i);
-      break;
+  {
+    std::int64_t bad = -1;
+    if (wrap_positions(old_range.first, old_range.second)) {
+      nl.assign_cells(x.data(), y.data(), old_range.first, old_range.second);
+    } else {
+      for (std::size_t i = old_range.first; i < old_range.second && bad < 0; ++i)
+        if (!std::isfinite(x[i]) || !std::isfinite(y[i]) || !std::isfinite(vx[i]) || !std::isfinite(vy[i]))
+          bad = static_cast<std::int64_t>(i);
     }
-    x[i] -= Lx * std::floor(x[i] / Lx);
-    if (x[i] >= Lx) x[i] -= Lx;
+    not_finite[static_cast<std::size_t>(t)] = bad;
   }
-  not_finite[static_cast<std::size_t>(t)] = bad;
   sync();
   if (t == 0) {
     for (int u = 0; u < T && error.empty(); ++u)  // the first such grain in particle order
@@ -575,9 +620,9 @@ void Simulation::Impl::rebuild(int t, int T) {
         error = describe(static_cast<std::int32_t>(not_finite[static_cast<std::size_t>(u)]),
                          "position or velocity is not finite");
     if (error.empty()) {
-      nl.cell_order(x.data(), y.data(), n, order);
+      nl.cell_order_assigned(n, order);
       balance(T);
-      nl.prepare_sorted(n, T);
+      nl.prepare_sorted(T);
       scratch_d.resize(n);
       scratch_i.resize(n);
       xref.resize(n);
@@ -603,9 +648,26 @@ void Simulation::Impl::rebuild(int t, int T) {
   };
   permute(x, scratch_d, xref.data());  // the reference positions of the skin check
   permute(y, scratch_d, yref.data());
-  for (std::vector<double>* v : {&vx, &vy, &r, &m, &inv_m, &c, &b, &s}) permute(*v, scratch_d, nullptr);
+  for (std::vector<double>* v : {&vx, &vy}) permute(*v, scratch_d, nullptr);
   permute(id, scratch_i, nullptr);
   permute(sp, scratch_i, nullptr);
+  if (species_radii) {
+    for (std::size_t q = a; q < e; ++q) r[q] = per_species[static_cast<std::size_t>(sp[q])].r;
+  } else {
+    permute(r, scratch_d, nullptr);
+  }
+  if (species_masses) {
+    for (std::size_t q = a; q < e; ++q) {
+      const SpeciesConstants& k = per_species[static_cast<std::size_t>(sp[q])];
+      m[q] = k.m;
+      inv_m[q] = k.inv_m;
+      c[q] = k.c;
+      b[q] = k.b;
+      s[q] = k.s;
+    }
+  } else {
+    for (std::vector<double>* v : {&m, &inv_m, &c, &b, &s}) permute(*v, scratch_d, nullptr);
+  }
   interleave_positions(a, e);
   sync();
   nl.build_part(t, column_split[static_cast<std::size_t>(t)], column_split[static_cast<std::size_t>(t) + 1],
@@ -1335,6 +1397,7 @@ void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
   for (std::size_t k = 0; k < n; ++k) dmax = std::max(dmax, 2 * S.r[k]);
   S.skin = resolved_skin(S.p) * dmax;
   S.nl.configure(S.Lx, S.Ly, dmax, S.skin);
+  S.nl.prepare_cells(n);
   S.split.clear();  // the grain count may differ
   S.setup_coefficients();
   S.kick.assign(2 * n, 0.0);

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include <omp.h>
@@ -13,6 +14,7 @@
 #include "dem_test_util.hpp"
 #include "particles/dem_run.hpp"
 #include "particles/frames_io.hpp"
+#include "particles/initial_state.hpp"
 #include "particles/simulation.hpp"
 
 using namespace granmix;
@@ -107,6 +109,33 @@ TEST_CASE("a team size that changes between advance calls keeps the trajectory",
   omp_set_max_active_levels(levels);
   CHECK(mixed.step() == 3000);
   CHECK(same_state(one.configuration(), mixed.configuration()));
+}
+
+// The rebuild fills radii, masses and the OU coefficients from per-species constants when every
+// grain has its species' ones, and permutes them grain by grain otherwise: polydisperse grains
+// with m ∝ D² take the second path, which must be as thread-independent as the first. The
+// rebuilds must happen (a run without any would not test them).
+TEST_CASE("polydisperse grains with m ∝ D²: the same trajectory for 1, 2 and 3 threads", "[determinism]") {
+  DemParams p = dense_params();
+  p.species[1].polydispersity = 0.15;
+  p.mass_scales_with_area = true;
+  p.threads = 1;
+  const Configuration start = make_initial_configuration(p);
+  Simulation one(p, start);
+  one.advance(3000);
+  REQUIRE(one.timings().rebuilds >= 5);
+  const Configuration want = one.configuration();
+  // Every grain keeps its own radius and mass through the rebuilds' reordering.
+  CHECK(want.radius == start.radius);
+  CHECK(want.mass == start.mass);
+  REQUIRE(std::set<double>(want.radius.begin(), want.radius.end()).size() > 100);
+  for (int threads : {2, 3}) {
+    p.threads = threads;
+    Simulation more(p);
+    more.advance(3000);
+    INFO("threads " << threads);
+    CHECK(same_state(want, more.configuration()));
+  }
 }
 
 // The load balance moves grains to the faster thread; any split must keep the trajectory. Fixed

@@ -159,4 +159,34 @@ TEST_CASE("the list holds exactly the pairs closer than R_i + R_j + skin", "[nei
     }
   CHECK(within == list.n);
   CHECK(list.n > 3 * n / 2);  // dense: about two listed neighbours per grain (575 for 289 grains)
+
+  SECTION("built in parts over the columns, with the cells assigned by range, the list is the same") {
+    // The step loop's path: each thread assigns the cells of its grains, one thread sorts, each
+    // builds the pairs of its run of columns from grains already in slot order (slot k = grain k).
+    for (int parts : {1, 2, 3}) {
+      NeighbourList split;
+      split.configure(c.Lx, c.Ly, dmax, skin);
+      split.prepare_cells(n);
+      split.assign_cells(x.data(), y.data(), n / 3, n);  // in two pieces, the later one first
+      split.assign_cells(x.data(), y.data(), 0, n / 3);
+      std::vector<std::int32_t> again;
+      split.cell_order_assigned(n, again);
+      for (std::size_t k = 0; k < n; ++k) REQUIRE(again[k] == static_cast<std::int32_t>(k));  // already sorted
+      split.prepare_sorted(parts);
+      const int nx = split.columns();
+      for (int q = 0; q < parts; ++q) split.build_part(q, nx * q / parts, nx * (q + 1) / parts, x.data(), y.data(), r.data());
+      INFO("parts " << parts);
+      REQUIRE(split.size() == list.n);
+      std::size_t k = 0;
+      for (int q = 0; q < parts; ++q) {
+        const PairList& part = split.part(q);
+        for (std::size_t u = 0; u < part.n; ++u, ++k) {
+          CHECK(part.i[u] == list.i[k]);
+          CHECK(part.j[u] == list.j[k]);
+          CHECK(part.shift[u] == list.shift[k]);
+          CHECK(part.contact2[u] == list.contact2[k]);
+        }
+      }
+    }
+  }
 }
