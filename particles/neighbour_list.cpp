@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "particles/kernel_clones.hpp"
+
 namespace granmix {
 
 void NeighbourList::configure(double Lx, double Ly, double max_diameter, double skin) {
@@ -26,15 +28,18 @@ void NeighbourList::configure(double Lx, double Ly, double max_diameter, double 
   cell_fill_.assign(cell_start_.size(), 0);
 }
 
+namespace {
 // Clamped before the conversion, so that a non-finite position gives a cell instead of undefined
 // behaviour (the step loop stops such a run anyway); for finite positions this is the truncation
-// clamped to [0, n − 1].
-int NeighbourList::cell_of(double x, double y) const {
-  double fx = x / cell_x_, fy = y / cell_y_;
-  fx = fx > 0 ? (fx < nx_ - 1 ? fx : nx_ - 1) : 0;
-  fy = fy > 0 ? (fy < ny_ - 1 ? fy : ny_ - 1) : 0;
-  return static_cast<int>(fx) * ny_ + static_cast<int>(fy);
+// clamped to [0, n − 1]. std::max(0.0, NaN) is 0.0, and min/max let the loop vectorise.
+inline int cell_index(double x, double y, double cell_x, double cell_y, int nx, int ny) {
+  const double fx = std::min(std::max(0.0, x / cell_x), nx - 1.0);
+  const double fy = std::min(std::max(0.0, y / cell_y), ny - 1.0);
+  return static_cast<int>(fx) * ny + static_cast<int>(fy);
 }
+}  // namespace
+
+int NeighbourList::cell_of(double x, double y) const { return cell_index(x, y, cell_x_, cell_y_, nx_, ny_); }
 
 void NeighbourList::cell_order(const double* x, const double* y, std::size_t n,
                                std::vector<std::int32_t>& order) {
@@ -43,10 +48,12 @@ void NeighbourList::cell_order(const double* x, const double* y, std::size_t n,
   cell_order_assigned(n, order);
 }
 
-void NeighbourList::assign_cells(const double* x, const double* y, std::size_t a, std::size_t e) {
+GRANMIX_KERNEL void NeighbourList::assign_cells(const double* x, const double* y, std::size_t a, std::size_t e) {
   std::int32_t* __restrict cell = cell_index_.data();
+  const double cx = cell_x_, cy = cell_y_;
+  const int nx = nx_, ny = ny_;
 #pragma omp simd
-  for (std::size_t i = a; i < e; ++i) cell[i] = cell_of(x[i], y[i]);
+  for (std::size_t i = a; i < e; ++i) cell[i] = cell_index(x[i], y[i], cx, cy, nx, ny);
 }
 
 void NeighbourList::cell_order_assigned(std::size_t n, std::vector<std::int32_t>& order) {
