@@ -334,10 +334,13 @@ struct Simulation::Impl {
   Centre centre;  // between advance calls (the step loop's threads hold copies); in checkpoints
   SpinBarrier barrier;
   std::vector<std::int32_t> order;
-  std::vector<double> scratch_d;  // the parallel permutation in rebuild (shared, by range)
-  std::vector<std::int32_t> scratch_i;
+  // The rebuild's gather targets, swapped with the arrays of the same names; scratch_d: the
+  // permutation of the per-grain properties that are not their species' (shared, by range).
+  std::vector<double> x_gathered, y_gathered, vx_gathered, vy_gathered, scratch_d;
+  std::vector<std::int32_t> id_gathered, sp_gathered;
   std::vector<std::int64_t> not_finite;  // per thread: first non-finite grain of its range, or −1
   Timings tm;
+  double rebuild_started = 0;  // s (omp_get_wtime), set by thread 0
   std::string error;
 
   void init(const DemParams& params, const Configuration& cfg);
@@ -584,8 +587,7 @@ void Simulation::Impl::rebuild(int t, int T) {
   const auto sync = [&] {
     if (T > 1) barrier.wait();
   };
-  double tstart = 0;
-  if (t == 0) tstart = omp_get_wtime();
+  if (t == 0) rebuild_started = omp_get_wtime();
   // Wrap x into [0, Lx) and find each grain's cell, for this thread's old range, in one loop the
   // compiler vectorises (a scalar one, stopping at the first non-finite grain, took 13 μs of a
   // 126 μs rebuild on one thread); the first non-finite grain is looked up only when there is one.
@@ -601,8 +603,8 @@ void Simulation::Impl::rebuild(int t, int T) {
     }
     not_finite[static_cast<std::size_t>(t)] = bad;
   }
-  sync();
-  if (t == 0) {
+  // The serial part, by the last thread to arrive while the others wait.
+  const auto sort_and_split = [&] {
     for (int u = 0; u < T && error.empty(); ++u)  // the first such grain in particle order
       if (not_finite[static_cast<std::size_t>(u)] >= 0)
         error = describe(static_cast<std::int32_t>(not_finite[static_cast<std::size_t>(u)]),
@@ -611,39 +613,75 @@ void Simulation::Impl::rebuild(int t, int T) {
       nl.cell_order_assigned(n, order);
       balance(T);
       nl.prepare_sorted(T);
-      scratch_d.resize(n);
-      scratch_i.resize(n);
-      xref.resize(n);
-      yref.resize(n);
+      if (!species_radii || !species_masses) scratch_d.resize(n);
+      for (auto* v : {&xref, &yref, &x_gathered, &y_gathered, &vx_gathered, &vy_gathered}) v->resize(n);
+      for (auto* v : {&id_gathered, &sp_gathered}) v->resize(n);
       xy.resize(2 * n);
     }
-  }
-  sync();
+  };
+  if (T > 1)
+    barrier.wait(sort_and_split);
+  else
+    sort_and_split();
   if (!error.empty()) return;
   const std::uint64_t work0 = busy_clock(T);
   const auto range = particle_range(t, T);  // the new split
   const std::size_t a = range.first, e = range.second;  // (plain names: the permute lambda uses them)
-  // Array by array: gather this range into the shared scratch, wait until every thread has read
-  // the array, copy the range back. The next array's gather writes only this thread's range of
-  // the scratch, so one barrier per array suffices.
   const std::int32_t* const ord = order.data();
-  const auto permute = [&](auto& v, auto& tmp, double* ref) {
-    for (std::size_t q = a; q < e; ++q) tmp[q] = v[ord[q]];
-    sync();
-    for (std::size_t q = a; q < e; ++q) v[q] = tmp[q];
-    if (ref)
-      for (std::size_t q = a; q < e; ++q) ref[q] = tmp[q];
-  };
-  permute(x, scratch_d, xref.data());  // the reference positions of the skin check
-  permute(y, scratch_d, yref.data());
-  for (std::vector<double>* v : {&vx, &vy}) permute(*v, scratch_d, nullptr);
-  permute(id, scratch_i, nullptr);
-  permute(sp, scratch_i, nullptr);
-  if (species_radii) {
-    for (std::size_t q = a; q < e; ++q) r[q] = per_species[static_cast<std::size_t>(sp[q])].r;
-  } else {
-    permute(r, scratch_d, nullptr);
+  // The state and identity of the grains of this range, gathered into the spare arrays (and the
+  // reference positions of the skin check), which the last thread to arrive then swaps in: one
+  // barrier and no copy back (one barrier per array and a copy back took 24 μs of a 2-thread
+  // rebuild of the sheared Fig. 1a state, as long as on one thread).
+  {
+    const double* __restrict X = x.data();
+    const double* __restrict Y = y.data();
+    const double* __restrict VX = vx.data();
+    const double* __restrict VY = vy.data();
+    const std::int32_t* __restrict ID = id.data();
+    const std::int32_t* __restrict SP = sp.data();
+    double* __restrict XG = x_gathered.data();
+    double* __restrict YG = y_gathered.data();
+    double* __restrict XR = xref.data();
+    double* __restrict YR = yref.data();
+    double* __restrict VXG = vx_gathered.data();
+    double* __restrict VYG = vy_gathered.data();
+    std::int32_t* __restrict IDG = id_gathered.data();
+    std::int32_t* __restrict SPG = sp_gathered.data();
+    for (std::size_t q = a; q < e; ++q) {
+      const std::int32_t o = ord[q];
+      XG[q] = XR[q] = X[o];
+      YG[q] = YR[q] = Y[o];
+      VXG[q] = VX[o];
+      VYG[q] = VY[o];
+      IDG[q] = ID[o];
+      SPG[q] = SP[o];
+    }
   }
+  // Grain by grain properties that are not their species' (polydispersity, masses ∝ D² or from a
+  // file): array by array through the shared scratch (gather this range, wait until every thread
+  // has read the array, copy the range back; the next array's gather writes only this range).
+  const auto permute = [&](std::vector<double>& v) {
+    for (std::size_t q = a; q < e; ++q) scratch_d[q] = v[ord[q]];
+    sync();
+    for (std::size_t q = a; q < e; ++q) v[q] = scratch_d[q];
+  };
+  if (!species_radii) permute(r);
+  if (!species_masses)
+    for (std::vector<double>* v : {&m, &inv_m, &c, &b, &s}) permute(*v);
+  const auto swap_in = [&] {
+    x.swap(x_gathered);
+    y.swap(y_gathered);
+    vx.swap(vx_gathered);
+    vy.swap(vy_gathered);
+    id.swap(id_gathered);
+    sp.swap(sp_gathered);
+  };
+  if (T > 1)
+    barrier.wait(swap_in);
+  else
+    swap_in();
+  if (species_radii)
+    for (std::size_t q = a; q < e; ++q) r[q] = per_species[static_cast<std::size_t>(sp[q])].r;
   if (species_masses) {
     for (std::size_t q = a; q < e; ++q) {
       const SpeciesConstants& k = per_species[static_cast<std::size_t>(sp[q])];
@@ -653,21 +691,22 @@ void Simulation::Impl::rebuild(int t, int T) {
       b[q] = k.b;
       s[q] = k.s;
     }
-  } else {
-    for (std::vector<double>* v : {&m, &inv_m, &c, &b, &s}) permute(*v, scratch_d, nullptr);
   }
   interleave_positions(a, e);
   sync();
   nl.build_part(t, column_split[static_cast<std::size_t>(t)], column_split[static_cast<std::size_t>(t) + 1],
                 x.data(), y.data(), r.data());  // x, y were just put in cell order
   busy[static_cast<std::size_t>(t)].ticks += busy_clock(T) - work0;
-  sync();
-  if (t == 0) {  // each thread keeps its part: merging meant pulling part t into thread 0's cache
+  // Each thread keeps its part: merging meant pulling part t into thread 0's cache.
+  const auto finish = [&] {
     ensure_touch_capacity();
     ++tm.rebuilds;
-    tm.neighbour_s += omp_get_wtime() - tstart;
-  }
-  sync();
+    tm.neighbour_s += omp_get_wtime() - rebuild_started;
+  };
+  if (T > 1)
+    barrier.wait(finish);
+  else
+    finish();
 }
 
 // Thread 0, after cell_order: the new split. Thread u's speed is the grains it handled per tick of
@@ -1242,7 +1281,9 @@ std::size_t Simulation::memory_bytes() const {
   for (const auto* v : {&S.x, &S.y, &S.vx, &S.vy, &S.xref, &S.yref, &S.r, &S.m, &S.inv_m, &S.c,
                         &S.b, &S.s})
     bytes += v->capacity() * sizeof(double);
-  bytes += S.scratch_d.capacity() * sizeof(double) + S.scratch_i.capacity() * 4;
+  for (const auto* v : {&S.x_gathered, &S.y_gathered, &S.vx_gathered, &S.vy_gathered, &S.scratch_d})
+    bytes += v->capacity() * sizeof(double);
+  bytes += (S.id_gathered.capacity() + S.sp_gathered.capacity()) * 4;
   bytes += (S.id.capacity() + S.sp.capacity() + S.order.capacity()) * 4;
   bytes += (S.kick.capacity() + S.xy.capacity()) * sizeof(double);
   for (const auto& tb : S.touch)

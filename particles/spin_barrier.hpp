@@ -20,9 +20,19 @@ class SpinBarrier {
   // Returns when all `threads` have called wait(); writes before it are visible after it in every
   // thread (acq_rel on the counter, release/acquire on the phase).
   void wait() {
-    if (threads_ <= 1) return;
+    wait([] {});
+  }
+  // The same, and the last thread to arrive runs last() before any thread returns: while every
+  // other thread waits, so last() may read what all of them wrote and write what all will read.
+  template <class Last>
+  void wait(Last&& last) {
+    if (threads_ <= 1) {
+      last();
+      return;
+    }
     const unsigned phase = phase_.load(std::memory_order_relaxed);
     if (count_.fetch_add(1, std::memory_order_acq_rel) == threads_ - 1) {
+      last();
       count_.store(0, std::memory_order_relaxed);
       phase_.store(phase + 1, std::memory_order_release);
       return;
