@@ -3,8 +3,9 @@
 //      global list order → identical sums for any thread count), then integrates that range:
 //      half drift, exact OU step v ← c v + (1−c)(v_tray + g sinθ τ) + σ ξ, half drift, walls;
 //   2. (if two grains may have moved closer by more than the skin since the last build; see
-//      Drift) the threads re-sort by cell and rebuild the list (thread 0 sorts; the permutation
-//      and the pair search are split over the threads);
+//      Drift) the threads re-sort by cell and rebuild the list (each thread assigns the cells of
+//      its grains, one counting-sorts; the gather into the new order and the pair search are
+//      split over the threads);
 //   3. each thread tests its contiguous chunk of the pair list branch-free, then computes forces
 //      for the touching pairs only (≈0.1 per grain in the caged state) into its own buffer.
 // Stored velocities are the post-OU ones; v(t) = v + (dt/2)·F/m (the pending half kick).
