@@ -560,13 +560,6 @@ void Simulation::Impl::ensure_touch_capacity(std::size_t at_least) {
     }
 }
 
-// Thread t of T (all T call it; T = 1 outside the step loop's region). Each thread checks and
-// wraps its own particle range, thread 0 sorts by cell, the threads permute every per-grain array
-// for their own destination range and build the pair list for their own cell columns; each keeps
-// its part (forces tests it in place). The parts in order and the new order are those of a serial
-// rebuild for any T. Working by range keeps each thread's share of the arrays and of the list in
-// its own cache; thread 0 merging the parts made thread 1's next pair search 3× slower (measured,
-// sheared state at dt = "auto", 2 threads).
 bool Simulation::Impl::wrap_positions(std::size_t a, std::size_t e) {
   double* __restrict X = x.data();
   const double* __restrict Y = y.data();
@@ -584,6 +577,13 @@ bool Simulation::Impl::wrap_positions(std::size_t a, std::size_t e) {
   return finite == 0;
 }
 
+// Thread t of T (all T call it; T = 1 outside the step loop's region). Each thread checks and
+// wraps its own particle range and assigns its grains' cells, one thread counting-sorts by cell,
+// the threads gather the grains of their own destination range into the new order and build the
+// pair list for their own cell columns; each keeps its part (forces tests it in place). The parts
+// in order and the new order are those of a serial rebuild for any T. Working by range keeps each
+// thread's share of the arrays and of the list in its own cache; thread 0 merging the parts made
+// thread 1's next pair search 3× slower (measured, sheared state at dt = "auto", 2 threads).
 void Simulation::Impl::rebuild(int t, int T) {
   const auto sync = [&] {
     if (T > 1) barrier.wait();
