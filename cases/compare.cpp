@@ -53,6 +53,9 @@ struct FitData {
   // position is one of them, so the end can tell whether it is an evaluable point.
   std::vector<std::vector<double>> tried;
   std::vector<bool> tried_good;
+  // The evaluable point with the smallest residuals so far (in log p), and their sum of squares.
+  std::vector<double> best;
+  double best_chisq = std::numeric_limits<double>::infinity();
   bool evaluable(const gsl_vector* x) const {
     for (std::size_t k = tried.size(); k-- > 0;) {
       bool same = true;
@@ -64,12 +67,29 @@ struct FitData {
 };
 
 constexpr double kFailedResidual = 1e6;
+// A trial point more than 10× away from the best point so far in any parameter is answered as a
+// failed run without running the model. Levenberg-Marquardt's first steps are nearly Gauss-Newton
+// and overshoot by orders of magnitude (Fig. 1a: c from 0.1 to 117-182, four rejected trials that
+// ran the interface model to its marker cap, 5.2 s of an 11 s fit); a refused step costs nothing
+// and shrinks the next one the same way. The fit still reaches any value, 10× per step at most.
+const double kMaxLogStep = std::log(10.0);
 
 int fit_f(const gsl_vector* x, void* data, gsl_vector* f) {
   auto* d = static_cast<FitData*>(data);
+  bool near = true;
+  for (std::size_t i = 0; i < d->best.size(); ++i) near = near && std::fabs(gsl_vector_get(x, i) - d->best[i]) <= kMaxLogStep;
   for (std::size_t i = 0; i < d->p.size(); ++i) d->p[i] = std::exp(gsl_vector_get(x, i));
-  bool good = (*d->residuals)(d->p, d->r);
+  bool good = near && (*d->residuals)(d->p, d->r);
   for (std::size_t i = 0; good && i < d->r.size(); ++i) good = std::isfinite(d->r[i]);
+  if (good) {
+    double chisq = 0;
+    for (double v : d->r) chisq += v * v;
+    if (chisq < d->best_chisq) {
+      d->best_chisq = chisq;
+      d->best.resize(d->p.size());
+      for (std::size_t i = 0; i < d->best.size(); ++i) d->best[i] = gsl_vector_get(x, i);
+    }
+  }
   // A failed model run (e.g. the interface folds and runs out of markers at a huge c) gets a huge
   // but finite residual, so the trust region rejects the step and shrinks. Returning an error
   // instead made GSL retry the very same step until the iteration limit (measured: 38 runs at
@@ -105,7 +125,8 @@ ParameterFit fit_positive_parameters(
       fit.message = "initial parameters must be positive";
       return fit;
     }
-  FitData data{&residuals, std::vector<double>(np), std::vector<double>(n_residuals), {}, {}};
+  FitData data{&residuals, std::vector<double>(np), std::vector<double>(n_residuals), {}, {}, {},
+               std::numeric_limits<double>::infinity()};
   gsl_multifit_nlinear_fdf fdf{};
   fdf.f = fit_f;
   fdf.df = nullptr;  // finite-difference Jacobian: each residual evaluation is a model run

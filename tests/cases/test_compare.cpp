@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "cases/compare.hpp"
@@ -94,6 +95,32 @@ TEST_CASE("a failed model run shrinks the fit's step instead of stalling it") {
   REQUIRE(fit.values.size() == 1);
   CHECK(fit.values[0] == Approx(1.5 + 0.03 / 91).epsilon(1e-5));  // xtol 1e-5 in log p
   CHECK(fit.errors[0] > 0);
+}
+
+// The optimum p* = 20 lies 40× above the start (r_j = (p − 20) w_j + noise_j, fitted in log p:
+// the first Gauss-Newton step would jump to p ≈ 0.5 e³⁹). The model must never be run more than
+// 10× away from the best point evaluated before, and the fit must still reach p*, 10× per step at
+// most (p* = 20 + 0.03/91 as above).
+TEST_CASE("the fit's trial points stay within 10x of its best point and still reach a far optimum") {
+  double best_p = 0, best_chisq = std::numeric_limits<double>::infinity(), worst_jump = 0;
+  int runs = 0;
+  auto model = [&](const std::vector<double>& p, std::vector<double>& r) {
+    ++runs;
+    if (best_p > 0) worst_jump = std::max(worst_jump, std::fabs(std::log(p[0] / best_p)));
+    double chisq = 0;
+    for (std::size_t j = 0; j < r.size(); ++j) {
+      r[j] = (p[0] - 20.0) * (1.0 + static_cast<double>(j)) + (j % 2 ? -0.01 : 0.01);
+      chisq += r[j] * r[j];
+    }
+    if (chisq < best_chisq) best_chisq = chisq, best_p = p[0];
+    return true;
+  };
+  const ParameterFit fit = fit_positive_parameters(model, {0.5}, 6, 40);
+  INFO(fit.message << ", " << runs << " model runs");
+  CHECK(worst_jump <= std::log(10.0) * (1 + 1e-12));
+  CHECK(fit.ok);
+  REQUIRE(fit.values.size() == 1);
+  CHECK(fit.values[0] == Approx(20.0 + 0.03 / 91).epsilon(1e-5));
 }
 
 // "Never evaluable" is told from the record of evaluated points, not from the residual value
