@@ -77,7 +77,8 @@ const double kMaxLogStep = std::log(10.0);
 int fit_f(const gsl_vector* x, void* data, gsl_vector* f) {
   auto* d = static_cast<FitData*>(data);
   bool near = true;
-  for (std::size_t i = 0; i < d->best.size(); ++i) near = near && std::fabs(gsl_vector_get(x, i) - d->best[i]) <= kMaxLogStep;
+  for (std::size_t i = 0; i < d->best.size(); ++i)
+    near = near && std::fabs(gsl_vector_get(x, i) - d->best[i]) <= kMaxLogStep;
   for (std::size_t i = 0; i < d->p.size(); ++i) d->p[i] = std::exp(gsl_vector_get(x, i));
   bool good = near && (*d->residuals)(d->p, d->r);
   for (std::size_t i = 0; good && i < d->r.size(); ++i) good = std::isfinite(d->r[i]);
