@@ -842,9 +842,7 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
     // model beside 25 s of comparison). Each writes its own files; the figures are listed in the
     // same order either way.
     // The run's threads, resolved as the DEM resolves them (--threads, [dem] threads, OpenMP).
-    DemParams thread_params;
-    thread_params.threads = opt.threads > 0 ? opt.threads : spec.dem ? spec.dem->threads : 0;
-    const int threads = resolved_threads(thread_params);
+    const int threads = resolved_threads(opt.threads > 0 ? opt.threads : spec.dem ? spec.dem->threads : 0);
     const bool beside = spec.model && spec.compare && threads >= 2;
     if (spec.compare && (!have_dem_analysis || dem.frames.size() < 3))  // before the model starts
       throw schema::InputError(spec.file +

@@ -56,10 +56,12 @@ double min_contact_time(const DemParams& p) {
 
 double resolved_dt(const DemParams& p) { return p.dt_auto ? min_contact_time(p) / 50.0 : p.dt; }
 
+int resolved_threads(int requested) { return requested > 0 ? requested : omp_get_max_threads(); }
+int resolved_threads(const DemParams& p) { return resolved_threads(p.threads); }
+
 // Measured on the sheared Fig. 1a state (2.1 listed pairs and 0.5 contacts per grain at 0.02):
 // at dt = 6 μs skins 0.02–0.16 ran within the VM's noise (the caged bench state prefers 0.02);
 // at dt = "auto" (17 μs) 0.02 rebuilt every 9 steps and 0.05–0.1 ran 1.15–1.2× faster, 0.2 slower.
-int resolved_threads(const DemParams& p) { return p.threads > 0 ? p.threads : omp_get_max_threads(); }
 
 double resolved_skin(const DemParams& p) {
   if (p.skin > 0) return p.skin;

@@ -84,8 +84,9 @@ double resolved_dt(const DemParams& p);
 // 0.02 × max(1, dt / 6 μs), at most 0.1: grains move ∝ dt per step, so the skin grows with dt
 // to keep rebuilds as rare (in steps) as at the paper's dt.
 double resolved_skin(const DemParams& p);
-// The threads the step loop asks for: threads, or when 0 the OpenMP default (OMP_NUM_THREADS, else
-// every core).
+// The threads the step loop asks for: the requested count (p.threads), or when 0 the OpenMP
+// default (OMP_NUM_THREADS, else every core).
+int resolved_threads(int requested);
 int resolved_threads(const DemParams& p);
 // Diameter cut-offs (relative to the mean) of the truncated Gaussian polydispersity:
 // [max(0.1, 1 − 3p), 1 + 3p].

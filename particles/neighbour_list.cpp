@@ -39,8 +39,6 @@ inline int cell_index(double x, double y, double cell_x, double cell_y, int nx, 
 }
 }  // namespace
 
-int NeighbourList::cell_of(double x, double y) const { return cell_index(x, y, cell_x_, cell_y_, nx_, ny_); }
-
 void NeighbourList::cell_order(const double* x, const double* y, std::size_t n,
                                std::vector<std::int32_t>& order) {
   prepare_cells(n);

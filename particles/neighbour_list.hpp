@@ -62,7 +62,6 @@ class NeighbourList {
   std::size_t memory_bytes() const;
 
  private:
-  int cell_of(double x, double y) const;
   // Appends the pairs of cell columns [cx0, cx1) to out (after its first out.n); Sorted: slot k
   // holds grain k (after prepare_sorted), else sorted_ maps slots to grains.
   template <bool Sorted>
