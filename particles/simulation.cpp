@@ -585,9 +585,14 @@ bool Simulation::Impl::wrap_positions(std::size_t a, std::size_t e) {
 // thread's share of the arrays and of the list in its own cache; thread 0 merging the parts made
 // thread 1's next pair search 3× slower (measured, sheared state at dt = "auto", 2 threads).
 void Simulation::Impl::rebuild(int t, int T) {
-  const auto sync = [&] {
-    if (T > 1) barrier.wait();
+  // A barrier whose last thread runs f (with one thread, just f).
+  const auto sync_then = [&](auto&& f) {
+    if (T > 1)
+      barrier.wait(f);
+    else
+      f();
   };
+  const auto sync = [&] { sync_then([] {}); };
   if (t == 0) rebuild_started = omp_get_wtime();
   // Wrap x into [0, Lx) and find each grain's cell, for this thread's old range, in one loop the
   // compiler vectorises (a scalar one, stopping at the first non-finite grain, took 13 μs of a
@@ -620,10 +625,7 @@ void Simulation::Impl::rebuild(int t, int T) {
       xy.resize(2 * n);
     }
   };
-  if (T > 1)
-    barrier.wait(sort_and_split);
-  else
-    sort_and_split();
+  sync_then(sort_and_split);
   if (!error.empty()) return;
   const std::uint64_t work0 = busy_clock(T);
   const auto range = particle_range(t, T);  // the new split
@@ -677,10 +679,7 @@ void Simulation::Impl::rebuild(int t, int T) {
     id.swap(id_gathered);
     sp.swap(sp_gathered);
   };
-  if (T > 1)
-    barrier.wait(swap_in);
-  else
-    swap_in();
+  sync_then(swap_in);
   if (species_radii)
     for (std::size_t q = a; q < e; ++q) r[q] = per_species[static_cast<std::size_t>(sp[q])].r;
   if (species_masses) {
@@ -704,10 +703,7 @@ void Simulation::Impl::rebuild(int t, int T) {
     ++tm.rebuilds;
     tm.neighbour_s += omp_get_wtime() - rebuild_started;
   };
-  if (T > 1)
-    barrier.wait(finish);
-  else
-    finish();
+  sync_then(finish);
 }
 
 // Thread 0, after cell_order: the new split. Thread u's speed is the grains it handled per tick of
