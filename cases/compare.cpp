@@ -47,7 +47,7 @@ double rms_difference(const Curve& ref, const Curve& other, double t0, double t1
 namespace {
 
 struct FitData {
-  const std::function<bool(const std::vector<double>&, std::vector<double>&)>* residuals;
+  const std::function<bool(const std::vector<double>&, std::vector<double>&)>* residuals = nullptr;
   std::vector<double> p, r;
   // Every point GSL evaluated (in log p) and whether the model ran there: the fit's final
   // position is one of them, so the end can tell whether it is an evaluable point.
@@ -126,8 +126,10 @@ ParameterFit fit_positive_parameters(
       fit.message = "initial parameters must be positive";
       return fit;
     }
-  FitData data{&residuals, std::vector<double>(np), std::vector<double>(n_residuals), {}, {}, {},
-               std::numeric_limits<double>::infinity()};
+  FitData data;
+  data.residuals = &residuals;
+  data.p.resize(np);
+  data.r.resize(n_residuals);
   gsl_multifit_nlinear_fdf fdf{};
   fdf.f = fit_f;
   fdf.df = nullptr;  // finite-difference Jacobian: each residual evaluation is a model run

@@ -117,6 +117,7 @@ TEST_CASE("the fit's trial points stay within 10x of its best point and still re
   };
   const ParameterFit fit = fit_positive_parameters(model, {0.5}, 6, 40);
   INFO(fit.message << ", " << runs << " model runs");
+  // 1e-12: the bound is applied in log p, the check on exp'd values, one rounding apart.
   CHECK(worst_jump <= std::log(10.0) * (1 + 1e-12));
   CHECK(fit.ok);
   REQUIRE(fit.values.size() == 1);
