@@ -1,5 +1,6 @@
 // dem_bench [particles] [steps] [threads] [uniform|gaussian|none] [warmup steps]: times the reference workload (see particles/dem_bench.hpp)
-// and prints one line per run. Used for the numbers in bench/README.md.
+// and prints one line per run. Used for the numbers in bench/README.md. GRANMIX_OUTER_SKIN sets the
+// outer list's skin (largest diameters; unset: "auto").
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -13,6 +14,7 @@ int main(int argc, char** argv) {
     const int threads = argc > 3 ? std::atoi(argv[3]) : 1;
     auto p = granmix::reference_workload(n);
     if (argc > 4) p.noise = argv[4];  // uniform | gaussian | none
+    if (const char* outer = std::getenv("GRANMIX_OUTER_SKIN")) p.outer_skin = std::atof(outer);
     if (p.noise == "none") {
       p.noise = "uniform";
       p.noise_gamma = 0;

@@ -55,6 +55,7 @@ DemBenchResult bench_dem(const DemParams& p0, std::int64_t steps, int threads, s
   r.forces_s = after.forces_s - before.forces_s;
   r.integrate_s = after.integrate_s - before.integrate_s;
   r.rebuilds_per_1000_steps = 1000.0 * static_cast<double>(after.rebuilds - before.rebuilds) / steps;
+  r.refilters_per_1000_steps = 1000.0 * static_cast<double>(after.refilters - before.refilters) / steps;
   r.bytes_per_particle = static_cast<double>(sim.memory_bytes()) / r.particles;
   r.grain_share = after.grain_share;
   const Configuration cfg = sim.configuration();

@@ -21,7 +21,8 @@ struct DemBenchResult {
   std::int64_t particles = 0, steps = 0;
   double wall_s = 0, particle_steps_per_s = 0;
   double neighbour_s = 0, forces_s = 0, integrate_s = 0;
-  double rebuilds_per_1000_steps = 0;
+  double rebuilds_per_1000_steps = 0;   // cell rebuilds
+  double refilters_per_1000_steps = 0;  // list updates filtered from the outer list
   double bytes_per_particle = 0;
   std::vector<double> grain_share;  // per thread at the end (the load balance's split)
   std::uint64_t state_hash = 0;  // FNV-1a of the final x, y, vx, vy (bit-identity checks across builds)

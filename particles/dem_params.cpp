@@ -68,4 +68,9 @@ double resolved_skin(const DemParams& p) {
   return std::min(0.1, 0.02 * std::max(1.0, resolved_dt(p) / 6e-6));
 }
 
+double resolved_outer_skin(const DemParams& p) {
+  const double skin = resolved_skin(p);
+  return p.outer_skin > 0 ? std::max(skin, p.outer_skin) : skin + 0.25;
+}
+
 }  // namespace granmix

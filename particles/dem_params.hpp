@@ -63,6 +63,7 @@ struct DemParams {
   std::vector<double> snapshots;        // s
   double checkpoint_every = 0;          // s, 0 = only at the end or on a signal
   double skin = 0;                      // Verlet skin in units of the largest diameter; 0 = auto
+  double outer_skin = 0;                // the outer list's skin, same units; 0 = auto
   std::uint64_t seed = 1;
   int threads = 0;  // 0 = OpenMP default
 };
@@ -84,6 +85,11 @@ double resolved_dt(const DemParams& p);
 // 0.02 × max(1, dt / 6 μs), at most 0.1: grains move ∝ dt per step, so the skin grows with dt
 // to keep rebuilds as rare (in steps) as at the paper's dt.
 double resolved_skin(const DemParams& p);
+// The outer list's skin (units of the largest diameter, ≥ the skin): outer_skin, or when 0
+// ("auto") the skin + 0.25. The cells are sized by it (fewer cell rebuilds; the list the forces
+// read is filtered from it, see NeighbourList). Simulation lowers it where the tray would hold
+// fewer than three cells.
+double resolved_outer_skin(const DemParams& p);
 // The threads the step loop asks for: the requested count (p.threads), or when 0 the OpenMP
 // default (OMP_NUM_THREADS, else every core).
 int resolved_threads(int requested);

@@ -177,7 +177,7 @@ DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
   const auto mode = resumed ? (std::ios::out | std::ios::app) : (std::ios::out | std::ios::trunc);
   AtomicFile frames(frames_path, mode), series(series_path, mode);
   const std::int64_t start_step = sim.step();
-  const auto rebuilds0 = sim.timings().rebuilds;
+  const auto rebuilds0 = sim.timings().rebuilds, refilters0 = sim.timings().refilters;
   if (!resumed) {
     write_series_header(series.stream(), p);
     if (frame_every > 0 || frame_early > 0) write_xyz_frame(frames.stream(), sim.configuration());
@@ -252,6 +252,7 @@ DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
   res.final_time = sim.time();
   res.final_delta_v = sim.stats().delta_v;
   res.rebuilds = sim.timings().rebuilds - rebuilds0;
+  res.refilters = sim.timings().refilters - refilters0;
   return res;
 }
 

@@ -8,14 +8,16 @@
 #include <string>
 
 #include "particles/kernel_clones.hpp"
+#include "particles/pair_simd.hpp"
 
 namespace granmix {
 
-void NeighbourList::configure(double Lx, double Ly, double max_diameter, double skin) {
+void NeighbourList::configure(double Lx, double Ly, double max_diameter, double skin, double outer_skin) {
   Lx_ = Lx;
   Ly_ = Ly;
   skin_ = skin;
-  const double side = max_diameter + skin;
+  outer_skin_ = std::max(skin, outer_skin);
+  const double side = max_diameter + outer_skin_;
   nx_ = static_cast<int>(std::floor(Lx / side));
   ny_ = std::max(1, static_cast<int>(std::floor(Ly / side)));
   if (nx_ < 3)
@@ -63,32 +65,38 @@ void NeighbourList::cell_order_assigned(std::size_t n, std::vector<std::int32_t>
   for (std::size_t i = 0; i < n; ++i) order[cell_fill_[cell_index_[i]]++] = static_cast<std::int32_t>(i);
 }
 
-void PairList::reserve(std::size_t cap) {
+void PairList::reserve(std::size_t cap, bool outer) {
+  if (outer && inner2.size() < i.size()) inner2.resize(i.size());
   if (cap <= i.size()) return;
   i.resize(cap);
   j.resize(cap);
   shift.resize(cap);
   contact2.resize(cap);
+  if (outer) inner2.resize(cap);
 }
 
-void PairList::append(const PairList& o) {
-  reserve(n + o.n);
+void PairList::append(const PairList& o, bool outer) {
+  reserve(n + o.n, outer);
   std::copy_n(o.i.begin(), o.n, i.begin() + n);
   std::copy_n(o.j.begin(), o.n, j.begin() + n);
   std::copy_n(o.shift.begin(), o.n, shift.begin() + n);
   std::copy_n(o.contact2.begin(), o.n, contact2.begin() + n);
+  if (outer) std::copy_n(o.inner2.begin(), o.n, inner2.begin() + n);
   n += o.n;
 }
 
 std::size_t PairList::memory_bytes() const {
-  return (i.capacity() + j.capacity()) * 4 + (shift.capacity() + contact2.capacity()) * 8;
+  return (i.capacity() + j.capacity()) * 4 + (shift.capacity() + contact2.capacity() + inner2.capacity()) * 8;
 }
 
 void NeighbourList::build(const double* x, const double* y, const double* radius, std::size_t n) {
   cell_order(x, y, n, sorted_);
   pairs.n = 0;
   parts_ = 1;
-  append_pairs<false>(0, nx_, x, y, radius, pairs);
+  if (outer_.empty()) outer_.resize(1);
+  outer_[0].n = 0;
+  append_pairs<false>(0, nx_, x, y, radius, outer_[0]);
+  refilter_part(0, x, y);
 }
 
 std::size_t NeighbourList::size() const {
@@ -107,17 +115,103 @@ void NeighbourList::prepare_sorted(int parts) {
   // The cells of the last cell_order hold consecutive indices after the caller's permutation:
   // build_part reads slot k as grain k.
   if (part_.size() < static_cast<std::size_t>(parts)) part_.resize(static_cast<std::size_t>(parts));
+  if (outer_.size() < static_cast<std::size_t>(parts)) outer_.resize(static_cast<std::size_t>(parts));
   parts_ = parts;
 }
 
 void NeighbourList::build_part(int part, int cx0, int cx1, const double* x, const double* y, const double* radius) {
-  PairList& out = part == 0 ? pairs : part_[static_cast<std::size_t>(part)];
+  PairList& out = outer_[static_cast<std::size_t>(part)];
   out.n = 0;
   append_pairs<true>(cx0, cx1, x, y, radius, out);
+  refilter_part(part, x, y);
+}
+
+#if GRANMIX_X86_DISPATCH
+namespace {
+// refilter_part's loop for the pairs [0, k1), k1 a multiple of 8, eight per round, with positions
+// from the interleaved copy XY (the same values as x, y): the distance as in the portable loop
+// (the same IEEE operations), the kept pairs packed by register compresses. Returns the count.
+__attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t refilter_avx512(const PairList& from, std::size_t k1,
+                                                                                 const double* __restrict XY,
+                                                                                 PairList& out) {
+  const std::int32_t* __restrict FI = from.i.data();
+  const std::int32_t* __restrict FJ = from.j.data();
+  const double* __restrict FS = from.shift.data();
+  const double* __restrict FC = from.contact2.data();
+  const double* __restrict F2 = from.inner2.data();
+  std::int32_t* __restrict PI = out.i.data();
+  std::int32_t* __restrict PJ = out.j.data();
+  double* __restrict SH = out.shift.data();
+  double* __restrict C2 = out.contact2.data();
+  const __m512i even = _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), odd = _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15);
+  std::size_t nt = 0;
+  for (std::size_t k = 0; k < k1; k += 8) {
+    const __m512d d0 = _mm512_sub_pd(load4(XY, FI + k), load4(XY, FJ + k));
+    const __m512d d1 = _mm512_sub_pd(load4(XY, FI + k + 4), load4(XY, FJ + k + 4));
+    const __m512d sh = _mm512_loadu_pd(FS + k);
+    const __m512d dx = _mm512_add_pd(_mm512_permutex2var_pd(d0, even, d1), sh);
+    const __m512d dy = _mm512_permutex2var_pd(d0, odd, d1);
+    const __m512d r2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
+    const __mmask8 keep = _mm512_cmp_pd_mask(r2, _mm512_loadu_pd(F2 + k), _CMP_LT_OQ);
+    const __m256i pi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(FI + k));
+    const __m256i pj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(FJ + k));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(PI + nt), _mm256_maskz_compress_epi32(keep, pi));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(PJ + nt), _mm256_maskz_compress_epi32(keep, pj));
+    _mm512_storeu_pd(SH + nt, _mm512_maskz_compress_pd(keep, sh));
+    _mm512_storeu_pd(C2 + nt, _mm512_maskz_compress_pd(keep, _mm512_loadu_pd(FC + k)));
+    nt += static_cast<std::size_t>(__builtin_popcount(keep));
+  }
+  return nt;
+}
+
+bool has_avx512() {
+  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+                          __builtin_cpu_supports("avx512dq");
+  return yes;
+}
+}  // namespace
+#endif
+
+void NeighbourList::refilter_part(int part, const double* x, const double* y, const double* xy) {
+  const PairList& from = outer_[static_cast<std::size_t>(part)];
+  PairList& out = inner(part);
+  out.reserve(from.n + 8);  // + 8: the compressing loop stores eight lanes at a time
+  const std::int32_t* __restrict FI = from.i.data();
+  const std::int32_t* __restrict FJ = from.j.data();
+  const double* __restrict FS = from.shift.data();
+  const double* __restrict FC = from.contact2.data();
+  const double* __restrict F2 = from.inner2.data();
+  std::int32_t* __restrict PI = out.i.data();
+  std::int32_t* __restrict PJ = out.j.data();
+  double* __restrict SH = out.shift.data();
+  double* __restrict C2 = out.contact2.data();
+  // Branch-free like append_pairs: every outer pair is written at slot nt and kept by nt += hit.
+  std::size_t nt = 0, k = 0;
+#if GRANMIX_X86_DISPATCH
+  if (xy && has_avx512()) {
+    k = from.n - from.n % 8;
+    nt = refilter_avx512(from, k, xy, out);
+  }
+#else
+  (void)xy;
+#endif
+  for (; k < from.n; ++k) {
+    const std::int32_t i = FI[k], j = FJ[k];
+    const double dx = x[i] - x[j] + FS[k], dy = y[i] - y[j];
+    PI[nt] = i;
+    PJ[nt] = j;
+    SH[nt] = FS[k];
+    C2[nt] = FC[k];
+    nt += dx * dx + dy * dy < F2[k];
+  }
+  out.n = nt;
 }
 
 void NeighbourList::merge_parts() {
-  for (int p = 1; p < parts_; ++p) pairs.append(part_[static_cast<std::size_t>(p)]);
+  for (int p = 1; p < parts_; ++p) {
+    pairs.append(part_[static_cast<std::size_t>(p)]);
+    outer_[0].append(outer_[static_cast<std::size_t>(p)], true);
+  }
   parts_ = 1;
 }
 
@@ -132,7 +226,7 @@ void NeighbourList::append_pairs(int cx0, int cx1, const double* x, const double
   // Before each cell the storage is grown to hold all of that cell's tests.
   std::size_t nt = out.n;
   const std::int32_t* order = sorted_.data();
-  const double skin = skin_;
+  const double skin = outer_skin_, inner_skin = skin_;
   for (int cx = cx0; cx < cx1; ++cx) {
     int ncx = cx + 1;
     double sh = 0.0;
@@ -148,14 +242,15 @@ void NeighbourList::append_pairs(int cx0, int cx1, const double* x, const double
       const int endA = cell_start_[cx * ny_ + up + 1];
       const int b0 = cell_start_[ncx * ny_ + down], b1 = cell_start_[ncx * ny_ + up + 1];
       const std::size_t tests = static_cast<std::size_t>(a1 - a0) * static_cast<std::size_t>(endA - a0 + b1 - b0);
-      if (nt + tests > out.i.size()) {
+      if (nt + tests > out.i.size() || out.inner2.size() < out.i.size()) {
         out.n = nt;
-        out.reserve(2 * (nt + tests) + 64);
+        out.reserve(std::max(out.i.size(), 2 * (nt + tests) + 64), true);
       }
       std::int32_t* PI = out.i.data();
       std::int32_t* PJ = out.j.data();
       double* SH = out.shift.data();
       double* C2 = out.contact2.data();
+      double* I2 = out.inner2.data();
       for (int k = a0; k < a1; ++k) {
         // Sorted: the grains are in cell order (build_part), slot l holds grain l.
         const std::int32_t i = Sorted ? k : order[k];
@@ -164,11 +259,12 @@ void NeighbourList::append_pairs(int cx0, int cx1, const double* x, const double
           for (int l = l0; l < l1; ++l) {
             const std::int32_t j = Sorted ? l : order[l];
             const double dx = xi - x[j] + shift, dy = yi - y[j];
-            const double rs = ri + radius[j], cut = rs + skin;
+            const double rs = ri + radius[j], cut = rs + skin, inner_cut = rs + inner_skin;
             PI[nt] = i;
             PJ[nt] = j;
             SH[nt] = shift;
             C2[nt] = rs * rs;
+            I2[nt] = inner_cut * inner_cut;
             nt += dx * dx + dy * dy < cut * cut;
           }
         };
@@ -183,6 +279,7 @@ void NeighbourList::append_pairs(int cx0, int cx1, const double* x, const double
 std::size_t NeighbourList::memory_bytes() const {
   std::size_t b = pairs.memory_bytes();
   for (const auto& q : part_) b += q.memory_bytes();
+  for (const auto& q : outer_) b += q.memory_bytes();
   return b + (cell_start_.capacity() + cell_fill_.capacity() + cell_index_.capacity() + sorted_.capacity()) * 4;
 }
 

@@ -1,6 +1,12 @@
 // Cell list and flattened half Verlet list for disks in a tray periodic in x (length Lx) with walls
 // at y = 0, Ly. A pair (i, j) is listed when |r_i − r_j| < R_i + R_j + skin; the periodic image is
 // stored as a shift added to x_i − x_j, valid while positions stay unwrapped until the next build.
+//
+// Two levels: the cells build an outer list with a wider skin (outer_skin ≥ skin), and the list
+// the force loop reads is the outer list's pairs within R_i + R_j + skin, filtered from it in its
+// order (refilter: one pass over the outer pairs, no cell sort). The outer list holds every pair
+// within R_i + R_j + skin of a refilter while the grains' displacements since the outer build
+// span a box of diagonal ≤ outer_skin − skin (the caller checks).
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -14,13 +20,14 @@ struct PairList {
   std::vector<std::int32_t> i, j;  // pair members, i < j not implied
   std::vector<double> shift;       // cm, added to x_i − x_j
   std::vector<double> contact2;    // (R_i + R_j)², the squared contact distance of the pair
+  std::vector<double> inner2;      // outer lists only: (R_i + R_j + skin)², the inner list's cut
   std::size_t n = 0;
 
   std::size_t size() const { return n; }
-  // Grows the storage to at least cap pairs, keeping the first n.
-  void reserve(std::size_t cap);
+  // Grows the storage to at least cap pairs, keeping the first n (inner2 too when outer).
+  void reserve(std::size_t cap, bool outer = false);
   // Appends o's pairs after these.
-  void append(const PairList& o);
+  void append(const PairList& o, bool outer = false);
   std::size_t memory_bytes() const;
 };
 
@@ -28,7 +35,11 @@ class NeighbourList {
  public:
   // Sets the geometry; cell side ≥ max diameter + skin. Throws std::invalid_argument when the tray
   // is shorter than three cells in x.
-  void configure(double Lx, double Ly, double max_diameter, double skin);
+  void configure(double Lx, double Ly, double max_diameter, double skin) {
+    configure(Lx, Ly, max_diameter, skin, skin);
+  }
+  // Two levels: cell side ≥ max diameter + outer_skin; outer_skin < skin is taken as skin.
+  void configure(double Lx, double Ly, double max_diameter, double skin, double outer_skin);
   // Cell-sorted order of the particles (stable counting sort, cells x-major): order[k] is the old
   // index of the particle that goes to slot k. x must lie in [0, Lx).
   void cell_order(const double* x, const double* y, std::size_t n, std::vector<std::int32_t>& order);
@@ -38,7 +49,7 @@ class NeighbourList {
   void prepare_cells(std::size_t n) { cell_index_.resize(n); }
   void assign_cells(const double* x, const double* y, std::size_t a, std::size_t e);
   void cell_order_assigned(std::size_t n, std::vector<std::int32_t>& order);
-  // Builds the half list from positions in [0, Lx) × [0, Ly] and radii.
+  // Builds the half list (and the outer one) from positions in [0, Lx) × [0, Ly] and radii.
   void build(const double* x, const double* y, const double* radius, std::size_t n);
   // The same for particles already permuted into the order of the last cell_order call (same
   // positions, no second sort), split over threads: prepare_sorted once, then build_part(p, …)
@@ -48,6 +59,11 @@ class NeighbourList {
   // part can use it in place (part(p)), or merge_parts() joins them into one (part(0)).
   void prepare_sorted(int parts);
   void build_part(int part, int cx0, int cx1, const double* x, const double* y, const double* radius);
+  // The list of part p (or the whole list, p = 0, after build or merge_parts) filtered again from
+  // its outer list at the positions x, y (unwrapped since that build). Concurrently for distinct p.
+  // xy: the same positions interleaved, or null; given, an AVX-512 CPU filters from it (the same
+  // pairs, faster).
+  void refilter_part(int part, const double* x, const double* y, const double* xy = nullptr);
   void merge_parts();
   int columns() const { return nx_; }
   // After cell_order and the permutation: the grains of columns [0, cx) are slots [0, first_in_column(cx)).
@@ -58,6 +74,7 @@ class NeighbourList {
   std::size_t size() const;              // pairs over all parts
   std::size_t largest_part() const;
   double skin() const { return skin_; }
+  double outer_skin() const { return outer_skin_; }
   PairList pairs;  // the whole list after build or merge_parts, else part 0
   std::size_t memory_bytes() const;
 
@@ -66,9 +83,11 @@ class NeighbourList {
   // holds grain k (after prepare_sorted), else sorted_ maps slots to grains.
   template <bool Sorted>
   void append_pairs(int cx0, int cx1, const double* x, const double* y, const double* radius, PairList& out) const;
-  std::vector<PairList> part_;  // pairs of parts 1 … P−1 (part 0 writes pairs directly)
+  PairList& inner(int p) { return p == 0 ? pairs : part_[static_cast<std::size_t>(p)]; }
+  std::vector<PairList> part_;   // pairs of parts 1 … P−1 (part 0 writes pairs directly)
+  std::vector<PairList> outer_;  // the outer list of each part (0 … P−1)
   int parts_ = 1;
-  double Lx_ = 0, Ly_ = 0, skin_ = 0, cell_x_ = 1, cell_y_ = 1;
+  double Lx_ = 0, Ly_ = 0, skin_ = 0, outer_skin_ = 0, cell_x_ = 1, cell_y_ = 1;
   int nx_ = 0, ny_ = 0;
   std::vector<std::int32_t> cell_start_, cell_fill_, cell_index_, sorted_;
 };

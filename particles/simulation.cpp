@@ -27,6 +27,7 @@
 #include "particles/initial_state.hpp"
 #include "particles/kernel_clones.hpp"
 #include "particles/neighbour_list.hpp"
+#include "particles/pair_simd.hpp"
 #include "particles/philox.hpp"
 #include "particles/philox_block.hpp"
 #include "particles/spin_barrier.hpp"
@@ -35,15 +36,8 @@
 #include <x86intrin.h>
 #endif
 
-// The hand-written distance tests (touching_avx512, touching_avx2) are compiled in every GCC x86-64
-// build, -march=native included, and chosen at run time from the CPU (choose_pair_kernel). The
-// SSE2-only twin of the tests (GRANMIX_NO_CLONES) leaves them out, so that it checks the portable
-// loops.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(GRANMIX_NO_CLONES)
-#define GRANMIX_X86_DISPATCH 1
-#else
-#define GRANMIX_X86_DISPATCH 0
-#endif
+// The hand-written distance tests (touching_avx512, touching_avx2; see pair_simd.hpp) are chosen
+// at run time from the CPU (choose_pair_kernel).
 
 namespace granmix {
 
@@ -95,15 +89,6 @@ inline std::size_t touching_rest(const std::int32_t* __restrict PI, const std::i
     nt += dx * dx + dy * dy < RC2[k];
   }
   return nt;
-}
-
-// Four grains' (x, y) from the interleaved positions into one register, lanes (x, y) per pair.
-__attribute__((target("avx512f,avx512vl,avx512dq"), always_inline)) inline __m512d load4(
-    const double* __restrict XY, const std::int32_t* __restrict P) {
-  __m512d v = _mm512_castpd128_pd512(_mm_loadu_pd(XY + 2 * static_cast<std::ptrdiff_t>(P[0])));
-  v = _mm512_insertf64x2(v, _mm_loadu_pd(XY + 2 * static_cast<std::ptrdiff_t>(P[1])), 1);
-  v = _mm512_insertf64x2(v, _mm_loadu_pd(XY + 2 * static_cast<std::ptrdiff_t>(P[2])), 2);
-  return _mm512_insertf64x2(v, _mm_loadu_pd(XY + 2 * static_cast<std::ptrdiff_t>(P[3])), 3);
 }
 
 // Eight pairs per round: each grain's (x, y) is one 16-byte load from the interleaved copy XY
@@ -247,7 +232,7 @@ struct Simulation::Impl {
   // loop (the environment variable GRANMIX_PAIR_KERNEL=portable|avx2|avx512 picks one, for tests
   // and benchmarks). Results are the same bit for bit.
   int pair_kernel = kPortable;
-  double dt = 0, h = 0, Lx = 0, Ly = 0, kn = 0, skin = 0, t0 = 0;
+  double dt = 0, h = 0, Lx = 0, Ly = 0, kn = 0, skin = 0, outer_skin = 0, t0 = 0;
   double U = 0, omega = 0, gsin = 0;
   std::int64_t step = 0;
   int noise = kUniform;
@@ -255,6 +240,9 @@ struct Simulation::Impl {
 
   // Per particle, in the current cell-sorted order.
   std::vector<double> x, y, vx, vy, xref, yref, r, m, inv_m, c, b, s;
+  // Positions at the last cell rebuild (the outer list's build), unwrapped since; xref, yref are
+  // those at the last build or refilter of the list the forces read.
+  std::vector<double> xout, yout;
   // x, y interleaved (2n): the copy touching_avx512 / touching_avx2 read. Kept in step by integrate
   // on every CPU (16 bytes per grain and step; one code path, and a cheap store next to x and y).
   std::vector<double> xy;
@@ -326,6 +314,8 @@ struct Simulation::Impl {
     double x0 = 0, x1 = 0, y0 = 0, y1 = 0;  // bounding box of the displacements (cm)
   };
   std::vector<Drift> drift;
+  // Per thread, at a rebuild: the box of the displacements since the last cell rebuild (and bad).
+  std::vector<Drift> outer_drift;
   struct Centre {
     double box_x = 0, box_y = 0;    // cm: box centre after the last step (0 after a rebuild)
     double rate_x = 0, rate_y = 0;  // cm per step: its change over the last step without a rebuild
@@ -345,6 +335,18 @@ struct Simulation::Impl {
   std::string error;
 
   void init(const DemParams& params, const Configuration& cfg);
+  // The skins (cm) and the cells for grains of largest diameter dmax. The outer skin is lowered
+  // (not below the skin) where the tray would hold fewer than three cells of dmax + outer skin.
+  void configure_list(double dmax) {
+    skin = resolved_skin(p) * dmax;
+    outer_skin = std::max(skin, std::min(resolved_outer_skin(p) * dmax, 0.999 * Lx / 3 - dmax));
+    nl.configure(Lx, Ly, dmax, skin, outer_skin);
+    nl.prepare_cells(n);
+  }
+  // A refilter instead of a cell rebuild: whether every grain's displacement since the last cell
+  // rebuild lies in a box of diagonal ≤ outer_skin − skin (then the outer list holds every pair
+  // within the skin; see NeighbourList). Every thread gets the same answer.
+  bool outer_list_holds(int t, int T);
   void setup_coefficients();
   void ensure_touch_capacity(std::size_t at_least = 0);
   // Thread t's particle range [first, second) out of T: integration, scatter and rebuild share it.
@@ -473,12 +475,11 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
     y[i] = std::min(std::max(y[i], r[i]), Ly - r[i]);
     dmax = std::max(dmax, 2 * r[i]);
   }
-  skin = resolved_skin(p) * dmax;
-  nl.configure(Lx, Ly, dmax, skin);
-  nl.prepare_cells(n);
+  configure_list(dmax);
   setup_coefficients();
   kick.assign(2 * n, 0.0);
   drift.assign(static_cast<std::size_t>(nthreads), Drift{});
+  outer_drift.assign(static_cast<std::size_t>(nthreads), Drift{});
   touch.resize(nthreads);
   not_finite.assign(static_cast<std::size_t>(nthreads), -1);
   busy.assign(static_cast<std::size_t>(nthreads), Busy{});
@@ -594,6 +595,27 @@ void Simulation::Impl::rebuild(int t, int T) {
   };
   const auto sync = [&] { sync_then([] {}); };
   if (t == 0) rebuild_started = omp_get_wtime();
+  if (outer_list_holds(t, T)) {
+    // The list from the outer one at the present positions, which become the skin check's reference.
+    const std::uint64_t work0 = busy_clock(T);
+    const double* XY = pair_kernel == kAvx512 ? xy.data() : nullptr;  // GRANMIX_PAIR_KERNEL applies
+    if (nl.parts() == T)
+      nl.refilter_part(t, x.data(), y.data(), XY);
+    else if (t == 0)  // a whole list (built by another team size, or loaded): one thread
+      nl.refilter_part(0, x.data(), y.data(), XY);
+    const auto range = particle_range(t, T);
+    std::copy(x.begin() + static_cast<std::ptrdiff_t>(range.first), x.begin() + static_cast<std::ptrdiff_t>(range.second),
+              xref.begin() + static_cast<std::ptrdiff_t>(range.first));
+    std::copy(y.begin() + static_cast<std::ptrdiff_t>(range.first), y.begin() + static_cast<std::ptrdiff_t>(range.second),
+              yref.begin() + static_cast<std::ptrdiff_t>(range.first));
+    busy[static_cast<std::size_t>(t)].ticks += busy_clock(T) - work0;
+    sync_then([&] {
+      ensure_touch_capacity();
+      ++tm.refilters;
+      tm.neighbour_s += omp_get_wtime() - rebuild_started;
+    });
+    return;
+  }
   // Wrap x into [0, Lx) and find each grain's cell, for this thread's old range, in one loop the
   // compiler vectorises (a scalar one, stopping at the first non-finite grain, took 13 μs of a
   // 126 μs rebuild on one thread); the first non-finite grain is looked up only when there is one.
@@ -620,7 +642,7 @@ void Simulation::Impl::rebuild(int t, int T) {
       balance(T);
       nl.prepare_sorted(T);
       if (!species_radii || !species_masses) scratch_d.resize(n);
-      for (auto* v : {&xref, &yref, &x_gathered, &y_gathered, &vx_gathered, &vy_gathered}) v->resize(n);
+      for (auto* v : {&xref, &yref, &xout, &yout, &x_gathered, &y_gathered, &vx_gathered, &vy_gathered}) v->resize(n);
       for (auto* v : {&id_gathered, &sp_gathered}) v->resize(n);
       xy.resize(2 * n);
     }
@@ -646,14 +668,16 @@ void Simulation::Impl::rebuild(int t, int T) {
     double* __restrict YG = y_gathered.data();
     double* __restrict XR = xref.data();
     double* __restrict YR = yref.data();
+    double* __restrict XO = xout.data();
+    double* __restrict YO = yout.data();
     double* __restrict VXG = vx_gathered.data();
     double* __restrict VYG = vy_gathered.data();
     std::int32_t* __restrict IDG = id_gathered.data();
     std::int32_t* __restrict SPG = sp_gathered.data();
     for (std::size_t q = a; q < e; ++q) {
       const std::int32_t o = ord[q];
-      XG[q] = XR[q] = X[o];
-      YG[q] = YR[q] = Y[o];
+      XG[q] = XR[q] = XO[q] = X[o];
+      YG[q] = YR[q] = YO[q] = Y[o];
       VXG[q] = VX[o];
       VYG[q] = VY[o];
       IDG[q] = ID[o];
@@ -704,6 +728,40 @@ void Simulation::Impl::rebuild(int t, int T) {
     tm.neighbour_s += omp_get_wtime() - rebuild_started;
   };
   sync_then(finish);
+}
+
+bool Simulation::Impl::outer_list_holds(int t, int T) {
+  if (!(outer_skin > skin) || xout.size() != n) return false;
+  const auto range = particle_range(t, T);
+  const double* __restrict X = x.data();
+  const double* __restrict Y = y.data();
+  const double* __restrict XO = xout.data();
+  const double* __restrict YO = yout.data();
+  double bad = 0, x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+#pragma omp simd reduction(max : bad, x1, y1) reduction(min : x0, y0)
+  for (std::size_t i = range.first; i < range.second; ++i) {
+    const double ex = X[i] - XO[i], ey = Y[i] - YO[i];
+    bad = std::max(bad, ex == ex && ey == ey ? 0.0 : 1.0);  // not finite: a cell rebuild reports it
+    x0 = std::min(x0, ex);
+    x1 = std::max(x1, ex);
+    y0 = std::min(y0, ey);
+    y1 = std::max(y1, ey);
+  }
+  outer_drift[static_cast<std::size_t>(t)] = Drift{0.0, bad, x0, x1, y0, y1};
+  if (T > 1) barrier.wait();
+  Drift all = outer_drift[0];
+  for (int u = 1; u < T; ++u) {
+    const Drift& d = outer_drift[static_cast<std::size_t>(u)];
+    all.bad = std::max(all.bad, d.bad);
+    all.x0 = std::min(all.x0, d.x0);
+    all.x1 = std::max(all.x1, d.x1);
+    all.y0 = std::min(all.y0, d.y0);
+    all.y1 = std::max(all.y1, d.y1);
+  }
+  // Every thread must have read outer_drift before any thread writes it again (next rebuild):
+  // the barriers of the step in between order that.
+  const double wx = all.x1 - all.x0, wy = all.y1 - all.y0, room = outer_skin - skin;
+  return all.bad == 0 && wx * wx + wy * wy <= room * room;
 }
 
 // Thread 0, after cell_order: the new split. Thread u's speed is the grains it handled per tick of
@@ -1275,8 +1333,8 @@ double Simulation::momentum_x() const {
 std::size_t Simulation::memory_bytes() const {
   const Impl& S = *impl_;
   std::size_t bytes = sizeof(Impl) + S.nl.memory_bytes();
-  for (const auto* v : {&S.x, &S.y, &S.vx, &S.vy, &S.xref, &S.yref, &S.r, &S.m, &S.inv_m, &S.c,
-                        &S.b, &S.s})
+  for (const auto* v : {&S.x, &S.y, &S.vx, &S.vy, &S.xref, &S.yref, &S.xout, &S.yout, &S.r, &S.m,
+                        &S.inv_m, &S.c, &S.b, &S.s})
     bytes += v->capacity() * sizeof(double);
   for (const auto* v : {&S.x_gathered, &S.y_gathered, &S.vx_gathered, &S.vy_gathered, &S.scratch_d})
     bytes += v->capacity() * sizeof(double);
@@ -1300,7 +1358,9 @@ constexpr char kMagic[8] = {'G', 'M', 'X', 'D', 'E', 'M', 'C', 'K'};
 // checkpoint of a multi-threaded run was refused as corrupt (or worse), so version 2 is refused.
 // Version 4: the skin check's centre (box centre and its rate, 4 doubles) follows dt; without it
 // a resumed run would rebuild its list at other steps than the run that wrote it.
-constexpr std::uint32_t kVersion = 4;
+// Version 5: the positions at the last cell rebuild (xout, yout) follow yref: the outer list is
+// built from them and the list the forces read filtered from it at xref, yref.
+constexpr std::uint32_t kVersion = 5;
 
 std::uint64_t fnv1a(const char* data, std::size_t len) {
   std::uint64_t hsh = 0xcbf29ce484222325ull;
@@ -1357,7 +1417,8 @@ void Simulation::save_checkpoint(std::ostream& out, std::uint64_t case_hash) con
   for (double v : {S.centre.box_x, S.centre.box_y, S.centre.rate_x, S.centre.rate_y}) pl.put(v);
   pl.put_vec(S.id, S.n);
   pl.put_vec(S.sp, S.n);
-  for (const auto* v : {&S.x, &S.y, &S.vx, &S.vy, &S.xref, &S.yref, &S.r, &S.m}) pl.put_vec(*v, S.n);
+  for (const auto* v : {&S.x, &S.y, &S.vx, &S.vy, &S.xref, &S.yref, &S.xout, &S.yout, &S.r, &S.m})
+    pl.put_vec(*v, S.n);
   std::uint64_t nt = 0;
   for (const auto& tb : S.touch) nt += tb.n;
   pl.put(nt);
@@ -1411,7 +1472,7 @@ void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
   S.n = n;
   rd.get_vec(S.id, n);
   rd.get_vec(S.sp, n);
-  for (auto* v : {&S.x, &S.y, &S.vx, &S.vy, &S.xref, &S.yref, &S.r, &S.m}) rd.get_vec(*v, n);
+  for (auto* v : {&S.x, &S.y, &S.vx, &S.vy, &S.xref, &S.yref, &S.xout, &S.yout, &S.r, &S.m}) rd.get_vec(*v, n);
   if (n == 0) throw CheckpointError("checkpoint: no grains");
   for (std::size_t k = 0; k < n; ++k)
     if (S.sp[k] < 0 || S.sp[k] >= S.ns || S.id[k] < 0 || static_cast<std::size_t>(S.id[k]) >= n ||
@@ -1421,15 +1482,16 @@ void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
   // placeholder instead of generating the initial state again): size the cells from them.
   double dmax = 0;
   for (std::size_t k = 0; k < n; ++k) dmax = std::max(dmax, 2 * S.r[k]);
-  S.skin = resolved_skin(S.p) * dmax;
-  S.nl.configure(S.Lx, S.Ly, dmax, S.skin);
-  S.nl.prepare_cells(n);
+  S.n = n;
+  S.configure_list(dmax);
   S.split.clear();  // the grain count may differ
   S.setup_coefficients();
   S.kick.assign(2 * n, 0.0);
   S.xy.resize(2 * n);
   S.interleave_positions(0, n);
-  S.nl.build(S.xref.data(), S.yref.data(), S.r.data(), n);
+  // The outer list as built at the last cell rebuild, the forces' list as last filtered from it.
+  S.nl.build(S.xout.data(), S.yout.data(), S.r.data(), n);
+  S.nl.refilter_part(0, S.xref.data(), S.yref.data());
   const auto nt = rd.get<std::uint64_t>();
   if (nt > S.nl.size()) throw CheckpointError("checkpoint: corrupt contact table");
   std::vector<std::int32_t> ti, tj;

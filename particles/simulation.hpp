@@ -66,7 +66,8 @@ class Simulation {
 
   struct Timings {
     double neighbour_s = 0, forces_s = 0, integrate_s = 0;
-    std::int64_t rebuilds = 0;
+    std::int64_t rebuilds = 0;   // cell rebuilds (sort, outer list, list)
+    std::int64_t refilters = 0;  // list updates filtered from the outer list without a cell rebuild
     // Share of the grains each thread handles now (set by the load balance at each rebuild;
     // equal shares before the first rebuild on a team).
     std::vector<double> grain_share;

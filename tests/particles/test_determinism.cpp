@@ -114,11 +114,13 @@ TEST_CASE("a team size that changes between advance calls keeps the trajectory",
 // The rebuild fills radii, masses and the OU coefficients from per-species constants when every
 // grain has its species' ones, and permutes them grain by grain otherwise: polydisperse grains
 // with m ∝ D² take the second path, which must be as thread-independent as the first. The
-// rebuilds must happen (a run without any would not test them).
+// rebuilds must happen (a run without any would not test them): the outer skin equal to the skin
+// makes every list update a cell rebuild.
 TEST_CASE("polydisperse grains with m ∝ D²: the same trajectory for 1, 2 and 3 threads", "[determinism]") {
   DemParams p = dense_params();
   p.species[1].polydispersity = 0.15;
   p.mass_scales_with_area = true;
+  p.outer_skin = resolved_skin(p);
   p.threads = 1;
   const Configuration start = make_initial_configuration(p);
   Simulation one(p, start);
@@ -142,9 +144,12 @@ TEST_CASE("polydisperse grains with m ∝ D²: the same trajectory for 1, 2 and 
 // speeds make the split reproducible: 1 : 3 asks for shares 1/4 : 3/4 (the clamp's edge). Each
 // rebuild moves the share halfway to that and rounds to a cell boundary, so it settles within
 // about a column (≈ 16 of the strip's ≈ 480 grains, 3.4 %) of it; the margin allows 1.5 columns.
-// 4 : 1 : 4 asks for ≈ 0.16 for the middle thread (equal would be 1/3).
+// 4 : 1 : 4 asks for ≈ 0.16 for the middle thread (equal would be 1/3). The split changes at cell
+// rebuilds: the outer skin equal to the skin makes every list update one, as many as the shares
+// need to settle in 3000 steps.
 TEST_CASE("the load balance follows the thread speeds and no split changes the trajectory", "[determinism]") {
   DemParams p = dense_params();
+  p.outer_skin = resolved_skin(p);
   p.threads = 1;
   Simulation one(p);
   one.advance(3000);
@@ -215,6 +220,25 @@ TEST_CASE("checkpoint save/load continues the trajectory bit for bit", "[checkpo
       INFO("threads " << threads);
       CHECK(same_state(a.configuration(), c.configuration()));
     }
+  }
+
+  SECTION("between cell rebuilds, after grains crossed cells") {
+    // A common drift of 300 cm/s (0.0018 cm a step) triggers no list update (the checks follow
+    // the relative motion), so the grains cross cells between cell rebuilds: a resumed run must
+    // build the outer list from the positions of its last cell rebuild, not the present ones
+    // (whose cell order differs: another pair order, other sums).
+    Configuration c = make_initial_configuration(p);
+    for (double& v : c.vx) v += 300;
+    Simulation d(p, c);
+    d.advance(1501);
+    REQUIRE(d.timings().refilters > d.timings().rebuilds);
+    std::stringstream ck2;
+    d.save_checkpoint(ck2, 77);
+    d.advance(1500);
+    Simulation e(p);
+    e.load_checkpoint(ck2, 77);
+    e.advance(1500);
+    CHECK(same_state(d.configuration(), e.configuration()));
   }
 
   SECTION("corrupt, foreign and truncated checkpoints are refused") {

@@ -43,7 +43,9 @@ BruteForce all_pairs(const Configuration& c, double kn) {
 // A dense gas (φ = 0.6, kn = 2e5, e = 1, no drag or noise) with thermal velocities of 20 cm/s and
 // a drift vx(y): drift(y) = U for a translation, ±U for the lower and upper half for a shear.
 struct Run {
-  std::int64_t rebuilds = 0;
+  std::int64_t rebuilds = 0;   // cell rebuilds
+  std::int64_t refilters = 0;  // list updates from the outer list
+  std::int64_t updates() const { return rebuilds + refilters; }
   int steps_with_contacts = 0;
   double worst = 0;  // largest relative energy shortfall of the list against all pairs
 };
@@ -73,6 +75,7 @@ Run run(Drift drift, int threads) {
     r.worst = std::max(r.worst, (want.energy - sim.elastic_energy()) / want.energy);
   }
   r.rebuilds = sim.timings().rebuilds;
+  r.refilters = sim.timings().refilters;
   return r;
 }
 
@@ -87,11 +90,15 @@ TEST_CASE("the pair list keeps every contact while all grains drift together, an
   const Run still = run([](double) { return 0.0; }, 1);
   for (int threads : {1, 2}) {
     const Run r = run([&](double) { return U; }, threads);
-    INFO("threads " << threads << ", rebuilds " << r.rebuilds << " (U = 0: " << still.rebuilds
+    INFO("threads " << threads << ", list updates " << r.updates() << " (U = 0: " << still.updates()
+                    << "), cell rebuilds " << r.rebuilds << " (U = 0: " << still.rebuilds
                     << "), steps with contacts " << r.steps_with_contacts);
     CHECK(r.steps_with_contacts > 2500);  // a dense gas: contacts at nearly every step
     CHECK(r.worst < 1e-12);  // rounding only: the same per-pair overlaps, summed in another order
-    // The same up to rounding (positions differ by U t, so a rebuild may come a step earlier).
+    // The same up to rounding (positions differ by U t, so an update may come a step earlier):
+    // the list's skin check and the outer list's box both follow the relative motion only.
+    CHECK(std::abs(static_cast<double>(r.updates() - still.updates())) <=
+          0.05 * static_cast<double>(still.updates()) + 2);
     CHECK(std::abs(static_cast<double>(r.rebuilds - still.rebuilds)) <= 0.05 * static_cast<double>(still.rebuilds) + 2);
   }
   CHECK(still.worst < 1e-12);
@@ -102,12 +109,15 @@ TEST_CASE("the pair list keeps every contact across a shear band", "[neighbours]
   // common centre helps, so the list is rebuilt often and must still miss nothing.
   const double U = 150;
   const Run r = run([&](double y) { return y < 4 ? U : -U; }, 1);
-  INFO("rebuilds " << r.rebuilds);
+  INFO("list updates " << r.updates() << ", cell rebuilds " << r.rebuilds);
   CHECK(r.steps_with_contacts > 2500);
   CHECK(r.worst < 1e-12);
-  // The box spans the relative drift 2U t (0.0018 cm a step) and more: at least one rebuild per
-  // skin of it, 270 in the 3000 steps.
-  CHECK(r.rebuilds >= 270);
+  // The box spans the relative drift 2U t (0.0018 cm a step) and more: at least one list update
+  // per skin of it (0.02 cm), 270 in the 3000 steps, most of them refilters; and one cell rebuild
+  // per outer skin − skin of it (0.25 cm), 21.
+  CHECK(r.updates() >= 270);
+  CHECK(r.refilters > r.rebuilds);
+  CHECK(r.rebuilds >= 21);
 }
 
 TEST_CASE("the list holds exactly the pairs closer than R_i + R_j + skin", "[neighbours]") {
