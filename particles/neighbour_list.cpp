@@ -119,11 +119,12 @@ void NeighbourList::prepare_sorted(int parts) {
   parts_ = parts;
 }
 
-void NeighbourList::build_part(int part, int cx0, int cx1, const double* x, const double* y, const double* radius) {
+void NeighbourList::build_part(int part, int cx0, int cx1, const double* x, const double* y, const double* radius,
+                               const double* xy) {
   PairList& out = outer_[static_cast<std::size_t>(part)];
   out.n = 0;
   append_pairs<true>(cx0, cx1, x, y, radius, out);
-  refilter_part(part, x, y);
+  refilter_part(part, x, y, xy);
 }
 
 #if GRANMIX_X86_DISPATCH

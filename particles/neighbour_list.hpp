@@ -58,7 +58,8 @@ class NeighbourList {
   // order are build's list, pair for pair, for any P and any such split; the thread that built a
   // part can use it in place (part(p)), or merge_parts() joins them into one (part(0)).
   void prepare_sorted(int parts);
-  void build_part(int part, int cx0, int cx1, const double* x, const double* y, const double* radius);
+  void build_part(int part, int cx0, int cx1, const double* x, const double* y, const double* radius,
+                  const double* xy = nullptr);
   // The list of part p (or the whole list, p = 0, after build or merge_parts) filtered again from
   // its outer list at the positions x, y (unwrapped since that build). Concurrently for distinct p.
   // xy: the same positions interleaved, or null; given, an AVX-512 CPU filters from it (the same

@@ -347,6 +347,9 @@ struct Simulation::Impl {
   // rebuild lies in a box of diagonal ≤ outer_skin − skin (then the outer list holds every pair
   // within the skin; see NeighbourList). Every thread gets the same answer.
   bool outer_list_holds(int t, int T);
+  // The interleaved positions for NeighbourList::refilter_part's AVX-512 loop when the distance
+  // test is the AVX-512 one (GRANMIX_PAIR_KERNEL applies to both), else null.
+  const double* refilter_xy() const { return pair_kernel == kAvx512 ? xy.data() : nullptr; }
   void setup_coefficients();
   void ensure_touch_capacity(std::size_t at_least = 0);
   // Thread t's particle range [first, second) out of T: integration, scatter and rebuild share it.
@@ -598,7 +601,7 @@ void Simulation::Impl::rebuild(int t, int T) {
   if (outer_list_holds(t, T)) {
     // The list from the outer one at the present positions, which become the skin check's reference.
     const std::uint64_t work0 = busy_clock(T);
-    const double* XY = pair_kernel == kAvx512 ? xy.data() : nullptr;  // GRANMIX_PAIR_KERNEL applies
+    const double* XY = refilter_xy();
     if (nl.parts() == T)
       nl.refilter_part(t, x.data(), y.data(), XY);
     else if (t == 0)  // a whole list (built by another team size, or loaded): one thread
@@ -719,7 +722,7 @@ void Simulation::Impl::rebuild(int t, int T) {
   interleave_positions(a, e);
   sync();
   nl.build_part(t, column_split[static_cast<std::size_t>(t)], column_split[static_cast<std::size_t>(t) + 1],
-                x.data(), y.data(), r.data());  // x, y were just put in cell order
+                x.data(), y.data(), r.data(), refilter_xy());  // x, y (and xy) were just put in cell order
   busy[static_cast<std::size_t>(t)].ticks += busy_clock(T) - work0;
   // Each thread keeps its part: merging meant pulling part t into thread 0's cache.
   const auto finish = [&] {
