@@ -72,6 +72,7 @@ struct TouchingOut {
   std::int32_t* __restrict j;
   double* __restrict dx;
   double* __restrict dy;
+  double* __restrict c2;  // (R_i + R_j)², for contact_forces_avx512; null: not written
 };
 
 // The pairs [k, k1) one by one (the kernels' last few), appending to out[0, nt).
@@ -86,6 +87,7 @@ inline std::size_t touching_rest(const std::int32_t* __restrict PI, const std::i
     out.j[nt] = j;
     out.dx[nt] = dx;
     out.dy[nt] = dy;
+    if (out.c2) out.c2[nt] = RC2[k];
     nt += dx * dx + dy * dy < RC2[k];
   }
   return nt;
@@ -103,6 +105,7 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t touching_avx512
   std::int32_t* __restrict OJ = out.j;
   double* __restrict ODX = out.dx;
   double* __restrict ODY = out.dy;
+  double* __restrict OC2 = out.c2;
   std::size_t nt = 0, k = k0;
   const __m512i even = _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), odd = _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15);
   for (; k + 8 <= k1; k += 8) {
@@ -111,7 +114,8 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t touching_avx512
     const __m512d dx = _mm512_add_pd(_mm512_permutex2var_pd(d0, even, d1), _mm512_loadu_pd(SH + k));
     const __m512d dy = _mm512_permutex2var_pd(d0, odd, d1);
     const __m512d r2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
-    const __mmask8 hit = _mm512_cmp_pd_mask(r2, _mm512_loadu_pd(RC2 + k), _CMP_LT_OQ);
+    const __m512d rc2 = _mm512_loadu_pd(RC2 + k);
+    const __mmask8 hit = _mm512_cmp_pd_mask(r2, rc2, _CMP_LT_OQ);
     // Register compresses and full stores (a compress straight to memory is microcoded on AMD).
     const __m256i pi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(PI + k));
     const __m256i pj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(PJ + k));
@@ -119,10 +123,92 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t touching_avx512
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(OJ + nt), _mm256_maskz_compress_epi32(hit, pj));
     _mm512_storeu_pd(ODX + nt, _mm512_maskz_compress_pd(hit, dx));
     _mm512_storeu_pd(ODY + nt, _mm512_maskz_compress_pd(hit, dy));
+    _mm512_storeu_pd(OC2 + nt, _mm512_maskz_compress_pd(hit, rc2));
     nt += static_cast<std::size_t>(__builtin_popcount(hit));
   }
   return touching_rest(PI, PJ, SH, RC2, XY, k, k1, out, nt);
 }
+
+// Eight grains' values base[idx[0 … 7]] in one register (scalar loads and inserts: hardware
+// gathers ran slower on this CPU, see load4).
+__attribute__((target("avx512f,avx512vl,avx512dq"), always_inline)) inline __m512d gather8(
+    const double* __restrict base, const std::int32_t* __restrict idx) {
+  const auto two = [&](int l) { return _mm_loadh_pd(_mm_load_sd(base + idx[l]), base + idx[l + 1]); };
+  const __m256d lo = _mm256_insertf128_pd(_mm256_castpd128_pd256(two(0)), two(2), 1);
+  const __m256d hi = _mm256_insertf128_pd(_mm256_castpd128_pd256(two(4)), two(6), 1);
+  return _mm512_insertf64x4(_mm512_castpd256_pd512(lo), hi, 1);
+}
+
+// The same for 32-bit integers.
+__attribute__((target("avx512f,avx512vl,avx512dq"), always_inline)) inline __m256i gather8i(
+    const std::int32_t* __restrict base, const std::int32_t* __restrict idx) {
+  return _mm256_setr_epi32(base[idx[0]], base[idx[1]], base[idx[2]], base[idx[3]], base[idx[4]], base[idx[5]],
+                           base[idx[6]], base[idx[7]]);
+}
+
+// What contact_forces_avx512 needs besides the touching pairs.
+struct ContactIn {
+  const double* __restrict vx;
+  const double* __restrict vy;
+  const std::int32_t* __restrict sp;
+  const double* __restrict damp;  // γ_n m_red per species pair (ns² ≤ 16 entries)
+  const double* __restrict rmin;  // min(R_a, R_b) per species pair
+  int ns;
+  double kn;
+  bool clip;
+};
+
+// GCC 12 warns about the _mm512_undefined_pd() inside its own sqrt, min and max intrinsics.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// The force loop of contact_forces<true, Clip> for grains that all have their species' radius and
+// mass, for the touching pairs [0, q1), q1 a multiple of 8, eight per round. R_i + R_j is the
+// square root of the pair's (R_i + R_j)² from the distance test (exact: √(x ⊗ x) = |x| in binary
+// floating point), min(R_i, R_j) and the damping are lookups by species pair in registers: three
+// of the loop's nine gathers (8 scalar loads and inserts each in GCC's code) fewer. The same IEEE
+// operations otherwise, in the same order: the same forces bit for bit. Returns the last runaway
+// pair (δ > min(R_i, R_j) or d = 0), or −1.
+__attribute__((target("avx512f,avx512vl,avx512dq"))) std::int32_t contact_forces_avx512(
+    const std::int32_t* __restrict TI, const std::int32_t* __restrict TJ, const double* __restrict DX,
+    const double* __restrict DY, const double* __restrict C2, double* __restrict FX, double* __restrict FY,
+    std::size_t q1, const ContactIn& in) {
+  alignas(64) double damp[16] = {}, rmin[16] = {};
+  for (int k = 0; k < in.ns * in.ns; ++k) {
+    damp[k] = in.damp[k];
+    rmin[k] = in.rmin[k];
+  }
+  const __m512d damp_lo = _mm512_load_pd(damp), damp_hi = _mm512_load_pd(damp + 8);
+  const __m512d rmin_lo = _mm512_load_pd(rmin), rmin_hi = _mm512_load_pd(rmin + 8);
+  const __m256i ns = _mm256_set1_epi32(in.ns);
+  const __m512d kn = _mm512_set1_pd(in.kn), zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
+  const std::int32_t* __restrict SP = in.sp;
+  std::int32_t bad = -1;
+  for (std::size_t q = 0; q < q1; q += 8) {
+    const std::int32_t* ti = TI + q;
+    const std::int32_t* tj = TJ + q;
+    const __m512d dvx = _mm512_sub_pd(gather8(in.vx, ti), gather8(in.vx, tj));
+    const __m512d dvy = _mm512_sub_pd(gather8(in.vy, ti), gather8(in.vy, tj));
+    const __m256i si = gather8i(SP, ti), sj = gather8i(SP, tj);
+    const __m512i pair = _mm512_cvtepi32_epi64(_mm256_add_epi32(_mm256_mullo_epi32(si, ns), sj));
+    const __m512d dx = _mm512_loadu_pd(DX + q), dy = _mm512_loadu_pd(DY + q);
+    const __m512d d = _mm512_sqrt_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)));
+    const __m512d delta = _mm512_sub_pd(_mm512_sqrt_pd(_mm512_loadu_pd(C2 + q)), d);
+    const __mmask8 positive = _mm512_cmp_pd_mask(d, zero, _CMP_GT_OQ);
+    const __m512d rm = _mm512_permutex2var_pd(rmin_lo, pair, rmin_hi);
+    const __mmask8 runaway = _mm512_cmp_pd_mask(delta, rm, _CMP_GT_OQ) | static_cast<__mmask8>(~positive);
+    if (runaway) bad = static_cast<std::int32_t>(q) + 31 - __builtin_clz(static_cast<unsigned>(runaway));
+    const __m512d inv_d = _mm512_maskz_div_pd(positive, one, d);
+    const __m512d nx = _mm512_mul_pd(dx, inv_d), ny = _mm512_mul_pd(dy, inv_d);
+    const __m512d vn = _mm512_add_pd(_mm512_mul_pd(dvx, nx), _mm512_mul_pd(dvy, ny));
+    const __m512d dmp = _mm512_permutex2var_pd(damp_lo, pair, damp_hi);
+    __m512d fn = _mm512_sub_pd(_mm512_mul_pd(kn, delta), _mm512_mul_pd(dmp, vn));
+    if (in.clip) fn = _mm512_max_pd(zero, fn);  // std::max(fn, 0.0): fn unless fn < 0 (−0, NaN kept)
+    _mm512_storeu_pd(FX + q, _mm512_mul_pd(fn, nx));
+    _mm512_storeu_pd(FY + q, _mm512_mul_pd(fn, ny));
+  }
+  return bad;
+}
+#pragma GCC diagnostic pop
 
 // Two grains' (x, y) in one register.
 __attribute__((target("avx2"), always_inline)) inline __m256d load2(const double* __restrict XY, std::int32_t a,
@@ -257,6 +343,7 @@ struct Simulation::Impl {
   // γ_n m_red is a per-pair-of-species constant: no division or square root per contact.
   bool species_masses = false;
   std::vector<double> damping;  // per species pair: beta·√m_red, valid when species_masses
+  std::vector<double> pair_rmin;  // per species pair: min(R_a, R_b), valid when species_radii
   // Each species' m, 1/m, c, b, s (valid when species_masses) and radius (when species_radii:
   // every grain has its species' radius, no polydispersity): the rebuild fills the per-grain
   // arrays from these instead of permuting them (5–6 of its 12 permuted arrays). The same
@@ -274,6 +361,7 @@ struct Simulation::Impl {
     // distance test only).
     std::vector<std::int32_t> idx, i, j;
     std::vector<double> dx, dy, fx, fy;
+    std::vector<double> c2;  // (R_i + R_j)² of the touching pairs (AVX-512 distance test only)
     std::vector<std::uint8_t> hit;  // per listed pair of the chunk: 1 when touching (padded to 8)
     std::size_t room = 0;           // pairs every array above holds (each has 8 more lanes)
     std::size_t n = 0;
@@ -397,7 +485,7 @@ struct Simulation::Impl {
   // The touching pairs tb (i, j, dx, dy)[0, nt): their forces into tb (fx, fy). Returns the last q
   // whose overlap ran away (δ > R_min, or coincident centres), else −1.
   template <bool SpeciesMasses, bool Clip>
-  GRANMIX_KERNEL std::int32_t contact_forces(Touch& tb, std::size_t nt) const;
+  GRANMIX_KERNEL std::int32_t contact_forces(Touch& tb, std::size_t q0, std::size_t nt) const;
   void synced(std::vector<double>& svx, std::vector<double>& svy) const;
   double time_at(std::int64_t st) const { return t0 + static_cast<double>(st) * dt; }
   std::string describe(std::int32_t k, const std::string& what) const;
@@ -547,6 +635,11 @@ void Simulation::Impl::setup_coefficients() {
     }
     species_radii = species_radii && r[i] == k.r;
   }
+  pair_rmin.assign(static_cast<std::size_t>(ns) * ns, 0.0);
+  for (int a = 0; a < ns; ++a)
+    for (int q = 0; q < ns; ++q)  // std::min(R[i], R[j]) of the contact loop
+      pair_rmin[a * ns + q] =
+          std::min(per_species[static_cast<std::size_t>(a)].r, per_species[static_cast<std::size_t>(q)].r);
 }
 
 void Simulation::Impl::ensure_touch_capacity(std::size_t at_least) {
@@ -559,7 +652,7 @@ void Simulation::Impl::ensure_touch_capacity(std::size_t at_least) {
       // + 8: touching_avx512 stores eight lanes at a time, list_flagged reads 8 flags past the end
       const std::size_t len = t.room + 8;
       for (auto* v : {&t.idx, &t.i, &t.j, &t.foreign}) v->resize(len);
-      for (auto* v : {&t.dx, &t.dy, &t.fx, &t.fy}) v->resize(len);
+      for (auto* v : {&t.dx, &t.dy, &t.fx, &t.fy, &t.c2}) v->resize(len);
       t.hit.assign(len, 0);
     }
 }
@@ -988,6 +1081,27 @@ void Simulation::Impl::scatter_kicks(std::size_t a, std::size_t e, double factor
     const double* __restrict FY = tb.fy.data();
     const bool only_foreign = tb.hi <= lo || tb.lo >= hi;
     const std::int32_t* __restrict FOREIGN = tb.foreign.data();
+    if (tb.lo == lo && tb.hi == hi) {
+      // This thread's own buffer: a pair not listed as foreign has both members in [lo, hi), so
+      // only the foreign ones need the range checks (one thread: none has).
+      std::size_t p = 0;
+      for (std::size_t f = 0; f <= tb.n_foreign; ++f) {
+        const std::size_t end = f < tb.n_foreign ? static_cast<std::size_t>(FOREIGN[f]) : tb.n;
+        for (; p < end; ++p) {
+          const double kx = factor * FX[p], ky = factor * FY[p];
+          add(TI[p], kx, ky);
+          add(TJ[p], -kx, -ky);
+        }
+        if (p < tb.n) {  // the foreign pair FOREIGN[f]
+          const std::int32_t i = TI[p], j = TJ[p];
+          const double kx = factor * FX[p], ky = factor * FY[p];
+          if (i >= lo && i < hi) add(i, kx, ky);
+          if (j >= lo && j < hi) add(j, -kx, -ky);
+          ++p;
+        }
+      }
+      continue;
+    }
     const std::size_t nt = only_foreign ? tb.n_foreign : tb.n;
     for (std::size_t p = 0; p < nt; ++p) {
       const std::size_t q = only_foreign ? static_cast<std::size_t>(FOREIGN[p]) : p;
@@ -1003,7 +1117,7 @@ void Simulation::Impl::scatter_kicks(std::size_t a, std::size_t e, double factor
 // AVX-512 clones): sqrt and division are correctly rounded in every lane, so the forces are the
 // scalar loop's bit for bit.
 template <bool SpeciesMasses, bool Clip>
-std::int32_t Simulation::Impl::contact_forces(Touch& tb, std::size_t nt) const {
+std::int32_t Simulation::Impl::contact_forces(Touch& tb, std::size_t q0, std::size_t nt) const {
   const double* __restrict VX = vx.data();
   const double* __restrict VY = vy.data();
   const double* __restrict R = r.data();
@@ -1021,7 +1135,7 @@ std::int32_t Simulation::Impl::contact_forces(Touch& tb, std::size_t nt) const {
   const int nsp = ns;
   std::int32_t bad = -1;
 #pragma omp simd reduction(max : bad)
-  for (std::size_t q = 0; q < nt; ++q) {
+  for (std::size_t q = q0; q < nt; ++q) {
     const std::int32_t i = TI[q], j = TJ[q];
     const double dx = DX[q], dy = DY[q];
     const double d = std::sqrt(dx * dx + dy * dy);
@@ -1069,9 +1183,10 @@ void Simulation::Impl::forces(int t, int T) {
   const std::size_t len = k1 - k0;
   std::size_t nt = 0;
 #if GRANMIX_X86_DISPATCH
-  const TouchingOut out{tb.i.data(), tb.j.data(), tb.dx.data(), tb.dy.data()};
+  const TouchingOut out{tb.i.data(), tb.j.data(), tb.dx.data(), tb.dy.data(), nullptr};
   if (pair_kernel == kAvx512) {
-    nt = touching_avx512(PI, PJ, SH, RC2, xy.data(), k0, k1, out);
+    const TouchingOut out_c2{tb.i.data(), tb.j.data(), tb.dx.data(), tb.dy.data(), tb.c2.data()};
+    nt = touching_avx512(PI, PJ, SH, RC2, xy.data(), k0, k1, out_c2);
   } else if (pair_kernel == kAvx2) {
     nt = touching_avx2(PI, PJ, SH, RC2, xy.data(), k0, k1, out);
   } else
@@ -1102,13 +1217,25 @@ void Simulation::Impl::forces(int t, int T) {
   }
   tb.worst = -1;
   const int variant = (species_masses ? 2 : 0) + (p.contact.clip_attractive ? 1 : 0);
-  std::int32_t bad;
-  switch (variant) {
-    case 3: bad = contact_forces<true, true>(tb, nt); break;
-    case 2: bad = contact_forces<true, false>(tb, nt); break;
-    case 1: bad = contact_forces<false, true>(tb, nt); break;
-    default: bad = contact_forces<false, false>(tb, nt); break;
+  std::int32_t bad = -1;
+  std::size_t q0 = 0;  // the pairs the hand-written kernel leaves to the loop below
+#if GRANMIX_X86_DISPATCH
+  if (pair_kernel == kAvx512 && species_masses && species_radii && ns * ns <= 16) {
+    q0 = nt - nt % 8;
+    const ContactIn in{vx.data(), vy.data(), sp.data(), damping.data(), pair_rmin.data(), ns, kn,
+                       p.contact.clip_attractive};
+    bad = contact_forces_avx512(tb.i.data(), tb.j.data(), tb.dx.data(), tb.dy.data(), tb.c2.data(),
+                                tb.fx.data(), tb.fy.data(), q0, in);
   }
+#endif
+  std::int32_t rest;
+  switch (variant) {
+    case 3: rest = contact_forces<true, true>(tb, q0, nt); break;
+    case 2: rest = contact_forces<true, false>(tb, q0, nt); break;
+    case 1: rest = contact_forces<false, true>(tb, q0, nt); break;
+    default: rest = contact_forces<false, false>(tb, q0, nt); break;
+  }
+  bad = std::max(bad, rest);
   if (bad >= 0) tb.worst = tb.i[static_cast<std::size_t>(bad)];
   tb.n = nt;
   // The pairs other threads' scatters need (none with one thread: its range is every grain).
@@ -1346,7 +1473,8 @@ std::size_t Simulation::memory_bytes() const {
   bytes += (S.kick.capacity() + S.xy.capacity()) * sizeof(double);
   for (const auto& tb : S.touch)
     bytes += (tb.idx.capacity() + tb.i.capacity() + tb.j.capacity() + tb.foreign.capacity()) * 4 +
-             (tb.dx.capacity() + tb.dy.capacity() + tb.fx.capacity() + tb.fy.capacity()) * 8 +
+             (tb.dx.capacity() + tb.dy.capacity() + tb.fx.capacity() + tb.fy.capacity() + tb.c2.capacity()) *
+                 8 +
              tb.hit.capacity();
   return bytes;
 }

@@ -316,6 +316,19 @@ TEST_CASE("dt above t_c,min/10 is refused, NaN state gives NumericalError", "[er
     sim.advance(1000);
   };
   CHECK_THROWS_WITH(run_overlap(), Catch::Contains("runaway overlap") && Catch::Contains("dt"));
+  // The same beside eight resting contacts further along x: the colliding pair is the first of
+  // nine touching pairs, so the vectorised force loop (eight pairs per round) sees it.
+  auto run_overlap_among_contacts = [&] {
+    std::vector<Grain> grains = {{0, 2, 2, 5e3, 0, 0.5}, {0, 3.05, 2, -5e3, 0, 0.5}};
+    for (int k = 0; k < 8; ++k) {
+      const double x = 6 + 1.5 * k;
+      grains.push_back({0, x, k % 2 ? 1.0 : 3.0, 0, 0, 0.5});
+      grains.push_back({0, x, k % 2 ? 1.999 : 2.001, 0, 0, 0.5});  // overlap 0.001 cm
+    }
+    Simulation sim(p, make_config(p, grains));
+    sim.advance(30);  // δ passes R within ≈ 5 steps; the resting pairs stay in contact ≈ 500
+  };
+  CHECK_THROWS_WITH(run_overlap_among_contacts(), Catch::Contains("runaway overlap") && Catch::Contains("dt"));
 }
 
 // Dense early frames: every 200 steps up to step 2000, then every 1000 steps (the multiples of
