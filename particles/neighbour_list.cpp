@@ -127,23 +127,35 @@ void NeighbourList::build_part(int part, int cx0, int cx1, const double* x, cons
   refilter_part(part, x, y, xy);
 }
 
-#if GRANMIX_X86_DISPATCH
 namespace {
+// The outer list a refilter reads and the list it writes.
+struct Filter {
+  const std::int32_t* __restrict FI;
+  const std::int32_t* __restrict FJ;
+  const double* __restrict FS;
+  const double* __restrict FC;
+  const double* __restrict F2;
+  std::int32_t* __restrict PI;
+  std::int32_t* __restrict PJ;
+  double* __restrict SH;
+  double* __restrict C2;
+};
+
+#if GRANMIX_X86_DISPATCH
 // refilter_part's loop for the pairs [0, k1), k1 a multiple of 8, eight per round, with positions
 // from the interleaved copy XY (the same values as x, y): the distance as in the portable loop
 // (the same IEEE operations), the kept pairs packed by register compresses. Returns the count.
-__attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t refilter_avx512(const PairList& from, std::size_t k1,
-                                                                                 const double* __restrict XY,
-                                                                                 PairList& out) {
-  const std::int32_t* __restrict FI = from.i.data();
-  const std::int32_t* __restrict FJ = from.j.data();
-  const double* __restrict FS = from.shift.data();
-  const double* __restrict FC = from.contact2.data();
-  const double* __restrict F2 = from.inner2.data();
-  std::int32_t* __restrict PI = out.i.data();
-  std::int32_t* __restrict PJ = out.j.data();
-  double* __restrict SH = out.shift.data();
-  double* __restrict C2 = out.contact2.data();
+__attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t refilter_avx512(const Filter& f, std::size_t k1,
+                                                                                 const double* __restrict XY) {
+  const std::int32_t* __restrict FI = f.FI;
+  const std::int32_t* __restrict FJ = f.FJ;
+  const double* __restrict FS = f.FS;
+  const double* __restrict FC = f.FC;
+  const double* __restrict F2 = f.F2;
+  std::int32_t* __restrict PI = f.PI;
+  std::int32_t* __restrict PJ = f.PJ;
+  double* __restrict SH = f.SH;
+  double* __restrict C2 = f.C2;
   const __m512i even = _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), odd = _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15);
   std::size_t nt = 0;
   for (std::size_t k = 0; k < k1; k += 8) {
@@ -170,40 +182,33 @@ bool has_avx512() {
                           __builtin_cpu_supports("avx512dq");
   return yes;
 }
-}  // namespace
 #endif
+}  // namespace
 
 void NeighbourList::refilter_part(int part, const double* x, const double* y, const double* xy) {
   const PairList& from = outer_[static_cast<std::size_t>(part)];
   PairList& out = inner(part);
   out.reserve(from.n + 8);  // + 8: the compressing loop stores eight lanes at a time
-  const std::int32_t* __restrict FI = from.i.data();
-  const std::int32_t* __restrict FJ = from.j.data();
-  const double* __restrict FS = from.shift.data();
-  const double* __restrict FC = from.contact2.data();
-  const double* __restrict F2 = from.inner2.data();
-  std::int32_t* __restrict PI = out.i.data();
-  std::int32_t* __restrict PJ = out.j.data();
-  double* __restrict SH = out.shift.data();
-  double* __restrict C2 = out.contact2.data();
+  const Filter f{from.i.data(), from.j.data(), from.shift.data(), from.contact2.data(), from.inner2.data(),
+                 out.i.data(),  out.j.data(),  out.shift.data(),  out.contact2.data()};
   // Branch-free like append_pairs: every outer pair is written at slot nt and kept by nt += hit.
   std::size_t nt = 0, k = 0;
 #if GRANMIX_X86_DISPATCH
   if (xy && has_avx512()) {
     k = from.n - from.n % 8;
-    nt = refilter_avx512(from, k, xy, out);
+    nt = refilter_avx512(f, k, xy);
   }
 #else
   (void)xy;
 #endif
   for (; k < from.n; ++k) {
-    const std::int32_t i = FI[k], j = FJ[k];
-    const double dx = x[i] - x[j] + FS[k], dy = y[i] - y[j];
-    PI[nt] = i;
-    PJ[nt] = j;
-    SH[nt] = FS[k];
-    C2[nt] = FC[k];
-    nt += dx * dx + dy * dy < F2[k];
+    const std::int32_t i = f.FI[k], j = f.FJ[k];
+    const double dx = x[i] - x[j] + f.FS[k], dy = y[i] - y[j];
+    f.PI[nt] = i;
+    f.PJ[nt] = j;
+    f.SH[nt] = f.FS[k];
+    f.C2[nt] = f.FC[k];
+    nt += dx * dx + dy * dy < f.F2[k];
   }
   out.n = nt;
 }

@@ -3,9 +3,11 @@
 //      global list order → identical sums for any thread count), then integrates that range:
 //      half drift, exact OU step v ← c v + (1−c)(v_tray + g sinθ τ) + σ ξ, half drift, walls;
 //   2. (if two grains may have moved closer by more than the skin since the last build; see
-//      Drift) the threads re-sort by cell and rebuild the list (each thread assigns the cells of
-//      its grains, one counting-sorts; the gather into the new order and the pair search are
-//      split over the threads);
+//      Drift) each thread filters its part of the list again from its outer list (outer skin;
+//      NeighbourList), or, when the grains have moved too far for the outer list
+//      (outer_list_holds), the threads re-sort by cell and rebuild both lists (each thread
+//      assigns the cells of its grains, one counting-sorts; the gather into the new order and the
+//      pair search are split over the threads);
 //   3. each thread tests its contiguous chunk of the pair list branch-free, then computes forces
 //      for the touching pairs only (≈0.1 per grain in the caged state) into its own buffer.
 // Stored velocities are the post-OU ones; v(t) = v + (dt/2)·F/m (the pending half kick).
@@ -404,6 +406,8 @@ struct Simulation::Impl {
   std::vector<Drift> drift;
   // Per thread, at a rebuild: the box of the displacements since the last cell rebuild (and bad).
   std::vector<Drift> outer_drift;
+  // Threads 0 … T−1's flags and boxes together (max, min: the same for any split).
+  static Drift combined(const std::vector<Drift>& per_thread, int T);
   struct Centre {
     double box_x = 0, box_y = 0;    // cm: box centre after the last step (0 after a rebuild)
     double rate_x = 0, rate_y = 0;  // cm per step: its change over the last step without a rebuild
@@ -845,15 +849,7 @@ bool Simulation::Impl::outer_list_holds(int t, int T) {
   }
   outer_drift[static_cast<std::size_t>(t)] = Drift{0.0, bad, x0, x1, y0, y1};
   if (T > 1) barrier.wait();
-  Drift all = outer_drift[0];
-  for (int u = 1; u < T; ++u) {
-    const Drift& d = outer_drift[static_cast<std::size_t>(u)];
-    all.bad = std::max(all.bad, d.bad);
-    all.x0 = std::min(all.x0, d.x0);
-    all.x1 = std::max(all.x1, d.x1);
-    all.y0 = std::min(all.y0, d.y0);
-    all.y1 = std::max(all.y1, d.y1);
-  }
+  const Drift all = combined(outer_drift, T);
   // Every thread must have read outer_drift before any thread writes it again (next rebuild):
   // the barriers of the step in between order that.
   const double wx = all.x1 - all.x0, wy = all.y1 - all.y0, room = outer_skin - skin;
@@ -1014,10 +1010,10 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
   out = Drift{far, bad, x0, x1, y0, y1};
 }
 
-bool Simulation::Impl::needs_rebuild(int T, Centre& c) const {
-  Drift all = drift[0];
+Simulation::Impl::Drift Simulation::Impl::combined(const std::vector<Drift>& per_thread, int T) {
+  Drift all = per_thread[0];
   for (int u = 1; u < T; ++u) {
-    const Drift& d = drift[static_cast<std::size_t>(u)];
+    const Drift& d = per_thread[static_cast<std::size_t>(u)];
     all.far = std::max(all.far, d.far);
     all.bad = std::max(all.bad, d.bad);
     all.x0 = std::min(all.x0, d.x0);
@@ -1025,6 +1021,11 @@ bool Simulation::Impl::needs_rebuild(int T, Centre& c) const {
     all.y0 = std::min(all.y0, d.y0);
     all.y1 = std::max(all.y1, d.y1);
   }
+  return all;
+}
+
+bool Simulation::Impl::needs_rebuild(int T, Centre& c) const {
+  const Drift all = combined(drift, T);
   const double wx = all.x1 - all.x0, wy = all.y1 - all.y0;
   const bool rebuild = all.bad > 0 || (all.far > 0 && !(wx * wx + wy * wy <= skin * skin));
   // min and max are exact, so the centre is the same for any split of the grains.
