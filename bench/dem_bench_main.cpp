@@ -1,6 +1,6 @@
-// dem_bench [particles] [steps] [threads] [uniform|gaussian|none] [warmup steps]: times the reference workload (see particles/dem_bench.hpp)
-// and prints one line per run. Used for the numbers in bench/README.md. GRANMIX_OUTER_SKIN sets the
-// outer list's skin (largest diameters; unset: "auto").
+// dem_bench [particles] [steps] [threads] [uniform|gaussian|none] [warmup steps]: times the reference
+// workload (see particles/dem_bench.hpp) and prints one line per run. Used for the numbers in
+// bench/README.md. GRANMIX_OUTER_SKIN sets the outer list's skin (largest diameters; unset: "auto").
 #include <cstdio>
 #include <cstdlib>
 #include <exception>

@@ -98,8 +98,11 @@ int run_bench_command(const BenchOptions& opt) {
                      {"particle_steps_per_s_min", runs.front().particle_steps_per_s},
                      {"particle_steps_per_s_max", runs.back().particle_steps_per_s},
                      {"ns_per_particle_step", 1e9 / m.particle_steps_per_s},
-                     {"time_split_s", {{"neighbour", m.neighbour_s}, {"forces", m.forces_s},
-                                       {"integrate", m.integrate_s}, {"output", 0.0}}},
+                     {"time_split_s",
+                      {{"neighbour", m.neighbour_s},
+                       {"forces", m.forces_s},
+                       {"integrate", m.integrate_s},
+                       {"output", 0.0}}},
                      {"rebuilds_per_1000_steps", m.rebuilds_per_1000_steps},
                      {"refilters_per_1000_steps", m.refilters_per_1000_steps},
                      {"bytes_per_particle", m.bytes_per_particle},
@@ -112,9 +115,10 @@ int run_bench_command(const BenchOptions& opt) {
                   "drive/drag/noise/integration %.1f %%, output 0 %%\n",
                   static_cast<long long>(m.particles), static_cast<long long>(m.steps),
                   100 * m.neighbour_s / total, 100 * m.forces_s / total, 100 * m.integrate_s / total);
-      std::printf("  neighbour rebuilds per 1000 steps: %.1f (cells and outer list) + %.1f (list from the outer "
-                  "list); memory: %.0f bytes per particle\n",
-                  m.rebuilds_per_1000_steps, m.refilters_per_1000_steps, m.bytes_per_particle);
+      std::printf(
+          "  neighbour rebuilds per 1000 steps: %.1f (cells and outer list) + %.1f (list from the outer "
+          "list); memory: %.0f bytes per particle\n",
+          m.rebuilds_per_1000_steps, m.refilters_per_1000_steps, m.bytes_per_particle);
       if (m.grain_share.size() > 1) {  // the load balance's split: unequal when a core is slower
         std::printf("  grains per thread (load balance):");
         for (std::size_t u = 0; u < m.grain_share.size(); ++u)

@@ -369,10 +369,10 @@ std::string describe_plan(const CaseSpec& spec) {
         s << " " << p.species[a].name << "-" << p.species[b].name << " = " << restitution(p, a, b);
     s << (p.contact.clip_attractive ? ", attractive dashpot clipped" : ", force law as in the paper (no clipping)") << "\n";
     const double tc = min_contact_time(p), dt = resolved_dt(p);
-    s << "  time step: dt = " << dt << " s" << (p.dt_auto ? " (auto = t_c,min/50)" : "") << ", t_c,min = " << tc
-      << " s (dt = t_c,min/" << tc / dt << "), Verlet skin " << resolved_skin(p) << " x largest D"
-      << (p.skin > 0 ? "" : " (auto)") << ", outer skin " << resolved_outer_skin(p) << (p.outer_skin > 0 ? "" : " (auto)")
-      << "\n";
+    s << "  time step: dt = " << dt << " s" << (p.dt_auto ? " (auto = t_c,min/50)" : "")
+      << ", t_c,min = " << tc << " s (dt = t_c,min/" << tc / dt << "), Verlet skin " << resolved_skin(p)
+      << " x largest D" << (p.skin > 0 ? "" : " (auto)") << ", outer skin " << resolved_outer_skin(p)
+      << (p.outer_skin > 0 ? "" : " (auto)") << "\n";
     s << "  run: t_end = " << p.t_end << " s = " << static_cast<long long>(std::llround(p.t_end / dt)) << " steps, init "
       << p.init << (p.init == "file" ? " (" + p.init_file + ")" : std::string()) << ", noise Gamma = " << p.noise_gamma
       << " g^2 cm^2 s^-3 (" << p.noise << "), integrator " << p.integrator << "\n";

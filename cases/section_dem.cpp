@@ -150,7 +150,8 @@ DemParams parse_dem(Section& root) {
   const auto outer_word = dem.number_or_word("outer_skin", &outer_skin, Range::open_closed(0, 2), {"auto"});
   p.outer_skin = outer_word ? 0.0 : outer_skin;  // 0 = auto (resolved_outer_skin)
   if (p.outer_skin > 0 && p.outer_skin < resolved_skin(p))
-    dem.fail("outer_skin", "must be at least the skin (" + fmt(resolved_skin(p)) + " × largest D), or \"auto\"");
+    dem.fail("outer_skin",
+             "must be at least the skin (" + fmt(resolved_skin(p)) + " × largest D), or \"auto\"");
   p.mass_scales_with_area = dem.boolean("mass_scales_with_area", false);
   p.threads = static_cast<int>(dem.integer("threads", 0, 0, 1024));
 

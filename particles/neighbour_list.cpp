@@ -119,8 +119,8 @@ void NeighbourList::prepare_sorted(int parts) {
   parts_ = parts;
 }
 
-void NeighbourList::build_part(int part, int cx0, int cx1, const double* x, const double* y, const double* radius,
-                               const double* xy) {
+void NeighbourList::build_part(int part, int cx0, int cx1, const double* x, const double* y,
+                               const double* radius, const double* xy) {
   PairList& out = outer_[static_cast<std::size_t>(part)];
   out.n = 0;
   append_pairs<true>(cx0, cx1, x, y, radius, out);
@@ -145,8 +145,8 @@ struct Filter {
 // refilter_part's loop for the pairs [0, k1), k1 a multiple of 8, eight per round, with positions
 // from the interleaved copy XY (the same values as x, y): the distance as in the portable loop
 // (the same IEEE operations), the kept pairs packed by register compresses. Returns the count.
-__attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t refilter_avx512(const Filter& f, std::size_t k1,
-                                                                                 const double* __restrict XY) {
+__attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t refilter_avx512(
+    const Filter& f, std::size_t k1, const double* __restrict XY) {
   const std::int32_t* __restrict FI = f.FI;
   const std::int32_t* __restrict FJ = f.FJ;
   const double* __restrict FS = f.FS;
@@ -156,7 +156,8 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t refilter_avx512
   std::int32_t* __restrict PJ = f.PJ;
   double* __restrict SH = f.SH;
   double* __restrict C2 = f.C2;
-  const __m512i even = _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), odd = _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15);
+  const __m512i even = _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14),
+                odd = _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15);
   std::size_t nt = 0;
   for (std::size_t k = 0; k < k1; k += 8) {
     const __m512d d0 = _mm512_sub_pd(load4(XY, FI + k), load4(XY, FJ + k));

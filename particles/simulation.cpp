@@ -363,7 +363,7 @@ struct Simulation::Impl {
     // distance test only).
     std::vector<std::int32_t> idx, i, j;
     std::vector<double> dx, dy, fx, fy;
-    std::vector<double> c2;  // (R_i + R_j)² of the touching pairs (AVX-512 distance test only)
+    std::vector<double> c2;         // (R_i + R_j)² of the touching pairs (AVX-512 distance test only)
     std::vector<std::uint8_t> hit;  // per listed pair of the chunk: 1 when touching (padded to 8)
     std::size_t room = 0;           // pairs every array above holds (each has 8 more lanes)
     std::size_t n = 0;
@@ -704,9 +704,11 @@ void Simulation::Impl::rebuild(int t, int T) {
     else if (t == 0)  // a whole list (built by another team size, or loaded): one thread
       nl.refilter_part(0, x.data(), y.data(), XY);
     const auto range = particle_range(t, T);
-    std::copy(x.begin() + static_cast<std::ptrdiff_t>(range.first), x.begin() + static_cast<std::ptrdiff_t>(range.second),
+    std::copy(x.begin() + static_cast<std::ptrdiff_t>(range.first),
+              x.begin() + static_cast<std::ptrdiff_t>(range.second),
               xref.begin() + static_cast<std::ptrdiff_t>(range.first));
-    std::copy(y.begin() + static_cast<std::ptrdiff_t>(range.first), y.begin() + static_cast<std::ptrdiff_t>(range.second),
+    std::copy(y.begin() + static_cast<std::ptrdiff_t>(range.first),
+              y.begin() + static_cast<std::ptrdiff_t>(range.second),
               yref.begin() + static_cast<std::ptrdiff_t>(range.first));
     busy[static_cast<std::size_t>(t)].ticks += busy_clock(T) - work0;
     sync_then([&] {
@@ -742,7 +744,8 @@ void Simulation::Impl::rebuild(int t, int T) {
       balance(T);
       nl.prepare_sorted(T);
       if (!species_radii || !species_masses) scratch_d.resize(n);
-      for (auto* v : {&xref, &yref, &xout, &yout, &x_gathered, &y_gathered, &vx_gathered, &vy_gathered}) v->resize(n);
+      for (auto* v : {&xref, &yref, &xout, &yout, &x_gathered, &y_gathered, &vx_gathered, &vy_gathered})
+        v->resize(n);
       for (auto* v : {&id_gathered, &sp_gathered}) v->resize(n);
       xy.resize(2 * n);
     }
@@ -1464,8 +1467,8 @@ double Simulation::momentum_x() const {
 std::size_t Simulation::memory_bytes() const {
   const Impl& S = *impl_;
   std::size_t bytes = sizeof(Impl) + S.nl.memory_bytes();
-  for (const auto* v : {&S.x, &S.y, &S.vx, &S.vy, &S.xref, &S.yref, &S.xout, &S.yout, &S.r, &S.m,
-                        &S.inv_m, &S.c, &S.b, &S.s})
+  for (const auto* v :
+       {&S.x, &S.y, &S.vx, &S.vy, &S.xref, &S.yref, &S.xout, &S.yout, &S.r, &S.m, &S.inv_m, &S.c, &S.b, &S.s})
     bytes += v->capacity() * sizeof(double);
   for (const auto* v : {&S.x_gathered, &S.y_gathered, &S.vx_gathered, &S.vy_gathered, &S.scratch_d})
     bytes += v->capacity() * sizeof(double);
@@ -1473,10 +1476,10 @@ std::size_t Simulation::memory_bytes() const {
   bytes += (S.id.capacity() + S.sp.capacity() + S.order.capacity()) * 4;
   bytes += (S.kick.capacity() + S.xy.capacity()) * sizeof(double);
   for (const auto& tb : S.touch)
-    bytes += (tb.idx.capacity() + tb.i.capacity() + tb.j.capacity() + tb.foreign.capacity()) * 4 +
-             (tb.dx.capacity() + tb.dy.capacity() + tb.fx.capacity() + tb.fy.capacity() + tb.c2.capacity()) *
-                 8 +
-             tb.hit.capacity();
+    bytes +=
+        (tb.idx.capacity() + tb.i.capacity() + tb.j.capacity() + tb.foreign.capacity()) * 4 +
+        (tb.dx.capacity() + tb.dy.capacity() + tb.fx.capacity() + tb.fy.capacity() + tb.c2.capacity()) * 8 +
+        tb.hit.capacity();
   return bytes;
 }
 
@@ -1604,7 +1607,8 @@ void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
   S.n = n;
   rd.get_vec(S.id, n);
   rd.get_vec(S.sp, n);
-  for (auto* v : {&S.x, &S.y, &S.vx, &S.vy, &S.xref, &S.yref, &S.xout, &S.yout, &S.r, &S.m}) rd.get_vec(*v, n);
+  for (auto* v : {&S.x, &S.y, &S.vx, &S.vy, &S.xref, &S.yref, &S.xout, &S.yout, &S.r, &S.m})
+    rd.get_vec(*v, n);
   if (n == 0) throw CheckpointError("checkpoint: no grains");
   for (std::size_t k = 0; k < n; ++k)
     if (S.sp[k] < 0 || S.sp[k] >= S.ns || S.id[k] < 0 || static_cast<std::size_t>(S.id[k]) >= n ||

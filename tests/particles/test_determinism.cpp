@@ -328,7 +328,8 @@ TEST_CASE("dt above t_c,min/10 is refused, NaN state gives NumericalError", "[er
     Simulation sim(p, make_config(p, grains));
     sim.advance(30);  // δ passes R within ≈ 5 steps; the resting pairs stay in contact ≈ 500
   };
-  CHECK_THROWS_WITH(run_overlap_among_contacts(), Catch::Contains("runaway overlap") && Catch::Contains("dt"));
+  CHECK_THROWS_WITH(run_overlap_among_contacts(),
+                    Catch::Contains("runaway overlap") && Catch::Contains("dt"));
 }
 
 // Dense early frames: every 200 steps up to step 2000, then every 1000 steps (the multiples of
