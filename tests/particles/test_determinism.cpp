@@ -138,6 +138,17 @@ TEST_CASE("polydisperse grains with m ∝ D²: the same trajectory for 1, 2 and 
     INFO("threads " << threads);
     CHECK(same_state(want, more.configuration()));
   }
+  SECTION("with the default outer skin: list updates from the outer list") {
+    p.outer_skin = 0;
+    p.threads = 1;
+    Simulation a(p);
+    a.advance(3000);
+    REQUIRE(a.timings().refilters > 0);
+    p.threads = 2;
+    Simulation b(p);
+    b.advance(3000);
+    CHECK(same_state(a.configuration(), b.configuration()));
+  }
 }
 
 // The load balance moves grains to the faster thread; any split must keep the trajectory. Fixed

@@ -51,8 +51,9 @@ struct Run {
 };
 
 template <class Drift>
-Run run(Drift drift, int threads) {
+Run run(Drift drift, int threads, bool polydisperse = false) {
   DemParams p = paper_species_params(16, 8);
+  if (polydisperse) with_paper_small_grains(p);  // D_s = 0.7 ± 17 %: pairs of many contact distances
   p.species[0].mu = p.species[1].mu = 0;
   p.species[0].area_fraction = p.species[1].area_fraction = 0.3;
   p.contact.restitution = {1.0};
@@ -118,6 +119,14 @@ TEST_CASE("the pair list keeps every contact across a shear band", "[neighbours]
   CHECK(r.updates() >= 270);
   CHECK(r.refilters > r.rebuilds);
   CHECK(r.rebuilds >= 21);
+  SECTION("polydisperse small grains, 2 threads") {
+    // Each pair's own cut (R_i + R_j + skin)², stored in the outer list, decides the refilter.
+    const Run q = run([&](double y) { return y < 4 ? U : -U; }, 2, true);
+    INFO("list updates " << q.updates() << ", cell rebuilds " << q.rebuilds);
+    CHECK(q.steps_with_contacts > 2500);
+    CHECK(q.worst < 1e-12);
+    CHECK(q.refilters > q.rebuilds);
+  }
 }
 
 TEST_CASE("the list holds exactly the pairs closer than R_i + R_j + skin", "[neighbours]") {
