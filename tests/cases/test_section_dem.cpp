@@ -110,6 +110,21 @@ TEST_CASE("parse_dem: skin auto grows with dt, an explicit skin is kept", "[sect
   CHECK_THROWS_WITH(parse(kBase + "[dem]\nskin = \"wide\"\n"), Catch::Contains("dem.skin") && Catch::Contains("auto"));
 }
 
+// The outer list's skin: "auto" = skin + 0.25 D; an explicit one is kept, and one below the skin
+// is refused with the key and the skin named.
+TEST_CASE("parse_dem: outer_skin auto is the skin + 0.25, an explicit one must reach the skin", "[section_dem]") {
+  const DemParams paper = parse(kBase);
+  CHECK(paper.outer_skin == 0);  // auto
+  CHECK(resolved_outer_skin(paper) == Approx(resolved_skin(paper) + 0.25));
+  const DemParams automatic = parse(kBase + "[dem]\ndt = \"auto\"\n");
+  CHECK(resolved_outer_skin(automatic) == Approx(resolved_skin(automatic) + 0.25));
+  CHECK(parse(kBase + "[dem]\nouter_skin = 0.5\n").outer_skin == 0.5);
+  CHECK(resolved_outer_skin(parse(kBase + "[dem]\nouter_skin = 0.02\n")) == Approx(0.02));  // = skin: one level
+  CHECK_THROWS_WITH(parse(kBase + "[dem]\nskin = 0.1\nouter_skin = 0.05\n"),
+                    Catch::Contains("dem.outer_skin") && Catch::Contains("at least the skin"));
+  CHECK_THROWS_WITH(parse(kBase + "[dem]\nouter_skin = 3.0\n"), Catch::Contains("dem.outer_skin"));
+}
+
 TEST_CASE("parse_dem refuses bad input with the key named", "[section_dem]") {
   CHECK_THROWS_WITH(parse(kBase + "[dem]\ndt = 1e-4\n"), Catch::Contains("dem.dt") && Catch::Contains("t_c,min/10"));
   std::string too_dense = kBase;
