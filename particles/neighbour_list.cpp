@@ -66,7 +66,6 @@ void NeighbourList::cell_order_assigned(std::size_t n, std::vector<std::int32_t>
 }
 
 void PairList::reserve(std::size_t cap, bool outer) {
-  if (outer && inner2.size() < i.size()) inner2.resize(i.size());
   if (cap <= i.size()) return;
   i.resize(cap);
   j.resize(cap);
@@ -249,9 +248,9 @@ void NeighbourList::append_pairs(int cx0, int cx1, const double* x, const double
       const int endA = cell_start_[cx * ny_ + up + 1];
       const int b0 = cell_start_[ncx * ny_ + down], b1 = cell_start_[ncx * ny_ + up + 1];
       const std::size_t tests = static_cast<std::size_t>(a1 - a0) * static_cast<std::size_t>(endA - a0 + b1 - b0);
-      if (nt + tests > out.i.size() || out.inner2.size() < out.i.size()) {
+      if (nt + tests > out.i.size()) {  // an outer list grows only here and in append: inner2 too
         out.n = nt;
-        out.reserve(std::max(out.i.size(), 2 * (nt + tests) + 64), true);
+        out.reserve(2 * (nt + tests) + 64, true);
       }
       std::int32_t* PI = out.i.data();
       std::int32_t* PJ = out.j.data();

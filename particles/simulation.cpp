@@ -125,7 +125,7 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t touching_avx512
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(OJ + nt), _mm256_maskz_compress_epi32(hit, pj));
     _mm512_storeu_pd(ODX + nt, _mm512_maskz_compress_pd(hit, dx));
     _mm512_storeu_pd(ODY + nt, _mm512_maskz_compress_pd(hit, dy));
-    _mm512_storeu_pd(OC2 + nt, _mm512_maskz_compress_pd(hit, rc2));
+    if (OC2) _mm512_storeu_pd(OC2 + nt, _mm512_maskz_compress_pd(hit, rc2));
     nt += static_cast<std::size_t>(__builtin_popcount(hit));
   }
   return touching_rest(PI, PJ, SH, RC2, XY, k, k1, out, nt);
@@ -431,6 +431,7 @@ struct Simulation::Impl {
   // (not below the skin) where the tray would hold fewer than three cells of dmax + outer skin.
   void configure_list(double dmax) {
     skin = resolved_skin(p) * dmax;
+    // 0.999: floor(Lx / (dmax + outer skin)) must still give 3 after rounding.
     outer_skin = std::max(skin, std::min(resolved_outer_skin(p) * dmax, 0.999 * Lx / 3 - dmax));
     nl.configure(Lx, Ly, dmax, skin, outer_skin);
     nl.prepare_cells(n);
@@ -442,6 +443,11 @@ struct Simulation::Impl {
   // The interleaved positions for NeighbourList::refilter_part's AVX-512 loop when the distance
   // test is the AVX-512 one (GRANMIX_PAIR_KERNEL applies to both), else null.
   const double* refilter_xy() const { return pair_kernel == kAvx512 ? xy.data() : nullptr; }
+  // Whether contact_forces_avx512 runs (and the AVX-512 distance test hands it (R_i + R_j)²): every
+  // grain has its species' radius and mass, and the species-pair tables fit in two registers.
+  bool contact_avx512() const {
+    return GRANMIX_X86_DISPATCH && pair_kernel == kAvx512 && species_masses && species_radii && ns * ns <= 16;
+  }
   void setup_coefficients();
   void ensure_touch_capacity(std::size_t at_least = 0);
   // Thread t's particle range [first, second) out of T: integration, scatter and rebuild share it.
@@ -1085,27 +1091,6 @@ void Simulation::Impl::scatter_kicks(std::size_t a, std::size_t e, double factor
     const double* __restrict FY = tb.fy.data();
     const bool only_foreign = tb.hi <= lo || tb.lo >= hi;
     const std::int32_t* __restrict FOREIGN = tb.foreign.data();
-    if (tb.lo == lo && tb.hi == hi) {
-      // This thread's own buffer: a pair not listed as foreign has both members in [lo, hi), so
-      // only the foreign ones need the range checks (one thread: none has).
-      std::size_t p = 0;
-      for (std::size_t f = 0; f <= tb.n_foreign; ++f) {
-        const std::size_t end = f < tb.n_foreign ? static_cast<std::size_t>(FOREIGN[f]) : tb.n;
-        for (; p < end; ++p) {
-          const double kx = factor * FX[p], ky = factor * FY[p];
-          add(TI[p], kx, ky);
-          add(TJ[p], -kx, -ky);
-        }
-        if (p < tb.n) {  // the foreign pair FOREIGN[f]
-          const std::int32_t i = TI[p], j = TJ[p];
-          const double kx = factor * FX[p], ky = factor * FY[p];
-          if (i >= lo && i < hi) add(i, kx, ky);
-          if (j >= lo && j < hi) add(j, -kx, -ky);
-          ++p;
-        }
-      }
-      continue;
-    }
     const std::size_t nt = only_foreign ? tb.n_foreign : tb.n;
     for (std::size_t p = 0; p < nt; ++p) {
       const std::size_t q = only_foreign ? static_cast<std::size_t>(FOREIGN[p]) : p;
@@ -1187,10 +1172,11 @@ void Simulation::Impl::forces(int t, int T) {
   const std::size_t len = k1 - k0;
   std::size_t nt = 0;
 #if GRANMIX_X86_DISPATCH
-  const TouchingOut out{tb.i.data(), tb.j.data(), tb.dx.data(), tb.dy.data(), nullptr};
+  const bool hand_forces = contact_avx512();  // then the distance test also hands over (R_i + R_j)²
+  double* const c2 = hand_forces ? tb.c2.data() : nullptr;
+  const TouchingOut out{tb.i.data(), tb.j.data(), tb.dx.data(), tb.dy.data(), c2};
   if (pair_kernel == kAvx512) {
-    const TouchingOut out_c2{tb.i.data(), tb.j.data(), tb.dx.data(), tb.dy.data(), tb.c2.data()};
-    nt = touching_avx512(PI, PJ, SH, RC2, xy.data(), k0, k1, out_c2);
+    nt = touching_avx512(PI, PJ, SH, RC2, xy.data(), k0, k1, out);
   } else if (pair_kernel == kAvx2) {
     nt = touching_avx2(PI, PJ, SH, RC2, xy.data(), k0, k1, out);
   } else
@@ -1224,7 +1210,7 @@ void Simulation::Impl::forces(int t, int T) {
   std::int32_t bad = -1;
   std::size_t q0 = 0;  // the pairs the hand-written kernel leaves to the loop below
 #if GRANMIX_X86_DISPATCH
-  if (pair_kernel == kAvx512 && species_masses && species_radii && ns * ns <= 16) {
+  if (hand_forces) {
     q0 = nt - nt % 8;
     const ContactIn in{vx.data(), vy.data(), sp.data(), damping.data(), pair_rmin.data(), ns, kn,
                        p.contact.clip_attractive};
@@ -1618,7 +1604,6 @@ void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
   // placeholder instead of generating the initial state again): size the cells from them.
   double dmax = 0;
   for (std::size_t k = 0; k < n; ++k) dmax = std::max(dmax, 2 * S.r[k]);
-  S.n = n;
   S.configure_list(dmax);
   S.split.clear();  // the grain count may differ
   S.setup_coefficients();

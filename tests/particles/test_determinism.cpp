@@ -138,17 +138,23 @@ TEST_CASE("polydisperse grains with m ∝ D²: the same trajectory for 1, 2 and 
     INFO("threads " << threads);
     CHECK(same_state(want, more.configuration()));
   }
-  SECTION("with the default outer skin: list updates from the outer list") {
-    p.outer_skin = 0;
-    p.threads = 1;
-    Simulation a(p);
-    a.advance(3000);
-    REQUIRE(a.timings().refilters > 0);
-    p.threads = 2;
-    Simulation b(p);
-    b.advance(3000);
-    CHECK(same_state(a.configuration(), b.configuration()));
-  }
+}
+
+// The same grains with the default outer skin: the list updates are filters of the outer list
+// (each pair's own cut), and 1 and 2 threads still give one trajectory.
+TEST_CASE("polydisperse grains with m ∝ D² and the outer list: the same trajectory for 1 and 2 threads",
+          "[determinism]") {
+  DemParams p = dense_params();
+  p.species[1].polydispersity = 0.15;
+  p.mass_scales_with_area = true;
+  p.threads = 1;
+  Simulation a(p);
+  a.advance(3000);
+  REQUIRE(a.timings().refilters > 0);
+  p.threads = 2;
+  Simulation b(p);
+  b.advance(3000);
+  CHECK(same_state(a.configuration(), b.configuration()));
 }
 
 // The load balance moves grains to the faster thread; any split must keep the trajectory. Fixed
