@@ -176,12 +176,6 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t refilter_avx512
   }
   return nt;
 }
-
-bool has_avx512() {
-  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-                          __builtin_cpu_supports("avx512dq");
-  return yes;
-}
 #endif
 }  // namespace
 
@@ -194,7 +188,7 @@ void NeighbourList::refilter_part(int part, const double* x, const double* y, co
   // Branch-free like append_pairs: every outer pair is written at slot nt and kept by nt += hit.
   std::size_t nt = 0, k = 0;
 #if GRANMIX_X86_DISPATCH
-  if (xy && has_avx512()) {
+  if (xy) {
     k = from.n - from.n % 8;
     nt = refilter_avx512(f, k, xy);
   }

@@ -62,7 +62,8 @@ class NeighbourList {
                   const double* xy = nullptr);
   // The list of part p (or the whole list, p = 0, after build or merge_parts) filtered again from
   // its outer list at the positions x, y (unwrapped since that build). Concurrently for distinct p.
-  // xy: the same positions interleaved, or null; given, an AVX-512 CPU filters from it (the same
+  // xy: the same positions interleaved, or null; given (only on an AVX-512 CPU: the caller has
+  // checked, as Simulation's choose_pair_kernel does), the filter reads it with AVX-512 (the same
   // pairs, faster).
   void refilter_part(int part, const double* x, const double* y, const double* xy = nullptr);
   void merge_parts();
