@@ -74,7 +74,6 @@ struct TouchingOut {
   std::int32_t* __restrict j;
   double* __restrict dx;
   double* __restrict dy;
-  double* __restrict c2;  // (R_i + R_j)², for contact_forces_avx512; null: not written
 };
 
 // The pairs [k, k1) one by one (the kernels' last few), appending to out[0, nt).
@@ -89,7 +88,6 @@ inline std::size_t touching_rest(const std::int32_t* __restrict PI, const std::i
     out.j[nt] = j;
     out.dx[nt] = dx;
     out.dy[nt] = dy;
-    if (out.c2) out.c2[nt] = RC2[k];
     nt += dx * dx + dy * dy < RC2[k];
   }
   return nt;
@@ -107,7 +105,6 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t touching_avx512
   std::int32_t* __restrict OJ = out.j;
   double* __restrict ODX = out.dx;
   double* __restrict ODY = out.dy;
-  double* __restrict OC2 = out.c2;
   std::size_t nt = 0, k = k0;
   const __m512i even = _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), odd = _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15);
   for (; k + 8 <= k1; k += 8) {
@@ -116,8 +113,7 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t touching_avx512
     const __m512d dx = _mm512_add_pd(_mm512_permutex2var_pd(d0, even, d1), _mm512_loadu_pd(SH + k));
     const __m512d dy = _mm512_permutex2var_pd(d0, odd, d1);
     const __m512d r2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
-    const __m512d rc2 = _mm512_loadu_pd(RC2 + k);
-    const __mmask8 hit = _mm512_cmp_pd_mask(r2, rc2, _CMP_LT_OQ);
+    const __mmask8 hit = _mm512_cmp_pd_mask(r2, _mm512_loadu_pd(RC2 + k), _CMP_LT_OQ);
     // Register compresses and full stores (a compress straight to memory is microcoded on AMD).
     const __m256i pi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(PI + k));
     const __m256i pj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(PJ + k));
@@ -125,7 +121,6 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t touching_avx512
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(OJ + nt), _mm256_maskz_compress_epi32(hit, pj));
     _mm512_storeu_pd(ODX + nt, _mm512_maskz_compress_pd(hit, dx));
     _mm512_storeu_pd(ODY + nt, _mm512_maskz_compress_pd(hit, dy));
-    if (OC2) _mm512_storeu_pd(OC2 + nt, _mm512_maskz_compress_pd(hit, rc2));
     nt += static_cast<std::size_t>(__builtin_popcount(hit));
   }
   return touching_rest(PI, PJ, SH, RC2, XY, k, k1, out, nt);
@@ -154,6 +149,7 @@ struct ContactIn {
   const double* __restrict vy;
   const std::int32_t* __restrict sp;
   const double* __restrict damp;  // γ_n m_red per species pair (ns² ≤ 16 entries)
+  const double* __restrict rsum;  // R_a + R_b per species pair
   const double* __restrict rmin;  // min(R_a, R_b) per species pair
   int ns;
   double kn;
@@ -164,22 +160,24 @@ struct ContactIn {
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 // The force loop of contact_forces<true, Clip> for grains that all have their species' radius and
-// mass, for the touching pairs [0, q1), q1 a multiple of 8, eight per round. R_i + R_j is the
-// square root of the pair's (R_i + R_j)² from the distance test (exact: √(x ⊗ x) = |x| in binary
-// floating point), min(R_i, R_j) and the damping are lookups by species pair in registers: three
-// of the loop's nine gathers (8 scalar loads and inserts each in GCC's code) fewer. The same IEEE
+// mass, for the touching pairs [0, q1), q1 a multiple of 8, eight per round. R_i + R_j,
+// min(R_i, R_j) and the damping are lookups by species pair in registers (R_a + R_b is the sum the
+// compiler's loop forms from R[i] and R[j]): three of the loop's nine gathers (8 scalar loads and
+// inserts each in GCC's code) fewer. The same IEEE
 // operations otherwise, in the same order: the same forces bit for bit. Returns the last runaway
 // pair (δ > min(R_i, R_j) or d = 0), or −1.
 __attribute__((target("avx512f,avx512vl,avx512dq"))) std::int32_t contact_forces_avx512(
     const std::int32_t* __restrict TI, const std::int32_t* __restrict TJ, const double* __restrict DX,
-    const double* __restrict DY, const double* __restrict C2, double* __restrict FX, double* __restrict FY,
+    const double* __restrict DY, double* __restrict FX, double* __restrict FY,
     std::size_t q1, const ContactIn& in) {
-  alignas(64) double damp[16] = {}, rmin[16] = {};
+  alignas(64) double damp[16] = {}, rsum[16] = {}, rmin[16] = {};
   for (int k = 0; k < in.ns * in.ns; ++k) {
     damp[k] = in.damp[k];
+    rsum[k] = in.rsum[k];
     rmin[k] = in.rmin[k];
   }
   const __m512d damp_lo = _mm512_load_pd(damp), damp_hi = _mm512_load_pd(damp + 8);
+  const __m512d rsum_lo = _mm512_load_pd(rsum), rsum_hi = _mm512_load_pd(rsum + 8);
   const __m512d rmin_lo = _mm512_load_pd(rmin), rmin_hi = _mm512_load_pd(rmin + 8);
   const __m256i ns = _mm256_set1_epi32(in.ns);
   const __m512d kn = _mm512_set1_pd(in.kn), zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
@@ -194,7 +192,7 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) std::int32_t contact_forces
     const __m512i pair = _mm512_cvtepi32_epi64(_mm256_add_epi32(_mm256_mullo_epi32(si, ns), sj));
     const __m512d dx = _mm512_loadu_pd(DX + q), dy = _mm512_loadu_pd(DY + q);
     const __m512d d = _mm512_sqrt_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)));
-    const __m512d delta = _mm512_sub_pd(_mm512_sqrt_pd(_mm512_loadu_pd(C2 + q)), d);
+    const __m512d delta = _mm512_sub_pd(_mm512_permutex2var_pd(rsum_lo, pair, rsum_hi), d);
     const __mmask8 positive = _mm512_cmp_pd_mask(d, zero, _CMP_GT_OQ);
     const __m512d rm = _mm512_permutex2var_pd(rmin_lo, pair, rmin_hi);
     const __mmask8 runaway = _mm512_cmp_pd_mask(delta, rm, _CMP_GT_OQ) | static_cast<__mmask8>(~positive);
@@ -345,7 +343,8 @@ struct Simulation::Impl {
   // γ_n m_red is a per-pair-of-species constant: no division or square root per contact.
   bool species_masses = false;
   std::vector<double> damping;  // per species pair: beta·√m_red, valid when species_masses
-  std::vector<double> pair_rmin;  // per species pair: min(R_a, R_b), valid when species_radii
+  // Per species pair, valid when species_radii: R_a + R_b and min(R_a, R_b).
+  std::vector<double> pair_rsum, pair_rmin;
   // Each species' m, 1/m, c, b, s (valid when species_masses) and radius (when species_radii:
   // every grain has its species' radius, no polydispersity): the rebuild fills the per-grain
   // arrays from these instead of permuting them (5–6 of its 12 permuted arrays). The same
@@ -363,7 +362,6 @@ struct Simulation::Impl {
     // distance test only).
     std::vector<std::int32_t> idx, i, j;
     std::vector<double> dx, dy, fx, fy;
-    std::vector<double> c2;         // (R_i + R_j)² of the touching pairs (AVX-512 distance test only)
     std::vector<std::uint8_t> hit;  // per listed pair of the chunk: 1 when touching (padded to 8)
     std::size_t room = 0;           // pairs every array above holds (each has 8 more lanes)
     std::size_t n = 0;
@@ -443,8 +441,8 @@ struct Simulation::Impl {
   // The interleaved positions for NeighbourList::refilter_part's AVX-512 loop when the distance
   // test is the AVX-512 one (GRANMIX_PAIR_KERNEL applies to both), else null.
   const double* refilter_xy() const { return pair_kernel == kAvx512 ? xy.data() : nullptr; }
-  // Whether contact_forces_avx512 runs (and the AVX-512 distance test hands it (R_i + R_j)²): every
-  // grain has its species' radius and mass, and the species-pair tables fit in two registers.
+  // Whether contact_forces_avx512 runs: every grain has its species' radius and mass, and the
+  // species-pair tables fit in two registers.
   bool contact_avx512() const {
     return GRANMIX_X86_DISPATCH && pair_kernel == kAvx512 && species_masses && species_radii && ns * ns <= 16;
   }
@@ -645,11 +643,14 @@ void Simulation::Impl::setup_coefficients() {
     }
     species_radii = species_radii && r[i] == k.r;
   }
+  pair_rsum.assign(static_cast<std::size_t>(ns) * ns, 0.0);
   pair_rmin.assign(static_cast<std::size_t>(ns) * ns, 0.0);
   for (int a = 0; a < ns; ++a)
-    for (int q = 0; q < ns; ++q)  // std::min(R[i], R[j]) of the contact loop
-      pair_rmin[a * ns + q] =
-          std::min(per_species[static_cast<std::size_t>(a)].r, per_species[static_cast<std::size_t>(q)].r);
+    for (int q = 0; q < ns; ++q) {  // R[i] + R[j] and std::min(R[i], R[j]) of the contact loop
+      const double ra = per_species[static_cast<std::size_t>(a)].r, rq = per_species[static_cast<std::size_t>(q)].r;
+      pair_rsum[a * ns + q] = ra + rq;
+      pair_rmin[a * ns + q] = std::min(ra, rq);
+    }
 }
 
 void Simulation::Impl::ensure_touch_capacity(std::size_t at_least) {
@@ -662,7 +663,7 @@ void Simulation::Impl::ensure_touch_capacity(std::size_t at_least) {
       // + 8: touching_avx512 stores eight lanes at a time, list_flagged reads 8 flags past the end
       const std::size_t len = t.room + 8;
       for (auto* v : {&t.idx, &t.i, &t.j, &t.foreign}) v->resize(len);
-      for (auto* v : {&t.dx, &t.dy, &t.fx, &t.fy, &t.c2}) v->resize(len);
+      for (auto* v : {&t.dx, &t.dy, &t.fx, &t.fy}) v->resize(len);
       t.hit.assign(len, 0);
     }
 }
@@ -1172,9 +1173,7 @@ void Simulation::Impl::forces(int t, int T) {
   const std::size_t len = k1 - k0;
   std::size_t nt = 0;
 #if GRANMIX_X86_DISPATCH
-  const bool hand_forces = contact_avx512();  // then the distance test also hands over (R_i + R_j)²
-  double* const c2 = hand_forces ? tb.c2.data() : nullptr;
-  const TouchingOut out{tb.i.data(), tb.j.data(), tb.dx.data(), tb.dy.data(), c2};
+  const TouchingOut out{tb.i.data(), tb.j.data(), tb.dx.data(), tb.dy.data()};
   if (pair_kernel == kAvx512) {
     nt = touching_avx512(PI, PJ, SH, RC2, xy.data(), k0, k1, out);
   } else if (pair_kernel == kAvx2) {
@@ -1210,11 +1209,11 @@ void Simulation::Impl::forces(int t, int T) {
   std::int32_t bad = -1;
   std::size_t q0 = 0;  // the pairs the hand-written kernel leaves to the loop below
 #if GRANMIX_X86_DISPATCH
-  if (hand_forces) {
+  if (contact_avx512()) {
     q0 = nt - nt % 8;
-    const ContactIn in{vx.data(), vy.data(), sp.data(), damping.data(), pair_rmin.data(), ns, kn,
+    const ContactIn in{vx.data(), vy.data(), sp.data(), damping.data(), pair_rsum.data(), pair_rmin.data(), ns, kn,
                        p.contact.clip_attractive};
-    bad = contact_forces_avx512(tb.i.data(), tb.j.data(), tb.dx.data(), tb.dy.data(), tb.c2.data(),
+    bad = contact_forces_avx512(tb.i.data(), tb.j.data(), tb.dx.data(), tb.dy.data(),
                                 tb.fx.data(), tb.fy.data(), q0, in);
   }
 #endif
@@ -1464,7 +1463,7 @@ std::size_t Simulation::memory_bytes() const {
   for (const auto& tb : S.touch)
     bytes +=
         (tb.idx.capacity() + tb.i.capacity() + tb.j.capacity() + tb.foreign.capacity()) * 4 +
-        (tb.dx.capacity() + tb.dy.capacity() + tb.fx.capacity() + tb.fy.capacity() + tb.c2.capacity()) * 8 +
+        (tb.dx.capacity() + tb.dy.capacity() + tb.fx.capacity() + tb.fy.capacity()) * 8 +
         tb.hit.capacity();
   return bytes;
 }
