@@ -168,8 +168,8 @@ struct ContactIn {
 // pair (δ > min(R_i, R_j) or d = 0), or −1.
 __attribute__((target("avx512f,avx512vl,avx512dq"))) std::int32_t contact_forces_avx512(
     const std::int32_t* __restrict TI, const std::int32_t* __restrict TJ, const double* __restrict DX,
-    const double* __restrict DY, double* __restrict FX, double* __restrict FY,
-    std::size_t q1, const ContactIn& in) {
+    const double* __restrict DY, double* __restrict FX, double* __restrict FY, std::size_t q1,
+    const ContactIn& in) {
   alignas(64) double damp[16] = {}, rsum[16] = {}, rmin[16] = {};
   for (int k = 0; k < in.ns * in.ns; ++k) {
     damp[k] = in.damp[k];
@@ -647,7 +647,8 @@ void Simulation::Impl::setup_coefficients() {
   pair_rmin.assign(static_cast<std::size_t>(ns) * ns, 0.0);
   for (int a = 0; a < ns; ++a)
     for (int q = 0; q < ns; ++q) {  // R[i] + R[j] and std::min(R[i], R[j]) of the contact loop
-      const double ra = per_species[static_cast<std::size_t>(a)].r, rq = per_species[static_cast<std::size_t>(q)].r;
+      const double ra = per_species[static_cast<std::size_t>(a)].r,
+                   rq = per_species[static_cast<std::size_t>(q)].r;
       pair_rsum[a * ns + q] = ra + rq;
       pair_rmin[a * ns + q] = std::min(ra, rq);
     }
@@ -1211,10 +1212,10 @@ void Simulation::Impl::forces(int t, int T) {
 #if GRANMIX_X86_DISPATCH
   if (contact_avx512()) {
     q0 = nt - nt % 8;
-    const ContactIn in{vx.data(), vy.data(), sp.data(), damping.data(), pair_rsum.data(), pair_rmin.data(), ns, kn,
-                       p.contact.clip_attractive};
-    bad = contact_forces_avx512(tb.i.data(), tb.j.data(), tb.dx.data(), tb.dy.data(),
-                                tb.fx.data(), tb.fy.data(), q0, in);
+    const ContactIn in{vx.data(),        vy.data(), sp.data(), damping.data(),           pair_rsum.data(),
+                       pair_rmin.data(), ns,        kn,        p.contact.clip_attractive};
+    bad = contact_forces_avx512(tb.i.data(), tb.j.data(), tb.dx.data(), tb.dy.data(), tb.fx.data(),
+                                tb.fy.data(), q0, in);
   }
 #endif
   std::int32_t rest;
@@ -1461,10 +1462,9 @@ std::size_t Simulation::memory_bytes() const {
   bytes += (S.id.capacity() + S.sp.capacity() + S.order.capacity()) * 4;
   bytes += (S.kick.capacity() + S.xy.capacity()) * sizeof(double);
   for (const auto& tb : S.touch)
-    bytes +=
-        (tb.idx.capacity() + tb.i.capacity() + tb.j.capacity() + tb.foreign.capacity()) * 4 +
-        (tb.dx.capacity() + tb.dy.capacity() + tb.fx.capacity() + tb.fy.capacity()) * 8 +
-        tb.hit.capacity();
+    bytes += (tb.idx.capacity() + tb.i.capacity() + tb.j.capacity() + tb.foreign.capacity()) * 4 +
+             (tb.dx.capacity() + tb.dy.capacity() + tb.fx.capacity() + tb.fy.capacity()) * 8 +
+             tb.hit.capacity();
   return bytes;
 }
 
