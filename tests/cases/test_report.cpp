@@ -13,12 +13,24 @@ namespace fs = std::filesystem;
 using namespace granmix;
 
 namespace {
-fs::path fresh_dir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("granmix-test-report-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
+// An empty folder of its own for one test case, removed when the case ends (each run's pid names
+// it, so runs left them behind).
+struct ScratchDir {
+  fs::path path;
+  explicit ScratchDir(const std::string& name)
+      : path(fs::temp_directory_path() / ("granmix-test-report-" + name + "-" + std::to_string(::getpid()))) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  fs::path operator/(const std::string& leaf) const { return path / leaf; }
+  std::string string() const { return path.string(); }
+};
 std::string slurp(const fs::path& p) {
   std::ifstream in(p);
   return std::string(std::istreambuf_iterator<char>(in), {});
@@ -26,7 +38,7 @@ std::string slurp(const fs::path& p) {
 }  // namespace
 
 TEST_CASE("an atomic file is invisible until committed and removed if abandoned") {
-  const fs::path dir = fresh_dir("atomic");
+  const ScratchDir dir("atomic");
   const fs::path target = dir / "series.csv";
   {
     AtomicFile f(target.string());
@@ -47,7 +59,7 @@ TEST_CASE("an atomic file is invisible until committed and removed if abandoned"
 }
 
 TEST_CASE("runs without -o get numbered folders and never overwrite an earlier run") {
-  const fs::path root = fresh_dir("numbering");
+  const ScratchDir root("numbering");
   FolderOptions o;
   o.runs_root = root.string();
   const auto a = prepare_report_folder("scene", o, "name = 'scene'\n", 42);
@@ -59,7 +71,7 @@ TEST_CASE("runs without -o get numbered folders and never overwrite an earlier r
 }
 
 TEST_CASE("an -o folder holding another run needs resume or force, and resume checks the case") {
-  const fs::path root = fresh_dir("guard");
+  const ScratchDir root("guard");
   FolderOptions o;
   o.out_dir = (root / "run").string();
   prepare_report_folder("scene", o, "a = 1\n", 1);
@@ -79,7 +91,7 @@ TEST_CASE("an -o folder holding another run needs resume or force, and resume ch
 }
 
 TEST_CASE("force refuses to delete a folder that is not a granmix run") {
-  const fs::path root = fresh_dir("foreign");
+  const ScratchDir root("foreign");
   write_file_atomic((root / "thesis.tex").string(), "precious\n");
   FolderOptions o;
   o.out_dir = root.string();
@@ -95,7 +107,7 @@ TEST_CASE("summary numbers are never NaN") {
 }
 
 TEST_CASE("report.md shows a spread over sweep points as one row, and other results as they are") {
-  const fs::path dir = fresh_dir("spread");
+  const ScratchDir dir("spread");
   nlohmann::json summary;
   summary["modules"] = {"sweep"};
   summary["results"]["sweep"]["points"] = 8;
@@ -109,5 +121,4 @@ TEST_CASE("report.md shows a spread over sweep points as one row, and other resu
   CHECK(md.find("| sweep.spread.compare.fit.c | 0.794 ± 0.14 (0.661 … 1.09, n = 8) |") != std::string::npos);
   CHECK(md.find("| sweep.spread.analysis.growth_rate | 0.4 (n = 1) |") != std::string::npos);  // no spread from one point
   CHECK(md.find(".mean |") == std::string::npos);
-  fs::remove_all(dir);
 }
