@@ -469,6 +469,11 @@ json run_compare(const CaseSpec& spec, const DemOutcome& dem, const AnalysisResu
   if (m <= 0) m = dem_analysis.final_largest_mode;
   if (m <= 0) m = 1;
   m = std::min(m, dem_analysis.modes);
+  // The DEM's dominant mode may be the last one analysed because the instability selects a
+  // shorter wavelength than the analysis resolves; the model then runs, and c is fitted, at the
+  // wrong k (the 8-seed Fig. 1a sweep: seed 4's m = 32 = analysis.modes gave c = 1.74 ± 0.88, the
+  // others 0.12–1.33). Flagged, not refused: the user may have chosen the modes on purpose.
+  const bool mode_at_cap = cp.mode <= 0 && m == dem_analysis.modes;
   std::vector<MeasuredInterface> interfaces;
   for (std::size_t f = first; f < frames.size() && frames[f].time <= t1 + 1e-12; ++f) {
     MeasuredInterface mi = interface_of(frames[f], aparams);
@@ -533,6 +538,11 @@ json run_compare(const CaseSpec& spec, const DemOutcome& dem, const AnalysisResu
   module_folder(report.folder, "compare");
   json out;
   out["mode"] = m;
+  out["mode_at_cap"] = mode_at_cap;
+  if (mode_at_cap)
+    out["note"] = "the compared mode m = " + std::to_string(m) + " is the DEM's dominant one and the last analysed (analysis.modes = " +
+                  std::to_string(dem_analysis.modes) +
+                  "): the selected wavelength may be shorter than analysed; raise analysis.modes or set compare.mode";
   out["k"] = mp.k;
   out["window"] = {times.front(), times.back()};
   const Curve dem_total_n = normalise(dem_total, times.front(), times.back());
@@ -902,6 +912,8 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
       const auto t0 = std::chrono::steady_clock::now();
       Report compare_report{report.folder, {}};
       results["compare"] = run_compare(spec, dem, dem_analysis, aparams, mparams, compare_report);
+      if (results["compare"].value("mode_at_cap", false))
+        std::cerr << "granmix: compare: " << results["compare"]["note"].get<std::string>() << "\n";
       wall["compare"] = seconds_since(t0);
       if (beside) finish_model();  // its figures first, as in a run one after the other
       const auto& more = compare_report.figures;

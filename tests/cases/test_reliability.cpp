@@ -26,6 +26,8 @@
 #include <thread>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 namespace fs = std::filesystem;
 using granmix::test::Result;
 using granmix::test::run;
@@ -330,6 +332,35 @@ TEST_CASE("the same case and seed give identical DEM, analysis, model and compar
   const auto listed = figures(slurp(w / "t1" / "report.md"));
   CHECK(listed.size() >= 9);  // DEM, analysis, model and comparison figures
   CHECK(listed == figures(slurp(w / "t2" / "report.md")));
+  fs::remove_all(w);
+}
+
+TEST_CASE("a comparison of the DEM's dominant mode at the analysis's last one is flagged; a chosen compare.mode is not",
+          "[cases][compare]") {
+  const fs::path w = work_dir("mode-cap");
+  // analysis.modes = 1: whatever mode dominates, the one found is the last analysed.
+  const std::string scene = small_case(5, 0.3, false) + "[analysis]\nheavy = \"b\"\nmodes = 1\n" +
+                            "[model]\nt_end = 0.3\nc = 0.1\n[model.shear]\nprotocol = \"oscillating\"\n" +
+                            "[compare]\nfit = []\n";
+  const fs::path automatic = write_case(w, "auto.toml", scene);
+  const fs::path chosen = write_case(w, "chosen.toml", scene + "mode = 1\n");  // in [compare]
+  const Result a = run_granmix(automatic, w / "auto", false);
+  INFO(a.output);
+  REQUIRE(a.code == 0);
+  const auto sa = nlohmann::json::parse(slurp(w / "auto" / "summary.json"))["results"]["compare"];
+  CHECK(sa["mode"].get<int>() == 1);
+  CHECK(sa["mode_at_cap"].get<bool>());
+  CHECK(sa["note"].get<std::string>().find("analysis.modes = 1") != std::string::npos);
+  CHECK(a.output.find("raise analysis.modes") != std::string::npos);  // said on stderr, even with --quiet
+  CHECK(slurp(w / "auto" / "report.md").find("compare.note") != std::string::npos);
+  const Result c = run_granmix(chosen, w / "chosen", false);
+  INFO(c.output);
+  REQUIRE(c.code == 0);
+  const auto sc = nlohmann::json::parse(slurp(w / "chosen" / "summary.json"))["results"]["compare"];
+  CHECK(sc["mode"].get<int>() == 1);
+  CHECK_FALSE(sc["mode_at_cap"].get<bool>());
+  CHECK_FALSE(sc.contains("note"));
+  CHECK(c.output.find("raise analysis.modes") == std::string::npos);
   fs::remove_all(w);
 }
 
