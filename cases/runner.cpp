@@ -540,9 +540,11 @@ json run_compare(const CaseSpec& spec, const DemOutcome& dem, const AnalysisResu
   out["mode"] = m;
   out["mode_at_cap"] = mode_at_cap;
   if (mode_at_cap)
-    out["note"] = "the compared mode m = " + std::to_string(m) + " is the DEM's dominant one and the last analysed (analysis.modes = " +
-                  std::to_string(dem_analysis.modes) +
-                  "): the selected wavelength may be shorter than analysed; raise analysis.modes or set compare.mode";
+    out["note"] =
+        "the compared mode m = " + std::to_string(m) +
+        " is the DEM's dominant one and the last analysed (analysis.modes = " +
+        std::to_string(dem_analysis.modes) +
+        "): the selected wavelength may be shorter than analysed; raise analysis.modes or set compare.mode";
   out["k"] = mp.k;
   out["window"] = {times.front(), times.back()};
   const Curve dem_total_n = normalise(dem_total, times.front(), times.back());
