@@ -323,19 +323,31 @@ toml::table parse_toml_file(const std::string& path) {
 }
 
 void apply_override(toml::table& doc, const std::string& assignment) {
-  const auto eq = assignment.find('=');
+  // The key's segments as TOML writes them: bare, or quoted ("…" or '…', no escapes) when they
+  // hold a dot, e.g. sweep.values."tray.nu"=[12.0, 16.0]; blanks outside quotes are dropped, as
+  // around TOML's dots. The first '=' outside quotes ends the key.
+  std::vector<std::string> parts(1);
+  std::size_t eq = std::string::npos;
+  for (std::size_t k = 0; k < assignment.size() && eq == std::string::npos; ++k) {
+    const char ch = assignment[k];
+    if (ch == '"' || ch == '\'') {
+      const auto close = assignment.find(ch, k + 1);
+      if (close == std::string::npos)
+        throw InputError("--set " + assignment + ": unterminated quote in the key");
+      parts.back() += assignment.substr(k + 1, close - k - 1);
+      k = close;
+    } else if (ch == '.') {
+      parts.emplace_back();
+    } else if (ch == '=') {
+      eq = k;
+    } else if (ch != ' ' && ch != '\t') {
+      parts.back() += ch;
+    }
+  }
   if (eq == std::string::npos || eq == 0)
     throw InputError("--set " + assignment + ": expected section.key=value");
   const std::string dotted = assignment.substr(0, eq);
   const std::string value = assignment.substr(eq + 1);
-  std::vector<std::string> parts;
-  std::size_t start = 0;
-  while (true) {
-    const auto dot = dotted.find('.', start);
-    parts.push_back(dotted.substr(start, dot - start));
-    if (dot == std::string::npos) break;
-    start = dot + 1;
-  }
   for (const auto& p : parts)
     if (p.empty()) throw InputError("--set " + assignment + ": empty key in \"" + dotted + "\"");
   toml::table parsed;

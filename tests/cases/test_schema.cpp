@@ -98,6 +98,24 @@ TEST_CASE("set overrides parse TOML values and create missing tables") {
   CHECK_THROWS_AS(apply_override(d.table, "dem.t_end.x=1"), InputError);  // t_end is not a table
 }
 
+TEST_CASE("set overrides take quoted key segments with dots, as TOML writes them") {
+  Doc d("[sweep.values]\n\"tray.nu\" = [4.0, 8.0, 12.0]\n");
+  apply_override(d.table, "sweep.values.\"tray.nu\"=[12.0, 16.0]");  // a sweep shortened from the command line
+  apply_override(d.table, "sweep.values.'species.s.mu' = [0.3]");    // single quotes, blanks around '='
+  apply_override(d.table, "dem.note=\"a=b\"");                     // '=' in the value
+  const toml::table* values = d.table["sweep"]["values"].as_table();
+  REQUIRE(values != nullptr);
+  CHECK(values->size() == 2);  // replaced, not added beside: no key "\"tray" or "nu\""
+  const toml::array* nu = (*values)["tray.nu"].as_array();
+  REQUIRE(nu != nullptr);
+  CHECK(nu->size() == 2);
+  CHECK((*nu)[1].value<double>() == 16.0);
+  CHECK((*values)["species.s.mu"].as_array() != nullptr);
+  CHECK(d.table["dem"]["note"].value<std::string>() == "a=b");
+  CHECK_THROWS_AS(apply_override(d.table, "sweep.values.\"tray.nu=[1]"), InputError);  // unterminated quote
+  CHECK_THROWS_AS(apply_override(d.table, "sweep..x=1"), InputError);                   // empty segment
+}
+
 TEST_CASE("nearest finds close misspellings and nothing for unrelated words") {
   CHECK(nearest("restitutoin", {"restitution", "kn"}) == "restitution");
   CHECK(nearest("Lx", {"lx", "Ly"}) == "lx");
