@@ -100,8 +100,9 @@ TEST_CASE("set overrides parse TOML values and create missing tables") {
 
 TEST_CASE("set overrides take quoted key segments with dots, as TOML writes them") {
   Doc d("[sweep.values]\n\"tray.nu\" = [4.0, 8.0, 12.0]\n");
-  apply_override(d.table, "sweep.values.\"tray.nu\"=[12.0, 16.0]");  // a sweep shortened from the command line
-  apply_override(d.table, "sweep.values.'species.s.mu' = [0.3]");    // single quotes, blanks around '='
+  apply_override(d.table,
+                 "sweep.values.\"tray.nu\"=[12.0, 16.0]");         // a sweep shortened from the command line
+  apply_override(d.table, "sweep.values.'species.s.mu' = [0.3]");  // single quotes, blanks around '='
   apply_override(d.table, "dem.note=\"a=b\"");                     // '=' in the value
   const toml::table* values = d.table["sweep"]["values"].as_table();
   REQUIRE(values != nullptr);
@@ -113,7 +114,7 @@ TEST_CASE("set overrides take quoted key segments with dots, as TOML writes them
   CHECK((*values)["species.s.mu"].as_array() != nullptr);
   CHECK(d.table["dem"]["note"].value<std::string>() == "a=b");
   CHECK_THROWS_AS(apply_override(d.table, "sweep.values.\"tray.nu=[1]"), InputError);  // unterminated quote
-  CHECK_THROWS_AS(apply_override(d.table, "sweep..x=1"), InputError);                   // empty segment
+  CHECK_THROWS_AS(apply_override(d.table, "sweep..x=1"), InputError);                  // empty segment
 }
 
 TEST_CASE("nearest finds close misspellings and nothing for unrelated words") {
