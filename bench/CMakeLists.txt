@@ -6,3 +6,6 @@ target_link_libraries(dem_bench PRIVATE granmix_particles)
 add_executable(vcpu_modes vcpu_modes.cpp)
 target_include_directories(vcpu_modes PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(vcpu_modes PRIVATE OpenMP::OpenMP_CXX)
+
+# One core's memory bandwidth (read and triad GB/s), the floor under the large-N cost: bandwidth [MiB] [rounds]
+add_executable(bandwidth bandwidth.cpp)
