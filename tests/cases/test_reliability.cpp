@@ -342,25 +342,25 @@ TEST_CASE("a compared dominant mode at the analysis's last one is flagged; a cho
   const std::string scene = small_case(5, 0.3, false) + "[analysis]\nheavy = \"b\"\nmodes = 1\n" +
                             "[model]\nt_end = 0.3\nc = 0.1\n[model.shear]\nprotocol = \"oscillating\"\n" +
                             "[compare]\nfit = []\n";
-  const fs::path automatic = write_case(w, "auto.toml", scene);
-  const fs::path chosen = write_case(w, "chosen.toml", scene + "mode = 1\n");  // in [compare]
-  const Result a = run_granmix(automatic, w / "auto", false);
-  INFO(a.output);
-  REQUIRE(a.code == 0);
-  const auto sa = nlohmann::json::parse(slurp(w / "auto" / "summary.json"))["results"]["compare"];
-  CHECK(sa["mode"].get<int>() == 1);
-  CHECK(sa["mode_at_cap"].get<bool>());
-  CHECK(sa["note"].get<std::string>().find("analysis.modes = 1") != std::string::npos);
-  CHECK(a.output.find("raise analysis.modes") != std::string::npos);  // said on stderr, even with --quiet
+  // Runs the scene (plus extra lines in [compare]) into w/name: stderr and stdout, and the
+  // summary's comparison.
+  const auto compare_of = [&](const std::string& name, const std::string& extra) {
+    const Result r = run_granmix(write_case(w, name + ".toml", scene + extra), w / name, false);
+    INFO(r.output);
+    REQUIRE(r.code == 0);
+    const auto summary = nlohmann::json::parse(slurp(w / name / "summary.json"));
+    CHECK(summary["results"]["compare"]["mode"].get<int>() == 1);
+    return std::make_pair(r.output, summary["results"]["compare"]);
+  };
+  const auto [said, automatic] = compare_of("auto", "");
+  CHECK(automatic["mode_at_cap"].get<bool>());
+  CHECK(automatic["note"].get<std::string>().find("analysis.modes = 1") != std::string::npos);
+  CHECK(said.find("raise analysis.modes") != std::string::npos);  // on stderr, even with --quiet
   CHECK(slurp(w / "auto" / "report.md").find("compare.note") != std::string::npos);
-  const Result c = run_granmix(chosen, w / "chosen", false);
-  INFO(c.output);
-  REQUIRE(c.code == 0);
-  const auto sc = nlohmann::json::parse(slurp(w / "chosen" / "summary.json"))["results"]["compare"];
-  CHECK(sc["mode"].get<int>() == 1);
-  CHECK_FALSE(sc["mode_at_cap"].get<bool>());
-  CHECK_FALSE(sc.contains("note"));
-  CHECK(c.output.find("raise analysis.modes") == std::string::npos);
+  const auto [said_chosen, chosen] = compare_of("chosen", "mode = 1\n");
+  CHECK_FALSE(chosen["mode_at_cap"].get<bool>());
+  CHECK_FALSE(chosen.contains("note"));
+  CHECK(said_chosen.find("raise analysis.modes") == std::string::npos);
   fs::remove_all(w);
 }
 
