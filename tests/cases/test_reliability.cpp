@@ -335,7 +335,7 @@ TEST_CASE("the same case and seed give identical DEM, analysis, model and compar
   fs::remove_all(w);
 }
 
-TEST_CASE("a compared dominant mode at the analysis's last one is flagged; a chosen compare.mode is not",
+TEST_CASE("a compared dominant mode at the analysis's last one is flagged, a chosen compare.mode is not",
           "[cases][compare]") {
   const fs::path w = work_dir("mode-cap");
   // analysis.modes = 1: whatever mode dominates, the one found is the last analysed.
