@@ -163,9 +163,8 @@ struct ContactIn {
 // mass, for the touching pairs [0, q1), q1 a multiple of 8, eight per round. R_i + R_j,
 // min(R_i, R_j) and the damping are lookups by species pair in registers (R_a + R_b is the sum the
 // compiler's loop forms from R[i] and R[j]): three of the loop's nine gathers (8 scalar loads and
-// inserts each in GCC's code) fewer. The same IEEE
-// operations otherwise, in the same order: the same forces bit for bit. Returns the last runaway
-// pair (δ > min(R_i, R_j) or d = 0), or −1.
+// inserts each in GCC's code) fewer. The same IEEE operations otherwise, in the same order: the
+// same forces bit for bit. Returns the last runaway pair (δ > min(R_i, R_j) or d = 0), or −1.
 __attribute__((target("avx512f,avx512vl,avx512dq"))) std::int32_t contact_forces_avx512(
     const std::int32_t* __restrict TI, const std::int32_t* __restrict TJ, const double* __restrict DX,
     const double* __restrict DY, double* __restrict FX, double* __restrict FY, std::size_t q1,
