@@ -324,9 +324,10 @@ toml::table parse_toml_file(const std::string& path) {
 
 void apply_override(toml::table& doc, const std::string& assignment) {
   // The key's segments as TOML writes them: bare, or quoted ("…" or '…', no escapes) when they
-  // hold a dot, e.g. sweep.values."tray.nu"=[12.0, 16.0]; blanks outside quotes are dropped, as
-  // around TOML's dots. The first '=' outside quotes ends the key.
+  // hold a dot, e.g. sweep.values."tray.nu"=[12.0, 16.0]; blanks around a bare segment are
+  // dropped, as around TOML's dots. The first '=' outside quotes ends the key.
   std::vector<std::string> parts(1);
+  std::vector<bool> quoted(1, false);
   std::size_t eq = std::string::npos;
   for (std::size_t k = 0; k < assignment.size() && eq == std::string::npos; ++k) {
     const char ch = assignment[k];
@@ -334,16 +335,25 @@ void apply_override(toml::table& doc, const std::string& assignment) {
       const auto close = assignment.find(ch, k + 1);
       if (close == std::string::npos)
         throw InputError("--set " + assignment + ": unterminated quote in the key");
+      if (parts.back().find_first_not_of(" \t") == std::string::npos)
+        parts.back().clear();  // blanks before it
       parts.back() += assignment.substr(k + 1, close - k - 1);
+      quoted.back() = true;
       k = close;
     } else if (ch == '.') {
       parts.emplace_back();
+      quoted.push_back(false);
     } else if (ch == '=') {
       eq = k;
-    } else if (ch != ' ' && ch != '\t') {
+    } else if (!(quoted.back() && (ch == ' ' || ch == '\t'))) {  // blanks after a quoted segment go
       parts.back() += ch;
     }
   }
+  for (std::size_t q = 0; q < parts.size(); ++q)
+    if (!quoted[q]) {
+      const auto first = parts[q].find_first_not_of(" \t"), last = parts[q].find_last_not_of(" \t");
+      parts[q] = first == std::string::npos ? "" : parts[q].substr(first, last - first + 1);
+    }
   if (eq == std::string::npos || eq == 0)
     throw InputError("--set " + assignment + ": expected section.key=value");
   const std::string dotted = assignment.substr(0, eq);

@@ -115,6 +115,13 @@ TEST_CASE("set overrides take quoted key segments with dots, as TOML writes them
   CHECK(d.table["dem"]["note"].value<std::string>() == "a=b");
   CHECK_THROWS_AS(apply_override(d.table, "sweep.values.\"tray.nu=[1]"), InputError);  // unterminated quote
   CHECK_THROWS_AS(apply_override(d.table, "sweep..x=1"), InputError);                  // empty segment
+  apply_override(d.table, "dem.\" spaced key\" = 1");  // a quoted segment keeps its blanks
+  CHECK(d.table["dem"][" spaced key"].value<std::int64_t>() == 1);
+  apply_override(d.table, "dem . t end = 2");  // blanks inside a bare segment stay: an unknown key later
+  CHECK(d.table["dem"]["t end"].value<std::int64_t>() == 2);
+  apply_override(d.table, "sweep.values. \"tray.nu\" = [20.0]");  // blanks around a quoted segment go
+  CHECK(values->size() == 2);
+  CHECK((*values)["tray.nu"].as_array()->size() == 1);
 }
 
 TEST_CASE("nearest finds close misspellings and nothing for unrelated words") {
