@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: bandwidth [MiB per array > 0] [rounds > 0]\n");
     return 2;
   }
-  const std::size_t n = mib * (1u << 20) / sizeof(double);
+  const std::size_t n = mib * (1u << 20) / sizeof(double);  // a multiple of 8
   std::vector<double> a(n, 1.0), b(n, 2.0), c(n, 0.0);  // touched once: no page faults timed
   using Clock = std::chrono::steady_clock;
   const auto seconds = [](Clock::time_point t0) {
@@ -23,8 +23,12 @@ int main(int argc, char** argv) {
   };
   for (int r = 0; r < rounds; ++r) {
     auto t0 = Clock::now();
+    // Eight partial sums: one running sum would be bound by the add's latency, not by memory.
+    double part[8] = {};
+    for (std::size_t i = 0; i + 8 <= n; i += 8)
+      for (int l = 0; l < 8; ++l) part[l] += a[i + l] * b[i + l];
     double dot = 0;
-    for (std::size_t i = 0; i < n; ++i) dot += a[i] * b[i];
+    for (double p : part) dot += p;
     const double read_s = seconds(t0);
     t0 = Clock::now();
     for (std::size_t i = 0; i < n; ++i) c[i] = a[i] + 1.5 * b[i];
