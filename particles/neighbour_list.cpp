@@ -155,17 +155,11 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t refilter_avx512
   std::int32_t* __restrict PJ = f.PJ;
   double* __restrict SH = f.SH;
   double* __restrict C2 = f.C2;
-  const __m512i even = _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14),
-                odd = _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15);
   std::size_t nt = 0;
   for (std::size_t k = 0; k < k1; k += 8) {
-    const __m512d d0 = _mm512_sub_pd(load4(XY, FI + k), load4(XY, FJ + k));
-    const __m512d d1 = _mm512_sub_pd(load4(XY, FI + k + 4), load4(XY, FJ + k + 4));
     const __m512d sh = _mm512_loadu_pd(FS + k);
-    const __m512d dx = _mm512_add_pd(_mm512_permutex2var_pd(d0, even, d1), sh);
-    const __m512d dy = _mm512_permutex2var_pd(d0, odd, d1);
-    const __m512d r2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
-    const __mmask8 keep = _mm512_cmp_pd_mask(r2, _mm512_loadu_pd(F2 + k), _CMP_LT_OQ);
+    const __mmask8 keep =
+        _mm512_cmp_pd_mask(separations8(XY, FI + k, FJ + k, sh).r2, _mm512_loadu_pd(F2 + k), _CMP_LT_OQ);
     const __m256i pi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(FI + k));
     const __m256i pj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(FJ + k));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(PI + nt), _mm256_maskz_compress_epi32(keep, pi));

@@ -106,21 +106,16 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t touching_avx512
   double* __restrict ODX = out.dx;
   double* __restrict ODY = out.dy;
   std::size_t nt = 0, k = k0;
-  const __m512i even = _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), odd = _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15);
   for (; k + 8 <= k1; k += 8) {
-    const __m512d d0 = _mm512_sub_pd(load4(XY, PI + k), load4(XY, PJ + k));          // pairs k … k+3
-    const __m512d d1 = _mm512_sub_pd(load4(XY, PI + k + 4), load4(XY, PJ + k + 4));  // pairs k+4 … k+7
-    const __m512d dx = _mm512_add_pd(_mm512_permutex2var_pd(d0, even, d1), _mm512_loadu_pd(SH + k));
-    const __m512d dy = _mm512_permutex2var_pd(d0, odd, d1);
-    const __m512d r2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
-    const __mmask8 hit = _mm512_cmp_pd_mask(r2, _mm512_loadu_pd(RC2 + k), _CMP_LT_OQ);
+    const Separations8 sep = separations8(XY, PI + k, PJ + k, _mm512_loadu_pd(SH + k));
+    const __mmask8 hit = _mm512_cmp_pd_mask(sep.r2, _mm512_loadu_pd(RC2 + k), _CMP_LT_OQ);
     // Register compresses and full stores (a compress straight to memory is microcoded on AMD).
     const __m256i pi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(PI + k));
     const __m256i pj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(PJ + k));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(OI + nt), _mm256_maskz_compress_epi32(hit, pi));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(OJ + nt), _mm256_maskz_compress_epi32(hit, pj));
-    _mm512_storeu_pd(ODX + nt, _mm512_maskz_compress_pd(hit, dx));
-    _mm512_storeu_pd(ODY + nt, _mm512_maskz_compress_pd(hit, dy));
+    _mm512_storeu_pd(ODX + nt, _mm512_maskz_compress_pd(hit, sep.dx));
+    _mm512_storeu_pd(ODY + nt, _mm512_maskz_compress_pd(hit, sep.dy));
     nt += static_cast<std::size_t>(__builtin_popcount(hit));
   }
   return touching_rest(PI, PJ, SH, RC2, XY, k, k1, out, nt);
