@@ -1,11 +1,11 @@
 // Helpers for end-to-end tests that run the granmix program: its exit code and output, and the
 // files of a report folder (to check that nothing was changed).
 #pragma once
-#include <catch2/catch.hpp>
-
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
+#include <catch2/catch.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -43,5 +43,25 @@ inline std::map<std::string, std::string> snapshot(const std::filesystem::path& 
     if (e.is_regular_file()) files[std::filesystem::relative(e.path(), dir).string()] = slurp(e.path());
   return files;
 }
+
+// An empty folder of its own in the temp directory for one test case (tag and pid name it),
+// removed when the case ends, pass or fail.
+struct ScratchDir {
+  std::filesystem::path path;
+  explicit ScratchDir(const std::string& tag)
+      : path(std::filesystem::temp_directory_path() /
+             ("granmix-test-" + tag + "-" + std::to_string(::getpid()))) {
+    std::filesystem::remove_all(path);
+    std::filesystem::create_directories(path);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  std::filesystem::path operator/(const std::string& leaf) const { return path / leaf; }
+  std::string string() const { return path.string(); }
+};
 
 }  // namespace granmix::test

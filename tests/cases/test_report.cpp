@@ -1,44 +1,21 @@
 // Report folder rules and atomic writes.
 #include <catch2/catch.hpp>
-
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 #include "cases/report.hpp"
 #include "cases/schema.hpp"
 #include "particles/atomic_file.hpp"
+#include "program.hpp"
 
 namespace fs = std::filesystem;
 using namespace granmix;
 
-namespace {
-// An empty folder of its own for one test case, removed when the case ends (each run's pid names
-// it, so runs left them behind).
-struct ScratchDir {
-  fs::path path;
-  explicit ScratchDir(const std::string& name)
-      : path(fs::temp_directory_path() / ("granmix-test-report-" + name + "-" + std::to_string(::getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  fs::path operator/(const std::string& leaf) const { return path / leaf; }
-  std::string string() const { return path.string(); }
-};
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-}  // namespace
+using granmix::test::ScratchDir;
+using granmix::test::slurp;
 
 TEST_CASE("an atomic file is invisible until committed and removed if abandoned") {
-  const ScratchDir dir("atomic");
+  const ScratchDir dir("report-atomic");
   const fs::path target = dir / "series.csv";
   {
     AtomicFile f(target.string());
@@ -59,7 +36,7 @@ TEST_CASE("an atomic file is invisible until committed and removed if abandoned"
 }
 
 TEST_CASE("runs without -o get numbered folders and never overwrite an earlier run") {
-  const ScratchDir root("numbering");
+  const ScratchDir root("report-numbering");
   FolderOptions o;
   o.runs_root = root.string();
   const auto a = prepare_report_folder("scene", o, "name = 'scene'\n", 42);
@@ -71,7 +48,7 @@ TEST_CASE("runs without -o get numbered folders and never overwrite an earlier r
 }
 
 TEST_CASE("an -o folder holding another run needs resume or force, and resume checks the case") {
-  const ScratchDir root("guard");
+  const ScratchDir root("report-guard");
   FolderOptions o;
   o.out_dir = (root / "run").string();
   prepare_report_folder("scene", o, "a = 1\n", 1);
@@ -91,7 +68,7 @@ TEST_CASE("an -o folder holding another run needs resume or force, and resume ch
 }
 
 TEST_CASE("force refuses to delete a folder that is not a granmix run") {
-  const ScratchDir root("foreign");
+  const ScratchDir root("report-foreign");
   write_file_atomic((root / "thesis.tex").string(), "precious\n");
   FolderOptions o;
   o.out_dir = root.string();
@@ -107,7 +84,7 @@ TEST_CASE("summary numbers are never NaN") {
 }
 
 TEST_CASE("report.md shows a spread over sweep points as one row, and other results as they are") {
-  const ScratchDir dir("spread");
+  const ScratchDir dir("report-spread");
   nlohmann::json summary;
   summary["modules"] = {"sweep"};
   summary["results"]["sweep"]["points"] = 8;
