@@ -350,6 +350,18 @@ struct Simulation::Impl {
   std::vector<SpeciesConstants> per_species;
 
   NeighbourList nl;
+  // Where touching pairs go: members, separations r_i − r_j, forces on i; idx, hit: the portable
+  // distance test's scratch.
+  struct TouchArrays {
+    std::int32_t* __restrict i;
+    std::int32_t* __restrict j;
+    double* __restrict dx;
+    double* __restrict dy;
+    double* __restrict fx;
+    double* __restrict fy;
+    std::int32_t* __restrict idx;
+    std::uint8_t* __restrict hit;
+  };
   struct Touch {
     // The touching pairs in pair order: members i, j as listed, separation (dx, dy) = r_i − r_j
     // (the near periodic image), force (fx, fy) on i; idx: their list indices (the portable
@@ -369,6 +381,9 @@ struct Simulation::Impl {
     void clear() {
       n = n_foreign = 0;
       worst = -1;
+    }
+    TouchArrays arrays() {
+      return {i.data(), j.data(), dx.data(), dy.data(), fx.data(), fy.data(), idx.data(), hit.data()};
     }
   };
   std::vector<Touch> touch;
@@ -461,21 +476,27 @@ struct Simulation::Impl {
     }
   }
   void balance(int T);
+  // thr (cm²): out.far is 1 when a grain lies farther than √thr from (cx, cy); the skin check's
+  // thr is skin²/4 (the time-skewed blocks ask for a smaller one, see Skew).
   template <int N, bool Verlet>
-  GRANMIX_KERNEL void integrate(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, Drift& out);
+  GRANMIX_KERNEL void integrate(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, double thr,
+                                Drift& out);
   template <bool Verlet>
-  void integrate_noise(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, Drift& out) {
+  void integrate_noise(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, double thr, Drift& out) {
     switch (noise) {
       case kUniform:
-        return (st & 3) ? integrate<kNoNoise, Verlet>(a, e, st, cx, cy, out)
-                        : integrate<kUniform, Verlet>(a, e, st, cx, cy, out);
-      case kGaussian: return integrate<kGaussian, Verlet>(a, e, st, cx, cy, out);
-      default: return integrate<kNoNoise, Verlet>(a, e, st, cx, cy, out);
+        return (st & 3) ? integrate<kNoNoise, Verlet>(a, e, st, cx, cy, thr, out)
+                        : integrate<kUniform, Verlet>(a, e, st, cx, cy, thr, out);
+      case kGaussian: return integrate<kGaussian, Verlet>(a, e, st, cx, cy, thr, out);
+      default: return integrate<kNoNoise, Verlet>(a, e, st, cx, cy, thr, out);
     }
   }
-  void integrate_dispatch(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, Drift& out) {
-    return verlet ? integrate_noise<true>(a, e, st, cx, cy, out) : integrate_noise<false>(a, e, st, cx, cy, out);
+  void integrate_dispatch(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, double thr,
+                          Drift& out) {
+    return verlet ? integrate_noise<true>(a, e, st, cx, cy, thr, out)
+                  : integrate_noise<false>(a, e, st, cx, cy, thr, out);
   }
+  double skin_threshold() const { return 0.25 * skin * skin; }
   // After every thread's integrate: whether the list must be rebuilt; updates the centre.
   bool needs_rebuild(int T, Centre& c) const;
   // Kicks factor·F/m of every thread's buffer onto the grains [a, e): into kick (the step loop,
@@ -487,7 +508,13 @@ struct Simulation::Impl {
   // The touching pairs tb (i, j, dx, dy)[0, nt): their forces into tb (fx, fy). Returns the last q
   // whose overlap ran away (δ > R_min, or coincident centres), else −1.
   template <bool SpeciesMasses, bool Clip>
-  GRANMIX_KERNEL std::int32_t contact_forces(Touch& tb, std::size_t q0, std::size_t nt) const;
+  GRANMIX_KERNEL std::int32_t contact_forces(const TouchArrays& tb, std::size_t q0, std::size_t nt) const;
+  // The distance test of the listed pairs [k0, k1) of list and the touching pairs' forces, into out
+  // (room for k1 − k0 + 8 pairs; idx and hit: scratch of that size, the portable test's). Returns
+  // the count; bad: the index in out of the last runaway pair (δ > R_min, or coincident centres),
+  // else −1.
+  GRANMIX_KERNEL std::size_t touching_forces(const PairList& list, std::size_t k0, std::size_t k1,
+                                             const TouchArrays& out, std::int32_t& bad) const;
   void synced(std::vector<double>& svx, std::vector<double>& svy) const;
   double time_at(std::int64_t st) const { return t0 + static_cast<double>(st) * dt; }
   std::string describe(std::int32_t k, const std::string& what) const;
@@ -919,14 +946,14 @@ void Simulation::Impl::balance(int T) {
 // counters give independent outputs. Tested by the equipartition (3 %) and kurtosis checks of
 // tests/particles/test_tray.cpp; noise = "gaussian" draws exact normals every step.
 template <int N, bool Verlet>
-void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, Drift& out) {
+void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, double thr,
+                                 Drift& out) {
   // Drive at the centre of the OU sub-step (ou_split) or at t_n (leapfrog).
   const double vt = U * std::sin(omega * (time_at(st) + (Verlet ? 0.0 : h)));
   const std::uint64_t ctr = N == kUniform ? static_cast<std::uint64_t>(st) >> 2 : static_cast<std::uint64_t>(st);
   const std::uint32_t key = Philox2x32::step_key(p.seed, ctr);
   const std::uint32_t c1 = static_cast<std::uint32_t>(ctr);
   const double hs = Verlet ? dt : h;
-  const double thr = 0.25 * skin * skin;
   const double ly = Ly;
   double* __restrict X = x.data();
   double* __restrict Y = y.data();
@@ -1102,7 +1129,7 @@ void Simulation::Impl::scatter_kicks(std::size_t a, std::size_t e, double factor
 // AVX-512 clones): sqrt and division are correctly rounded in every lane, so the forces are the
 // scalar loop's bit for bit.
 template <bool SpeciesMasses, bool Clip>
-std::int32_t Simulation::Impl::contact_forces(Touch& tb, std::size_t q0, std::size_t nt) const {
+std::int32_t Simulation::Impl::contact_forces(const TouchArrays& tb, std::size_t q0, std::size_t nt) const {
   const double* __restrict VX = vx.data();
   const double* __restrict VY = vy.data();
   const double* __restrict R = r.data();
@@ -1110,12 +1137,12 @@ std::int32_t Simulation::Impl::contact_forces(Touch& tb, std::size_t q0, std::si
   const std::int32_t* __restrict SP = sp.data();
   const double* __restrict DAMP = damping.data();
   const double* __restrict BETA = beta.data();
-  const std::int32_t* __restrict TI = tb.i.data();
-  const std::int32_t* __restrict TJ = tb.j.data();
-  const double* __restrict DX = tb.dx.data();
-  const double* __restrict DY = tb.dy.data();
-  double* __restrict FX = tb.fx.data();
-  double* __restrict FY = tb.fy.data();
+  const std::int32_t* __restrict TI = tb.i;
+  const std::int32_t* __restrict TJ = tb.j;
+  const double* __restrict DX = tb.dx;
+  const double* __restrict DY = tb.dy;
+  double* __restrict FX = tb.fx;
+  double* __restrict FY = tb.fy;
   const double k_n = kn;
   const int nsp = ns;
   std::int32_t bad = -1;
@@ -1146,6 +1173,74 @@ std::int32_t Simulation::Impl::contact_forces(Touch& tb, std::size_t q0, std::si
   return bad;
 }
 
+std::size_t Simulation::Impl::touching_forces(const PairList& list, std::size_t k0, std::size_t k1,
+                                              const TouchArrays& out, std::int32_t& bad) const {
+  const std::int32_t* __restrict PI = list.i.data();
+  const std::int32_t* __restrict PJ = list.j.data();
+  const double* __restrict SH = list.shift.data();
+  const double* __restrict RC2 = list.contact2.data();
+  // Distance test: touching_avx512 or touching_avx2 (pair_kernel). The portable one has two
+  // passes: a branch-free one the compiler vectorises writes one byte per pair; a scan then skips
+  // 8 pairs per zero word (7 % of the listed pairs touch in the caged state, 25 % in the sheared
+  // one) and lists the touching ones in increasing pair order.
+  const std::size_t len = k1 - k0;
+  std::size_t nt = 0;
+#if GRANMIX_X86_DISPATCH
+  const TouchingOut to{out.i, out.j, out.dx, out.dy};
+  if (pair_kernel == kAvx512) {
+    nt = touching_avx512(PI, PJ, SH, RC2, xy.data(), k0, k1, to);
+  } else if (pair_kernel == kAvx2) {
+    nt = touching_avx2(PI, PJ, SH, RC2, xy.data(), k0, k1, to);
+  } else
+#endif
+  {
+    // From x and y, not xy: the compiler's strided loads of xy ran 4 % slower here (sheared
+    // state, GRANMIX_PAIR_KERNEL=portable, 1 thread, 5 interleaved rounds: 1.13 vs 1.18·10⁸).
+    const double* __restrict X = x.data();
+    const double* __restrict Y = y.data();
+    std::uint8_t* __restrict HIT = out.hit;
+#pragma omp simd
+    for (std::size_t k = k0; k < k1; ++k) {
+      const std::int32_t i = PI[k], j = PJ[k];
+      const double dx = X[i] - X[j] + SH[k], dy = Y[i] - Y[j];
+      HIT[k - k0] = dx * dx + dy * dy < RC2[k];
+    }
+    nt = list_flagged(HIT, len, k0, out.idx, 0);
+    const std::int32_t* __restrict IDX = out.idx;
+    std::int32_t* __restrict TI = out.i;
+    std::int32_t* __restrict TJ = out.j;
+    double* __restrict DX = out.dx;
+    double* __restrict DY = out.dy;
+    for (std::size_t q = 0; q < nt; ++q) {
+      const std::int32_t k = IDX[q], i = PI[k], j = PJ[k];
+      TI[q] = i;
+      TJ[q] = j;
+      DX[q] = X[i] - X[j] + SH[k];
+      DY[q] = Y[i] - Y[j];
+    }
+  }
+  const int variant = (species_masses ? 2 : 0) + (p.contact.clip_attractive ? 1 : 0);
+  bad = -1;
+  std::size_t q0 = 0;  // the pairs the hand-written kernel leaves to the loop below
+#if GRANMIX_X86_DISPATCH
+  if (contact_avx512()) {
+    q0 = nt - nt % 8;
+    const ContactIn in{vx.data(),        vy.data(), sp.data(), damping.data(),           pair_rsum.data(),
+                       pair_rmin.data(), ns,        kn,        p.contact.clip_attractive};
+    bad = contact_forces_avx512(out.i, out.j, out.dx, out.dy, out.fx, out.fy, q0, in);
+  }
+#endif
+  std::int32_t rest;
+  switch (variant) {
+    case 3: rest = contact_forces<true, true>(out, q0, nt); break;
+    case 2: rest = contact_forces<true, false>(out, q0, nt); break;
+    case 1: rest = contact_forces<false, true>(out, q0, nt); break;
+    default: rest = contact_forces<false, false>(out, q0, nt); break;
+  }
+  bad = std::max(bad, rest);
+  return nt;
+}
+
 void Simulation::Impl::forces(int t, int T) {
   // Thread t tests the part of the list it built (rebuilt in this region), or, when the list is
   // whole (built outside the region, or merged because the thread count changed), an equal share
@@ -1155,72 +1250,9 @@ void Simulation::Impl::forces(int t, int T) {
   const std::size_t np = list.size();
   const std::size_t k0 = own_part ? 0 : np * t / T, k1 = own_part ? np : np * (t + 1) / T;
   Touch& tb = touch[t];
-  const std::int32_t* __restrict PI = list.i.data();
-  const std::int32_t* __restrict PJ = list.j.data();
-  const double* __restrict SH = list.shift.data();
-  const double* __restrict RC2 = list.contact2.data();
-  std::int32_t* __restrict IDX = tb.idx.data();
-  std::uint8_t* __restrict HIT = tb.hit.data();
-  // Distance test: touching_avx512 or touching_avx2 (pair_kernel). The portable one has two
-  // passes: a branch-free one the compiler vectorises writes one byte per pair; a scan then skips
-  // 8 pairs per zero word (7 % of the listed pairs touch in the caged state, 25 % in the sheared
-  // one) and lists the touching ones in increasing pair order.
-  const std::size_t len = k1 - k0;
-  std::size_t nt = 0;
-#if GRANMIX_X86_DISPATCH
-  const TouchingOut out{tb.i.data(), tb.j.data(), tb.dx.data(), tb.dy.data()};
-  if (pair_kernel == kAvx512) {
-    nt = touching_avx512(PI, PJ, SH, RC2, xy.data(), k0, k1, out);
-  } else if (pair_kernel == kAvx2) {
-    nt = touching_avx2(PI, PJ, SH, RC2, xy.data(), k0, k1, out);
-  } else
-#endif
-  {
-    // From x and y, not xy: the compiler's strided loads of xy ran 4 % slower here (sheared
-    // state, GRANMIX_PAIR_KERNEL=portable, 1 thread, 5 interleaved rounds: 1.13 vs 1.18·10⁸).
-    const double* __restrict X = x.data();
-    const double* __restrict Y = y.data();
-#pragma omp simd
-    for (std::size_t k = k0; k < k1; ++k) {
-      const std::int32_t i = PI[k], j = PJ[k];
-      const double dx = X[i] - X[j] + SH[k], dy = Y[i] - Y[j];
-      HIT[k - k0] = dx * dx + dy * dy < RC2[k];
-    }
-    nt = list_flagged(HIT, len, k0, IDX, 0);
-    std::int32_t* __restrict TI = tb.i.data();
-    std::int32_t* __restrict TJ = tb.j.data();
-    double* __restrict DX = tb.dx.data();
-    double* __restrict DY = tb.dy.data();
-    for (std::size_t q = 0; q < nt; ++q) {
-      const std::int32_t k = IDX[q], i = PI[k], j = PJ[k];
-      TI[q] = i;
-      TJ[q] = j;
-      DX[q] = X[i] - X[j] + SH[k];
-      DY[q] = Y[i] - Y[j];
-    }
-  }
-  tb.worst = -1;
-  const int variant = (species_masses ? 2 : 0) + (p.contact.clip_attractive ? 1 : 0);
   std::int32_t bad = -1;
-  std::size_t q0 = 0;  // the pairs the hand-written kernel leaves to the loop below
-#if GRANMIX_X86_DISPATCH
-  if (contact_avx512()) {
-    q0 = nt - nt % 8;
-    const ContactIn in{vx.data(),        vy.data(), sp.data(), damping.data(),           pair_rsum.data(),
-                       pair_rmin.data(), ns,        kn,        p.contact.clip_attractive};
-    bad = contact_forces_avx512(tb.i.data(), tb.j.data(), tb.dx.data(), tb.dy.data(), tb.fx.data(),
-                                tb.fy.data(), q0, in);
-  }
-#endif
-  std::int32_t rest;
-  switch (variant) {
-    case 3: rest = contact_forces<true, true>(tb, q0, nt); break;
-    case 2: rest = contact_forces<true, false>(tb, q0, nt); break;
-    case 1: rest = contact_forces<false, true>(tb, q0, nt); break;
-    default: rest = contact_forces<false, false>(tb, q0, nt); break;
-  }
-  bad = std::max(bad, rest);
-  if (bad >= 0) tb.worst = tb.i[static_cast<std::size_t>(bad)];
+  const std::size_t nt = touching_forces(list, k0, k1, tb.arrays(), bad);
+  tb.worst = bad >= 0 ? tb.i[static_cast<std::size_t>(bad)] : -1;
   tb.n = nt;
   // The pairs other threads' scatters need (none with one thread: its range is every grain).
   const auto range = particle_range(t, T);
@@ -1298,7 +1330,8 @@ void Simulation::advance(std::int64_t steps) {
       std::uint64_t work0 = busy_clock(T);
       // Kicks of every buffer (a previous call may have used more threads than this region got).
       S.scatter(range.first, range.second, S.dt, S.nthreads, true);
-      S.integrate_dispatch(range.first, range.second, st, centre.x(), centre.y(), S.drift[static_cast<std::size_t>(t)]);
+      S.integrate_dispatch(range.first, range.second, st, centre.x(), centre.y(), S.skin_threshold(),
+                           S.drift[static_cast<std::size_t>(t)]);
       busy += busy_clock(T) - work0;
       S.barrier.wait();
       if (t == 0) {
