@@ -499,11 +499,16 @@ struct Simulation::Impl {
   double skin_threshold() const { return 0.25 * skin * skin; }
   // After every thread's integrate: whether the list must be rebuilt; updates the centre.
   bool needs_rebuild(int T, Centre& c) const;
+  bool needs_rebuild(const Drift& all, Centre& c) const;  // the same for the flags and box of every grain
   // Kicks factor·F/m of every thread's buffer onto the grains [a, e): into kick (the step loop,
   // integrate adds them) or straight into the velocities.
   void scatter(std::size_t a, std::size_t e, double factor, int T, bool to_kicks);
   template <bool ToKicks>
   void scatter_kicks(std::size_t a, std::size_t e, double factor, int T);
+  // The kicks factor·F/m of the touching pairs [0, nt) onto the grains [lo, hi), in pair order,
+  // into kick (as scatter_kicks<true> does for one buffer).
+  void add_kicks(const std::int32_t* TI, const std::int32_t* TJ, const double* FX, const double* FY,
+                 std::size_t nt, std::int32_t lo, std::int32_t hi, double factor);
   GRANMIX_KERNEL void forces(int t, int T);
   // The touching pairs tb (i, j, dx, dy)[0, nt): their forces into tb (fx, fy). Returns the last q
   // whose overlap ran away (δ > R_min, or coincident centres), else −1.
@@ -516,6 +521,70 @@ struct Simulation::Impl {
   GRANMIX_KERNEL std::size_t touching_forces(const PairList& list, std::size_t k0, std::size_t k1,
                                              const TouchArrays& out, std::int32_t& bad) const;
   void synced(std::vector<double>& svx, std::vector<double>& svy) const;
+
+  // Time-skewed blocks (one thread). A step streams every grain's state and the list through
+  // memory once per phase; beyond the caches (N ≳ 10⁵) that, not arithmetic, sets the cost
+  // (bench/README, "flat scaling"). A block advances L steps in one pass over the tray instead:
+  // the grains are cut into slabs of G cell columns (a slab's listed pairs reach only itself and
+  // the next slab, as the half stencil looks only in +x), and slabs are advanced step after step
+  // inside trapezoids of W slabs that fit in L2, the seams between trapezoids (and the periodic
+  // one) afterwards. F(s, t): the distance test and forces of slab s's listed pairs at step t's
+  // positions, kept in an arena; I(s, t): slab s's kicks summed from F(s − 1, t) and F(s, t) (slab
+  // 0: F(0, t), then F(last, t)), which is the global pair order, then its integration. So every
+  // grain sees the same operations in the same order as in the plain loop: the results are the
+  // same bit for bit (tests/particles/test_skew.cpp), and only the speed depends on the blocks.
+  // The skin check of each step is known only when all slabs have passed it: each slab reports
+  // its box and the grains farther than 0.4 skin from a centre extrapolated from the block's start
+  // (candidates); at the block's end the true centre of each step decides exactly as the plain
+  // loop does (a candidate is far, any other grain is not, since the two centres differ by less
+  // than 0.09 skin, checked). A rebuild due inside the block, a runaway overlap, a non-finite value
+  // or too many candidates: the block is undone from a copy taken in its first row and run again
+  // up to the rebuild (or by the plain loop).
+  struct Skew {
+    int mode = 0;                           // GRANMIX_SKEW: 0 auto (large trays), 1 on, −1 off
+    int columns = 4, width = 16, steps = 8; // G, W, L (GRANMIX_SKEW_SHAPE="G,W,L")
+    bool stale = true;                      // the list changed: slabs and pair ranges again
+    bool usable = false;
+    int nslab = 0, ntrap = 0, backoff = 0;
+    std::vector<std::int32_t> first;  // nslab + 1: slab s holds the grains [first[s], first[s + 1])
+    std::vector<std::size_t> pair0;   // nslab + 1: slab s owns the listed pairs [pair0[s], pair0[s + 1])
+    std::size_t region = 0;           // touching pairs one (arena, row) holds, worst case + 8
+    // Four arenas of L rows: trapezoid 0's (its left edge waits for the periodic seam), two that
+    // alternate between the other trapezoids, and the seams'.
+    std::vector<std::int32_t> ti, tj, idx;
+    std::vector<double> tdx, tdy, tfx, tfy;
+    std::vector<std::uint8_t> hit;
+    std::vector<std::size_t> cursor;            // 4 × L
+    std::vector<std::size_t> off, cnt;          // L × nslab: F(s, t)'s pairs in the arenas
+    std::vector<double> sx, sy, svx, svy;       // the block's start, grains [0, saved)
+    std::size_t saved = 0;
+    std::vector<Drift> row;                     // per step: flags (far: candidates) and box
+    std::vector<std::vector<std::array<double, 2>>> cand;  // per step: candidates' displacements
+    std::vector<double> pcx, pcy;               // per step: the extrapolated centre
+    bool failed = false;
+    std::int64_t blocks = 0, undone = 0;
+  };
+  Skew skew;
+  bool touch_stale = false;  // touch holds forces of an earlier step (after time-skewed blocks)
+  // touch is what forces() gives now: false after init (the velocities moved by −(dt/2)F/m after
+  // the forces) and after a checkpoint load (its table may be such an initial one). A block's
+  // first row computes those forces again, so it waits for one plain step.
+  bool touch_recomputable = false;
+  static constexpr std::size_t kMaxCandidates = 4096;
+  void skew_setup();         // the environment settings (init)
+  bool skew_wanted() const;  // for one thread
+  void skew_layout();
+  struct SkewResult {
+    int steps = 0;         // steps advanced (0: none, run the plain loop)
+    bool rebuild = false;  // the list must be rebuilt now (the block's last step asked)
+  };
+  SkewResult skew_block(std::int64_t st, int len, Centre& centre);
+  void skew_pass(std::int64_t st, int len);
+  void skew_forces(int s, int t, int arena);
+  void skew_integrate(int s, int t, std::int64_t st);
+  void skew_undo();
+  // touch again at the present positions (after skewed blocks); false on a runaway overlap.
+  bool refresh_touch();
   double time_at(std::int64_t st) const { return t0 + static_cast<double>(st) * dt; }
   std::string describe(std::int32_t k, const std::string& what) const;
 };
@@ -559,6 +628,7 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
   nthreads = resolved_threads(p);
   active_threads = nthreads;
   pair_kernel = choose_pair_kernel();
+  skew_setup();
 
   beta.assign(ns * ns, 0.0);
   for (int a = 0; a < ns; ++a)
@@ -723,7 +793,10 @@ void Simulation::Impl::rebuild(int t, int T) {
       f();
   };
   const auto sync = [&] { sync_then([] {}); };
-  if (t == 0) rebuild_started = omp_get_wtime();
+  if (t == 0) {
+    rebuild_started = omp_get_wtime();
+    skew.stale = true;
+  }
   if (outer_list_holds(t, T)) {
     // The list from the outer one at the present positions, which become the skin check's reference.
     const std::uint64_t work0 = busy_clock(T);
@@ -1056,8 +1129,9 @@ Simulation::Impl::Drift Simulation::Impl::combined(const std::vector<Drift>& per
   return all;
 }
 
-bool Simulation::Impl::needs_rebuild(int T, Centre& c) const {
-  const Drift all = combined(drift, T);
+bool Simulation::Impl::needs_rebuild(int T, Centre& c) const { return needs_rebuild(combined(drift, T), c); }
+
+bool Simulation::Impl::needs_rebuild(const Drift& all, Centre& c) const {
   const double wx = all.x1 - all.x0, wy = all.y1 - all.y0;
   const bool rebuild = all.bad > 0 || (all.far > 0 && !(wx * wx + wy * wy <= skin * skin));
   // min and max are exact, so the centre is the same for any split of the grains.
@@ -1080,13 +1154,35 @@ void Simulation::Impl::scatter(std::size_t a, std::size_t e, double factor, int 
     scatter_kicks<false>(a, e, factor, T);
 }
 
+// K[2k, 2k + 1] += (kx, ky)·IM[k]: one 16-byte read-modify-write (GCC's vector extension; two
+// lanes, the same IEEE operations per lane). Shared by scatter_kicks and the time-skewed blocks.
+inline void add_kick(double* __restrict K, const double* __restrict IM, std::int32_t k, double kx, double ky) {
+  typedef double Pair2 __attribute__((vector_size(16)));
+  Pair2 acc;
+  __builtin_memcpy(&acc, K + 2 * k, sizeof acc);
+  acc += Pair2{kx, ky} * IM[k];
+  __builtin_memcpy(K + 2 * k, &acc, sizeof acc);
+}
+
+void Simulation::Impl::add_kicks(const std::int32_t* __restrict TI, const std::int32_t* __restrict TJ,
+                                 const double* __restrict FX, const double* __restrict FY, std::size_t nt,
+                                 std::int32_t lo, std::int32_t hi, double factor) {
+  double* __restrict K = kick.data();
+  const double* __restrict IM = inv_m.data();
+  for (std::size_t q = 0; q < nt; ++q) {
+    const std::int32_t i = TI[q], j = TJ[q];
+    const double kx = factor * FX[q], ky = factor * FY[q];
+    if (i >= lo && i < hi) add_kick(K, IM, i, kx, ky);
+    if (j >= lo && j < hi) add_kick(K, IM, j, -kx, -ky);
+  }
+}
+
 // Restrict pointers and one product per component: the same IEEE operations as
 // v += (factor·F)·(1/m) written out per array, without reloads the aliasing rules would force.
 // ToKicks: into the interleaved kick array, one 16-byte read-modify-write per grain (GCC's vector
 // extension; two lanes, the same IEEE operations per lane); else straight into vx, vy.
 template <bool ToKicks>
 void Simulation::Impl::scatter_kicks(std::size_t a, std::size_t e, double factor, int T) {
-  typedef double Pair2 __attribute__((vector_size(16)));
   const std::int32_t lo = static_cast<std::int32_t>(a), hi = static_cast<std::int32_t>(e);
   double* __restrict VX = vx.data();
   double* __restrict VY = vy.data();
@@ -1094,10 +1190,7 @@ void Simulation::Impl::scatter_kicks(std::size_t a, std::size_t e, double factor
   const double* __restrict IM = inv_m.data();
   const auto add = [&](std::int32_t k, double kx, double ky) {
     if constexpr (ToKicks) {
-      Pair2 acc;
-      __builtin_memcpy(&acc, K + 2 * k, sizeof acc);
-      acc += Pair2{kx, ky} * IM[k];
-      __builtin_memcpy(K + 2 * k, &acc, sizeof acc);
+      add_kick(K, IM, k, kx, ky);
     } else {
       VX[k] += kx * IM[k];
       VY[k] += ky * IM[k];
@@ -1286,6 +1379,275 @@ void Simulation::Impl::synced(std::vector<double>& svx, std::vector<double>& svy
     }
 }
 
+// ---- Time-skewed blocks (see Skew) ----
+
+void Simulation::Impl::skew_setup() {
+  const char* env = std::getenv("GRANMIX_SKEW");
+  const std::string want = env ? env : "";
+  if (want == "on")
+    skew.mode = 1;
+  else if (want == "off")
+    skew.mode = -1;
+  else if (want.empty() || want == "auto")
+    skew.mode = 0;
+  else
+    throw std::invalid_argument("GRANMIX_SKEW = '" + want + "': expected on, off or auto");
+  if (const char* shape = std::getenv("GRANMIX_SKEW_SHAPE")) {
+    int g = 0, w = 0, l = 0;
+    char tail = 0;
+    if (std::sscanf(shape, "%d,%d,%d%c", &g, &w, &l, &tail) != 3 || g < 1 || l < 2 || l > 64 || w < 2 * l)
+      throw std::invalid_argument(std::string("GRANMIX_SKEW_SHAPE = '") + shape +
+                                  "': expected G,W,L (cell columns per slab ≥ 1, slabs per trapezoid W ≥ 2L, "
+                                  "steps per block 2 ≤ L ≤ 64)");
+    skew.columns = g;
+    skew.width = w;
+    skew.steps = l;
+  }
+}
+
+// Auto: from 10⁵ grains, where one thread's arrays have left the caches (bench/README).
+bool Simulation::Impl::skew_wanted() const { return skew.mode > 0 || (skew.mode == 0 && n >= 100000); }
+
+void Simulation::Impl::skew_layout() {
+  Skew& k = skew;
+  k.stale = false;
+  k.usable = false;
+  if (nl.parts() != 1) return;
+  const int L = k.steps, W = k.width;
+  k.nslab = nl.columns() / k.columns;
+  if (k.nslab < W) return;  // a tray too short for this shape: the plain loop
+  k.ntrap = k.nslab / W;
+  const std::size_t ns_ = static_cast<std::size_t>(k.nslab);
+  k.first.resize(ns_ + 1);
+  for (int q = 0; q < k.nslab; ++q) k.first[static_cast<std::size_t>(q)] = nl.first_in_column(q * k.columns);
+  k.first[ns_] = static_cast<std::int32_t>(n);
+  // Each slab's pairs, and a check of what the blocks rely on: owners in slab order, partners in
+  // the owner's slab or the next one (periodically).
+  const PairList& list = nl.part(0);
+  const std::int32_t* PI = list.i.data();
+  const std::int32_t* PJ = list.j.data();
+  k.pair0.assign(ns_ + 1, list.n);
+  k.pair0[0] = 0;
+  std::size_t sl = 0, most = 0;
+  for (std::size_t q = 0; q < list.n; ++q) {
+    const std::int32_t i = PI[q], j = PJ[q];
+    while (sl < ns_ && i >= k.first[sl + 1]) k.pair0[++sl] = q;
+    if (sl >= ns_ || i < k.first[sl]) return;
+    const bool own = j >= k.first[sl] && j < k.first[sl + 1];
+    const bool next = sl + 1 < ns_ ? j >= k.first[sl + 1] && j < k.first[sl + 2] : j >= 0 && j < k.first[1];
+    if (!own && !next) return;
+  }
+  for (std::size_t q = 0; q < ns_; ++q) most = std::max(most, k.pair0[q + 1] - k.pair0[q]);
+  // The most slabs one (arena, row) collects: the last trapezoid (< 2W) and trapezoid 0's extra
+  // F(last, 0), or a seam row (< 2L).
+  k.region = static_cast<std::size_t>(2 * W + 2 * L + 1) * most + 8;
+  const std::size_t Lz = static_cast<std::size_t>(L);
+  const std::size_t arena = 4 * Lz * k.region;
+  if (k.ti.size() < arena) {
+    for (auto* v : {&k.ti, &k.tj}) v->resize(arena);
+    for (auto* v : {&k.tdx, &k.tdy, &k.tfx, &k.tfy}) v->resize(arena);
+  }
+  if (k.idx.size() < most + 16) {
+    k.idx.resize(most + 16);
+    k.hit.assign(most + 16, 0);
+  }
+  k.cursor.assign(4 * Lz, 0);
+  k.off.resize(Lz * ns_);
+  k.cnt.resize(Lz * ns_);
+  for (auto* v : {&k.sx, &k.sy, &k.svx, &k.svy}) v->resize(n);
+  k.row.resize(Lz);
+  k.cand.resize(Lz);
+  for (auto& c : k.cand) c.reserve(kMaxCandidates);
+  k.pcx.resize(Lz);
+  k.pcy.resize(Lz);
+  k.usable = true;
+}
+
+void Simulation::Impl::skew_forces(int s, int t, int arena) {
+  Skew& k = skew;
+  if (k.failed) return;
+  const std::size_t Lz = static_cast<std::size_t>(k.steps);
+  std::size_t& cur = k.cursor[static_cast<std::size_t>(arena) * Lz + static_cast<std::size_t>(t)];
+  const std::size_t base = (static_cast<std::size_t>(arena) * Lz + static_cast<std::size_t>(t)) * k.region + cur;
+  const std::size_t k0 = k.pair0[static_cast<std::size_t>(s)], k1 = k.pair0[static_cast<std::size_t>(s) + 1];
+  const TouchArrays out{k.ti.data() + base,  k.tj.data() + base,  k.tdx.data() + base, k.tdy.data() + base,
+                        k.tfx.data() + base, k.tfy.data() + base, k.idx.data(),        k.hit.data()};
+  std::int32_t bad = -1;
+  const std::size_t nt = touching_forces(nl.part(0), k0, k1, out, bad);
+  if (bad >= 0) k.failed = true;  // the plain loop names it, at its step
+  const std::size_t at = static_cast<std::size_t>(t) * static_cast<std::size_t>(k.nslab) + static_cast<std::size_t>(s);
+  k.off[at] = base;
+  k.cnt[at] = nt;
+  cur += nt;
+}
+
+void Simulation::Impl::skew_integrate(int s, int t, std::int64_t st) {
+  Skew& k = skew;
+  if (k.failed) return;
+  const std::size_t sz = static_cast<std::size_t>(s), lo = static_cast<std::size_t>(k.first[sz]),
+                    hi = static_cast<std::size_t>(k.first[sz + 1]);
+  if (t == 0) {  // the block's start, for an undo (slabs reach row 0 in order: a prefix)
+    std::copy(x.begin() + lo, x.begin() + hi, k.sx.begin() + lo);
+    std::copy(y.begin() + lo, y.begin() + hi, k.sy.begin() + lo);
+    std::copy(vx.begin() + lo, vx.begin() + hi, k.svx.begin() + lo);
+    std::copy(vy.begin() + lo, vy.begin() + hi, k.svy.begin() + lo);
+    k.saved = hi;
+  }
+  // The kicks in global pair order: the previous slab's pairs, then this slab's (slab 0: its own,
+  // then the last slab's, which come last in the list).
+  const std::size_t row0 = static_cast<std::size_t>(t) * static_cast<std::size_t>(k.nslab);
+  const auto add = [&](std::size_t from) {
+    const std::size_t b0 = k.off[row0 + from];
+    add_kicks(k.ti.data() + b0, k.tj.data() + b0, k.tfx.data() + b0, k.tfy.data() + b0, k.cnt[row0 + from],
+              static_cast<std::int32_t>(lo), static_cast<std::int32_t>(hi), dt);
+  };
+  const std::size_t last = static_cast<std::size_t>(k.nslab) - 1;
+  if (s > 0) add(sz - 1);
+  add(sz);
+  if (s == 0) add(last);
+  const std::size_t tz = static_cast<std::size_t>(t);
+  const double eps = 0.1 * skin, near = 0.5 * skin - eps;
+  Drift d;
+  integrate_dispatch(lo, hi, st + t, k.pcx[tz], k.pcy[tz], near * near, d);
+  Drift& r = k.row[tz];
+  r.bad = std::max(r.bad, d.bad);
+  r.x0 = std::min(r.x0, d.x0);
+  r.x1 = std::max(r.x1, d.x1);
+  r.y0 = std::min(r.y0, d.y0);
+  r.y1 = std::max(r.y1, d.y1);
+  if (d.bad > 0) k.failed = true;
+  if (d.far > 0) {  // the candidates' displacements, as integrate formed them
+    auto& c = k.cand[tz];
+    for (std::size_t i = lo; i < hi; ++i) {
+      const double ex = x[i] - xref[i], ey = y[i] - yref[i];
+      const double fx = ex - k.pcx[tz], fy = ey - k.pcy[tz];
+      if (fx * fx + fy * fy <= near * near) continue;
+      if (c.size() == kMaxCandidates) {
+        k.failed = true;
+        return;
+      }
+      c.push_back({ex, ey});
+    }
+  }
+}
+
+void Simulation::Impl::skew_pass(std::int64_t st, int len) {
+  Skew& k = skew;
+  const int S = k.nslab, W = k.width, K = k.ntrap, L = k.steps;
+  k.failed = false;
+  k.saved = 0;
+  const double inf = std::numeric_limits<double>::infinity();
+  for (int t = 0; t < len; ++t) {
+    k.row[static_cast<std::size_t>(t)] = Drift{0.0, 0.0, inf, -inf, inf, -inf};
+    k.cand[static_cast<std::size_t>(t)].clear();
+  }
+  const auto reset = [&](int arena) {
+    for (int t = 0; t < L; ++t) k.cursor[static_cast<std::size_t>(arena * L + t)] = 0;
+  };
+  // Trapezoid q: slabs [a, b); row t integrates [a + t, b − t) and computes F for [a + t − 1, b − t)
+  // (row 0: [a, b), the previous trapezoid's last F(a − 1, 0) is already there; trapezoid 0
+  // computes the last slab's F(S − 1, 0) first, before slab 0 moves, and the last trapezoid skips it).
+  const auto trapezoid = [&](int q) {
+    const int a = q * W, b = q == K - 1 ? S : (q + 1) * W;
+    const int arena = q == 0 ? 0 : 1 + q % 2;
+    reset(arena);
+    for (int t = 0; t < len && !k.failed; ++t) {
+      if (t == 0) {
+        if (q == 0) skew_forces(S - 1, 0, arena);
+        const int fend = q == K - 1 ? b - 1 : b;
+        for (int c = a; c < b; ++c) {
+          if (c < fend) skew_forces(c, 0, arena);
+          skew_integrate(c, 0, st);
+        }
+      } else {
+        skew_forces(a + t - 1, t, arena);
+        for (int c = a + t; c < b - t; ++c) {
+          skew_forces(c, t, arena);
+          skew_integrate(c, t, st);
+        }
+      }
+    }
+  };
+  // The seam at slab boundary b (modulo S): row t integrates [b − t, b + t) and computes F for
+  // [b − t, b + t − 1), left to right, after both trapezoids.
+  const auto seam = [&](int b) {
+    reset(3);
+    for (int t = 1; t < len && !k.failed; ++t)
+      for (int c = b - t; c < b + t; ++c) {
+        const int cm = c >= S ? c - S : c;
+        if (c < b + t - 1) skew_forces(cm, t, 3);
+        skew_integrate(cm, t, st);
+      }
+  };
+  trapezoid(0);
+  for (int q = 1; q < K && !k.failed; ++q) {
+    trapezoid(q);
+    seam(q * W);
+  }
+  if (!k.failed) seam(S);
+}
+
+void Simulation::Impl::skew_undo() {
+  Skew& k = skew;
+  const std::size_t e = k.saved;
+  std::copy(k.sx.begin(), k.sx.begin() + e, x.begin());
+  std::copy(k.sy.begin(), k.sy.begin() + e, y.begin());
+  std::copy(k.svx.begin(), k.svx.begin() + e, vx.begin());
+  std::copy(k.svy.begin(), k.svy.begin() + e, vy.begin());
+  interleave_positions(0, e);
+  // kick is zero: every I(s, t) consumed what it summed.
+  ++k.undone;
+}
+
+Simulation::Impl::SkewResult Simulation::Impl::skew_block(std::int64_t st, int len, Centre& centre) {
+  Skew& k = skew;
+  ++k.blocks;
+  // The centre of step t extrapolated from the block's start; row 0's is exact (box + rate).
+  for (int t = 0; t < len; ++t) {
+    k.pcx[static_cast<std::size_t>(t)] = centre.box_x + centre.rate_x * (t + 1);
+    k.pcy[static_cast<std::size_t>(t)] = centre.box_y + centre.rate_y * (t + 1);
+  }
+  skew_pass(st, len);
+  if (k.failed) {
+    skew_undo();
+    return {};
+  }
+  // Each step's skin check in order, as needs_rebuild after the plain loop's integrate.
+  Centre c = centre;
+  const double thr = skin_threshold(), off_max = 0.09 * skin;
+  for (int t = 0; t < len; ++t) {
+    const std::size_t tz = static_cast<std::size_t>(t);
+    const double cx = c.x(), cy = c.y();
+    const double ox = cx - k.pcx[tz], oy = cy - k.pcy[tz];
+    if (!(ox * ox + oy * oy <= off_max * off_max)) {
+      skew_undo();
+      return {};
+    }
+    Drift all = k.row[tz];
+    for (const auto& e : k.cand[tz]) {
+      const double fx = e[0] - cx, fy = e[1] - cy;
+      all.far = std::max(all.far, fx * fx + fy * fy <= thr ? 0.0 : 1.0);
+    }
+    if (needs_rebuild(all, c)) {
+      if (t == len - 1) {
+        centre = c;
+        return {len, true};
+      }
+      skew_undo();
+      return t >= 1 ? skew_block(st, t + 1, centre) : SkewResult{};
+    }
+  }
+  centre = c;
+  return {len, false};
+}
+
+bool Simulation::Impl::refresh_touch() {
+  forces(0, 1);
+  for (int u = 1; u < nthreads; ++u) touch[static_cast<std::size_t>(u)].clear();
+  touch_stale = false;
+  return touch[0].worst < 0;
+}
+
 void check_pair_kernel_setting() { choose_pair_kernel(); }
 
 Simulation::Simulation(const DemParams& p) : impl_(std::make_unique<Impl>()) {
@@ -1314,7 +1676,10 @@ void Simulation::advance(std::int64_t steps) {
 #pragma omp single
     {
       S.barrier.reset(T);
-      if (S.nl.parts() > 1 && S.nl.parts() != T) S.nl.merge_parts();  // built by another team size
+      if (S.nl.parts() > 1 && S.nl.parts() != T) {  // built by another team size
+        S.nl.merge_parts();
+        S.skew.stale = true;
+      }
       if (S.split.size() != static_cast<std::size_t>(T) + 1) S.split.clear();
       if (T != S.active_threads) {  // fewer threads than asked (thread limit): larger chunks
         S.active_threads = T;
@@ -1323,9 +1688,43 @@ void Simulation::advance(std::int64_t steps) {
     }
     double t_mark = 0;
     Impl::Centre centre = S.centre;  // every thread holds the same copy
+    const bool skewing = T == 1 && S.skew_wanted();
     for (std::int64_t k = 0; k < steps; ++k) {
       const std::int64_t st = step0 + k;
       if (t == 0) t_mark = omp_get_wtime();
+      if (skewing && steps - k >= 2) {  // one thread: t == 0
+        if (S.skew.stale) S.skew_layout();  // after each list update
+        if (S.skew.usable && S.skew.backoff == 0 && S.touch_recomputable) {
+          const int len = static_cast<int>(std::min<std::int64_t>(S.skew.steps, steps - k));
+          const Impl::SkewResult r = S.skew_block(st, len, centre);
+          S.tm.skewed_s += omp_get_wtime() - t_mark;
+          if (r.steps > 0) {
+            k += r.steps - 1;
+            done = k + 1;
+            S.touch_stale = true;
+            if (r.rebuild) {
+              S.step = step0 + k + 1;
+              S.rebuild(0, 1);
+              if (!S.error.empty()) break;
+              t_mark = omp_get_wtime();
+              const bool fine = S.refresh_touch();
+              S.tm.forces_s += omp_get_wtime() - t_mark;
+              if (!fine) {
+                bad = S.touch[0].worst;
+                break;
+              }
+            }
+            continue;
+          }
+          S.skew.backoff = len;  // undone: the plain loop for as many steps before the next try
+          t_mark = omp_get_wtime();
+        }
+      }
+      if (S.skew.backoff > 0) --S.skew.backoff;
+      if (S.touch_stale && !S.refresh_touch()) {  // the forces the plain loop had after the last step
+        bad = S.touch[0].worst;
+        break;
+      }
       const auto range = S.particle_range(t, T);  // the split changes at rebuilds
       std::uint64_t work0 = busy_clock(T);
       // Kicks of every buffer (a previous call may have used more threads than this region got).
@@ -1348,6 +1747,7 @@ void Simulation::advance(std::int64_t steps) {
       work0 = busy_clock(T);
       S.forces(t, T);
       busy += busy_clock(T) - work0;
+      if (t == 0) S.touch_recomputable = true;
       if (t == 0)
         for (int u = T; u < S.nthreads; ++u) S.touch[u].clear();  // consumed above; not refilled here
       S.barrier.wait();
@@ -1363,7 +1763,11 @@ void Simulation::advance(std::int64_t steps) {
         break;
       }
     }
-    if (t == 0) S.centre = centre;
+    if (t == 0) {
+      S.centre = centre;
+      // After time-skewed blocks: the forces at the present positions, as the plain loop leaves them.
+      if (S.touch_stale && bad < 0 && S.error.empty() && !S.refresh_touch()) bad = S.touch[0].worst;
+    }
   }
   S.step = step0 + done;
   if (!S.error.empty()) throw NumericalError(S.error);
@@ -1639,6 +2043,8 @@ void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
   // The outer list as built at the last cell rebuild, the forces' list as last filtered from it.
   S.nl.build(S.xout.data(), S.yout.data(), S.r.data(), n);
   S.nl.refilter_part(0, S.xref.data(), S.yref.data());
+  S.skew.stale = true;
+  S.touch_recomputable = false;
   const auto nt = rd.get<std::uint64_t>();
   if (nt > S.nl.size()) throw CheckpointError("checkpoint: corrupt contact table");
   std::vector<std::int32_t> ti, tj;

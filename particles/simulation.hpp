@@ -66,6 +66,9 @@ class Simulation {
 
   struct Timings {
     double neighbour_s = 0, forces_s = 0, integrate_s = 0;
+    // Time-skewed blocks (one thread, large trays): forces and integration of several steps per
+    // pass over the tray, not separable.
+    double skewed_s = 0;
     std::int64_t rebuilds = 0;   // cell rebuilds (sort, outer list, list)
     std::int64_t refilters = 0;  // list updates filtered from the outer list without a cell rebuild
     // Share of the grains each thread handles now (set by the load balance at each rebuild;
