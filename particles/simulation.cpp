@@ -548,6 +548,9 @@ struct Simulation::Impl {
     int nslab = 0, ntrap = 0, backoff = 0;
     std::vector<std::int32_t> first;  // nslab + 1: slab s holds the grains [first[s], first[s + 1])
     std::vector<std::size_t> pair0;   // nslab + 1: slab s owns the listed pairs [pair0[s], pair0[s + 1])
+    // The first grain of slab s's last cell column: only pairs owned from there on can reach the
+    // next slab (owners are in increasing order), so its I reads only that tail of F(s, t).
+    std::vector<std::int32_t> edge;
     std::size_t region = 0;           // touching pairs one (arena, row) holds, worst case + 8
     // Four arenas of L rows: trapezoid 0's (its left edge waits for the periodic seam), two that
     // alternate between the other trapezoids, and the seams'.
@@ -555,7 +558,7 @@ struct Simulation::Impl {
     std::vector<double> tdx, tdy, tfx, tfy;
     std::vector<std::uint8_t> hit;
     std::vector<std::size_t> cursor;            // 4 × L
-    std::vector<std::size_t> off, cnt;          // L × nslab: F(s, t)'s pairs in the arenas
+    std::vector<std::size_t> off, cnt, tail;    // L × nslab: F(s, t)'s pairs in the arenas, edge's first
     std::vector<double> sx, sy, svx, svy;       // the block's start, grains [0, saved)
     std::size_t saved = 0;
     std::vector<Drift> row;                     // per step: flags (far: candidates) and box
@@ -565,12 +568,17 @@ struct Simulation::Impl {
     std::int64_t blocks = 0, undone = 0;
   };
   Skew skew;
+  // Candidates lie farther than (1/2 − slack)·skin from the extrapolated centre, which may differ
+  // from the true one by 0.9·slack·skin (the margin covers rounding).
+  static constexpr double kCentreSlack = 0.04;
   bool touch_stale = false;  // touch holds forces of an earlier step (after time-skewed blocks)
   // touch is what forces() gives now: false after init (the velocities moved by −(dt/2)F/m after
   // the forces) and after a checkpoint load (its table may be such an initial one). A block's
   // first row computes those forces again, so it waits for one plain step.
   bool touch_recomputable = false;
-  static constexpr std::size_t kMaxCandidates = 4096;
+  // Candidates one step may have (then the block is undone): near a list update many grains lie
+  // close to the skin/2 disc.
+  std::size_t max_candidates() const { return 4096 + n / 16; }
   void skew_setup();         // the environment settings (init)
   bool skew_wanted() const;  // for one thread
   void skew_layout();
@@ -1421,6 +1429,10 @@ void Simulation::Impl::skew_layout() {
   k.first.resize(ns_ + 1);
   for (int q = 0; q < k.nslab; ++q) k.first[static_cast<std::size_t>(q)] = nl.first_in_column(q * k.columns);
   k.first[ns_] = static_cast<std::int32_t>(n);
+  k.edge.resize(ns_);
+  for (int q = 0; q < k.nslab; ++q)
+    k.edge[static_cast<std::size_t>(q)] =
+        nl.first_in_column(q + 1 < k.nslab ? (q + 1) * k.columns - 1 : nl.columns() - 1);
   // Each slab's pairs, and a check of what the blocks rely on: owners in slab order, partners in
   // the owner's slab or the next one (periodically).
   const PairList& list = nl.part(0);
@@ -1454,10 +1466,11 @@ void Simulation::Impl::skew_layout() {
   k.cursor.assign(4 * Lz, 0);
   k.off.resize(Lz * ns_);
   k.cnt.resize(Lz * ns_);
+  k.tail.resize(Lz * ns_);
   for (auto* v : {&k.sx, &k.sy, &k.svx, &k.svy}) v->resize(n);
   k.row.resize(Lz);
   k.cand.resize(Lz);
-  for (auto& c : k.cand) c.reserve(kMaxCandidates);
+  for (auto& c : k.cand) c.reserve(max_candidates());
   k.pcx.resize(Lz);
   k.pcy.resize(Lz);
   k.usable = true;
@@ -1478,6 +1491,7 @@ void Simulation::Impl::skew_forces(int s, int t, int arena) {
   const std::size_t at = static_cast<std::size_t>(t) * static_cast<std::size_t>(k.nslab) + static_cast<std::size_t>(s);
   k.off[at] = base;
   k.cnt[at] = nt;
+  k.tail[at] = static_cast<std::size_t>(std::lower_bound(out.i, out.i + nt, k.edge[static_cast<std::size_t>(s)]) - out.i);
   cur += nt;
 }
 
@@ -1496,17 +1510,17 @@ void Simulation::Impl::skew_integrate(int s, int t, std::int64_t st) {
   // The kicks in global pair order: the previous slab's pairs, then this slab's (slab 0: its own,
   // then the last slab's, which come last in the list).
   const std::size_t row0 = static_cast<std::size_t>(t) * static_cast<std::size_t>(k.nslab);
-  const auto add = [&](std::size_t from) {
-    const std::size_t b0 = k.off[row0 + from];
-    add_kicks(k.ti.data() + b0, k.tj.data() + b0, k.tfx.data() + b0, k.tfy.data() + b0, k.cnt[row0 + from],
+  const auto add = [&](std::size_t from, bool edge_only) {
+    const std::size_t q0 = edge_only ? k.tail[row0 + from] : 0, b0 = k.off[row0 + from] + q0;
+    add_kicks(k.ti.data() + b0, k.tj.data() + b0, k.tfx.data() + b0, k.tfy.data() + b0, k.cnt[row0 + from] - q0,
               static_cast<std::int32_t>(lo), static_cast<std::int32_t>(hi), dt);
   };
   const std::size_t last = static_cast<std::size_t>(k.nslab) - 1;
-  if (s > 0) add(sz - 1);
-  add(sz);
-  if (s == 0) add(last);
+  if (s > 0) add(sz - 1, true);
+  add(sz, false);
+  if (s == 0) add(last, true);
   const std::size_t tz = static_cast<std::size_t>(t);
-  const double eps = 0.1 * skin, near = 0.5 * skin - eps;
+  const double near = (0.5 - kCentreSlack) * skin;
   Drift d;
   integrate_dispatch(lo, hi, st + t, k.pcx[tz], k.pcy[tz], near * near, d);
   Drift& r = k.row[tz];
@@ -1522,7 +1536,7 @@ void Simulation::Impl::skew_integrate(int s, int t, std::int64_t st) {
       const double ex = x[i] - xref[i], ey = y[i] - yref[i];
       const double fx = ex - k.pcx[tz], fy = ey - k.pcy[tz];
       if (fx * fx + fy * fy <= near * near) continue;
-      if (c.size() == kMaxCandidates) {
+      if (c.size() == c.capacity()) {
         k.failed = true;
         return;
       }
@@ -1614,7 +1628,7 @@ Simulation::Impl::SkewResult Simulation::Impl::skew_block(std::int64_t st, int l
   }
   // Each step's skin check in order, as needs_rebuild after the plain loop's integrate.
   Centre c = centre;
-  const double thr = skin_threshold(), off_max = 0.09 * skin;
+  const double thr = skin_threshold(), off_max = 0.9 * kCentreSlack * skin;
   for (int t = 0; t < len; ++t) {
     const std::size_t tz = static_cast<std::size_t>(t);
     const double cx = c.x(), cy = c.y();
@@ -1787,6 +1801,8 @@ void Simulation::set_thread_speeds(std::vector<double> speeds) {
 
 Simulation::Timings Simulation::timings() const {
   Timings out = impl_->tm;
+  out.skewed_blocks = impl_->skew.blocks;
+  out.skewed_undone = impl_->skew.undone;
   const int T = impl_->split.empty() ? 1 : static_cast<int>(impl_->split.size()) - 1;
   for (int t = 0; t < T; ++t) {
     const auto range = impl_->particle_range(t, T);

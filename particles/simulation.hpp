@@ -69,6 +69,8 @@ class Simulation {
     // Time-skewed blocks (one thread, large trays): forces and integration of several steps per
     // pass over the tray, not separable.
     double skewed_s = 0;
+    std::int64_t skewed_blocks = 0;  // blocks run (an undone block's rerun counts again)
+    std::int64_t skewed_undone = 0;  // blocks undone (a rebuild inside, or a check failed)
     std::int64_t rebuilds = 0;   // cell rebuilds (sort, outer list, list)
     std::int64_t refilters = 0;  // list updates filtered from the outer list without a cell rebuild
     // Share of the grains each thread handles now (set by the load balance at each rebuild;

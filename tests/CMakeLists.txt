@@ -46,6 +46,13 @@ foreach(kernel portable avx2)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/same_state_hash.cmake)
 endforeach()
 
+# Time-skewed blocks (one thread; GRANMIX_SKEW, particles/simulation.cpp "Skew") must give the
+# plain step loop's trajectory: forced on for the paper's 5085 grains (63 slabs of 4 columns).
+add_test(NAME "particles: time-skewed blocks and the plain step loop give the same trajectory, 1 thread"
+         COMMAND ${CMAKE_COMMAND} -DA=$<TARGET_FILE:dem_bench> -DB=$<TARGET_FILE:dem_bench>
+                 -DENV_A=GRANMIX_SKEW=off -DENV_B=GRANMIX_SKEW=on -DTHREADS=1
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/same_state_hash.cmake)
+
 # libFuzzer target for the case parser (clang only): cmake -DGRANMIX_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++
 if(GRANMIX_FUZZ)
   add_executable(fuzz_case_parser fuzz/fuzz_case_parser.cpp)

@@ -2,7 +2,8 @@
 # both print the same state hash (FNV-1a of the final x, y, vx, vy). Used to check that the
 # portable binary's multiversioned kernels (AVX-512 / AVX2 clones, picked from this CPU) and an
 # SSE2-only build of the same sources give the same trajectory bit for bit, and that the distance
-# test kernels (GRANMIX_PAIR_KERNEL, given as ENV_A / ENV_B = "NAME=value") do.
+# test kernels (GRANMIX_PAIR_KERNEL, given as ENV_A / ENV_B = "NAME=value") and the time-skewed
+# blocks (GRANMIX_SKEW) do.
 if(NOT THREADS)
   set(THREADS 1)
 endif()

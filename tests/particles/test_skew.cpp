@@ -1,0 +1,114 @@
+// Time-skewed blocks (GRANMIX_SKEW, particles/simulation.cpp "Skew"): several steps per pass over
+// slabs of cell columns must give the plain step loop's trajectory bit for bit, through list
+// updates that fall inside a block (the block is undone and run again up to the update), block
+// lengths cut short by the advance() calls, both integrators and noise kinds, polydisperse grains
+// with masses ∝ D² (the generic force loop), and a checkpoint taken between blocks.
+#include <catch2/catch.hpp>
+
+#include <cstdlib>
+#include <sstream>
+#include <string>
+
+#include "dem_test_util.hpp"
+#include "particles/simulation.hpp"
+
+using namespace granmix;
+using namespace granmix::test;
+
+namespace {
+// Sets an environment variable for one scope (read when a Simulation is built).
+struct EnvSetting {
+  std::string name;
+  EnvSetting(const char* n, const char* value) : name(n) { ::setenv(n, value, 1); }
+  ~EnvSetting() { ::unsetenv(name.c_str()); }
+};
+
+// A driven strip of the paper's system (φ = 0.78, oscillating tray, noise), 80 cm: 63 cell
+// columns, i.e. 31 slabs of 2 columns with the shape below: three trapezoids of 8 slabs (the last
+// one takes the rest), two inner seams and the periodic one.
+DemParams strip() {
+  DemParams p = paper_species_params(80, 16);
+  p.species[0].area_fraction = 0.37;
+  p.species[1].area_fraction = 0.41;
+  p.tray.A = 1.2;
+  p.tray.nu = 12;
+  p.noise_gamma = 0.2;
+  p.threads = 1;
+  return p;
+}
+
+bool same_state(const Configuration& a, const Configuration& b) {
+  return a.x == b.x && a.y == b.y && a.vx == b.vx && a.vy == b.vy && a.time == b.time;
+}
+
+// The state after `steps` steps in advance() calls of `chunk` steps, plain or skewed.
+Configuration run(const DemParams& p, bool skewed, int steps, int chunk, Simulation::Timings* tm = nullptr) {
+  EnvSetting mode("GRANMIX_SKEW", skewed ? "on" : "off");
+  EnvSetting shape("GRANMIX_SKEW_SHAPE", "2,8,4");
+  Simulation sim(p);
+  for (int done = 0; done < steps; done += chunk) sim.advance(std::min(chunk, steps - done));
+  if (tm) *tm = sim.timings();
+  return sim.configuration();
+}
+}  // namespace
+
+TEST_CASE("time-skewed blocks give the plain loop's trajectory bit for bit", "[skew]") {
+  DemParams p = strip();
+  std::string variant = "paper system, uniform kicks";
+  SECTION("paper system") {}
+  SECTION("verlet, gaussian noise, polydisperse small grains with mass ∝ D², clipped dashpot") {
+    p.integrator = "verlet";
+    p.noise = "gaussian";
+    with_paper_small_grains(p);
+    p.mass_scales_with_area = true;
+    p.contact.clip_attractive = true;
+    variant = "verlet/gaussian/polydisperse";
+  }
+  INFO(variant);
+  const int steps = 3000;
+  Simulation::Timings tm;
+  const Configuration skewed = run(p, true, steps, 3000, &tm);
+  // The blocks really ran, and list updates fell inside some (undone and run again): with a
+  // block of 4 steps and ≈ 40 list updates per 3000 steps here, three in four land inside one.
+  CHECK(tm.skewed_blocks > 300);
+  CHECK(tm.skewed_undone > 5);
+  CHECK(tm.refilters + tm.rebuilds > 10);
+  CHECK(same_state(run(p, false, steps, 3000), skewed));
+  // Calls of 7 steps: blocks of 4 and 3, every call ending with the plain loop's forces.
+  CHECK(same_state(run(p, false, 2100, 7), run(p, true, 2100, 7)));
+}
+
+TEST_CASE("a checkpoint between time-skewed blocks resumes bit for bit", "[skew][checkpoint]") {
+  const DemParams p = strip();
+  EnvSetting mode("GRANMIX_SKEW", "on");
+  EnvSetting shape("GRANMIX_SKEW_SHAPE", "2,8,4");
+  Simulation a(p);
+  a.advance(1501);
+  std::stringstream ck;
+  a.save_checkpoint(ck, 5);
+  a.advance(1000);
+  Simulation b(p);
+  b.load_checkpoint(ck, 5);
+  b.advance(1000);
+  CHECK(same_state(a.configuration(), b.configuration()));
+  CHECK(same_state(a.configuration(), run(p, false, 2501, 2501)));
+}
+
+TEST_CASE("GRANMIX_SKEW and GRANMIX_SKEW_SHAPE refuse what they cannot use", "[skew]") {
+  const DemParams p = strip();
+  {
+    EnvSetting mode("GRANMIX_SKEW", "yes");
+    CHECK_THROWS_WITH(Simulation(p), Catch::Contains("GRANMIX_SKEW") && Catch::Contains("on, off or auto"));
+  }
+  for (const char* bad : {"2,8", "2,6,4", "0,8,4", "2,8,4x", "2,200,100"}) {
+    INFO(bad);
+    EnvSetting shape("GRANMIX_SKEW_SHAPE", bad);
+    CHECK_THROWS_WITH(Simulation(p), Catch::Contains("GRANMIX_SKEW_SHAPE"));
+  }
+  // A tray with fewer slabs than one trapezoid runs the plain loop (and says so in its timings).
+  EnvSetting mode("GRANMIX_SKEW", "on");
+  EnvSetting shape("GRANMIX_SKEW_SHAPE", "8,16,8");
+  Simulation sim(p);
+  sim.advance(100);
+  CHECK(sim.timings().skewed_blocks == 0);
+}
