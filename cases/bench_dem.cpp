@@ -85,7 +85,7 @@ int run_bench_command(const BenchOptions& opt) {
       return a.particle_steps_per_s < b.particle_steps_per_s;
     });
     const DemBenchResult& m = runs[runs.size() / 2];
-    const double total = m.neighbour_s + m.forces_s + m.integrate_s;
+    const double total = m.neighbour_s + m.forces_s + m.integrate_s + m.skewed_s;
     if (opt.json) {
       out.push_back({{"threads", m.threads},
                      {"particles", m.particles},
@@ -102,7 +102,10 @@ int run_bench_command(const BenchOptions& opt) {
                       {{"neighbour", m.neighbour_s},
                        {"forces", m.forces_s},
                        {"integrate", m.integrate_s},
+                       {"skewed", m.skewed_s},
                        {"output", 0.0}}},
+                     {"skewed_blocks", m.skewed_blocks},
+                     {"skewed_blocks_undone", m.skewed_undone},
                      {"rebuilds_per_1000_steps", m.rebuilds_per_1000_steps},
                      {"refilters_per_1000_steps", m.refilters_per_1000_steps},
                      {"bytes_per_particle", m.bytes_per_particle},
@@ -115,6 +118,11 @@ int run_bench_command(const BenchOptions& opt) {
                   "drive/drag/noise/integration %.1f %%, output 0 %%\n",
                   static_cast<long long>(m.particles), static_cast<long long>(m.steps),
                   100 * m.neighbour_s / total, 100 * m.forces_s / total, 100 * m.integrate_s / total);
+      if (m.skewed_blocks > 0)  // one thread on a large tray: forces and integration not separable
+        std::printf("  time-skewed blocks (forces and integration of several steps per pass): %.1f %% of the time, "
+                    "%lld blocks, %lld undone (a list update inside)\n",
+                    100 * m.skewed_s / total, static_cast<long long>(m.skewed_blocks),
+                    static_cast<long long>(m.skewed_undone));
       std::printf(
           "  neighbour rebuilds per 1000 steps: %.1f (cells and outer list) + %.1f (list from the outer "
           "list); memory: %.0f bytes per particle\n",

@@ -54,6 +54,9 @@ DemBenchResult bench_dem(const DemParams& p0, std::int64_t steps, int threads, s
   r.neighbour_s = after.neighbour_s - before.neighbour_s;
   r.forces_s = after.forces_s - before.forces_s;
   r.integrate_s = after.integrate_s - before.integrate_s;
+  r.skewed_s = after.skewed_s - before.skewed_s;
+  r.skewed_blocks = after.skewed_blocks - before.skewed_blocks;
+  r.skewed_undone = after.skewed_undone - before.skewed_undone;
   r.rebuilds_per_1000_steps = 1000.0 * static_cast<double>(after.rebuilds - before.rebuilds) / steps;
   r.refilters_per_1000_steps = 1000.0 * static_cast<double>(after.refilters - before.refilters) / steps;
   r.bytes_per_particle = static_cast<double>(sim.memory_bytes()) / r.particles;

@@ -21,6 +21,8 @@ struct DemBenchResult {
   std::int64_t particles = 0, steps = 0;
   double wall_s = 0, particle_steps_per_s = 0;
   double neighbour_s = 0, forces_s = 0, integrate_s = 0;
+  double skewed_s = 0;  // time-skewed blocks: forces and integration of several steps per pass
+  std::int64_t skewed_blocks = 0, skewed_undone = 0;
   double rebuilds_per_1000_steps = 0;   // cell rebuilds
   double refilters_per_1000_steps = 0;  // list updates filtered from the outer list
   double bytes_per_particle = 0;

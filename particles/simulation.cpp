@@ -143,9 +143,10 @@ struct ContactIn {
   const double* __restrict vx;
   const double* __restrict vy;
   const std::int32_t* __restrict sp;
-  const double* __restrict damp;  // γ_n m_red per species pair (ns² ≤ 16 entries)
-  const double* __restrict rsum;  // R_a + R_b per species pair
-  const double* __restrict rmin;  // min(R_a, R_b) per species pair
+  // Per species pair a·ns + b (ns² ≤ 16; each table has 16 entries, zero-padded):
+  const double* __restrict damp;  // γ_n m_red
+  const double* __restrict rsum;  // R_a + R_b
+  const double* __restrict rmin;  // min(R_a, R_b)
   int ns;
   double kn;
   bool clip;
@@ -164,15 +165,11 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) std::int32_t contact_forces
     const std::int32_t* __restrict TI, const std::int32_t* __restrict TJ, const double* __restrict DX,
     const double* __restrict DY, double* __restrict FX, double* __restrict FY, std::size_t q1,
     const ContactIn& in) {
-  alignas(64) double damp[16] = {}, rsum[16] = {}, rmin[16] = {};
-  for (int k = 0; k < in.ns * in.ns; ++k) {
-    damp[k] = in.damp[k];
-    rsum[k] = in.rsum[k];
-    rmin[k] = in.rmin[k];
-  }
-  const __m512d damp_lo = _mm512_load_pd(damp), damp_hi = _mm512_load_pd(damp + 8);
-  const __m512d rsum_lo = _mm512_load_pd(rsum), rsum_hi = _mm512_load_pd(rsum + 8);
-  const __m512d rmin_lo = _mm512_load_pd(rmin), rmin_hi = _mm512_load_pd(rmin + 8);
+  // (Loaded straight from the padded tables: a local copy cost a 384-byte memset per call, which
+  // the time-skewed blocks make once per slab and step.)
+  const __m512d damp_lo = _mm512_loadu_pd(in.damp), damp_hi = _mm512_loadu_pd(in.damp + 8);
+  const __m512d rsum_lo = _mm512_loadu_pd(in.rsum), rsum_hi = _mm512_loadu_pd(in.rsum + 8);
+  const __m512d rmin_lo = _mm512_loadu_pd(in.rmin), rmin_hi = _mm512_loadu_pd(in.rmin + 8);
   const __m256i ns = _mm256_set1_epi32(in.ns);
   const __m512d kn = _mm512_set1_pd(in.kn), zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
   const std::int32_t* __restrict SP = in.sp;
@@ -350,6 +347,15 @@ struct Simulation::Impl {
   std::vector<SpeciesConstants> per_species;
 
   NeighbourList nl;
+  // Positions and velocities to read (the time-skewed blocks' first row reads the block's start
+  // from the spare arrays while it writes x, y, vx, vy).
+  struct StateView {
+    const double* __restrict x;
+    const double* __restrict y;
+    const double* __restrict vx;
+    const double* __restrict vy;
+  };
+  StateView state() const { return {x.data(), y.data(), vx.data(), vy.data()}; }
   // Where touching pairs go: members, separations r_i − r_j, forces on i; idx, hit: the portable
   // distance test's scratch.
   struct TouchArrays {
@@ -478,23 +484,31 @@ struct Simulation::Impl {
   void balance(int T);
   // thr (cm²): out.far is 1 when a grain lies farther than √thr from (cx, cy); the skin check's
   // thr is skin²/4 (the time-skewed blocks ask for a smaller one, see Skew).
-  template <int N, bool Verlet>
+  // From: read the grains' state there instead of x, y, vx, vy (Split; the results still go to x,
+  // y, vx, vy).
+  template <int N, bool Verlet, bool Split>
   GRANMIX_KERNEL void integrate(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, double thr,
-                                Drift& out);
-  template <bool Verlet>
-  void integrate_noise(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, double thr, Drift& out) {
+                                Drift& out, const StateView& from);
+  template <bool Verlet, bool Split>
+  void integrate_noise(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, double thr, Drift& out,
+                       const StateView& from) {
     switch (noise) {
       case kUniform:
-        return (st & 3) ? integrate<kNoNoise, Verlet>(a, e, st, cx, cy, thr, out)
-                        : integrate<kUniform, Verlet>(a, e, st, cx, cy, thr, out);
-      case kGaussian: return integrate<kGaussian, Verlet>(a, e, st, cx, cy, thr, out);
-      default: return integrate<kNoNoise, Verlet>(a, e, st, cx, cy, thr, out);
+        return (st & 3) ? integrate<kNoNoise, Verlet, Split>(a, e, st, cx, cy, thr, out, from)
+                        : integrate<kUniform, Verlet, Split>(a, e, st, cx, cy, thr, out, from);
+      case kGaussian: return integrate<kGaussian, Verlet, Split>(a, e, st, cx, cy, thr, out, from);
+      default: return integrate<kNoNoise, Verlet, Split>(a, e, st, cx, cy, thr, out, from);
     }
   }
+  // from: null to update x, y, vx, vy in place.
   void integrate_dispatch(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, double thr,
-                          Drift& out) {
-    return verlet ? integrate_noise<true>(a, e, st, cx, cy, thr, out)
-                  : integrate_noise<false>(a, e, st, cx, cy, thr, out);
+                          Drift& out, const StateView* from = nullptr) {
+    const StateView none{};
+    if (from)
+      return verlet ? integrate_noise<true, true>(a, e, st, cx, cy, thr, out, *from)
+                    : integrate_noise<false, true>(a, e, st, cx, cy, thr, out, *from);
+    return verlet ? integrate_noise<true, false>(a, e, st, cx, cy, thr, out, none)
+                  : integrate_noise<false, false>(a, e, st, cx, cy, thr, out, none);
   }
   double skin_threshold() const { return 0.25 * skin * skin; }
   // After every thread's integrate: whether the list must be rebuilt; updates the centre.
@@ -513,13 +527,14 @@ struct Simulation::Impl {
   // The touching pairs tb (i, j, dx, dy)[0, nt): their forces into tb (fx, fy). Returns the last q
   // whose overlap ran away (δ > R_min, or coincident centres), else −1.
   template <bool SpeciesMasses, bool Clip>
-  GRANMIX_KERNEL std::int32_t contact_forces(const TouchArrays& tb, std::size_t q0, std::size_t nt) const;
+  GRANMIX_KERNEL std::int32_t contact_forces(const TouchArrays& tb, std::size_t q0, std::size_t nt,
+                                             const StateView& in) const;
   // The distance test of the listed pairs [k0, k1) of list and the touching pairs' forces, into out
   // (room for k1 − k0 + 8 pairs; idx and hit: scratch of that size, the portable test's). Returns
   // the count; bad: the index in out of the last runaway pair (δ > R_min, or coincident centres),
   // else −1.
   GRANMIX_KERNEL std::size_t touching_forces(const PairList& list, std::size_t k0, std::size_t k1,
-                                             const TouchArrays& out, std::int32_t& bad) const;
+                                             const TouchArrays& out, std::int32_t& bad, const StateView& in) const;
   void synced(std::vector<double>& svx, std::vector<double>& svy) const;
 
   // Time-skewed blocks (one thread). A step streams every grain's state and the list through
@@ -534,15 +549,16 @@ struct Simulation::Impl {
   // grain sees the same operations in the same order as in the plain loop: the results are the
   // same bit for bit (tests/particles/test_skew.cpp), and only the speed depends on the blocks.
   // The skin check of each step is known only when all slabs have passed it: each slab reports
-  // its box and the grains farther than 0.4 skin from a centre extrapolated from the block's start
-  // (candidates); at the block's end the true centre of each step decides exactly as the plain
-  // loop does (a candidate is far, any other grain is not, since the two centres differ by less
-  // than 0.09 skin, checked). A rebuild due inside the block, a runaway overlap, a non-finite value
-  // or too many candidates: the block is undone from a copy taken in its first row and run again
-  // up to the rebuild (or by the plain loop).
+  // its box and the grains farther than (1/2 − slack)·skin from a centre extrapolated from the
+  // block's start (candidates); at the block's end the true centre of each step decides exactly
+  // as the plain loop does (a candidate is far or not by the plain loop's own test; any other grain
+  // is not, since the two centres differ by less than 0.9·slack·skin, checked). A rebuild due
+  // inside the block, a runaway overlap, a non-finite value or too many candidates: the block is
+  // undone (its first row wrote into spare arrays, so the start is still there) and run again up
+  // to the rebuild, or by the plain loop.
   struct Skew {
     int mode = 0;                           // GRANMIX_SKEW: 0 auto (large trays), 1 on, −1 off
-    int columns = 4, width = 16, steps = 8; // G, W, L (GRANMIX_SKEW_SHAPE="G,W,L")
+    int columns = 16, width = 16, steps = 8;  // G, W, L (GRANMIX_SKEW_SHAPE="G,W,L"; bench/README)
     bool stale = true;                      // the list changed: slabs and pair ranges again
     bool usable = false;
     int nslab = 0, ntrap = 0, backoff = 0;
@@ -559,8 +575,8 @@ struct Simulation::Impl {
     std::vector<std::uint8_t> hit;
     std::vector<std::size_t> cursor;            // 4 × L
     std::vector<std::size_t> off, cnt, tail;    // L × nslab: F(s, t)'s pairs in the arenas, edge's first
-    std::vector<double> sx, sy, svx, svy;       // the block's start, grains [0, saved)
-    std::size_t saved = 0;
+    std::vector<double> sx, sy, svx, svy;       // spare x, y, vx, vy: the block's start during a block
+    std::size_t saved = 0;                      // grains [0, saved) have moved in this block
     std::vector<Drift> row;                     // per step: flags (far: candidates) and box
     std::vector<std::vector<std::array<double, 2>>> cand;  // per step: candidates' displacements
     std::vector<double> pcx, pcy;               // per step: the extrapolated centre
@@ -591,6 +607,7 @@ struct Simulation::Impl {
   void skew_forces(int s, int t, int arena);
   void skew_integrate(int s, int t, std::int64_t st);
   void skew_undo();
+  void skew_swap();  // x, y, vx, vy and the spare arrays change places
   // touch again at the present positions (after skewed blocks); false on a runaway overlap.
   bool refresh_touch();
   double time_at(std::int64_t st) const { return t0 + static_cast<double>(st) * dt; }
@@ -698,7 +715,9 @@ void Simulation::Impl::setup_coefficients() {
     if (ms < 0) ms = m[i];
     if (m[i] != ms) species_masses = false;
   }
-  damping.assign(static_cast<std::size_t>(ns) * ns, 0.0);
+  // Padded to 16 entries: contact_forces_avx512 loads each table as two registers.
+  const std::size_t tables = std::max<std::size_t>(16, static_cast<std::size_t>(ns) * ns);
+  damping.assign(tables, 0.0);
   for (int a = 0; a < ns; ++a)
     for (int q = 0; q < ns; ++q) {  // the contact loop's own expression, so results are bit-identical
       const double ma = species_mass[a], mq = species_mass[q];
@@ -742,8 +761,8 @@ void Simulation::Impl::setup_coefficients() {
     }
     species_radii = species_radii && r[i] == k.r;
   }
-  pair_rsum.assign(static_cast<std::size_t>(ns) * ns, 0.0);
-  pair_rmin.assign(static_cast<std::size_t>(ns) * ns, 0.0);
+  pair_rsum.assign(tables, 0.0);
+  pair_rmin.assign(tables, 0.0);
   for (int a = 0; a < ns; ++a)
     for (int q = 0; q < ns; ++q) {  // R[i] + R[j] and std::min(R[i], R[j]) of the contact loop
       const double ra = per_species[static_cast<std::size_t>(a)].r,
@@ -1026,9 +1045,9 @@ void Simulation::Impl::balance(int T) {
 // Quality: Philox2x32-10 passes TestU01 BigCrush (Salmon et al. 2011); distinct (id, step/4)
 // counters give independent outputs. Tested by the equipartition (3 %) and kurtosis checks of
 // tests/particles/test_tray.cpp; noise = "gaussian" draws exact normals every step.
-template <int N, bool Verlet>
+template <int N, bool Verlet, bool Split>
 void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, double thr,
-                                 Drift& out) {
+                                 Drift& out, const StateView& from) {
   // Drive at the centre of the OU sub-step (ou_split) or at t_n (leapfrog).
   const double vt = U * std::sin(omega * (time_at(st) + (Verlet ? 0.0 : h)));
   const std::uint64_t ctr = N == kUniform ? static_cast<std::uint64_t>(st) >> 2 : static_cast<std::uint64_t>(st);
@@ -1040,6 +1059,11 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
   double* __restrict Y = y.data();
   double* __restrict VX = vx.data();
   double* __restrict VY = vy.data();
+  // Split: the old state from `from` (other arrays), else from X, Y, VX, VY themselves.
+  const double* __restrict XI = from.x;
+  const double* __restrict YI = from.y;
+  const double* __restrict VXI = from.vx;
+  const double* __restrict VYI = from.vy;
   const double* __restrict XR = xref.data();
   const double* __restrict YR = yref.data();
   const double* __restrict R = r.data();
@@ -1077,13 +1101,14 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
       const double kx = K[2 * i], ky = K[2 * i + 1];  // this step's contact kicks
       K[2 * i] = 0.0;
       K[2 * i + 1] = 0.0;
-      const double vxo = VX[i] + kx, vyo = VY[i] + ky, ci = C[i];
+      const double x_old = Split ? XI[i] : X[i], y_old = Split ? YI[i] : Y[i];
+      const double vxo = (Split ? VXI[i] : VX[i]) + kx, vyo = (Split ? VYI[i] : VY[i]) + ky, ci = C[i];
       const double vxn = vxo * ci + (1.0 - ci) * vt + B[i] + S[i] * n0;
       double vyn = vyo * ci + S[i] * n1;
       // ou_split: half drift with the old velocity, OU step, half drift with the new one, as
       // x + (dt/2)(v_old + v_new); leapfrog: x + dt v_new.
-      const double xn = Verlet ? X[i] + hs * vxn : X[i] + hs * (vxo + vxn);
-      double yn = Verlet ? Y[i] + hs * vyn : Y[i] + hs * (vyo + vyn);
+      const double xn = Verlet ? x_old + hs * vxn : x_old + hs * (vxo + vxn);
+      double yn = Verlet ? y_old + hs * vyn : y_old + hs * (vyo + vyn);
       // Elastic hard walls by reflection: mirror the position, point v_y away from the wall.
       // A grain reflected while a contact force acts on it (y kick k = ky = dt F_y/m this step): the
       // flip happens at the fraction f of the step along the straight path y0 → yn, and the exact
@@ -1100,7 +1125,7 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
       const bool below = yn < lo;
       const bool crossed = below | (yn > hi);
       const double wall = below ? lo : hi;
-      const double f = (Y[i] - wall) / (Y[i] - yn);
+      const double f = (y_old - wall) / (y_old - yn);
       const double corr = ky * (1.0 - 2.0 * f);
       vyn = crossed ? (below ? ay : -ay) + corr : vyn;
       yn = crossed ? 2.0 * wall - yn : yn;
@@ -1230,9 +1255,10 @@ void Simulation::Impl::scatter_kicks(std::size_t a, std::size_t e, double factor
 // AVX-512 clones): sqrt and division are correctly rounded in every lane, so the forces are the
 // scalar loop's bit for bit.
 template <bool SpeciesMasses, bool Clip>
-std::int32_t Simulation::Impl::contact_forces(const TouchArrays& tb, std::size_t q0, std::size_t nt) const {
-  const double* __restrict VX = vx.data();
-  const double* __restrict VY = vy.data();
+std::int32_t Simulation::Impl::contact_forces(const TouchArrays& tb, std::size_t q0, std::size_t nt,
+                                              const StateView& in) const {
+  const double* __restrict VX = in.vx;
+  const double* __restrict VY = in.vy;
   const double* __restrict R = r.data();
   const double* __restrict M = m.data();
   const std::int32_t* __restrict SP = sp.data();
@@ -1275,7 +1301,7 @@ std::int32_t Simulation::Impl::contact_forces(const TouchArrays& tb, std::size_t
 }
 
 std::size_t Simulation::Impl::touching_forces(const PairList& list, std::size_t k0, std::size_t k1,
-                                              const TouchArrays& out, std::int32_t& bad) const {
+                                              const TouchArrays& out, std::int32_t& bad, const StateView& in) const {
   const std::int32_t* __restrict PI = list.i.data();
   const std::int32_t* __restrict PJ = list.j.data();
   const double* __restrict SH = list.shift.data();
@@ -1297,8 +1323,8 @@ std::size_t Simulation::Impl::touching_forces(const PairList& list, std::size_t 
   {
     // From x and y, not xy: the compiler's strided loads of xy ran 4 % slower here (sheared
     // state, GRANMIX_PAIR_KERNEL=portable, 1 thread, 5 interleaved rounds: 1.13 vs 1.18·10⁸).
-    const double* __restrict X = x.data();
-    const double* __restrict Y = y.data();
+    const double* __restrict X = in.x;
+    const double* __restrict Y = in.y;
     std::uint8_t* __restrict HIT = out.hit;
 #pragma omp simd
     for (std::size_t k = k0; k < k1; ++k) {
@@ -1326,17 +1352,17 @@ std::size_t Simulation::Impl::touching_forces(const PairList& list, std::size_t 
 #if GRANMIX_X86_DISPATCH
   if (contact_avx512()) {
     q0 = nt - nt % 8;
-    const ContactIn in{vx.data(),        vy.data(), sp.data(), damping.data(),           pair_rsum.data(),
-                       pair_rmin.data(), ns,        kn,        p.contact.clip_attractive};
-    bad = contact_forces_avx512(out.i, out.j, out.dx, out.dy, out.fx, out.fy, q0, in);
+    const ContactIn ci{in.vx,            in.vy, sp.data(), damping.data(),           pair_rsum.data(),
+                       pair_rmin.data(), ns,    kn,        p.contact.clip_attractive};
+    bad = contact_forces_avx512(out.i, out.j, out.dx, out.dy, out.fx, out.fy, q0, ci);
   }
 #endif
   std::int32_t rest;
   switch (variant) {
-    case 3: rest = contact_forces<true, true>(out, q0, nt); break;
-    case 2: rest = contact_forces<true, false>(out, q0, nt); break;
-    case 1: rest = contact_forces<false, true>(out, q0, nt); break;
-    default: rest = contact_forces<false, false>(out, q0, nt); break;
+    case 3: rest = contact_forces<true, true>(out, q0, nt, in); break;
+    case 2: rest = contact_forces<true, false>(out, q0, nt, in); break;
+    case 1: rest = contact_forces<false, true>(out, q0, nt, in); break;
+    default: rest = contact_forces<false, false>(out, q0, nt, in); break;
   }
   bad = std::max(bad, rest);
   return nt;
@@ -1352,7 +1378,7 @@ void Simulation::Impl::forces(int t, int T) {
   const std::size_t k0 = own_part ? 0 : np * t / T, k1 = own_part ? np : np * (t + 1) / T;
   Touch& tb = touch[t];
   std::int32_t bad = -1;
-  const std::size_t nt = touching_forces(list, k0, k1, tb.arrays(), bad);
+  const std::size_t nt = touching_forces(list, k0, k1, tb.arrays(), bad, state());
   tb.worst = bad >= 0 ? tb.i[static_cast<std::size_t>(bad)] : -1;
   tb.n = nt;
   // The pairs other threads' scatters need (none with one thread: its range is every grain).
@@ -1486,7 +1512,9 @@ void Simulation::Impl::skew_forces(int s, int t, int arena) {
   const TouchArrays out{k.ti.data() + base,  k.tj.data() + base,  k.tdx.data() + base, k.tdy.data() + base,
                         k.tfx.data() + base, k.tfy.data() + base, k.idx.data(),        k.hit.data()};
   std::int32_t bad = -1;
-  const std::size_t nt = touching_forces(nl.part(0), k0, k1, out, bad);
+  // Row 0 reads the block's start from the spare arrays (see skew_block).
+  const StateView in = t == 0 ? StateView{k.sx.data(), k.sy.data(), k.svx.data(), k.svy.data()} : state();
+  const std::size_t nt = touching_forces(nl.part(0), k0, k1, out, bad, in);
   if (bad >= 0) k.failed = true;  // the plain loop names it, at its step
   const std::size_t at = static_cast<std::size_t>(t) * static_cast<std::size_t>(k.nslab) + static_cast<std::size_t>(s);
   k.off[at] = base;
@@ -1500,13 +1528,7 @@ void Simulation::Impl::skew_integrate(int s, int t, std::int64_t st) {
   if (k.failed) return;
   const std::size_t sz = static_cast<std::size_t>(s), lo = static_cast<std::size_t>(k.first[sz]),
                     hi = static_cast<std::size_t>(k.first[sz + 1]);
-  if (t == 0) {  // the block's start, for an undo (slabs reach row 0 in order: a prefix)
-    std::copy(x.begin() + lo, x.begin() + hi, k.sx.begin() + lo);
-    std::copy(y.begin() + lo, y.begin() + hi, k.sy.begin() + lo);
-    std::copy(vx.begin() + lo, vx.begin() + hi, k.svx.begin() + lo);
-    std::copy(vy.begin() + lo, vy.begin() + hi, k.svy.begin() + lo);
-    k.saved = hi;
-  }
+  if (t == 0) k.saved = hi;  // slabs reach row 0 in order: xy differs from the start on a prefix
   // The kicks in global pair order: the previous slab's pairs, then this slab's (slab 0: its own,
   // then the last slab's, which come last in the list).
   const std::size_t row0 = static_cast<std::size_t>(t) * static_cast<std::size_t>(k.nslab);
@@ -1522,7 +1544,8 @@ void Simulation::Impl::skew_integrate(int s, int t, std::int64_t st) {
   const std::size_t tz = static_cast<std::size_t>(t);
   const double near = (0.5 - kCentreSlack) * skin;
   Drift d;
-  integrate_dispatch(lo, hi, st + t, k.pcx[tz], k.pcy[tz], near * near, d);
+  const StateView start{k.sx.data(), k.sy.data(), k.svx.data(), k.svy.data()};
+  integrate_dispatch(lo, hi, st + t, k.pcx[tz], k.pcy[tz], near * near, d, t == 0 ? &start : nullptr);
   Drift& r = k.row[tz];
   r.bad = std::max(r.bad, d.bad);
   r.x0 = std::min(r.x0, d.x0);
@@ -1601,14 +1624,17 @@ void Simulation::Impl::skew_pass(std::int64_t st, int len) {
   if (!k.failed) seam(S);
 }
 
+void Simulation::Impl::skew_swap() {
+  x.swap(skew.sx);
+  y.swap(skew.sy);
+  vx.swap(skew.svx);
+  vy.swap(skew.svy);
+}
+
 void Simulation::Impl::skew_undo() {
   Skew& k = skew;
-  const std::size_t e = k.saved;
-  std::copy(k.sx.begin(), k.sx.begin() + e, x.begin());
-  std::copy(k.sy.begin(), k.sy.begin() + e, y.begin());
-  std::copy(k.svx.begin(), k.svx.begin() + e, vx.begin());
-  std::copy(k.svy.begin(), k.svy.begin() + e, vy.begin());
-  interleave_positions(0, e);
+  skew_swap();  // the block's start is back in x, y, vx, vy
+  interleave_positions(0, k.saved);
   // kick is zero: every I(s, t) consumed what it summed.
   ++k.undone;
 }
@@ -1621,6 +1647,9 @@ Simulation::Impl::SkewResult Simulation::Impl::skew_block(std::int64_t st, int l
     k.pcx[static_cast<std::size_t>(t)] = centre.box_x + centre.rate_x * (t + 1);
     k.pcy[static_cast<std::size_t>(t)] = centre.box_y + centre.rate_y * (t + 1);
   }
+  // The block writes its first row into the spare arrays, which become x, y, vx, vy; the start
+  // stays in the old ones (read by the first row, kept for an undo): no copy.
+  skew_swap();
   skew_pass(st, len);
   if (k.failed) {
     skew_undo();

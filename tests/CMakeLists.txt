@@ -47,10 +47,12 @@ foreach(kernel portable avx2)
 endforeach()
 
 # Time-skewed blocks (one thread; GRANMIX_SKEW, particles/simulation.cpp "Skew") must give the
-# plain step loop's trajectory: forced on for the paper's 5085 grains (63 slabs of 4 columns).
+# plain step loop's trajectory: forced on for the paper's 5085 grains (63 slabs of 4 columns), and
+# the blocks must really have run (a count of blocks ≥ 100 in dem_bench's line).
 add_test(NAME "particles: time-skewed blocks and the plain step loop give the same trajectory, 1 thread"
          COMMAND ${CMAKE_COMMAND} -DA=$<TARGET_FILE:dem_bench> -DB=$<TARGET_FILE:dem_bench>
-                 -DENV_A=GRANMIX_SKEW=off -DENV_B=GRANMIX_SKEW=on -DTHREADS=1
+                 -DENV_A=GRANMIX_SKEW=off -DENV_B=GRANMIX_SKEW=on -DENV2_B=GRANMIX_SKEW_SHAPE=4,16,8
+                 "-DEXPECT_B=skewed blocks [0-9.]+ s \\([1-9][0-9][0-9]+, " -DTHREADS=1
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/same_state_hash.cmake)
 
 # libFuzzer target for the case parser (clang only): cmake -DGRANMIX_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++
