@@ -1481,13 +1481,16 @@ void Simulation::Impl::skew_layout() {
   k.region = static_cast<std::size_t>(2 * W + 2 * L + 1) * most + 8;
   const std::size_t Lz = static_cast<std::size_t>(L);
   const std::size_t arena = 4 * Lz * k.region;
+  // Grown with room to spare: the largest slab's pair count changes with every list update, and a
+  // resize each time (reallocate, copy, zero) cost 8 % of the step at N = 5·10⁴.
   if (k.ti.size() < arena) {
-    for (auto* v : {&k.ti, &k.tj}) v->resize(arena);
-    for (auto* v : {&k.tdx, &k.tdy, &k.tfx, &k.tfy}) v->resize(arena);
+    const std::size_t room = arena + arena / 4;
+    for (auto* v : {&k.ti, &k.tj}) v->resize(room);
+    for (auto* v : {&k.tdx, &k.tdy, &k.tfx, &k.tfy}) v->resize(room);
   }
   if (k.idx.size() < most + 16) {
-    k.idx.resize(most + 16);
-    k.hit.assign(most + 16, 0);
+    k.idx.resize(most + most / 4 + 16);
+    k.hit.assign(k.idx.size(), 0);
   }
   k.cursor.assign(4 * Lz, 0);
   k.off.resize(Lz * ns_);
