@@ -604,8 +604,9 @@ struct Simulation::Impl {
   };
   SkewResult skew_block(std::int64_t st, int len, Centre& centre);
   void skew_pass(std::int64_t st, int len);
-  void skew_forces(int s, int t, int arena);
-  void skew_integrate(int s, int t, std::int64_t st);
+  // F(s, t) and I(s, t) for the slabs [s0, s1) (see Skew).
+  void skew_forces(int s0, int s1, int t, int arena);
+  void skew_integrate(int s0, int s1, int t, std::int64_t st);
   void skew_undo();
   void skew_swap();  // x, y, vx, vy and the spare arrays change places
   // touch again at the present positions (after skewed blocks); false on a runaway overlap.
@@ -1482,9 +1483,9 @@ void Simulation::Impl::skew_layout() {
   const std::size_t Lz = static_cast<std::size_t>(L);
   const std::size_t arena = 4 * Lz * k.region;
   // Grown with room to spare: the largest slab's pair count changes with every list update, and a
-  // resize each time (reallocate, copy, zero) cost 8 % of the step at N = 5·10⁴.
+  // resize (reallocate, copy, zero: ≈ 4 ms for N = 5·10⁴) each time it grew cost 8 % of the step.
   if (k.ti.size() < arena) {
-    const std::size_t room = arena + arena / 4;
+    const std::size_t room = 2 * arena;
     for (auto* v : {&k.ti, &k.tj}) v->resize(room);
     for (auto* v : {&k.tdx, &k.tdy, &k.tfx, &k.tfy}) v->resize(room);
   }
@@ -1505,13 +1506,17 @@ void Simulation::Impl::skew_layout() {
   k.usable = true;
 }
 
-void Simulation::Impl::skew_forces(int s, int t, int arena) {
+void Simulation::Impl::skew_forces(int s0, int s1, int t, int arena) {
   Skew& k = skew;
-  if (k.failed) return;
+  if (k.failed || s1 <= s0) return;
   const std::size_t Lz = static_cast<std::size_t>(k.steps);
   std::size_t& cur = k.cursor[static_cast<std::size_t>(arena) * Lz + static_cast<std::size_t>(t)];
   const std::size_t base = (static_cast<std::size_t>(arena) * Lz + static_cast<std::size_t>(t)) * k.region + cur;
-  const std::size_t k0 = k.pair0[static_cast<std::size_t>(s)], k1 = k.pair0[static_cast<std::size_t>(s) + 1];
+  const std::size_t k0 = k.pair0[static_cast<std::size_t>(s0)], k1 = k.pair0[static_cast<std::size_t>(s1)];
+  if (cur + (k1 - k0) + 8 > k.region) {  // (the region holds any one row's worst case)
+    k.failed = true;
+    return;
+  }
   const TouchArrays out{k.ti.data() + base,  k.tj.data() + base,  k.tdx.data() + base, k.tdy.data() + base,
                         k.tfx.data() + base, k.tfy.data() + base, k.idx.data(),        k.hit.data()};
   std::int32_t bad = -1;
@@ -1519,31 +1524,39 @@ void Simulation::Impl::skew_forces(int s, int t, int arena) {
   const StateView in = t == 0 ? StateView{k.sx.data(), k.sy.data(), k.svx.data(), k.svy.data()} : state();
   const std::size_t nt = touching_forces(nl.part(0), k0, k1, out, bad, in);
   if (bad >= 0) k.failed = true;  // the plain loop names it, at its step
-  const std::size_t at = static_cast<std::size_t>(t) * static_cast<std::size_t>(k.nslab) + static_cast<std::size_t>(s);
-  k.off[at] = base;
-  k.cnt[at] = nt;
-  k.tail[at] = static_cast<std::size_t>(std::lower_bound(out.i, out.i + nt, k.edge[static_cast<std::size_t>(s)]) - out.i);
+  // Each slab's part (owners in increasing order) and where its last column's pairs begin.
+  const std::int32_t* OI = out.i;
+  std::size_t q = 0;
+  for (int sl = s0; sl < s1; ++sl) {
+    const std::size_t sz = static_cast<std::size_t>(sl);
+    const std::size_t at = static_cast<std::size_t>(t) * static_cast<std::size_t>(k.nslab) + sz;
+    const std::size_t end = static_cast<std::size_t>(std::lower_bound(OI + q, OI + nt, k.first[sz + 1]) - OI);
+    k.off[at] = base + q;
+    k.cnt[at] = end - q;
+    k.tail[at] = static_cast<std::size_t>(std::lower_bound(OI + q, OI + end, k.edge[sz]) - OI) - q;
+    q = end;
+  }
   cur += nt;
 }
 
-void Simulation::Impl::skew_integrate(int s, int t, std::int64_t st) {
+void Simulation::Impl::skew_integrate(int s0, int s1, int t, std::int64_t st) {
   Skew& k = skew;
-  if (k.failed) return;
-  const std::size_t sz = static_cast<std::size_t>(s), lo = static_cast<std::size_t>(k.first[sz]),
-                    hi = static_cast<std::size_t>(k.first[sz + 1]);
+  if (k.failed || s1 <= s0) return;
+  const std::size_t lo = static_cast<std::size_t>(k.first[static_cast<std::size_t>(s0)]),
+                    hi = static_cast<std::size_t>(k.first[static_cast<std::size_t>(s1)]);
   if (t == 0) k.saved = hi;  // slabs reach row 0 in order: xy differs from the start on a prefix
-  // The kicks in global pair order: the previous slab's pairs, then this slab's (slab 0: its own,
-  // then the last slab's, which come last in the list).
+  // The kicks in global pair order: the slab before the range (its last column's pairs), then the
+  // range's slabs in turn; slab 0 gets the last slab's pairs after its own (they come last in the
+  // list).
   const std::size_t row0 = static_cast<std::size_t>(t) * static_cast<std::size_t>(k.nslab);
   const auto add = [&](std::size_t from, bool edge_only) {
     const std::size_t q0 = edge_only ? k.tail[row0 + from] : 0, b0 = k.off[row0 + from] + q0;
     add_kicks(k.ti.data() + b0, k.tj.data() + b0, k.tfx.data() + b0, k.tfy.data() + b0, k.cnt[row0 + from] - q0,
               static_cast<std::int32_t>(lo), static_cast<std::int32_t>(hi), dt);
   };
-  const std::size_t last = static_cast<std::size_t>(k.nslab) - 1;
-  if (s > 0) add(sz - 1, true);
-  add(sz, false);
-  if (s == 0) add(last, true);
+  if (s0 > 0) add(static_cast<std::size_t>(s0) - 1, true);
+  for (int sl = s0; sl < s1; ++sl) add(static_cast<std::size_t>(sl), false);
+  if (s0 == 0) add(static_cast<std::size_t>(k.nslab) - 1, true);
   const std::size_t tz = static_cast<std::size_t>(t);
   const double near = (0.5 - kCentreSlack) * skin;
   Drift d;
@@ -1584,6 +1597,9 @@ void Simulation::Impl::skew_pass(std::int64_t st, int len) {
   const auto reset = [&](int arena) {
     for (int t = 0; t < L; ++t) k.cursor[static_cast<std::size_t>(arena * L + t)] = 0;
   };
+  // Within a row every F reads step t's positions and every I writes step t + 1's, so a row is
+  // one call of each over consecutive slabs: F for the whole range, then I (the kicks per slab in
+  // pair order).
   // Trapezoid q: slabs [a, b); row t integrates [a + t, b − t) and computes F for [a + t − 1, b − t)
   // (row 0: [a, b), the previous trapezoid's last F(a − 1, 0) is already there; trapezoid 0
   // computes the last slab's F(S − 1, 0) first, before slab 0 moves, and the last trapezoid skips it).
@@ -1593,31 +1609,30 @@ void Simulation::Impl::skew_pass(std::int64_t st, int len) {
     reset(arena);
     for (int t = 0; t < len && !k.failed; ++t) {
       if (t == 0) {
-        if (q == 0) skew_forces(S - 1, 0, arena);
-        const int fend = q == K - 1 ? b - 1 : b;
-        for (int c = a; c < b; ++c) {
-          if (c < fend) skew_forces(c, 0, arena);
-          skew_integrate(c, 0, st);
-        }
+        if (q == 0) skew_forces(S - 1, S, 0, arena);
+        skew_forces(a, q == K - 1 ? b - 1 : b, 0, arena);
       } else {
-        skew_forces(a + t - 1, t, arena);
-        for (int c = a + t; c < b - t; ++c) {
-          skew_forces(c, t, arena);
-          skew_integrate(c, t, st);
-        }
+        skew_forces(a + t - 1, b - t, t, arena);
       }
+      skew_integrate(a + t, b - t, t, st);
     }
   };
-  // The seam at slab boundary b (modulo S): row t integrates [b − t, b + t) and computes F for
-  // [b − t, b + t − 1), left to right, after both trapezoids.
+  // The seam at slab boundary b (modulo S): row t computes F for [b − t, b + t − 1) and integrates
+  // [b − t, b + t), after both trapezoids. The periodic seam (b = S) in two pieces, [S − t, S) and
+  // [0, t).
   const auto seam = [&](int b) {
     reset(3);
-    for (int t = 1; t < len && !k.failed; ++t)
-      for (int c = b - t; c < b + t; ++c) {
-        const int cm = c >= S ? c - S : c;
-        if (c < b + t - 1) skew_forces(cm, t, 3);
-        skew_integrate(cm, t, st);
+    for (int t = 1; t < len && !k.failed; ++t) {
+      if (b < S) {
+        skew_forces(b - t, b + t - 1, t, 3);
+        skew_integrate(b - t, b + t, t, st);
+      } else {
+        skew_forces(S - t, S, t, 3);
+        skew_forces(0, t - 1, t, 3);
+        skew_integrate(S - t, S, t, st);
+        skew_integrate(0, t, t, st);
       }
+    }
   };
   trapezoid(0);
   for (int q = 1; q < K && !k.failed; ++q) {
