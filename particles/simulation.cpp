@@ -567,13 +567,13 @@ struct Simulation::Impl {
     // The first grain of slab s's last cell column: only pairs owned from there on can reach the
     // next slab (owners are in increasing order), so its I reads only that tail of F(s, t).
     std::vector<std::int32_t> edge;
-    std::size_t region = 0;           // touching pairs one (arena, row) holds, worst case + 8
+    std::size_t region = 0;           // touching pairs one arena holds: L rows' worst case
     // Four arenas of L rows: trapezoid 0's (its left edge waits for the periodic seam), two that
     // alternate between the other trapezoids, and the seams'.
     std::vector<std::int32_t> ti, tj, idx;
     std::vector<double> tdx, tdy, tfx, tfy;
     std::vector<std::uint8_t> hit;
-    std::vector<std::size_t> cursor;            // 4 × L
+    std::vector<std::size_t> cursor;            // per arena
     std::vector<std::size_t> off, cnt, tail;    // L × nslab: F(s, t)'s pairs in the arenas, edge's first
     std::vector<double> sx, sy, svx, svy;       // spare x, y, vx, vy: the block's start during a block
     std::size_t saved = 0;                      // grains [0, saved) have moved in this block
@@ -1479,9 +1479,9 @@ void Simulation::Impl::skew_layout() {
   for (std::size_t q = 0; q < ns_; ++q) most = std::max(most, k.pair0[q + 1] - k.pair0[q]);
   // The most slabs one (arena, row) collects: the last trapezoid (< 2W) and trapezoid 0's extra
   // F(last, 0), or a seam row (< 2L).
-  k.region = static_cast<std::size_t>(2 * W + 2 * L + 1) * most + 8;
   const std::size_t Lz = static_cast<std::size_t>(L);
-  const std::size_t arena = 4 * Lz * k.region;
+  k.region = Lz * (static_cast<std::size_t>(2 * W + 2 * L + 1) * most + 8);
+  const std::size_t arena = 4 * k.region;
   // Grown with room to spare: the largest slab's pair count changes with every list update, and a
   // resize (reallocate, copy, zero: ≈ 4 ms for N = 5·10⁴) each time it grew cost 8 % of the step.
   if (k.ti.size() < arena) {
@@ -1493,7 +1493,7 @@ void Simulation::Impl::skew_layout() {
     k.idx.resize(most + most / 4 + 16);
     k.hit.assign(k.idx.size(), 0);
   }
-  k.cursor.assign(4 * Lz, 0);
+  k.cursor.assign(4, 0);
   k.off.resize(Lz * ns_);
   k.cnt.resize(Lz * ns_);
   k.tail.resize(Lz * ns_);
@@ -1509,11 +1509,11 @@ void Simulation::Impl::skew_layout() {
 void Simulation::Impl::skew_forces(int s0, int s1, int t, int arena) {
   Skew& k = skew;
   if (k.failed || s1 <= s0) return;
-  const std::size_t Lz = static_cast<std::size_t>(k.steps);
-  std::size_t& cur = k.cursor[static_cast<std::size_t>(arena) * Lz + static_cast<std::size_t>(t)];
-  const std::size_t base = (static_cast<std::size_t>(arena) * Lz + static_cast<std::size_t>(t)) * k.region + cur;
+  // Each arena is filled in the order the rows run (contiguous writes, few pages in use).
+  std::size_t& cur = k.cursor[static_cast<std::size_t>(arena)];
+  const std::size_t base = static_cast<std::size_t>(arena) * k.region + cur;
   const std::size_t k0 = k.pair0[static_cast<std::size_t>(s0)], k1 = k.pair0[static_cast<std::size_t>(s1)];
-  if (cur + (k1 - k0) + 8 > k.region) {  // (the region holds any one row's worst case)
+  if (cur + (k1 - k0) + 8 > k.region) {  // (an arena holds its L rows' worst case)
     k.failed = true;
     return;
   }
@@ -1524,17 +1524,21 @@ void Simulation::Impl::skew_forces(int s0, int s1, int t, int arena) {
   const StateView in = t == 0 ? StateView{k.sx.data(), k.sy.data(), k.svx.data(), k.svy.data()} : state();
   const std::size_t nt = touching_forces(nl.part(0), k0, k1, out, bad, in);
   if (bad >= 0) k.failed = true;  // the plain loop names it, at its step
-  // Each slab's part (owners in increasing order) and where its last column's pairs begin.
+  // Each slab's part (owners in increasing order) and where its last column's pairs begin, by one
+  // forward scan (binary searches mispredicted: 0.7 ticks per grain and step).
   const std::int32_t* OI = out.i;
   std::size_t q = 0;
   for (int sl = s0; sl < s1; ++sl) {
     const std::size_t sz = static_cast<std::size_t>(sl);
     const std::size_t at = static_cast<std::size_t>(t) * static_cast<std::size_t>(k.nslab) + sz;
-    const std::size_t end = static_cast<std::size_t>(std::lower_bound(OI + q, OI + nt, k.first[sz + 1]) - OI);
-    k.off[at] = base + q;
-    k.cnt[at] = end - q;
-    k.tail[at] = static_cast<std::size_t>(std::lower_bound(OI + q, OI + end, k.edge[sz]) - OI) - q;
-    q = end;
+    const std::int32_t edge = k.edge[sz], next = k.first[sz + 1];
+    const std::size_t begin = q;
+    while (q < nt && OI[q] < edge) ++q;
+    const std::size_t tail = q;
+    while (q < nt && OI[q] < next) ++q;
+    k.off[at] = base + begin;
+    k.cnt[at] = q - begin;
+    k.tail[at] = tail - begin;
   }
   cur += nt;
 }
@@ -1586,7 +1590,7 @@ void Simulation::Impl::skew_integrate(int s0, int s1, int t, std::int64_t st) {
 
 void Simulation::Impl::skew_pass(std::int64_t st, int len) {
   Skew& k = skew;
-  const int S = k.nslab, W = k.width, K = k.ntrap, L = k.steps;
+  const int S = k.nslab, W = k.width, K = k.ntrap;
   k.failed = false;
   k.saved = 0;
   const double inf = std::numeric_limits<double>::infinity();
@@ -1594,9 +1598,7 @@ void Simulation::Impl::skew_pass(std::int64_t st, int len) {
     k.row[static_cast<std::size_t>(t)] = Drift{0.0, 0.0, inf, -inf, inf, -inf};
     k.cand[static_cast<std::size_t>(t)].clear();
   }
-  const auto reset = [&](int arena) {
-    for (int t = 0; t < L; ++t) k.cursor[static_cast<std::size_t>(arena * L + t)] = 0;
-  };
+  const auto reset = [&](int arena) { k.cursor[static_cast<std::size_t>(arena)] = 0; };
   // Within a row every F reads step t's positions and every I writes step t + 1's, so a row is
   // one call of each over consecutive slabs: F for the whole range, then I (the kicks per slab in
   // pair order).
