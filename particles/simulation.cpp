@@ -1553,14 +1553,16 @@ void Simulation::Impl::skew_integrate(int s0, int s1, int t, std::int64_t st) {
   // range's slabs in turn; slab 0 gets the last slab's pairs after its own (they come last in the
   // list).
   const std::size_t row0 = static_cast<std::size_t>(t) * static_cast<std::size_t>(k.nslab);
-  const auto add = [&](std::size_t from, bool edge_only) {
+  const auto add = [&](std::size_t from, bool edge_only, std::size_t a, std::size_t e) {
     const std::size_t q0 = edge_only ? k.tail[row0 + from] : 0, b0 = k.off[row0 + from] + q0;
     add_kicks(k.ti.data() + b0, k.tj.data() + b0, k.tfx.data() + b0, k.tfy.data() + b0, k.cnt[row0 + from] - q0,
-              static_cast<std::int32_t>(lo), static_cast<std::int32_t>(hi), dt);
+              static_cast<std::int32_t>(a), static_cast<std::int32_t>(e), dt);
   };
-  if (s0 > 0) add(static_cast<std::size_t>(s0) - 1, true);
-  for (int sl = s0; sl < s1; ++sl) add(static_cast<std::size_t>(sl), false);
-  if (s0 == 0) add(static_cast<std::size_t>(k.nslab) - 1, true);
+  if (s0 > 0) add(static_cast<std::size_t>(s0) - 1, true, lo, hi);
+  for (int sl = s0; sl < s1; ++sl) add(static_cast<std::size_t>(sl), false, lo, hi);
+  // (A range that holds the last slab too, one tile spanning the tray, had them in the loop, last.)
+  if (s0 == 0 && s1 < k.nslab)
+    add(static_cast<std::size_t>(k.nslab) - 1, true, 0, static_cast<std::size_t>(k.first[1]));
   const std::size_t tz = static_cast<std::size_t>(t);
   const double near = (0.5 - kCentreSlack) * skin;
   Drift d;
@@ -1602,46 +1604,31 @@ void Simulation::Impl::skew_pass(std::int64_t st, int len) {
   // Within a row every F reads step t's positions and every I writes step t + 1's, so a row is
   // one call of each over consecutive slabs: F for the whole range, then I (the kicks per slab in
   // pair order).
-  // Trapezoid q: slabs [a, b); row t integrates [a + t, b − t) and computes F for [a + t − 1, b − t)
-  // (row 0: [a, b), the previous trapezoid's last F(a − 1, 0) is already there; trapezoid 0
-  // computes the last slab's F(S − 1, 0) first, before slab 0 moves, and the last trapezoid skips it).
-  const auto trapezoid = [&](int q) {
+  // Tile 0, a trapezoid on slabs [0, W): row t integrates [t, W − t) and computes F for
+  // [t − 1, W − t); row 0 first computes the last slab's F(S − 1, 0), before slab 0 moves (the
+  // last tile skips it). Tile q ≥ 1 leans left, a parallelogram: row t integrates and computes F
+  // for [a − t, b − t), the slabs on its left coming hot from tile q − 1, whose F(a − t − 1, t)
+  // it reads. The periodic seam last: row t computes F for [S − t, S) and [0, t − 1) and
+  // integrates [S − t, S) and [0, t).
+  const auto tile = [&](int q) {
     const int a = q * W, b = q == K - 1 ? S : (q + 1) * W;
-    const int arena = q == 0 ? 0 : 1 + q % 2;
+    const int arena = q == 0 ? 0 : 1 + q % 2;  // tile q − 1's stays until tile q has run
     reset(arena);
     for (int t = 0; t < len && !k.failed; ++t) {
-      if (t == 0) {
-        if (q == 0) skew_forces(S - 1, S, 0, arena);
-        skew_forces(a, q == K - 1 ? b - 1 : b, 0, arena);
-      } else {
-        skew_forces(a + t - 1, b - t, t, arena);
-      }
-      skew_integrate(a + t, b - t, t, st);
+      const int lo = q == 0 ? t : a - t, hi = b - t;
+      if (t == 0 && q == 0) skew_forces(S - 1, S, 0, arena);
+      skew_forces(q == 0 && t > 0 ? t - 1 : lo, t == 0 && q == K - 1 ? hi - 1 : hi, t, arena);
+      skew_integrate(lo, hi, t, st);
     }
   };
-  // The seam at slab boundary b (modulo S): row t computes F for [b − t, b + t − 1) and integrates
-  // [b − t, b + t), after both trapezoids. The periodic seam (b = S) in two pieces, [S − t, S) and
-  // [0, t).
-  const auto seam = [&](int b) {
-    reset(3);
-    for (int t = 1; t < len && !k.failed; ++t) {
-      if (b < S) {
-        skew_forces(b - t, b + t - 1, t, 3);
-        skew_integrate(b - t, b + t, t, st);
-      } else {
-        skew_forces(S - t, S, t, 3);
-        skew_forces(0, t - 1, t, 3);
-        skew_integrate(S - t, S, t, st);
-        skew_integrate(0, t, t, st);
-      }
-    }
-  };
-  trapezoid(0);
-  for (int q = 1; q < K && !k.failed; ++q) {
-    trapezoid(q);
-    seam(q * W);
+  for (int q = 0; q < K && !k.failed; ++q) tile(q);
+  reset(3);
+  for (int t = 1; t < len && !k.failed; ++t) {
+    skew_forces(S - t, S, t, 3);
+    skew_forces(0, t - 1, t, 3);
+    skew_integrate(S - t, S, t, st);
+    skew_integrate(0, t, t, st);
   }
-  if (!k.failed) seam(S);
 }
 
 void Simulation::Impl::skew_swap() {

@@ -24,8 +24,9 @@ struct EnvSetting {
 };
 
 // A driven strip of the paper's system (φ = 0.78, oscillating tray, noise), 80 cm: 63 cell
-// columns, i.e. 31 slabs of 2 columns with the shape below: three trapezoids of 8 slabs (the last
-// one takes the rest), two inner seams and the periodic one.
+// columns, i.e. 31 slabs of 2 columns. Shape "2,8,4": a trapezoid of 8 slabs, then two leaning
+// tiles (the last one takes the rest) and the periodic seam; "2,12,4": two tiles; "2,16,4": one
+// tile spanning the tray (it holds both the first and the last slab).
 DemParams strip() {
   DemParams p = paper_species_params(80, 16);
   p.species[0].area_fraction = 0.37;
@@ -42,9 +43,10 @@ bool same_state(const Configuration& a, const Configuration& b) {
 }
 
 // The state after `steps` steps in advance() calls of `chunk` steps, plain or skewed.
-Configuration run(const DemParams& p, bool skewed, int steps, int chunk, Simulation::Timings* tm = nullptr) {
+Configuration run(const DemParams& p, bool skewed, int steps, int chunk, Simulation::Timings* tm = nullptr,
+                  const char* blocks = "2,8,4") {
   EnvSetting mode("GRANMIX_SKEW", skewed ? "on" : "off");
-  EnvSetting shape("GRANMIX_SKEW_SHAPE", "2,8,4");
+  EnvSetting shape("GRANMIX_SKEW_SHAPE", blocks);
   Simulation sim(p);
   for (int done = 0; done < steps; done += chunk) sim.advance(std::min(chunk, steps - done));
   if (tm) *tm = sim.timings();
@@ -66,14 +68,18 @@ TEST_CASE("time-skewed blocks give the plain loop's trajectory bit for bit", "[s
   }
   INFO(variant);
   const int steps = 3000;
-  Simulation::Timings tm;
-  const Configuration skewed = run(p, true, steps, 3000, &tm);
-  // The blocks really ran, and list updates fell inside some (undone and run again): with a
-  // block of 4 steps and ≈ 40 list updates per 3000 steps here, three in four land inside one.
-  CHECK(tm.skewed_blocks > 300);
-  CHECK(tm.skewed_undone > 5);
-  CHECK(tm.refilters + tm.rebuilds > 10);
-  CHECK(same_state(run(p, false, steps, 3000), skewed));
+  const Configuration plain = run(p, false, steps, 3000);
+  for (const char* blocks : {"2,8,4", "2,12,4", "2,16,4"}) {
+    INFO("GRANMIX_SKEW_SHAPE " << blocks);
+    Simulation::Timings tm;
+    const Configuration skewed = run(p, true, steps, 3000, &tm, blocks);
+    // The blocks really ran, and list updates fell inside some (undone and run again): with a
+    // block of 4 steps and ≈ 40 list updates per 3000 steps here, three in four land inside one.
+    CHECK(tm.skewed_blocks > 300);
+    CHECK(tm.skewed_undone > 5);
+    CHECK(tm.refilters + tm.rebuilds > 10);
+    CHECK(same_state(plain, skewed));
+  }
   // Calls of 7 steps: blocks of 4 and 3, every call ending with the plain loop's forces.
   CHECK(same_state(run(p, false, 2100, 7), run(p, true, 2100, 7)));
 }
