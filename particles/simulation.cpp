@@ -561,7 +561,7 @@ struct Simulation::Impl {
     int columns = 16, width = 16, steps = 8;  // G, W, L (GRANMIX_SKEW_SHAPE="G,W,L"; bench/README)
     bool stale = true;                      // the list changed: slabs and pair ranges again
     bool usable = false;
-    int nslab = 0, ntrap = 0, backoff = 0;
+    int nslab = 0, ntiles = 0, first_width = 0, backoff = 0;  // first_width: tile 0's, max(W, 2L)
     std::vector<std::int32_t> first;  // nslab + 1: slab s holds the grains [first[s], first[s + 1])
     std::vector<std::size_t> pair0;   // nslab + 1: slab s owns the listed pairs [pair0[s], pair0[s + 1])
     // The first grain of slab s's last cell column: only pairs owned from there on can reach the
@@ -582,6 +582,10 @@ struct Simulation::Impl {
     std::vector<double> pcx, pcy;               // per step: the extrapolated centre
     bool failed = false;
     std::int64_t blocks = 0, undone = 0;
+    // Steps between list updates (a running mean) and the step of the last one: a block with an
+    // update inside is run twice, so blocks are kept to a tenth of the interval (at most L).
+    double interval = 1e9;
+    std::int64_t last_update = -1;
   };
   Skew skew;
   // Candidates lie farther than (1/2 − slack)·skin from the extrapolated centre, which may differ
@@ -596,6 +600,9 @@ struct Simulation::Impl {
   // close to the skin/2 disc.
   std::size_t max_candidates() const { return 4096 + n / 16; }
   void skew_setup();         // the environment settings (init)
+  int skew_length() const {
+    return static_cast<int>(std::clamp(skew.interval / 10.0, 2.0, static_cast<double>(skew.steps)));
+  }
   bool skew_wanted() const;  // for one thread
   void skew_layout();
   struct SkewResult {
@@ -824,6 +831,11 @@ void Simulation::Impl::rebuild(int t, int T) {
   if (t == 0) {
     rebuild_started = omp_get_wtime();
     skew.stale = true;
+    if (skew.last_update >= 0) {  // (not the first build)
+      const double since = static_cast<double>(step - skew.last_update);
+      skew.interval = skew.interval > 1e8 ? since : 0.75 * skew.interval + 0.25 * since;
+    }
+    skew.last_update = step;
   }
   if (outer_list_holds(t, T)) {
     // The list from the outer one at the present positions, which become the skin check's reference.
@@ -1430,9 +1442,9 @@ void Simulation::Impl::skew_setup() {
   if (const char* shape = std::getenv("GRANMIX_SKEW_SHAPE")) {
     int g = 0, w = 0, l = 0;
     char tail = 0;
-    if (std::sscanf(shape, "%d,%d,%d%c", &g, &w, &l, &tail) != 3 || g < 1 || l < 2 || l > 64 || w < 2 * l)
+    if (std::sscanf(shape, "%d,%d,%d%c", &g, &w, &l, &tail) != 3 || g < 1 || w < 1 || l < 2 || l > 64)
       throw std::invalid_argument(std::string("GRANMIX_SKEW_SHAPE = '") + shape +
-                                  "': expected G,W,L (cell columns per slab ≥ 1, slabs per trapezoid W ≥ 2L, "
+                                  "': expected G,W,L (cell columns per slab ≥ 1, slabs per tile ≥ 1, "
                                   "steps per block 2 ≤ L ≤ 64)");
     skew.columns = g;
     skew.width = w;
@@ -1450,8 +1462,10 @@ void Simulation::Impl::skew_layout() {
   if (nl.parts() != 1) return;
   const int L = k.steps, W = k.width;
   k.nslab = nl.columns() / k.columns;
-  if (k.nslab < W) return;  // a tray too short for this shape: the plain loop
-  k.ntrap = k.nslab / W;
+  // Tile 0, a trapezoid, needs 2L slabs for its last row; the others any W.
+  k.first_width = std::max(W, 2 * L);
+  if (k.nslab < k.first_width) return;  // a tray too short for this shape: the plain loop
+  k.ntiles = 1 + (k.nslab - k.first_width) / W;
   const std::size_t ns_ = static_cast<std::size_t>(k.nslab);
   k.first.resize(ns_ + 1);
   for (int q = 0; q < k.nslab; ++q) k.first[static_cast<std::size_t>(q)] = nl.first_in_column(q * k.columns);
@@ -1477,10 +1491,10 @@ void Simulation::Impl::skew_layout() {
     if (!own && !next) return;
   }
   for (std::size_t q = 0; q < ns_; ++q) most = std::max(most, k.pair0[q + 1] - k.pair0[q]);
-  // The most slabs one (arena, row) collects: the last trapezoid (< 2W) and trapezoid 0's extra
-  // F(last, 0), or a seam row (< 2L).
+  // The most slabs one arena's row collects: the last tile (< W0 + W) and tile 0's extra F(last, 0),
+  // or a seam row (< 2L).
   const std::size_t Lz = static_cast<std::size_t>(L);
-  k.region = Lz * (static_cast<std::size_t>(2 * W + 2 * L + 1) * most + 8);
+  k.region = Lz * (static_cast<std::size_t>(k.first_width + 2 * W + 2 * L + 1) * most + 8);
   const std::size_t arena = 4 * k.region;
   // Grown with room to spare: the largest slab's pair count changes with every list update, and a
   // resize (reallocate, copy, zero: ≈ 4 ms for N = 5·10⁴) each time it grew cost 8 % of the step.
@@ -1592,7 +1606,7 @@ void Simulation::Impl::skew_integrate(int s0, int s1, int t, std::int64_t st) {
 
 void Simulation::Impl::skew_pass(std::int64_t st, int len) {
   Skew& k = skew;
-  const int S = k.nslab, W = k.width, K = k.ntrap;
+  const int S = k.nslab, W = k.width, K = k.ntiles, W0 = k.first_width;
   k.failed = false;
   k.saved = 0;
   const double inf = std::numeric_limits<double>::infinity();
@@ -1604,14 +1618,14 @@ void Simulation::Impl::skew_pass(std::int64_t st, int len) {
   // Within a row every F reads step t's positions and every I writes step t + 1's, so a row is
   // one call of each over consecutive slabs: F for the whole range, then I (the kicks per slab in
   // pair order).
-  // Tile 0, a trapezoid on slabs [0, W): row t integrates [t, W − t) and computes F for
-  // [t − 1, W − t); row 0 first computes the last slab's F(S − 1, 0), before slab 0 moves (the
+  // Tile 0, a trapezoid on slabs [0, W0), W0 = max(W, 2L): row t integrates [t, W0 − t) and
+  // computes F for [t − 1, W0 − t); row 0 first computes the last slab's F(S − 1, 0), before slab 0 moves (the
   // last tile skips it). Tile q ≥ 1 leans left, a parallelogram: row t integrates and computes F
   // for [a − t, b − t), the slabs on its left coming hot from tile q − 1, whose F(a − t − 1, t)
   // it reads. The periodic seam last: row t computes F for [S − t, S) and [0, t − 1) and
   // integrates [S − t, S) and [0, t).
   const auto tile = [&](int q) {
-    const int a = q * W, b = q == K - 1 ? S : (q + 1) * W;
+    const int a = q == 0 ? 0 : W0 + (q - 1) * W, b = q == K - 1 ? S : W0 + q * W;
     const int arena = q == 0 ? 0 : 1 + q % 2;  // tile q − 1's stays until tile q has run
     reset(arena);
     for (int t = 0; t < len && !k.failed; ++t) {
@@ -1745,7 +1759,7 @@ void Simulation::advance(std::int64_t steps) {
       if (skewing && steps - k >= 2) {  // one thread: t == 0
         if (S.skew.stale) S.skew_layout();  // after each list update
         if (S.skew.usable && S.skew.backoff == 0 && S.touch_recomputable) {
-          const int len = static_cast<int>(std::min<std::int64_t>(S.skew.steps, steps - k));
+          const int len = static_cast<int>(std::min<std::int64_t>(S.skew_length(), steps - k));
           const Impl::SkewResult r = S.skew_block(st, len, centre);
           S.tm.skewed_s += omp_get_wtime() - t_mark;
           if (r.steps > 0) {

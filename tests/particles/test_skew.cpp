@@ -26,7 +26,8 @@ struct EnvSetting {
 // A driven strip of the paper's system (φ = 0.78, oscillating tray, noise), 80 cm: 63 cell
 // columns, i.e. 31 slabs of 2 columns. Shape "2,8,4": a trapezoid of 8 slabs, then two leaning
 // tiles (the last one takes the rest) and the periodic seam; "2,12,4": two tiles; "2,16,4": one
-// tile spanning the tray (it holds both the first and the last slab).
+// tile spanning the tray (it holds both the first and the last slab); "2,3,4": a first tile of 8
+// slabs (2L), then tiles of 3.
 DemParams strip() {
   DemParams p = paper_species_params(80, 16);
   p.species[0].area_fraction = 0.37;
@@ -69,7 +70,7 @@ TEST_CASE("time-skewed blocks give the plain loop's trajectory bit for bit", "[s
   INFO(variant);
   const int steps = 3000;
   const Configuration plain = run(p, false, steps, 3000);
-  for (const char* blocks : {"2,8,4", "2,12,4", "2,16,4"}) {
+  for (const char* blocks : {"2,8,4", "2,12,4", "2,16,4", "2,3,4"}) {
     INFO("GRANMIX_SKEW_SHAPE " << blocks);
     Simulation::Timings tm;
     const Configuration skewed = run(p, true, steps, 3000, &tm, blocks);
@@ -106,7 +107,7 @@ TEST_CASE("GRANMIX_SKEW and GRANMIX_SKEW_SHAPE refuse what they cannot use", "[s
     EnvSetting mode("GRANMIX_SKEW", "yes");
     CHECK_THROWS_WITH(Simulation(p), Catch::Contains("GRANMIX_SKEW") && Catch::Contains("on, off or auto"));
   }
-  for (const char* bad : {"2,8", "2,6,4", "0,8,4", "2,8,4x", "2,200,100"}) {
+  for (const char* bad : {"2,8", "2,0,4", "0,8,4", "2,8,4x", "2,200,100"}) {
     INFO(bad);
     EnvSetting shape("GRANMIX_SKEW_SHAPE", bad);
     CHECK_THROWS_WITH(Simulation(p), Catch::Contains("GRANMIX_SKEW_SHAPE"));
