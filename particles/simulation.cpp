@@ -558,7 +558,7 @@ struct Simulation::Impl {
   // to the rebuild, or by the plain loop.
   struct Skew {
     int mode = 0;                           // GRANMIX_SKEW: 0 auto (large trays), 1 on, −1 off
-    int columns = 16, width = 16, steps = 8;  // G, W, L (GRANMIX_SKEW_SHAPE="G,W,L"; bench/README)
+    int columns = 4, width = 64, steps = 32;  // G, W, L (GRANMIX_SKEW_SHAPE="G,W,L"; bench/README)
     bool stale = true;                      // the list changed: slabs and pair ranges again
     bool usable = false;
     int nslab = 0, ntiles = 0, first_width = 0, backoff = 0;  // first_width: tile 0's, max(W, 2L)
@@ -574,7 +574,14 @@ struct Simulation::Impl {
     std::vector<double> tdx, tdy, tfx, tfy;
     std::vector<std::uint8_t> hit;
     std::vector<std::size_t> cursor;            // per arena
-    std::vector<std::size_t> off, cnt, tail;    // L × nslab: F(s, t)'s pairs in the arenas, edge's first
+    // F(s, t)'s touching pairs in the arenas: the first (off), how many (cnt), where the slab's
+    // last column's begin (tail, from off). Slab-major (s·L + t): a tile's accesses stay on few
+    // pages (row-major, at N = 2·10⁶ each row was 200 kB away: TLB misses, +1 tick per grain).
+    struct Part {
+      std::size_t off = 0;
+      std::uint32_t cnt = 0, tail = 0;
+    };
+    std::vector<Part> part;
     std::vector<double> sx, sy, svx, svy;       // spare x, y, vx, vy: the block's start during a block
     std::size_t saved = 0;                      // grains [0, saved) have moved in this block
     std::vector<Drift> row;                     // per step: flags (far: candidates) and box
@@ -1452,8 +1459,9 @@ void Simulation::Impl::skew_setup() {
   }
 }
 
-// Auto: from 10⁵ grains, where one thread's arrays have left the caches (bench/README).
-bool Simulation::Impl::skew_wanted() const { return skew.mode > 0 || (skew.mode == 0 && n >= 100000); }
+// Auto: from 1.5·10⁵ grains. Below, one thread's arrays sit in the last-level cache and the plain
+// loop is faster (paired runs, bench/README: 0.78× at 5·10⁴, 0.85× at 10⁵, 1.16× at 2·10⁵).
+bool Simulation::Impl::skew_wanted() const { return skew.mode > 0 || (skew.mode == 0 && n >= 150000); }
 
 void Simulation::Impl::skew_layout() {
   Skew& k = skew;
@@ -1508,9 +1516,7 @@ void Simulation::Impl::skew_layout() {
     k.hit.assign(k.idx.size(), 0);
   }
   k.cursor.assign(4, 0);
-  k.off.resize(Lz * ns_);
-  k.cnt.resize(Lz * ns_);
-  k.tail.resize(Lz * ns_);
+  k.part.resize(Lz * ns_);
   for (auto* v : {&k.sx, &k.sy, &k.svx, &k.svy}) v->resize(n);
   k.row.resize(Lz);
   k.cand.resize(Lz);
@@ -1544,15 +1550,13 @@ void Simulation::Impl::skew_forces(int s0, int s1, int t, int arena) {
   std::size_t q = 0;
   for (int sl = s0; sl < s1; ++sl) {
     const std::size_t sz = static_cast<std::size_t>(sl);
-    const std::size_t at = static_cast<std::size_t>(t) * static_cast<std::size_t>(k.nslab) + sz;
+    const std::size_t at = sz * static_cast<std::size_t>(k.steps) + static_cast<std::size_t>(t);
     const std::int32_t edge = k.edge[sz], next = k.first[sz + 1];
     const std::size_t begin = q;
     while (q < nt && OI[q] < edge) ++q;
     const std::size_t tail = q;
     while (q < nt && OI[q] < next) ++q;
-    k.off[at] = base + begin;
-    k.cnt[at] = q - begin;
-    k.tail[at] = tail - begin;
+    k.part[at] = {base + begin, static_cast<std::uint32_t>(q - begin), static_cast<std::uint32_t>(tail - begin)};
   }
   cur += nt;
 }
@@ -1566,10 +1570,11 @@ void Simulation::Impl::skew_integrate(int s0, int s1, int t, std::int64_t st) {
   // The kicks in global pair order: the slab before the range (its last column's pairs), then the
   // range's slabs in turn; slab 0 gets the last slab's pairs after its own (they come last in the
   // list).
-  const std::size_t row0 = static_cast<std::size_t>(t) * static_cast<std::size_t>(k.nslab);
+  const std::size_t Lz = static_cast<std::size_t>(k.steps), tz0 = static_cast<std::size_t>(t);
   const auto add = [&](std::size_t from, bool edge_only, std::size_t a, std::size_t e) {
-    const std::size_t q0 = edge_only ? k.tail[row0 + from] : 0, b0 = k.off[row0 + from] + q0;
-    add_kicks(k.ti.data() + b0, k.tj.data() + b0, k.tfx.data() + b0, k.tfy.data() + b0, k.cnt[row0 + from] - q0,
+    const Skew::Part& pt = k.part[from * Lz + tz0];
+    const std::size_t q0 = edge_only ? pt.tail : 0, b0 = pt.off + q0;
+    add_kicks(k.ti.data() + b0, k.tj.data() + b0, k.tfx.data() + b0, k.tfy.data() + b0, pt.cnt - q0,
               static_cast<std::int32_t>(a), static_cast<std::int32_t>(e), dt);
   };
   if (s0 > 0) add(static_cast<std::size_t>(s0) - 1, true, lo, hi);
