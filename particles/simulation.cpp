@@ -426,6 +426,14 @@ struct Simulation::Impl {
     double rate_x = 0, rate_y = 0;  // cm per step: its change over the last step without a rebuild
     double x() const { return box_x + rate_x; }
     double y() const { return box_y + rate_y; }
+    // After a step without a rebuild: the box centre of its displacements and its change.
+    void follow(const Drift& d) {
+      const double bx = 0.5 * (d.x0 + d.x1), by = 0.5 * (d.y0 + d.y1);
+      rate_x = bx - box_x;
+      rate_y = by - box_y;
+      box_x = bx;
+      box_y = by;
+    }
   };
   Centre centre;  // between advance calls (the step loop's threads hold copies); in checkpoints
   SpinBarrier barrier;
@@ -585,7 +593,13 @@ struct Simulation::Impl {
     std::vector<double> sx, sy, svx, svy;       // spare x, y, vx, vy: the block's start during a block
     std::size_t saved = 0;                      // grains [0, saved) have moved in this block
     std::vector<Drift> row;                     // per step: flags (far: candidates) and box
-    std::vector<std::vector<std::array<double, 2>>> cand;  // per step: candidates' displacements
+    // Candidates of every step in one list (rows fill in no order): displacement and step.
+    struct Candidate {
+      double ex, ey;
+      int t;
+    };
+    std::vector<Candidate> cand;
+    std::vector<double> far, cx, cy;  // per step, at the block's end: far flag, true centre
     std::vector<double> pcx, pcy;               // per step: the extrapolated centre
     bool failed = false;
     std::int64_t blocks = 0, undone = 0;
@@ -593,6 +607,9 @@ struct Simulation::Impl {
     // update inside is run twice, so blocks are kept to a tenth of the interval (at most L).
     double interval = 1e9;
     std::int64_t last_update = -1;
+    double touch_share = 0.25;  // touching pairs per listed pair the arenas are sized for
+    bool arena_full = false, cand_full = false;
+    bool near_update = false;  // the last block's last step had candidates
   };
   Skew skew;
   // Candidates lie farther than (1/2 − slack)·skin from the extrapolated centre, which may differ
@@ -603,11 +620,13 @@ struct Simulation::Impl {
   // the forces) and after a checkpoint load (its table may be such an initial one). A block's
   // first row computes those forces again, so it waits for one plain step.
   bool touch_recomputable = false;
-  // Candidates one step may have (then the block is undone): near a list update many grains lie
-  // close to the skin/2 disc.
-  std::size_t max_candidates() const { return 4096 + n / 16; }
+  // Candidates a block holds at first (more: the block is undone and the room doubled): near a
+  // list update many grains lie close to the skin/2 disc.
+  std::size_t max_candidates() const { return 4096 + n / 4; }
   void skew_setup();         // the environment settings (init)
   int skew_length() const {
+    // Grains already near the skin/2 disc at the end of the last block: a list update is close.
+    if (skew.near_update) return std::min(skew.steps, 4);
     return static_cast<int>(std::clamp(skew.interval / 10.0, 2.0, static_cast<double>(skew.steps)));
   }
   bool skew_wanted() const;  // for one thread
@@ -615,6 +634,7 @@ struct Simulation::Impl {
   struct SkewResult {
     int steps = 0;         // steps advanced (0: none, run the plain loop)
     bool rebuild = false;  // the list must be rebuilt now (the block's last step asked)
+    int plain = 0;         // with steps = 0: plain steps to run before the next block
   };
   SkewResult skew_block(std::int64_t st, int len, Centre& centre);
   void skew_pass(std::int64_t st, int len);
@@ -843,6 +863,7 @@ void Simulation::Impl::rebuild(int t, int T) {
       skew.interval = skew.interval > 1e8 ? since : 0.75 * skew.interval + 0.25 * since;
     }
     skew.last_update = step;
+    skew.near_update = false;
   }
   if (outer_list_holds(t, T)) {
     // The list from the outer one at the present positions, which become the skin check's reference.
@@ -1191,11 +1212,7 @@ bool Simulation::Impl::needs_rebuild(const Drift& all, Centre& c) const {
   if (rebuild) {  // d = 0 after it; the drift rate carries over
     c.box_x = c.box_y = 0;
   } else {
-    const double bx = 0.5 * (all.x0 + all.x1), by = 0.5 * (all.y0 + all.y1);
-    c.rate_x = bx - c.box_x;
-    c.rate_y = by - c.box_y;
-    c.box_x = bx;
-    c.box_y = by;
+    c.follow(all);
   }
   return rebuild;
 }
@@ -1499,15 +1516,21 @@ void Simulation::Impl::skew_layout() {
     if (!own && !next) return;
   }
   for (std::size_t q = 0; q < ns_; ++q) most = std::max(most, k.pair0[q + 1] - k.pair0[q]);
-  // The most slabs one arena's row collects: the last tile (< W0 + W) and tile 0's extra F(last, 0),
-  // or a seam row (< 2L).
+  // An arena holds a tile's L rows: at most W0 + W slabs per row (the last tile; tile 0 has W0 and
+  // F(last, 0)), with touching pairs for a share of their listed pairs (doubled after an arena
+  // ran full; 7 % touch in the bench workload, 25 % in the sheared Fig. 1a state), plus one
+  // slab's worst case. Sized for the worst case (every listed pair) it took 500 bytes per grain at
+  // N = 5·10⁵.
   const std::size_t Lz = static_cast<std::size_t>(L);
-  k.region = Lz * (static_cast<std::size_t>(k.first_width + 2 * W + 2 * L + 1) * most + 8);
+  const double per_slab = static_cast<double>(list.n) / static_cast<double>(ns_);
+  const std::size_t row = static_cast<std::size_t>(
+      static_cast<double>(k.first_width + W + 2) * per_slab * k.touch_share + static_cast<double>(most) + 8);
+  k.region = Lz * row + 64;
   const std::size_t arena = 4 * k.region;
   // Grown with room to spare: the largest slab's pair count changes with every list update, and a
   // resize (reallocate, copy, zero: ≈ 4 ms for N = 5·10⁴) each time it grew cost 8 % of the step.
   if (k.ti.size() < arena) {
-    const std::size_t room = 2 * arena;
+    const std::size_t room = arena + arena / 2;
     for (auto* v : {&k.ti, &k.tj}) v->resize(room);
     for (auto* v : {&k.tdx, &k.tdy, &k.tfx, &k.tfy}) v->resize(room);
   }
@@ -1519,8 +1542,8 @@ void Simulation::Impl::skew_layout() {
   k.part.resize(Lz * ns_);
   for (auto* v : {&k.sx, &k.sy, &k.svx, &k.svy}) v->resize(n);
   k.row.resize(Lz);
-  k.cand.resize(Lz);
-  for (auto& c : k.cand) c.reserve(max_candidates());
+  k.cand.reserve(max_candidates());
+  for (auto* v : {&k.far, &k.cx, &k.cy}) v->resize(Lz);
   k.pcx.resize(Lz);
   k.pcy.resize(Lz);
   k.usable = true;
@@ -1533,8 +1556,14 @@ void Simulation::Impl::skew_forces(int s0, int s1, int t, int arena) {
   std::size_t& cur = k.cursor[static_cast<std::size_t>(arena)];
   const std::size_t base = static_cast<std::size_t>(arena) * k.region + cur;
   const std::size_t k0 = k.pair0[static_cast<std::size_t>(s0)], k1 = k.pair0[static_cast<std::size_t>(s1)];
-  if (cur + (k1 - k0) + 8 > k.region) {  // (an arena holds its L rows' worst case)
-    k.failed = true;
+  if (cur + (k1 - k0) + 8 > k.region) {  // maybe no room for the worst case (every pair touching)
+    if (s1 - s0 > 1) {                      // then in halves, which land one after the other
+      const int mid = s0 + (s1 - s0) / 2;
+      skew_forces(s0, mid, t, arena);
+      skew_forces(mid, s1, t, arena);
+    } else {
+      k.failed = k.arena_full = true;
+    }
     return;
   }
   const TouchArrays out{k.ti.data() + base,  k.tj.data() + base,  k.tdx.data() + base, k.tdy.data() + base,
@@ -1595,16 +1624,16 @@ void Simulation::Impl::skew_integrate(int s0, int s1, int t, std::int64_t st) {
   r.y1 = std::max(r.y1, d.y1);
   if (d.bad > 0) k.failed = true;
   if (d.far > 0) {  // the candidates' displacements, as integrate formed them
-    auto& c = k.cand[tz];
+    auto& c = k.cand;
     for (std::size_t i = lo; i < hi; ++i) {
       const double ex = x[i] - xref[i], ey = y[i] - yref[i];
       const double fx = ex - k.pcx[tz], fy = ey - k.pcy[tz];
       if (fx * fx + fy * fy <= near * near) continue;
       if (c.size() == c.capacity()) {
-        k.failed = true;
+        k.failed = k.cand_full = true;
         return;
       }
-      c.push_back({ex, ey});
+      c.push_back({ex, ey, t});
     }
   }
 }
@@ -1615,10 +1644,8 @@ void Simulation::Impl::skew_pass(std::int64_t st, int len) {
   k.failed = false;
   k.saved = 0;
   const double inf = std::numeric_limits<double>::infinity();
-  for (int t = 0; t < len; ++t) {
-    k.row[static_cast<std::size_t>(t)] = Drift{0.0, 0.0, inf, -inf, inf, -inf};
-    k.cand[static_cast<std::size_t>(t)].clear();
-  }
+  for (int t = 0; t < len; ++t) k.row[static_cast<std::size_t>(t)] = Drift{0.0, 0.0, inf, -inf, inf, -inf};
+  k.cand.clear();
   const auto reset = [&](int arena) { k.cursor[static_cast<std::size_t>(arena)] = 0; };
   // Within a row every F reads step t's positions and every I writes step t + 1's, so a row is
   // one call of each over consecutive slabs: F for the whole range, then I (the kicks per slab in
@@ -1676,37 +1703,59 @@ Simulation::Impl::SkewResult Simulation::Impl::skew_block(std::int64_t st, int l
   // The block writes its first row into the spare arrays, which become x, y, vx, vy; the start
   // stays in the old ones (read by the first row, kept for an undo): no copy.
   skew_swap();
+  k.arena_full = k.cand_full = false;
   skew_pass(st, len);
   if (k.failed) {
     skew_undo();
-    return {};
+    if (k.arena_full || k.cand_full) {  // again with twice the room (a few times at most)
+      if (k.arena_full) k.touch_share *= 2;
+      if (k.cand_full) k.cand.reserve(2 * k.cand.capacity());
+      skew_layout();
+      if (k.usable) return skew_block(st, len, centre);
+    }
+    return {0, false, len};  // a runaway overlap or a non-finite value: the plain loop names it
+  }
+  // Each step's true centre while no list update comes before it (as needs_rebuild moves it), then
+  // which steps have a candidate outside the skin/2 disc about it (the plain loop's own test).
+  const double thr = skin_threshold(), off_max = 0.9 * kCentreSlack * skin;
+  {
+    Centre c = centre;
+    for (int t = 0; t < len; ++t) {
+      const std::size_t tz = static_cast<std::size_t>(t);
+      k.cx[tz] = c.x();
+      k.cy[tz] = c.y();
+      k.far[tz] = 0;
+      c.follow(k.row[tz]);
+    }
+    for (const auto& e : k.cand) {
+      const std::size_t tz = static_cast<std::size_t>(e.t);
+      const double fx = e.ex - k.cx[tz], fy = e.ey - k.cy[tz];
+      k.far[tz] = std::max(k.far[tz], fx * fx + fy * fy <= thr ? 0.0 : 1.0);
+    }
   }
   // Each step's skin check in order, as needs_rebuild after the plain loop's integrate.
   Centre c = centre;
-  const double thr = skin_threshold(), off_max = 0.9 * kCentreSlack * skin;
   for (int t = 0; t < len; ++t) {
     const std::size_t tz = static_cast<std::size_t>(t);
-    const double cx = c.x(), cy = c.y();
-    const double ox = cx - k.pcx[tz], oy = cy - k.pcy[tz];
-    if (!(ox * ox + oy * oy <= off_max * off_max)) {
+    const double ox = k.cx[tz] - k.pcx[tz], oy = k.cy[tz] - k.pcy[tz];
+    if (!(ox * ox + oy * oy <= off_max * off_max)) {  // the extrapolated centre was off
       skew_undo();
-      return {};
+      return {0, false, len};
     }
     Drift all = k.row[tz];
-    for (const auto& e : k.cand[tz]) {
-      const double fx = e[0] - cx, fy = e[1] - cy;
-      all.far = std::max(all.far, fx * fx + fy * fy <= thr ? 0.0 : 1.0);
-    }
+    all.far = k.far[tz];
     if (needs_rebuild(all, c)) {
       if (t == len - 1) {
         centre = c;
         return {len, true};
       }
       skew_undo();
-      return t >= 1 ? skew_block(st, t + 1, centre) : SkewResult{};
+      return t >= 1 ? skew_block(st, t + 1, centre) : SkewResult{0, false, 1};  // (a plain step rebuilds)
     }
   }
   centre = c;
+  k.near_update = false;
+  for (const auto& e : k.cand) k.near_update = k.near_update || e.t == len - 1;
   return {len, false};
 }
 
@@ -1785,7 +1834,7 @@ void Simulation::advance(std::int64_t steps) {
             }
             continue;
           }
-          S.skew.backoff = len;  // undone: the plain loop for as many steps before the next try
+          S.skew.backoff = r.plain;  // undone: the plain loop for a while
           t_mark = omp_get_wtime();
         }
       }
@@ -1967,6 +2016,13 @@ std::size_t Simulation::memory_bytes() const {
     bytes += (tb.idx.capacity() + tb.i.capacity() + tb.j.capacity() + tb.foreign.capacity()) * 4 +
              (tb.dx.capacity() + tb.dy.capacity() + tb.fx.capacity() + tb.fy.capacity()) * 8 +
              tb.hit.capacity();
+  // The time-skewed blocks' spare state, arenas, per-slab tables and candidates (when used).
+  const Impl::Skew& k = S.skew;
+  for (const auto* v : {&k.sx, &k.sy, &k.svx, &k.svy, &k.tdx, &k.tdy, &k.tfx, &k.tfy})
+    bytes += v->capacity() * sizeof(double);
+  bytes += (k.ti.capacity() + k.tj.capacity() + k.idx.capacity() + k.first.capacity() + k.edge.capacity()) * 4 +
+           k.hit.capacity() + k.pair0.capacity() * 8 + k.part.capacity() * sizeof(Impl::Skew::Part);
+  bytes += k.cand.capacity() * sizeof(Impl::Skew::Candidate);
   return bytes;
 }
 

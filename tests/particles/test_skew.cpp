@@ -119,3 +119,32 @@ TEST_CASE("GRANMIX_SKEW and GRANMIX_SKEW_SHAPE refuse what they cannot use", "[s
   sim.advance(100);
   CHECK(sim.timings().skewed_blocks == 0);
 }
+
+TEST_CASE("a runaway overlap inside a time-skewed block is reported as the plain loop reports it", "[skew][errors]") {
+  // Two grains pushed deep into each other at 1e4 cm/s beside resting contacts (as in
+  // test_determinism.cpp), on a 20 cm tray: 15 cell columns, slabs of one column, blocks of 4.
+  DemParams p = paper_species_params(20, 4);
+  std::vector<Grain> grains = {{0, 2, 2, 5e3, 0, 0.5}, {0, 3.05, 2, -5e3, 0, 0.5}};
+  for (int k = 0; k < 8; ++k) {
+    const double x = 6 + 1.5 * k;
+    grains.push_back({0, x, k % 2 ? 1.0 : 3.0, 0, 0, 0.5});
+    grains.push_back({0, x, k % 2 ? 1.999 : 2.001, 0, 0, 0.5});
+  }
+  const auto message = [&](const char* mode) {
+    EnvSetting skewing("GRANMIX_SKEW", mode);
+    EnvSetting shape("GRANMIX_SKEW_SHAPE", "1,2,4");
+    Simulation sim(p, make_config(p, grains));
+    sim.advance(1);  // the first step after the start is always a plain one
+    std::string what;
+    try {
+      sim.advance(30);  // δ passes R within ≈ 5 steps
+    } catch (const NumericalError& e) {
+      what = e.what();
+    }
+    return std::make_pair(what, sim.timings().skewed_blocks);
+  };
+  const auto plain = message("off"), skewed = message("on");
+  CHECK_THAT(plain.first, Catch::Contains("runaway overlap"));
+  CHECK(skewed.first == plain.first);  // the same step, time and grain
+  CHECK(skewed.second > 0);            // a block ran into it (and was undone)
+}
