@@ -11,6 +11,9 @@
 //   3. each thread tests its contiguous chunk of the pair list branch-free, then computes forces
 //      for the touching pairs only (≈0.1 per grain in the caged state) into its own buffer.
 // Stored velocities are the post-OU ones; v(t) = v + (dt/2)·F/m (the pending half kick).
+// One thread on a large tray (≥ 1.5·10⁵ grains; GRANMIX_SKEW) runs the same steps in time-skewed
+// blocks instead: several steps per pass over cache-sized tiles of cell columns, the same
+// operations per grain in the same order, so the same results bit for bit (see Skew).
 #include "particles/simulation.hpp"
 
 #include <omp.h>
