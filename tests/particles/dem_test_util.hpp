@@ -4,8 +4,11 @@
 #include <string>
 #include <vector>
 
+#include <sstream>
+
 #include "particles/configuration.hpp"
 #include "particles/dem_params.hpp"
+#include "particles/simulation.hpp"
 
 namespace granmix::test {
 
@@ -20,6 +23,35 @@ inline DemParams paper_species_params(double Lx, double Ly) {
   p.noise_gamma = 0;
   p.threads = 1;
   return p;
+}
+
+// The paper's dense driven mixture on an Lx × 16 cm strip: φ_b = 0.37, φ_s = 0.41, oscillating
+// tray (A = 1.2 cm, ν = 12 Hz), noise Γ = 0.2, one thread.
+inline DemParams paper_driven_strip(double Lx) {
+  DemParams p = paper_species_params(Lx, 16);
+  p.species[0].area_fraction = 0.37;
+  p.species[1].area_fraction = 0.41;
+  p.tray.A = 1.2;
+  p.tray.nu = 12;
+  p.noise_gamma = 0.2;
+  return p;
+}
+
+// Bit-identical states (positions, velocities, time).
+inline bool same_state(const Configuration& a, const Configuration& b) {
+  return a.x == b.x && a.y == b.y && a.vx == b.vx && a.vy == b.vy && a.time == b.time;
+}
+
+// Saves a checkpoint of sim, advances sim `steps` further, and a fresh Simulation of p as far from
+// the checkpoint: whether both end in the same state bit for bit.
+inline bool resumes_alike(Simulation& sim, const DemParams& p, std::int64_t steps) {
+  std::stringstream ck;
+  sim.save_checkpoint(ck, 77);
+  sim.advance(steps);
+  Simulation resumed(p);
+  resumed.load_checkpoint(ck, 77);
+  resumed.advance(steps);
+  return same_state(sim.configuration(), resumed.configuration());
 }
 
 struct Grain {

@@ -24,12 +24,7 @@ namespace fs = std::filesystem;
 namespace {
 // A dense driven strip of the paper's system (φ = 0.78, oscillating tray, noise).
 DemParams dense_params() {
-  DemParams p = paper_species_params(30, 16);
-  p.species[0].area_fraction = 0.37;
-  p.species[1].area_fraction = 0.41;
-  p.tray.A = 1.2;
-  p.tray.nu = 12;
-  p.noise_gamma = 0.2;
+  DemParams p = paper_driven_strip(30);
   p.t_end = 0.03;  // 5000 steps
   p.dump_every = 0.006;
   p.series_every = 0.0006;
@@ -50,9 +45,6 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
-bool same_state(const Configuration& a, const Configuration& b) {
-  return a.x == b.x && a.y == b.y && a.vx == b.vx && a.vy == b.vy && a.time == b.time;
-}
 }  // namespace
 
 // 3 threads too: more threads than this machine's cores (the spin barrier must yield) and an
@@ -249,13 +241,7 @@ TEST_CASE("checkpoint save/load continues the trajectory bit for bit", "[checkpo
     Simulation d(p, c);
     d.advance(1501);
     REQUIRE(d.timings().refilters > d.timings().rebuilds);
-    std::stringstream ck2;
-    d.save_checkpoint(ck2, 77);
-    d.advance(1500);
-    Simulation e(p);
-    e.load_checkpoint(ck2, 77);
-    e.advance(1500);
-    CHECK(same_state(d.configuration(), e.configuration()));
+    CHECK(resumes_alike(d, p, 1500));
   }
 
   SECTION("corrupt, foreign and truncated checkpoints are refused") {

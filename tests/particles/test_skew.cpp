@@ -6,7 +6,6 @@
 #include <catch2/catch.hpp>
 
 #include <cstdlib>
-#include <sstream>
 #include <string>
 
 #include "dem_test_util.hpp"
@@ -28,20 +27,7 @@ struct EnvSetting {
 // tiles (the last one takes the rest) and the periodic seam; "2,12,4": two tiles; "2,16,4": one
 // tile spanning the tray (it holds both the first and the last slab); "2,3,4": a first tile of 8
 // slabs (2L), then tiles of 3.
-DemParams strip() {
-  DemParams p = paper_species_params(80, 16);
-  p.species[0].area_fraction = 0.37;
-  p.species[1].area_fraction = 0.41;
-  p.tray.A = 1.2;
-  p.tray.nu = 12;
-  p.noise_gamma = 0.2;
-  p.threads = 1;
-  return p;
-}
-
-bool same_state(const Configuration& a, const Configuration& b) {
-  return a.x == b.x && a.y == b.y && a.vx == b.vx && a.vy == b.vy && a.time == b.time;
-}
+DemParams strip() { return paper_driven_strip(80); }
 
 // The state after `steps` steps in advance() calls of `chunk` steps, plain or skewed.
 Configuration run(const DemParams& p, bool skewed, int steps, int chunk, Simulation::Timings* tm = nullptr,
@@ -91,13 +77,7 @@ TEST_CASE("a checkpoint between time-skewed blocks resumes bit for bit", "[skew]
   EnvSetting shape("GRANMIX_SKEW_SHAPE", "2,8,4");
   Simulation a(p);
   a.advance(1501);
-  std::stringstream ck;
-  a.save_checkpoint(ck, 5);
-  a.advance(1000);
-  Simulation b(p);
-  b.load_checkpoint(ck, 5);
-  b.advance(1000);
-  CHECK(same_state(a.configuration(), b.configuration()));
+  CHECK(resumes_alike(a, p, 1000));
   CHECK(same_state(a.configuration(), run(p, false, 2501, 2501)));
 }
 
