@@ -1710,13 +1710,15 @@ Simulation::Impl::SkewResult Simulation::Impl::skew_block(std::int64_t st, int l
   skew_pass(st, len);
   if (k.failed) {
     skew_undo();
-    if (k.arena_full || k.cand_full) {  // again with twice the room (a few times at most)
+    // Again with twice the room (a few times at most; candidates up to two per grain, then the
+    // plain loop takes these steps).
+    if (k.arena_full || (k.cand_full && k.cand.capacity() < 2 * n)) {
       if (k.arena_full) k.touch_share *= 2;
       if (k.cand_full) k.cand.reserve(2 * k.cand.capacity());
       skew_layout();
       if (k.usable) return skew_block(st, len, centre);
     }
-    return {0, false, len};  // a runaway overlap or a non-finite value: the plain loop names it
+    return {0, false, len};  // a runaway overlap, a non-finite value (the plain loop names it), or no room
   }
   // Each step's true centre while no list update comes before it (as needs_rebuild moves it), then
   // which steps have a candidate outside the skin/2 disc about it (the plain loop's own test).
