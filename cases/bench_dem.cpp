@@ -119,10 +119,11 @@ int run_bench_command(const BenchOptions& opt) {
                   static_cast<long long>(m.particles), static_cast<long long>(m.steps),
                   100 * m.neighbour_s / total, 100 * m.forces_s / total, 100 * m.integrate_s / total);
       if (m.skewed_blocks > 0)  // one thread on a large tray: forces and integration not separable
-        std::printf("  time-skewed blocks (forces and integration of several steps per pass): %.1f %% of the time, "
-                    "%lld blocks, %lld undone (a list update inside)\n",
-                    100 * m.skewed_s / total, static_cast<long long>(m.skewed_blocks),
-                    static_cast<long long>(m.skewed_undone));
+        std::printf(
+            "  time-skewed blocks (forces and integration of several steps per pass): %.1f %% of the time, "
+            "%lld blocks, %lld undone (a list update inside)\n",
+            100 * m.skewed_s / total, static_cast<long long>(m.skewed_blocks),
+            static_cast<long long>(m.skewed_undone));
       std::printf(
           "  neighbour rebuilds per 1000 steps: %.1f (cells and outer list) + %.1f (list from the outer "
           "list); memory: %.0f bytes per particle\n",

@@ -498,17 +498,19 @@ struct Simulation::Impl {
   // From: read the grains' state there instead of x, y, vx, vy (Split; the results still go to x,
   // y, vx, vy).
   template <int N, bool Verlet, bool Split>
-  GRANMIX_KERNEL void integrate(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, double thr,
-                                Drift& out, const StateView& from);
+  GRANMIX_KERNEL void integrate(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy,
+                                double thr, Drift& out, const StateView& from);
   template <bool Verlet, bool Split>
-  void integrate_noise(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, double thr, Drift& out,
-                       const StateView& from) {
+  void integrate_noise(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, double thr,
+                       Drift& out, const StateView& from) {
     switch (noise) {
       case kUniform:
         return (st & 3) ? integrate<kNoNoise, Verlet, Split>(a, e, st, cx, cy, thr, out, from)
                         : integrate<kUniform, Verlet, Split>(a, e, st, cx, cy, thr, out, from);
-      case kGaussian: return integrate<kGaussian, Verlet, Split>(a, e, st, cx, cy, thr, out, from);
-      default: return integrate<kNoNoise, Verlet, Split>(a, e, st, cx, cy, thr, out, from);
+      case kGaussian:
+        return integrate<kGaussian, Verlet, Split>(a, e, st, cx, cy, thr, out, from);
+      default:
+        return integrate<kNoNoise, Verlet, Split>(a, e, st, cx, cy, thr, out, from);
     }
   }
   // from: null to update x, y, vx, vy in place.
@@ -545,7 +547,8 @@ struct Simulation::Impl {
   // the count; bad: the index in out of the last runaway pair (δ > R_min, or coincident centres),
   // else −1.
   GRANMIX_KERNEL std::size_t touching_forces(const PairList& list, std::size_t k0, std::size_t k1,
-                                             const TouchArrays& out, std::int32_t& bad, const StateView& in) const;
+                                             const TouchArrays& out, std::int32_t& bad,
+                                             const StateView& in) const;
   void synced(std::vector<double>& svx, std::vector<double>& svy) const;
 
   // Time-skewed blocks (one thread). A step streams every grain's state and the list through
@@ -568,9 +571,9 @@ struct Simulation::Impl {
   // undone (its first row wrote into spare arrays, so the start is still there) and run again up
   // to the rebuild, or by the plain loop.
   struct Skew {
-    int mode = 0;                           // GRANMIX_SKEW: 0 auto (large trays), 1 on, −1 off
+    int mode = 0;                             // GRANMIX_SKEW: 0 auto (large trays), 1 on, −1 off
     int columns = 4, width = 64, steps = 32;  // G, W, L (GRANMIX_SKEW_SHAPE="G,W,L"; bench/README)
-    bool stale = true;                      // the list changed: slabs and pair ranges again
+    bool stale = true;                        // the list changed: slabs and pair ranges again
     bool usable = false;
     int nslab = 0, ntiles = 0, first_width = 0, backoff = 0;  // first_width: tile 0's, max(W, 2L)
     std::vector<std::int32_t> first;  // nslab + 1: slab s holds the grains [first[s], first[s + 1])
@@ -578,13 +581,13 @@ struct Simulation::Impl {
     // The first grain of slab s's last cell column: only pairs owned from there on can reach the
     // next slab (owners are in increasing order), so its I reads only that tail of F(s, t).
     std::vector<std::int32_t> edge;
-    std::size_t region = 0;           // touching pairs one arena holds: L rows' worst case
+    std::size_t region = 0;  // touching pairs one arena holds: L rows' worst case
     // Four arenas of L rows: trapezoid 0's (its left edge waits for the periodic seam), two that
     // alternate between the other trapezoids, and the seams'.
     std::vector<std::int32_t> ti, tj, idx;
     std::vector<double> tdx, tdy, tfx, tfy;
     std::vector<std::uint8_t> hit;
-    std::vector<std::size_t> cursor;            // per arena
+    std::vector<std::size_t> cursor;  // per arena
     // F(s, t)'s touching pairs in the arenas: the first (off), how many (cnt), where the slab's
     // last column's begin (tail, from off). Slab-major (s·L + t): a tile's accesses stay on few
     // pages (row-major, at N = 2·10⁶ each row was 200 kB away: TLB misses, +1 tick per grain).
@@ -593,9 +596,9 @@ struct Simulation::Impl {
       std::uint32_t cnt = 0, tail = 0;
     };
     std::vector<Part> part;
-    std::vector<double> sx, sy, svx, svy;       // spare x, y, vx, vy: the block's start during a block
-    std::size_t saved = 0;                      // grains [0, saved) have moved in this block
-    std::vector<Drift> row;                     // per step: flags (far: candidates) and box
+    std::vector<double> sx, sy, svx, svy;  // spare x, y, vx, vy: the block's start during a block
+    std::size_t saved = 0;                 // grains [0, saved) have moved in this block
+    std::vector<Drift> row;                // per step: flags (far: candidates) and box
     // Candidates of every step in one list (rows fill in no order): displacement and step.
     struct Candidate {
       double ex, ey;
@@ -603,7 +606,7 @@ struct Simulation::Impl {
     };
     std::vector<Candidate> cand;
     std::vector<double> far, cx, cy;  // per step, at the block's end: far flag, true centre
-    std::vector<double> pcx, pcy;               // per step: the extrapolated centre
+    std::vector<double> pcx, pcy;     // per step: the extrapolated centre
     bool failed = false;
     std::int64_t blocks = 0, undone = 0;
     // Steps between list updates (a running mean) and the step of the last one: a block with an
@@ -626,7 +629,7 @@ struct Simulation::Impl {
   // Candidates a block holds at first (more: the block is undone and the room doubled): near a
   // list update many grains lie close to the skin/2 disc.
   std::size_t max_candidates() const { return 4096 + n / 4; }
-  void skew_setup();         // the environment settings (init)
+  void skew_setup();  // the environment settings (init)
   int skew_length() const {
     // Grains already near the skin/2 disc at the end of the last block: a list update is close.
     if (skew.near_update) return std::min(skew.steps, 4);
@@ -1090,8 +1093,8 @@ void Simulation::Impl::balance(int T) {
 // counters give independent outputs. Tested by the equipartition (3 %) and kurtosis checks of
 // tests/particles/test_tray.cpp; noise = "gaussian" draws exact normals every step.
 template <int N, bool Verlet, bool Split>
-void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, double thr,
-                                 Drift& out, const StateView& from) {
+void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy,
+                                 double thr, Drift& out, const StateView& from) {
   // Drive at the centre of the OU sub-step (ou_split) or at t_n (leapfrog).
   const double vt = U * std::sin(omega * (time_at(st) + (Verlet ? 0.0 : h)));
   const std::uint64_t ctr = N == kUniform ? static_cast<std::uint64_t>(st) >> 2 : static_cast<std::uint64_t>(st);
@@ -1229,7 +1232,8 @@ void Simulation::Impl::scatter(std::size_t a, std::size_t e, double factor, int 
 
 // K[2k, 2k + 1] += (kx, ky)·IM[k]: one 16-byte read-modify-write (GCC's vector extension; two
 // lanes, the same IEEE operations per lane). Shared by scatter_kicks and the time-skewed blocks.
-inline void add_kick(double* __restrict K, const double* __restrict IM, std::int32_t k, double kx, double ky) {
+inline void add_kick(double* __restrict K, const double* __restrict IM, std::int32_t k, double kx,
+                     double ky) {
   typedef double Pair2 __attribute__((vector_size(16)));
   Pair2 acc;
   __builtin_memcpy(&acc, K + 2 * k, sizeof acc);
@@ -1341,7 +1345,8 @@ std::int32_t Simulation::Impl::contact_forces(const TouchArrays& tb, std::size_t
 }
 
 std::size_t Simulation::Impl::touching_forces(const PairList& list, std::size_t k0, std::size_t k1,
-                                              const TouchArrays& out, std::int32_t& bad, const StateView& in) const {
+                                              const TouchArrays& out, std::int32_t& bad,
+                                              const StateView& in) const {
   const std::int32_t* __restrict PI = list.i.data();
   const std::int32_t* __restrict PJ = list.j.data();
   const double* __restrict SH = list.shift.data();
@@ -1392,17 +1397,32 @@ std::size_t Simulation::Impl::touching_forces(const PairList& list, std::size_t 
 #if GRANMIX_X86_DISPATCH
   if (contact_avx512()) {
     q0 = nt - nt % 8;
-    const ContactIn ci{in.vx,            in.vy, sp.data(), damping.data(),           pair_rsum.data(),
-                       pair_rmin.data(), ns,    kn,        p.contact.clip_attractive};
+    const ContactIn ci{in.vx,
+                       in.vy,
+                       sp.data(),
+                       damping.data(),
+                       pair_rsum.data(),
+                       pair_rmin.data(),
+                       ns,
+                       kn,
+                       p.contact.clip_attractive};
     bad = contact_forces_avx512(out.i, out.j, out.dx, out.dy, out.fx, out.fy, q0, ci);
   }
 #endif
   std::int32_t rest;
   switch (variant) {
-    case 3: rest = contact_forces<true, true>(out, q0, nt, in); break;
-    case 2: rest = contact_forces<true, false>(out, q0, nt, in); break;
-    case 1: rest = contact_forces<false, true>(out, q0, nt, in); break;
-    default: rest = contact_forces<false, false>(out, q0, nt, in); break;
+    case 3:
+      rest = contact_forces<true, true>(out, q0, nt, in);
+      break;
+    case 2:
+      rest = contact_forces<true, false>(out, q0, nt, in);
+      break;
+    case 1:
+      rest = contact_forces<false, true>(out, q0, nt, in);
+      break;
+    default:
+      rest = contact_forces<false, false>(out, q0, nt, in);
+      break;
   }
   bad = std::max(bad, rest);
   return nt;
@@ -1560,7 +1580,7 @@ void Simulation::Impl::skew_forces(int s0, int s1, int t, int arena) {
   const std::size_t base = static_cast<std::size_t>(arena) * k.region + cur;
   const std::size_t k0 = k.pair0[static_cast<std::size_t>(s0)], k1 = k.pair0[static_cast<std::size_t>(s1)];
   if (cur + (k1 - k0) + 8 > k.region) {  // maybe no room for the worst case (every pair touching)
-    if (s1 - s0 > 1) {                      // then in halves, which land one after the other
+    if (s1 - s0 > 1) {                   // then in halves, which land one after the other
       const int mid = s0 + (s1 - s0) / 2;
       skew_forces(s0, mid, t, arena);
       skew_forces(mid, s1, t, arena);
@@ -1588,7 +1608,8 @@ void Simulation::Impl::skew_forces(int s0, int s1, int t, int arena) {
     while (q < nt && OI[q] < edge) ++q;
     const std::size_t tail = q;
     while (q < nt && OI[q] < next) ++q;
-    k.part[at] = {base + begin, static_cast<std::uint32_t>(q - begin), static_cast<std::uint32_t>(tail - begin)};
+    k.part[at] = {base + begin, static_cast<std::uint32_t>(q - begin),
+                  static_cast<std::uint32_t>(tail - begin)};
   }
   cur += nt;
 }
@@ -1654,11 +1675,10 @@ void Simulation::Impl::skew_pass(std::int64_t st, int len) {
   // one call of each over consecutive slabs: F for the whole range, then I (the kicks per slab in
   // pair order).
   // Tile 0, a trapezoid on slabs [0, W0), W0 = max(W, 2L): row t integrates [t, W0 − t) and
-  // computes F for [t − 1, W0 − t); row 0 first computes the last slab's F(S − 1, 0), before slab 0 moves (the
-  // last tile skips it). Tile q ≥ 1 leans left, a parallelogram: row t integrates and computes F
-  // for [a − t, b − t), the slabs on its left coming hot from tile q − 1, whose F(a − t − 1, t)
-  // it reads. The periodic seam last: row t computes F for [S − t, S) and [0, t − 1) and
-  // integrates [S − t, S) and [0, t).
+  // computes F for [t − 1, W0 − t); row 0 first computes the last slab's F(S − 1, 0), before slab 0 moves
+  // (the last tile skips it). Tile q ≥ 1 leans left, a parallelogram: row t integrates and computes F for [a
+  // − t, b − t), the slabs on its left coming hot from tile q − 1, whose F(a − t − 1, t) it reads. The
+  // periodic seam last: row t computes F for [S − t, S) and [0, t − 1) and integrates [S − t, S) and [0, t).
   const auto tile = [&](int q) {
     const int a = q == 0 ? 0 : W0 + (q - 1) * W, b = q == K - 1 ? S : W0 + q * W;
     const int arena = q == 0 ? 0 : 1 + q % 2;  // tile q − 1's stays until tile q has run
@@ -1815,7 +1835,7 @@ void Simulation::advance(std::int64_t steps) {
     for (std::int64_t k = 0; k < steps; ++k) {
       const std::int64_t st = step0 + k;
       if (t == 0) t_mark = omp_get_wtime();
-      if (skewing && steps - k >= 2) {  // one thread: t == 0
+      if (skewing && steps - k >= 2) {      // one thread: t == 0
         if (S.skew.stale) S.skew_layout();  // after each list update
         if (S.skew.usable && S.skew.backoff == 0 && S.touch_recomputable) {
           const int len = static_cast<int>(std::min<std::int64_t>(S.skew_length(), steps - k));
@@ -2025,8 +2045,9 @@ std::size_t Simulation::memory_bytes() const {
   const Impl::Skew& k = S.skew;
   for (const auto* v : {&k.sx, &k.sy, &k.svx, &k.svy, &k.tdx, &k.tdy, &k.tfx, &k.tfy})
     bytes += v->capacity() * sizeof(double);
-  bytes += (k.ti.capacity() + k.tj.capacity() + k.idx.capacity() + k.first.capacity() + k.edge.capacity()) * 4 +
-           k.hit.capacity() + k.pair0.capacity() * 8 + k.part.capacity() * sizeof(Impl::Skew::Part);
+  bytes +=
+      (k.ti.capacity() + k.tj.capacity() + k.idx.capacity() + k.first.capacity() + k.edge.capacity()) * 4 +
+      k.hit.capacity() + k.pair0.capacity() * 8 + k.part.capacity() * sizeof(Impl::Skew::Part);
   bytes += k.cand.capacity() * sizeof(Impl::Skew::Candidate);
   return bytes;
 }

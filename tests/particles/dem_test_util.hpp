@@ -1,10 +1,9 @@
 // Helpers for the DEM tests: small trays, free grains placed by hand, relative/absolute checks.
 #pragma once
 #include <cmath>
+#include <sstream>
 #include <string>
 #include <vector>
-
-#include <sstream>
 
 #include "particles/configuration.hpp"
 #include "particles/dem_params.hpp"

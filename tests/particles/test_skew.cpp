@@ -4,7 +4,6 @@
 // lengths cut short by the advance() calls, both integrators and noise kinds, polydisperse grains
 // with masses ∝ D² (the generic force loop), and a checkpoint taken between blocks.
 #include <catch2/catch.hpp>
-
 #include <cstdlib>
 #include <string>
 
@@ -100,7 +99,8 @@ TEST_CASE("GRANMIX_SKEW and GRANMIX_SKEW_SHAPE refuse what they cannot use", "[s
   CHECK(sim.timings().skewed_blocks == 0);
 }
 
-TEST_CASE("a runaway overlap inside a time-skewed block is reported as the plain loop reports it", "[skew][errors]") {
+TEST_CASE("a runaway overlap inside a time-skewed block is reported as the plain loop reports it",
+          "[skew][errors]") {
   // Two grains pushed deep into each other at 1e4 cm/s beside resting contacts (as in
   // test_determinism.cpp), on a 20 cm tray: 15 cell columns, slabs of one column, blocks of 4.
   DemParams p = paper_species_params(20, 4);
