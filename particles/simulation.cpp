@@ -1523,7 +1523,8 @@ void Simulation::Impl::skew_layout() {
     k.edge[static_cast<std::size_t>(q)] =
         nl.first_in_column(q + 1 < k.nslab ? (q + 1) * k.columns - 1 : nl.columns() - 1);
   // Each slab's pairs, and a check of what the blocks rely on: owners in slab order, partners in
-  // the owner's slab or the next one (periodically).
+  // the owner's slab or the next one (periodically), the next one only from the slab's last
+  // column (the edge: I reads only that tail of the previous slab's contacts).
   const PairList& list = nl.part(0);
   const std::int32_t* PI = list.i.data();
   const std::int32_t* PJ = list.j.data();
@@ -1536,7 +1537,7 @@ void Simulation::Impl::skew_layout() {
     if (sl >= ns_ || i < k.first[sl]) return;
     const bool own = j >= k.first[sl] && j < k.first[sl + 1];
     const bool next = sl + 1 < ns_ ? j >= k.first[sl + 1] && j < k.first[sl + 2] : j >= 0 && j < k.first[1];
-    if (!own && !next) return;
+    if (!own && !(next && i >= k.edge[sl])) return;
   }
   for (std::size_t q = 0; q < ns_; ++q) most = std::max(most, k.pair0[q + 1] - k.pair0[q]);
   // An arena holds a tile's L rows: at most W0 + W slabs per row (the last tile; tile 0 has W0 and
@@ -1843,7 +1844,7 @@ void Simulation::advance(std::int64_t steps) {
           S.tm.skewed_s += omp_get_wtime() - t_mark;
           if (r.steps > 0) {
             k += r.steps - 1;
-            done = k + 1;
+            done = k;  // the last step counts once its forces are there, as in the plain loop
             S.touch_stale = true;
             if (r.rebuild) {
               S.step = step0 + k + 1;
@@ -1852,11 +1853,13 @@ void Simulation::advance(std::int64_t steps) {
               t_mark = omp_get_wtime();
               const bool fine = S.refresh_touch();
               S.tm.forces_s += omp_get_wtime() - t_mark;
+              done = k + 1;
               if (!fine) {
                 bad = S.touch[0].worst;
                 break;
               }
             }
+            done = k + 1;
             continue;
           }
           S.skew.backoff = r.plain;  // undone: the plain loop for a while
