@@ -132,8 +132,14 @@ void write_summary(const std::string& folder, const nlohmann::json& summary) {
 }
 
 namespace {
-// A spread over sweep points ({n, mean, std, min, max}) as one row: "mean ± std (min … max, n = N)".
+// A spread over sweep points ({n, mean, std, min, max}) as one row: "mean ± std (min … max, n = N)";
+// a flag's ({n, true}): "true at T of N points".
 bool spread_line(std::ostringstream& md, const std::string& key, const nlohmann::json& v) {
+  if (v.is_object() && v.size() == 2 && v.contains("n") && v.contains("true") && v["n"].is_number() &&
+      v["true"].is_number()) {
+    md << "| " << key << " | true at " << v["true"].get<int>() << " of " << v["n"].get<int>() << " points |\n";
+    return true;
+  }
   if (!v.is_object() || !v.contains("n") || !v.contains("mean") || !v.contains("min") || !v.contains("max")) return false;
   if (!v["n"].is_number() || !v["mean"].is_number() || !v["min"].is_number() || !v["max"].is_number()) return false;
   char buf[160];

@@ -83,15 +83,25 @@ void collect_result_keys(const json& j, const std::string& prefix, std::vector<s
 
 // Per result key over the points that report it as a number: count, mean, sample standard
 // deviation (null below two points), min and max. For a sweep over seeds these are the spread
-// of a result over realisations of one scene.
+// of a result over realisations of one scene. A flag (true/false, e.g. compare.mode_at_cap): the
+// points reporting it and how many say true.
 json result_statistics(const json& rows, const std::vector<std::string>& keys) {
   json out = json::object();
   for (const auto& k : keys) {
     std::vector<double> v;
+    std::size_t flags = 0, flags_true = 0;
     for (const auto& row : rows) {
       if (!row.contains("results")) continue;
       const json x = row["results"].value(k, json());
       if (x.is_number()) v.push_back(x.get<double>());
+      if (x.is_boolean()) {
+        ++flags;
+        flags_true += x.get<bool>() ? 1 : 0;
+      }
+    }
+    if (v.empty() && flags > 0) {
+      out[k] = json{{"n", flags}, {"true", flags_true}};
+      continue;
     }
     if (v.empty()) continue;
     double mean = 0;
@@ -127,7 +137,8 @@ json sweep_headline_spread(const std::string& folder) {
     const std::string& k = it.key();
     const bool headline = k == "analysis.growth_rate" || k == "analysis.lambda_peak" || k == "analysis.lambda_mean" ||
                           k == "analysis.stripe_contrast" || k == "analysis.dominant_mode" ||
-                          k.rfind("compare.fit.", 0) == 0 || k.find(".rms_total") != std::string::npos;
+                          k.rfind("compare.fit.", 0) == 0 || k.find(".rms_total") != std::string::npos ||
+                          k == "compare.mode_at_cap";
     if (headline && k.find("_err") == std::string::npos) out[k] = *it;
   }
   return out;
@@ -301,11 +312,15 @@ int summarise_sweep(const std::vector<std::string>& folders, const std::string& 
   summary["statistics"] = stats;
   write_file_atomic((fs::path(out_dir) / "sweep.json").string(), summary.dump(2) + "\n");
   std::ostringstream st_csv;
-  st_csv << "result,n,mean,std,min,max\n";
+  st_csv << "result,n,mean,std,min,max,true\n";  // true: how many say true, for a flag (then no mean)
   for (auto it = stats.begin(); it != stats.end(); ++it) {
     const json& q = *it;
-    st_csv << it.key() << "," << q["n"].get<std::size_t>() << "," << csv_cell(q["mean"]) << "," << csv_cell(q["std"])
-           << "," << csv_cell(q["min"]) << "," << csv_cell(q["max"]) << "\n";
+    st_csv << it.key() << "," << q["n"].get<std::size_t>() << ",";
+    if (q.contains("true"))
+      st_csv << ",,,," << q["true"].get<std::size_t>() << "\n";
+    else
+      st_csv << csv_cell(q["mean"]) << "," << csv_cell(q["std"]) << "," << csv_cell(q["min"]) << ","
+             << csv_cell(q["max"]) << ",\n";
   }
   write_file_atomic((fs::path(out_dir) / "sweep_statistics.csv").string(), st_csv.str());
 

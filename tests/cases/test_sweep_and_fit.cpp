@@ -109,7 +109,7 @@ TEST_CASE("a sweep split in two shards and gathered equals the unsplit sweep, an
 TEST_CASE("gather lists nested results by their dotted path and their spread over the points") {
   // Three finished points of a sweep over seeds with made-up results: c = 0.5, 0.7, 0.9 (mean
   // 0.7, sample standard deviation 0.2 exactly), a growth rate only two points report, and a
-  // boolean, which has no mean.
+  // flag, true at two points: counted, no mean.
   const fs::path dir = work_dir("statistics");
   std::string text(kSweepCase);
   const std::string axes = "\"model.c\" = [0.1, 0.2, 0.3]";
@@ -130,9 +130,10 @@ TEST_CASE("gather lists nested results by their dotted path and their spread ove
   CHECK(csv.rfind("point,seed,analysis.growth_rate,compare.fit.c,compare.fit.ok\n", 0) == 0);
   CHECK(csv.find("\n2,3,,0.9,false\n") != std::string::npos);  // the missing growth rate stays empty
   const std::string stats = slurp(dir / "out" / "sweep_statistics.csv");
-  CHECK(stats.find("analysis.growth_rate,2,1.5,0.7071067812,1,2\n") != std::string::npos);
-  CHECK(stats.find("compare.fit.c,3,0.7,0.2,0.5,0.9\n") != std::string::npos);
-  CHECK(stats.find("compare.fit.ok") == std::string::npos);
+  CHECK(stats.rfind("result,n,mean,std,min,max,true\n", 0) == 0);
+  CHECK(stats.find("analysis.growth_rate,2,1.5,0.7071067812,1,2,\n") != std::string::npos);
+  CHECK(stats.find("compare.fit.c,3,0.7,0.2,0.5,0.9,\n") != std::string::npos);
+  CHECK(stats.find("compare.fit.ok,3,,,,,2\n") != std::string::npos);
   fs::remove_all(dir);
 }
 
