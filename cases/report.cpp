@@ -137,7 +137,8 @@ namespace {
 bool spread_line(std::ostringstream& md, const std::string& key, const nlohmann::json& v) {
   if (v.is_object() && v.size() == 2 && v.contains("n") && v.contains("true") && v["n"].is_number() &&
       v["true"].is_number()) {
-    md << "| " << key << " | true at " << v["true"].get<int>() << " of " << v["n"].get<int>() << " points |\n";
+    md << "| " << key << " | true at " << v["true"].get<int>() << " of " << v["n"].get<int>()
+       << " points |\n";
     return true;
   }
   if (!v.is_object() || !v.contains("n") || !v.contains("mean") || !v.contains("min") || !v.contains("max")) return false;

@@ -135,10 +135,10 @@ json sweep_headline_spread(const std::string& folder) {
   const json& stats = all["statistics"];
   for (auto it = stats.begin(); it != stats.end(); ++it) {
     const std::string& k = it.key();
-    const bool headline = k == "analysis.growth_rate" || k == "analysis.lambda_peak" || k == "analysis.lambda_mean" ||
-                          k == "analysis.stripe_contrast" || k == "analysis.dominant_mode" ||
-                          k.rfind("compare.fit.", 0) == 0 || k.find(".rms_total") != std::string::npos ||
-                          k == "compare.mode_at_cap";
+    const bool headline = k == "analysis.growth_rate" || k == "analysis.lambda_peak" ||
+                          k == "analysis.lambda_mean" || k == "analysis.stripe_contrast" ||
+                          k == "analysis.dominant_mode" || k.rfind("compare.fit.", 0) == 0 ||
+                          k.find(".rms_total") != std::string::npos || k == "compare.mode_at_cap";
     if (headline && k.find("_err") == std::string::npos) out[k] = *it;
   }
   return out;
