@@ -4,6 +4,8 @@
 // lengths cut short by the advance() calls, both integrators and noise kinds, polydisperse grains
 // with masses ∝ D² (the generic force loop), and a checkpoint taken between blocks.
 #include <catch2/catch.hpp>
+
+#include <algorithm>
 #include <cstdlib>
 #include <string>
 
