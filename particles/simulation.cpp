@@ -418,6 +418,15 @@ struct Simulation::Impl {
   struct alignas(64) Drift {
     double far = 0, bad = 0;  // 1 when a grain left the skin/2 disc around c / is not finite
     double x0 = 0, x1 = 0, y0 = 0, y1 = 0;  // bounding box of the displacements (cm)
+    // Takes in another range's flags and box (max, min: the same in any order).
+    void widen(const Drift& d) {
+      far = std::max(far, d.far);
+      bad = std::max(bad, d.bad);
+      x0 = std::min(x0, d.x0);
+      x1 = std::max(x1, d.x1);
+      y0 = std::min(y0, d.y0);
+      y1 = std::max(y1, d.y1);
+    }
   };
   std::vector<Drift> drift;
   // Per thread, at a rebuild: the box of the displacements since the last cell rebuild (and bad).
@@ -553,11 +562,11 @@ struct Simulation::Impl {
 
   // Time-skewed blocks (one thread). A step streams every grain's state and the list through
   // memory once per phase; beyond the caches (N ≳ 10⁵) that, not arithmetic, sets the cost
-  // (bench/README, "flat scaling"). A block advances L steps in one pass over the tray instead:
-  // the grains are cut into slabs of G cell columns (a slab's listed pairs reach only itself and
-  // the next slab, as the half stencil looks only in +x), and slabs are advanced step after step
-  // inside trapezoids of W slabs that fit in L2, the seams between trapezoids (and the periodic
-  // one) afterwards. F(s, t): the distance test and forces of slab s's listed pairs at step t's
+  // (bench/README, "flat scaling"). A block advances up to L steps in one pass over the tray
+  // instead: the grains are cut into slabs of G cell columns (a slab's listed pairs reach only
+  // itself and the next slab, as the half stencil looks only in +x), and slabs are advanced step
+  // after step inside tiles of W slabs that stay in cache: a first trapezoid, then tiles leaning
+  // left by a slab per step, then the periodic seam (skew_pass). F(s, t): the distance test and forces of slab s's listed pairs at step t's
   // positions, kept in an arena; I(s, t): slab s's kicks summed from F(s − 1, t) and F(s, t) (slab
   // 0: F(0, t), then F(last, t)), which is the global pair order, then its integration. So every
   // grain sees the same operations in the same order as in the plain loop: the results are the
@@ -581,9 +590,9 @@ struct Simulation::Impl {
     // The first grain of slab s's last cell column: only pairs owned from there on can reach the
     // next slab (owners are in increasing order), so its I reads only that tail of F(s, t).
     std::vector<std::int32_t> edge;
-    std::size_t region = 0;  // touching pairs one arena holds: L rows' worst case
-    // Four arenas of L rows: trapezoid 0's (its left edge waits for the periodic seam), two that
-    // alternate between the other trapezoids, and the seams'.
+    std::size_t region = 0;  // touching pairs one arena holds (its L rows; see skew_layout)
+    // Four arenas: tile 0's (its left edge waits for the periodic seam), two that alternate
+    // between the other tiles (tile q reads tile q − 1's last F of each row), and the seam's.
     std::vector<std::int32_t> ti, tj, idx;
     std::vector<double> tdx, tdy, tfx, tfy;
     std::vector<std::uint8_t> hit;
@@ -598,7 +607,7 @@ struct Simulation::Impl {
     std::vector<Part> part;
     std::vector<double> sx, sy, svx, svy;  // spare x, y, vx, vy: the block's start during a block
     std::size_t saved = 0;                 // grains [0, saved) have moved in this block
-    std::vector<Drift> row;                // per step: flags (far: candidates) and box
+    std::vector<Drift> row;                // per step: flags and box (far: there are candidates)
     // Candidates of every step in one list (rows fill in no order): displacement and step.
     struct Candidate {
       double ex, ey;
@@ -1197,15 +1206,7 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
 
 Simulation::Impl::Drift Simulation::Impl::combined(const std::vector<Drift>& per_thread, int T) {
   Drift all = per_thread[0];
-  for (int u = 1; u < T; ++u) {
-    const Drift& d = per_thread[static_cast<std::size_t>(u)];
-    all.far = std::max(all.far, d.far);
-    all.bad = std::max(all.bad, d.bad);
-    all.x0 = std::min(all.x0, d.x0);
-    all.x1 = std::max(all.x1, d.x1);
-    all.y0 = std::min(all.y0, d.y0);
-    all.y1 = std::max(all.y1, d.y1);
-  }
+  for (int u = 1; u < T; ++u) all.widen(per_thread[static_cast<std::size_t>(u)]);
   return all;
 }
 
@@ -1641,12 +1642,7 @@ void Simulation::Impl::skew_integrate(int s0, int s1, int t, std::int64_t st) {
   Drift d;
   const StateView start{k.sx.data(), k.sy.data(), k.svx.data(), k.svy.data()};
   integrate_dispatch(lo, hi, st + t, k.pcx[tz], k.pcy[tz], near * near, d, t == 0 ? &start : nullptr);
-  Drift& r = k.row[tz];
-  r.bad = std::max(r.bad, d.bad);
-  r.x0 = std::min(r.x0, d.x0);
-  r.x1 = std::max(r.x1, d.x1);
-  r.y0 = std::min(r.y0, d.y0);
-  r.y1 = std::max(r.y1, d.y1);
+  k.row[tz].widen(d);  // (its far, at the candidates' distance, is replaced at the block's end)
   if (d.bad > 0) k.failed = true;
   if (d.far > 0) {  // the candidates' displacements, as integrate formed them
     auto& c = k.cand;
@@ -1846,20 +1842,20 @@ void Simulation::advance(std::int64_t steps) {
             k += r.steps - 1;
             done = k;  // the last step counts once its forces are there, as in the plain loop
             S.touch_stale = true;
+            bool fine = true;
             if (r.rebuild) {
               S.step = step0 + k + 1;
               S.rebuild(0, 1);
               if (!S.error.empty()) break;
               t_mark = omp_get_wtime();
-              const bool fine = S.refresh_touch();
+              fine = S.refresh_touch();
               S.tm.forces_s += omp_get_wtime() - t_mark;
-              done = k + 1;
-              if (!fine) {
-                bad = S.touch[0].worst;
-                break;
-              }
             }
             done = k + 1;
+            if (!fine) {
+              bad = S.touch[0].worst;
+              break;
+            }
             continue;
           }
           S.skew.backoff = r.plain;  // undone: the plain loop for a while
