@@ -560,25 +560,25 @@ struct Simulation::Impl {
                                              const StateView& in) const;
   void synced(std::vector<double>& svx, std::vector<double>& svy) const;
 
-  // Time-skewed blocks (one thread). A step streams every grain's state and the list through
-  // memory once per phase; beyond the caches (N ≳ 10⁵) that, not arithmetic, sets the cost
-  // (bench/README, "flat scaling"). A block advances up to L steps in one pass over the tray
-  // instead: the grains are cut into slabs of G cell columns (a slab's listed pairs reach only
-  // itself and the next slab, as the half stencil looks only in +x), and slabs are advanced step
-  // after step inside tiles of W slabs that stay in cache: a first trapezoid, then tiles leaning
-  // left by a slab per step, then the periodic seam (skew_pass). F(s, t): the distance test and forces of slab s's listed pairs at step t's
-  // positions, kept in an arena; I(s, t): slab s's kicks summed from F(s − 1, t) and F(s, t) (slab
-  // 0: F(0, t), then F(last, t)), which is the global pair order, then its integration. So every
-  // grain sees the same operations in the same order as in the plain loop: the results are the
-  // same bit for bit (tests/particles/test_skew.cpp), and only the speed depends on the blocks.
-  // The skin check of each step is known only when all slabs have passed it: each slab reports
-  // its box and the grains farther than (1/2 − slack)·skin from a centre extrapolated from the
-  // block's start (candidates); at the block's end the true centre of each step decides exactly
-  // as the plain loop does (a candidate is far or not by the plain loop's own test; any other grain
-  // is not, since the two centres differ by less than 0.9·slack·skin, checked). A rebuild due
-  // inside the block, a runaway overlap, a non-finite value or too many candidates: the block is
-  // undone (its first row wrote into spare arrays, so the start is still there) and run again up
-  // to the rebuild, or by the plain loop.
+  // Time-skewed blocks (one thread). A step streams every grain's state and the list through memory
+  // once per phase; beyond the caches (N ≳ 10⁵) that, not arithmetic, sets the cost (bench/README,
+  // "flat scaling"). A block advances up to L steps in one pass over the tray instead: the grains
+  // are cut into slabs of G cell columns (a slab's listed pairs reach only itself and the next slab,
+  // as the half stencil looks only in +x), and slabs are advanced step after step inside tiles of W
+  // slabs that stay in cache: a first trapezoid, then tiles leaning left by a slab per step, then
+  // the periodic seam (skew_pass). F(s, t): the distance test and forces of slab s's listed pairs at
+  // step t's positions, kept in an arena; I(s, t): slab s's kicks summed from F(s − 1, t) and F(s,
+  // t) (slab 0: F(0, t), then F(last, t)), which is the global pair order, then its integration. So
+  // every grain sees the same operations in the same order as in the plain loop: the results are the
+  // same bit for bit (tests/particles/test_skew.cpp), and only the speed depends on the blocks. The
+  // skin check of each step is known only when all slabs have passed it: each slab reports its box
+  // and the grains farther than (1/2 − slack)·skin from a centre extrapolated from the block's start
+  // (candidates); at the block's end the true centre of each step decides exactly as the plain loop
+  // does (a candidate is far or not by the plain loop's own test; any other grain is not, since the
+  // two centres differ by less than 0.9·slack·skin, checked). A rebuild due inside the block, a
+  // runaway overlap, a non-finite value or too many candidates: the block is undone (its first row
+  // wrote into spare arrays, so the start is still there) and run again up to the rebuild, or by the
+  // plain loop.
   struct Skew {
     int mode = 0;                             // GRANMIX_SKEW: 0 auto (large trays), 1 on, −1 off
     int columns = 4, width = 64, steps = 32;  // G, W, L (GRANMIX_SKEW_SHAPE="G,W,L"; bench/README)
