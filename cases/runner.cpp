@@ -2,8 +2,12 @@
 // results; the modules themselves write only their CSV/XYZ/checkpoint files.
 #include "cases/runner.hpp"
 
+#include <omp.h>
+#include <pthread.h>
+#include <sched.h>
 #include <signal.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -219,8 +223,35 @@ struct DemOutcome {
   std::vector<Configuration> frames;
 };
 
+// With OMP_PROC_BIND set, OpenMP pins the main thread to its first place, and a thread it starts
+// inherits that pin: a model thread beside the DEM or the comparison would share their core (the
+// Fig. 1a model took 36 s beside the DEM instead of 18, and the DEM ran at half its one-thread
+// rate). It moves to the last place, which a team lent one thread fewer leaves free.
+void leave_first_place() {
+  if (omp_get_proc_bind() == omp_proc_bind_false) return;
+  const int places = omp_get_num_places();
+  if (places < 2) return;
+  std::vector<int> ids(static_cast<std::size_t>(omp_get_place_num_procs(places - 1)));
+  omp_get_place_proc_ids(places - 1, ids.data());
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  for (int id : ids)
+    if (id >= 0 && id < CPU_SETSIZE) CPU_SET(id, &set);
+  if (CPU_COUNT(&set) > 0) pthread_setaffinity_np(pthread_self(), sizeof set, &set);  // a hint: errors ignored
+}
+
+// A model run on its own thread during the DEM (it does not read the DEM's Δv): the DEM lends it
+// one of its threads until it ends (the trajectory does not depend on the team size), and the
+// DEM's progress line shows how far it is.
+struct ModelBeside {
+  std::atomic<bool> running{false};
+  std::atomic<bool> stop{false};    // the DEM failed or was interrupted: the model stops too
+  std::atomic<int> percent{0};      // of the model's simulated time
+  std::atomic<bool> dem_running{false};  // the DEM's progress line shows the model's meanwhile
+};
+
 DemOutcome run_dem_module(const CaseSpec& spec, const RunOptions& opt, bool resuming, Report& report,
-                          json& results, json& wall) {
+                          json& results, json& wall, ModelBeside* model) {
   DemOutcome out;
   out.dir = module_folder(report.folder, "dem");
   DemParams p = *spec.dem;
@@ -233,14 +264,30 @@ DemOutcome run_dem_module(const CaseSpec& spec, const RunOptions& opt, bool resu
   o.resume = resuming;
   o.case_hash = spec.hash;
   Progress progress("dem " + spec.name, opt.quiet);
-  o.on_progress = [&](double t, double t_end, double rate) { progress.update(t, t_end, rate, "steps/s"); };
+  o.on_progress = [&](double t, double t_end, double rate) {
+    const std::string note = model && model->running ? "  (model beside: " + std::to_string(model->percent) + " %)" : "";
+    progress.update(t, t_end, rate, "steps/s", note);
+  };
+  if (model) {
+    const int threads = resolved_threads(p);
+    o.threads_now = [model, threads] { return model->running ? threads - 1 : 0; };
+  }
   o.on_snapshot = [&](const Configuration& c) {
     const std::string rel = "dem/snapshot_t" + time_label(c.time) + ".png";
     style.title = spec.name + ", DEM, t = " + time_label(c.time) + " s";
     write_configuration_png(c, style, report.path(rel));
   };
   const auto t0 = std::chrono::steady_clock::now();
+  // A DEM that throws or is interrupted stops the model beside it (its future waits for it).
+  struct StopModel {
+    ModelBeside* m;
+    bool armed = true;
+    ~StopModel() {
+      if (m && armed) m->stop = true;
+    }
+  } stop_model{model};
   const DemRunResult r = run_dem(p, o);
+  stop_model.armed = r.interrupted;
   // Past the DEM nothing needs a checkpoint: Ctrl-C and SIGTERM stop the program at once again
   // (outputs are written atomically, and summary.json is absent until the end).
   signal(SIGINT, SIG_DFL);
@@ -286,6 +333,7 @@ DemOutcome run_dem_module(const CaseSpec& spec, const RunOptions& opt, bool resu
   d["particle_steps_per_s"] = finite_or_null(r.wall_s > 0 ? static_cast<double>(r.steps) * r.particles / r.wall_s
                                                           : std::nan(""));
   d["frames"] = out.frames.size();
+  if (model) d["model_beside_s"] = r.lent_s;  // wall seconds on one thread fewer, lent to the model
   if (series.count("delta_v")) {
     double m = 0;
     for (double v : series.at("delta_v"))
@@ -780,10 +828,57 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
     if (!spread.empty()) results["sweep"]["spread"] = spread;
   } else {
     if (spec.dem) install_stop_handlers();  // only the DEM checkpoints on a signal
+    // The run's threads, resolved as the DEM resolves them (--threads, [dem] threads, OpenMP).
+    const int threads = resolved_threads(opt.threads > 0 ? opt.threads : spec.dem ? spec.dem->threads : 0);
+    // With two threads or more the model runs on its own thread: during the DEM when it does not
+    // read the DEM's Δv (Fig. 1a: its 20 s of model cost the DEM ≈ 6 s on one thread instead of
+    // two), else beside the comparison (which starts models from the DEM's interface).
+    const bool model_during_dem = spec.model && spec.dem && !spec.model->shear_from_dem && threads >= 2;
+    const bool beside = spec.model && threads >= 2 && (model_during_dem || spec.compare);
+    // GSL's handler is one global: with it off before the threads start, the modules' local
+    // off/restore pairs cannot restore GSL's aborting default while the other thread needs it off.
+    if (beside) gsl_set_error_handler_off();
+    ModelParams mparams;
+    std::string model_dir;
+    ModelRunOptions mo;
+    std::unique_ptr<Progress> model_progress;
+    ModelBeside model_state;
+    // The result and its wall seconds. Declared after what the model's thread reads, so that
+    // leaving by an exception waits for that thread (the future's destructor) before those go.
+    std::future<std::pair<ModelResult, double>> model_run;
+    const auto start_model = [&] {
+      model_dir = module_folder(folder.path, "model");
+      mo.out_dir = model_dir;
+      model_progress = std::make_unique<Progress>("model " + spec.name, opt.quiet);
+      mo.on_progress = [p = model_progress.get(), st = &model_state](double t, double t_end) {
+        st->percent = t_end > 0 ? static_cast<int>(100 * std::min(1.0, t / t_end)) : 100;
+        // During the DEM its progress line shows the model's (two lines in place would fight).
+        if (!st->dem_running) p->update(t, t_end, 0.0, "");
+      };
+      mo.should_stop = [st = &model_state] { return st->stop.load(); };
+      model_state.running = beside;
+      model_run = std::async(beside ? std::launch::async : std::launch::deferred, [&mparams, &mo, &model_state, own_thread = beside] {
+        struct Done {
+          ModelBeside& st;
+          ~Done() { st.running = false; }  // also when it throws: the DEM takes its thread back
+        } done{model_state};
+        if (own_thread) leave_first_place();  // (deferred, it runs on the main thread)
+        const auto t0 = std::chrono::steady_clock::now();
+        ModelResult r = run_model(mparams, mo);
+        return std::make_pair(std::move(r), seconds_since(t0));
+      });
+    };
+    if (model_during_dem) {
+      mparams = *spec.model;
+      model_state.dem_running = true;
+      start_model();
+    }
     DemOutcome dem;
     if (spec.dem) {
       modules.push_back("dem");
-      dem = run_dem_module(spec, opt, folder.resuming, report, results, wall);
+      dem = run_dem_module(spec, opt, folder.resuming, report, results, wall,
+                           model_during_dem ? &model_state : nullptr);
+      model_state.dem_running = false;
       if (dem.interrupted) {
         std::cerr << "granmix: interrupted; checkpoint written. Continue with: granmix run " << spec.file
                   << " -o " << folder.path << " --resume\n";
@@ -850,40 +945,22 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
     }
 
     // The model module and the comparison are independent (the comparison starts the model from
-    // the DEM's interface): with two threads or more the model runs beside it (Fig. 1a: 20 s of
-    // model beside 25 s of comparison). Each writes its own files; the figures are listed in the
-    // same order either way.
-    // The run's threads, resolved as the DEM resolves them (--threads, [dem] threads, OpenMP).
-    const int threads = resolved_threads(opt.threads > 0 ? opt.threads : spec.dem ? spec.dem->threads : 0);
-    const bool beside = spec.model && spec.compare && threads >= 2;
+    // the DEM's interface). Each writes its own files; the figures are listed in the same order
+    // whether the model ran beside the DEM, beside the comparison, or after.
     if (spec.compare && (!have_dem_analysis || dem.frames.size() < 3))  // before the model starts
       throw schema::InputError(spec.file +
                                ": [compare] needs a DEM run with at least 3 frames (set dem.dump_every)");
-    // GSL's handler is one global: with it off before the threads start, the modules' local
-    // off/restore pairs cannot restore GSL's aborting default while the other thread needs it off.
-    if (beside) gsl_set_error_handler_off();
-    ModelParams mparams;
-    std::string model_dir;
-    ModelRunOptions mo;
-    std::unique_ptr<Progress> model_progress;
-    std::future<std::pair<ModelResult, double>> model_run;  // the result and its wall seconds
     if (spec.model) {
       modules.push_back("model");
-      mparams = *spec.model;
-      if (mparams.shear_from_dem) {
-        if (dem.dir.empty())
-          throw schema::InputError(spec.file + ": model.shear.protocol = \"dem\" needs a [dem] section (or compare.dem_run)");
-        mparams.shear = ShearProtocol::from_csv(dem.dir + "/series.csv", mparams.shear_column);
+      if (!model_during_dem) {
+        mparams = *spec.model;
+        if (mparams.shear_from_dem) {
+          if (dem.dir.empty())
+            throw schema::InputError(spec.file + ": model.shear.protocol = \"dem\" needs a [dem] section (or compare.dem_run)");
+          mparams.shear = ShearProtocol::from_csv(dem.dir + "/series.csv", mparams.shear_column);
+        }
+        start_model();
       }
-      model_dir = module_folder(folder.path, "model");
-      mo.out_dir = model_dir;
-      model_progress = std::make_unique<Progress>("model " + spec.name, opt.quiet);
-      mo.on_progress = [p = model_progress.get()](double t, double t_end) { p->update(t, t_end, 0.0, ""); };
-      model_run = std::async(beside ? std::launch::async : std::launch::deferred, [&mparams, &mo] {
-        const auto t0 = std::chrono::steady_clock::now();
-        ModelResult r = run_model(mparams, mo);
-        return std::make_pair(std::move(r), seconds_since(t0));
-      });
     }
     const auto finish_model = [&] {
       auto [r, seconds] = model_run.get();  // runs it here when not beside; rethrows its error
@@ -907,7 +984,7 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
         summary["work_precision"] = wp;
       }
     };
-    if (spec.model && !beside) finish_model();
+    if (spec.model && !(beside && spec.compare)) finish_model();
 
     if (spec.compare) {
       modules.push_back("compare");

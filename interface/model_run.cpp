@@ -138,14 +138,15 @@ ModelResult run_model_from_curve(const ModelParams& params, InterfaceCurve curve
                    static_cast<long>(c.size()), st.steps, st.rhs_evals};
     if (finite_row(r)) res.rows.push_back(r);
   };
-  auto add_snapshot = [&](const InterfaceCurve& c) {
+  auto add_snapshot = [&](const InterfaceCurve& c, bool write = true) {
     res.snapshots.push_back(c);
-    if (!options.out_dir.empty())
+    if (write && !options.out_dir.empty())
       write_curve_csv(c, options.out_dir + "/" + snapshot_file_name(c.time));
     if (options.on_snapshot) options.on_snapshot(c);
   };
 
   std::size_t next_out = 0, next_snap = 0;
+  bool requested = false;  // should_stop said so
   std::vector<double> y;
   try {
     if (params.remesh && needs_remesh(curve, ro)) curve = remesh(curve, ro);
@@ -159,6 +160,11 @@ ModelResult run_model_from_curve(const ModelParams& params, InterfaceCurve curve
     const double eps = 1e-9 * std::max(params.t_end, std::fabs(t1));
     double t = t0;
     while (next_out < outputs.size()) {
+      if (options.should_stop && options.should_stop()) {
+        res.stop_reason = "stopped on request";
+        requested = true;
+        break;
+      }
       double next_event = outputs[next_out];
       if (next_snap < snaps.size()) next_event = std::min(next_event, snaps[next_snap]);
       // Step by check_dt, but never leave a sliver of less than check_dt/4 before an event.
@@ -179,7 +185,7 @@ ModelResult run_model_from_curve(const ModelParams& params, InterfaceCurve curve
         if (options.on_progress) options.on_progress(t - t0, params.t_end);
       }
     }
-    res.completed = true;
+    res.completed = next_out == outputs.size();
   } catch (const IntegrationError& e) {
     res.stop_reason = e.what();
   } catch (const MarkerCapError& e) {
@@ -196,7 +202,9 @@ ModelResult run_model_from_curve(const ModelParams& params, InterfaceCurve curve
     res.stop_reason += " — stopped at t = " + std::to_string(curve.time) + " s of " +
                        std::to_string(t1) + " s; output up to there is kept";
     if (res.rows.empty() || res.rows.back().t < curve.time) add_row(curve);
-    add_snapshot(curve);
+    // A stop on request (the caller is ending) writes no extra snapshot file that a rerun into
+    // the same folder would leave behind.
+    add_snapshot(curve, !requested);
   }
   if (!options.out_dir.empty()) write_amplitude_csv(res.rows, options.out_dir + "/amplitude.csv");
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -25,6 +25,10 @@ struct ModelRunOptions {
   std::string out_dir;  // the model/ folder; "" → write nothing
   std::function<void(const InterfaceCurve&)> on_snapshot;
   std::function<void(double t, double t_end)> on_progress;
+  // Asked after each integration stretch (≤ check interval): true stops the run as a failed one
+  // (completed = false, output up to there kept). The runner stops a model running beside an
+  // interrupted DEM.
+  std::function<bool()> should_stop;
 };
 
 struct ModelResult {

@@ -1,5 +1,6 @@
 // Event loop of a DEM run: advances the Simulation to the next output step (frames, series,
-// snapshots, checkpoints, end), in chunks of at most 20000 steps so that stop requests are seen.
+// snapshots, checkpoints, end), in chunks of at most 20000 steps so that stop requests are seen
+// (2000 while the caller limits the threads, so that they come back soon).
 // Output times are converted to steps once (round(t/dt)) so a resumed run hits the same steps.
 #include "particles/dem_run.hpp"
 #include "particles/hash.hpp"
@@ -193,6 +194,7 @@ DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
   auto last_report = std::chrono::steady_clock::now();
   std::int64_t last_report_step = sim.step();
   bool interrupted = false;
+  double lent_s = 0;
 
   auto checkpoint_now = [&] {
     frames.stream().flush();
@@ -207,9 +209,14 @@ DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
       interrupted = true;
       break;
     }
-    std::int64_t target = std::min({end_step, next_frame, next_series, next_ckpt, sim.step() + 20000});
+    const int allowed = opt.threads_now ? opt.threads_now() : 0;
+    sim.limit_threads(allowed);
+    const bool limited = allowed > 0 && allowed < sim.threads();
+    std::int64_t target = std::min({end_step, next_frame, next_series, next_ckpt, sim.step() + (limited ? 2000 : 20000)});
     if (snap_it != snaps.end()) target = std::min(target, *snap_it);
+    const auto before = std::chrono::steady_clock::now();
     sim.advance(target - sim.step());
+    if (limited) lent_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - before).count();
     const std::int64_t st = sim.step();
     if (st == next_frame) {
       write_xyz_frame(frames.stream(), sim.configuration());
@@ -253,6 +260,7 @@ DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
   res.final_delta_v = sim.stats().delta_v;
   res.rebuilds = sim.timings().rebuilds - rebuilds0;
   res.refilters = sim.timings().refilters - refilters0;
+  res.lent_s = lent_s;
   return res;
 }
 

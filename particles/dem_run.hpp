@@ -17,6 +17,10 @@ struct DemRunOptions {
   std::uint64_t case_hash = 0;
   std::function<void(const Configuration&)> on_snapshot;  // at each requested snapshot time
   std::function<void(double t, double t_end, double steps_per_s)> on_progress;
+  // Asked before each stretch of steps: how many threads it may use (0: all of p.threads), so a
+  // caller can lend cores to other work (the runner's model) without changing any result. While
+  // it limits them, the stretches are short (≤ 2000 steps) so the cores come back soon.
+  std::function<int()> threads_now;
 };
 
 struct DemRunResult {
@@ -29,6 +33,7 @@ struct DemRunResult {
   double final_delta_v = 0;   // cm/s
   std::int64_t rebuilds = 0;  // cell rebuilds (and outer list) in this call
   std::int64_t refilters = 0;  // list updates from the outer list in this call
+  double lent_s = 0;  // wall seconds run on fewer threads than p.threads (threads_now)
 };
 
 DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt);

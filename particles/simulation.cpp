@@ -308,6 +308,7 @@ struct Simulation::Impl {
   std::size_t n = 0;
   int nthreads = 1;
   int active_threads = 1;  // threads the last parallel region really got (sizes the contact buffers)
+  int thread_limit = 0;    // limit_threads: the team asked of the next advance calls (0: nthreads)
   // The distance test: touching_avx512 or touching_avx2 when the CPU has them, else the portable
   // loop (the environment variable GRANMIX_PAIR_KERNEL=portable|avx2|avx512 picks one, for tests
   // and benchmarks). Results are the same bit for bit.
@@ -1808,7 +1809,8 @@ void Simulation::advance(std::int64_t steps) {
   std::int64_t done = 0;
   std::int32_t bad = -1;
   S.error.clear();
-#pragma omp parallel num_threads(S.nthreads)
+  const int team = S.thread_limit > 0 ? std::min(S.thread_limit, S.nthreads) : S.nthreads;
+#pragma omp parallel num_threads(team)
   {
     const int t = omp_get_thread_num();
     const int T = omp_get_num_threads();
@@ -1821,7 +1823,7 @@ void Simulation::advance(std::int64_t steps) {
         S.skew.stale = true;
       }
       if (S.split.size() != static_cast<std::size_t>(T) + 1) S.split.clear();
-      if (T != S.active_threads) {  // fewer threads than asked (thread limit): larger chunks
+      if (T != S.active_threads) {  // another team size (limit_threads, OpenMP's limits): other chunks
         S.active_threads = T;
         S.ensure_touch_capacity();
       }
@@ -1921,6 +1923,10 @@ std::int64_t Simulation::step() const { return impl_->step; }
 double Simulation::dt() const { return impl_->dt; }
 std::size_t Simulation::size() const { return impl_->n; }
 int Simulation::threads() const { return impl_->nthreads; }
+void Simulation::limit_threads(int n) {
+  if (n < 0) throw std::invalid_argument("limit_threads: n must be >= 0");
+  impl_->thread_limit = n;
+}
 void Simulation::set_thread_speeds(std::vector<double> speeds) {
   for (double v : speeds)
     if (!(v > 0) || !std::isfinite(v)) throw std::invalid_argument("set_thread_speeds: speeds must be finite and > 0");

@@ -84,6 +84,10 @@ class Simulation {
   void set_thread_speeds(std::vector<double> speeds);
   std::size_t memory_bytes() const;
   int threads() const;
+  // The following advance calls run on at most n of threads() (0: all of them), e.g. to lend a core
+  // to other work for a while. The trajectory does not depend on the team size, so this changes
+  // no result.
+  void limit_threads(int n);
 
   struct Impl;
 

@@ -291,7 +291,8 @@ TEST_CASE("the same case and seed give identical DEM, analysis, model and compar
   const fs::path w = work_dir("determinism");
   // 0.3 s: 50000 steps, 16 frames for the analysis. Two OpenMP threads on a loaded 2-core machine
   // spend much of each step in barriers, so this case is kept short. With 2 threads the model
-  // module runs beside the comparison (without a fit, which would take seconds here).
+  // module (its Δv is the tray's) runs beside the DEM, which lends it one thread meanwhile; the
+  // comparison has no fit (which would take seconds here).
   const std::string model_and_compare =
       "[model]\nt_end = 0.3\nc = 0.1\n[model.shear]\nprotocol = \"oscillating\"\n[compare]\nfit = []\n";
   const fs::path case_file = write_case(w, "det.toml", small_case(11, 0.3, true) + model_and_compare);
@@ -329,6 +330,12 @@ TEST_CASE("the same case and seed give identical DEM, analysis, model and compar
       if (line.rfind("![", 0) == 0) out.push_back(line);
     return out;
   };
+  // The model ran beside the DEM with 2 threads (the DEM on one meanwhile), after it with 1.
+  const auto dem_of = [&](const char* run) {
+    return nlohmann::json::parse(slurp(w / run / "summary.json"))["results"]["dem"];
+  };
+  CHECK_FALSE(dem_of("t1").contains("model_beside_s"));
+  CHECK(dem_of("t2")["model_beside_s"].get<double>() > 0);
   const auto listed = figures(slurp(w / "t1" / "report.md"));
   CHECK(listed.size() >= 9);  // DEM, analysis, model and comparison figures
   CHECK(listed == figures(slurp(w / "t2" / "report.md")));

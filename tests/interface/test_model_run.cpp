@@ -3,10 +3,12 @@
 // and the work-precision ladder.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "continuum/kinematic_field.hpp"
 #include "interface/model_run.hpp"
@@ -80,7 +82,9 @@ TEST_CASE("model run writes amplitude.csv and snapshots, finite and with the hea
   p.output_every = 0.25;
   p.snapshots = {0, 0.5, 1.0};
   int snaps = 0;
-  ModelRunOptions o{dir, [&](const InterfaceCurve&) { ++snaps; }, nullptr};
+  ModelRunOptions o;
+  o.out_dir = dir;
+  o.on_snapshot = [&](const InterfaceCurve&) { ++snaps; };
   const auto r = run_model(p, o);
   REQUIRE(r.completed);
   CHECK(r.stop_reason.empty());
@@ -114,6 +118,39 @@ TEST_CASE("the marker cap stops the run with a clear message and keeps the outpu
   CHECK(r.rows.back().t < 50);
   REQUIRE_FALSE(r.snapshots.empty());
   for (double y : r.snapshots.back().Y) CHECK(std::isfinite(y));
+}
+
+// The runner stops a model beside a DEM that failed or was interrupted: should_stop is asked
+// between integration stretches, and the run ends there as a stopped one, its output kept.
+TEST_CASE("should_stop ends the run early with the output up to there", "[model]") {
+  ModelParams p;
+  p.shear = ShearProtocol::constant(1.0);
+  p.markers = 64;
+  p.t_end = 50;
+  p.output_every = 1;
+  const auto dir = std::filesystem::temp_directory_path() / "granmix_test_model_stop";
+  std::filesystem::remove_all(dir);
+  ModelRunOptions o;
+  o.out_dir = dir.string();
+  int asked = 0;
+  o.should_stop = [&asked] { return ++asked > 5; };
+  const auto r = run_model(p, o);
+  CHECK_FALSE(r.completed);
+  INFO(r.stop_reason);
+  CHECK(r.stop_reason.find("stopped on request") != std::string::npos);
+  CHECK(asked == 6);
+  REQUIRE(r.rows.size() >= 2);
+  CHECK(r.rows.back().t < 10);  // 5 stretches of at most output_every = 1 s
+  REQUIRE_FALSE(r.snapshots.empty());
+  CHECK(r.snapshots.back().time == Approx(r.rows.back().t));
+  // On disk: the rows and the snapshot at t = 0 (the next is at t_end/4), not the stopped state.
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) files.push_back(e.path().filename().string());
+  std::sort(files.begin(), files.end());
+  CHECK(files == std::vector<std::string>{"amplitude.csv", "interface_t0.csv"});
+  std::filesystem::remove_all(dir);
+  o.should_stop = [] { return false; };
+  CHECK(run_model(p, o).completed);
 }
 
 TEST_CASE("stiff and extreme cases complete or stop cleanly, never NaN", "[model][extreme]") {

@@ -103,6 +103,38 @@ TEST_CASE("a team size that changes between advance calls keeps the trajectory",
   CHECK(same_state(one.configuration(), mixed.configuration()));
 }
 
+// limit_threads lends cores (the runner's model beside the DEM): run_dem asks threads_now before
+// each stretch of steps. A 3-thread run that alternates between 1, 2 and all 3 threads must write
+// the same frames and series as a 1-thread run, and count the time it ran with fewer threads.
+TEST_CASE("run_dem with a varying thread limit writes the files of a 1-thread run", "[determinism]") {
+  DemParams p = dense_params();
+  p.threads = 1;
+  const fs::path one = fresh_dir("limit1");
+  DemRunOptions o1;
+  o1.out_dir = one.string();
+  CHECK(run_dem(p, o1).lent_s == 0);
+  p.threads = 3;
+  const fs::path varied = fresh_dir("limit3");
+  DemRunOptions o3;
+  o3.out_dir = varied.string();
+  int asked = 0;
+  o3.threads_now = [&asked] { return (asked++) % 3; };  // 0 (all), 1, 2, 0, …
+  const DemRunResult r = run_dem(p, o3);
+  CHECK(asked > 6);  // 5000 steps in stretches of ≤ 2000 between 9 frames and 50 series rows
+  CHECK(r.lent_s > 0);
+  CHECK(r.lent_s < r.wall_s);
+  for (const char* f : {"/frames.xyz", "/series.csv"}) {
+    INFO(f);
+    const std::string a = slurp(one.string() + f);
+    CHECK(a.size() > 1000);
+    CHECK((a == slurp(varied.string() + f)));
+  }
+  Simulation s(p);
+  CHECK_THROWS_AS(s.limit_threads(-1), std::invalid_argument);
+  fs::remove_all(one);
+  fs::remove_all(varied);
+}
+
 // The rebuild fills radii, masses and the OU coefficients from per-species constants when every
 // grain has its species' ones, and permutes them grain by grain otherwise: polydisperse grains
 // with m ∝ D² take the second path, which must be as thread-independent as the first. The
