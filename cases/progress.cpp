@@ -25,8 +25,8 @@ void Progress::update(double t, double t_end, double rate, const char* rate_unit
   char rate_text[64] = "";
   if (rate > 0 && std::isfinite(rate)) std::snprintf(rate_text, sizeof rate_text, "  %.3g %s", rate, rate_unit);
   char text[256];
-  const int full = std::snprintf(text, sizeof text, "%s: t = %.4g / %.4g s (%3.0f%%)%s  ETA %.0f s%s", label_.c_str(),
-                                t, t_end, 100.0 * frac, rate_text, eta, note.c_str());
+  const int full = std::snprintf(text, sizeof text, "%s: t = %.4g / %.4g s (%3.0f%%)%s  ETA %.0f s%s",
+                                 label_.c_str(), t, t_end, 100.0 * frac, rate_text, eta, note.c_str());
   const int len = std::min(full, static_cast<int>(sizeof text) - 1);  // what was written
   // In place: blanks over what a longer line before (e.g. with a note) left.
   const int pad = tty_ ? std::max(0, width_ - len) : 0;

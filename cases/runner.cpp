@@ -2,6 +2,7 @@
 // results; the modules themselves write only their CSV/XYZ/checkpoint files.
 #include "cases/runner.hpp"
 
+#include <gsl/gsl_errno.h>
 #include <omp.h>
 #include <pthread.h>
 #include <sched.h>
@@ -15,10 +16,8 @@
 #include <fstream>
 #include <future>
 #include <iostream>
-#include <sstream>
-
-#include <gsl/gsl_errno.h>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "analysis/analyze_run.hpp"
 #include "cases/compare.hpp"
@@ -33,9 +32,9 @@
 #include "interface/extract.hpp"
 #include "interface/model_run.hpp"
 #include "interface/work_precision.hpp"
-#include "particles/dem_run.hpp"
 #include "particles/atomic_file.hpp"
 #include "particles/dem_params.hpp"
+#include "particles/dem_run.hpp"
 #include "particles/frames_io.hpp"
 
 namespace granmix {
@@ -237,7 +236,8 @@ void leave_first_place() {
   CPU_ZERO(&set);
   for (int id : ids)
     if (id >= 0 && id < CPU_SETSIZE) CPU_SET(id, &set);
-  if (CPU_COUNT(&set) > 0) pthread_setaffinity_np(pthread_self(), sizeof set, &set);  // a hint: errors ignored
+  if (CPU_COUNT(&set) > 0)
+    pthread_setaffinity_np(pthread_self(), sizeof set, &set);  // a hint: errors ignored
 }
 
 // A model run on its own thread during the DEM (it does not read the DEM's Δv): the DEM lends it
@@ -245,8 +245,8 @@ void leave_first_place() {
 // DEM's progress line shows how far it is.
 struct ModelBeside {
   std::atomic<bool> running{false};
-  std::atomic<bool> stop{false};    // the DEM failed or was interrupted: the model stops too
-  std::atomic<int> percent{0};      // of the model's simulated time
+  std::atomic<bool> stop{false};         // the DEM failed or was interrupted: the model stops too
+  std::atomic<int> percent{0};           // of the model's simulated time
   std::atomic<bool> dem_running{false};  // the DEM's progress line shows the model's meanwhile
 };
 
@@ -265,7 +265,8 @@ DemOutcome run_dem_module(const CaseSpec& spec, const RunOptions& opt, bool resu
   o.case_hash = spec.hash;
   Progress progress("dem " + spec.name, opt.quiet);
   o.on_progress = [&](double t, double t_end, double rate) {
-    const std::string note = model && model->running ? "  (model beside: " + std::to_string(model->percent) + " %)" : "";
+    const std::string note =
+        model && model->running ? "  (model beside: " + std::to_string(model->percent) + " %)" : "";
     progress.update(t, t_end, rate, "steps/s", note);
   };
   if (model) {
@@ -857,16 +858,19 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
       };
       mo.should_stop = [st = &model_state] { return st->stop.load(); };
       model_state.running = beside;
-      model_run = std::async(beside ? std::launch::async : std::launch::deferred, [&mparams, &mo, &model_state, own_thread = beside] {
-        struct Done {
-          ModelBeside& st;
-          ~Done() { st.running = false; }  // also when it throws: the DEM takes its thread back
-        } done{model_state};
-        if (own_thread) leave_first_place();  // (deferred, it runs on the main thread)
-        const auto t0 = std::chrono::steady_clock::now();
-        ModelResult r = run_model(mparams, mo);
-        return std::make_pair(std::move(r), seconds_since(t0));
-      });
+      model_run = std::async(beside ? std::launch::async : std::launch::deferred,
+                             [&mparams, &mo, &model_state, own_thread = beside] {
+                               struct Done {
+                                 ModelBeside& st;
+                                 ~Done() {
+                                   st.running = false;
+                                 }  // also when it throws: the DEM takes its thread back
+                               } done{model_state};
+                               if (own_thread) leave_first_place();  // (deferred, it runs on the main thread)
+                               const auto t0 = std::chrono::steady_clock::now();
+                               ModelResult r = run_model(mparams, mo);
+                               return std::make_pair(std::move(r), seconds_since(t0));
+                             });
     };
     if (model_during_dem) {
       mparams = *spec.model;
@@ -956,7 +960,8 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
         mparams = *spec.model;
         if (mparams.shear_from_dem) {
           if (dem.dir.empty())
-            throw schema::InputError(spec.file + ": model.shear.protocol = \"dem\" needs a [dem] section (or compare.dem_run)");
+            throw schema::InputError(
+                spec.file + ": model.shear.protocol = \"dem\" needs a [dem] section (or compare.dem_run)");
           mparams.shear = ShearProtocol::from_csv(dem.dir + "/series.csv", mparams.shear_column);
         }
         start_model();

@@ -212,7 +212,8 @@ DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
     const int allowed = opt.threads_now ? opt.threads_now() : 0;
     sim.limit_threads(allowed);
     const bool limited = allowed > 0 && allowed < sim.threads();
-    std::int64_t target = std::min({end_step, next_frame, next_series, next_ckpt, sim.step() + (limited ? 2000 : 20000)});
+    std::int64_t target =
+        std::min({end_step, next_frame, next_series, next_ckpt, sim.step() + (limited ? 2000 : 20000)});
     if (snap_it != snaps.end()) target = std::min(target, *snap_it);
     const auto before = std::chrono::steady_clock::now();
     sim.advance(target - sim.step());

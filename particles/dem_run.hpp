@@ -33,7 +33,7 @@ struct DemRunResult {
   double final_delta_v = 0;   // cm/s
   std::int64_t rebuilds = 0;  // cell rebuilds (and outer list) in this call
   std::int64_t refilters = 0;  // list updates from the outer list in this call
-  double lent_s = 0;  // wall seconds run on fewer threads than p.threads (threads_now)
+  double lent_s = 0;           // wall seconds run on fewer threads than p.threads (threads_now)
 };
 
 DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt);

@@ -1,9 +1,8 @@
 // The model run (paper Eq. 1 with remeshing): separatrix bound and area conservation through
 // remeshing for constant shear, output files, the marker cap, stiff/extreme cases without NaN,
 // and the work-precision ladder.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -145,7 +144,8 @@ TEST_CASE("should_stop ends the run early with the output up to there", "[model]
   CHECK(r.snapshots.back().time == Approx(r.rows.back().t));
   // On disk: the rows and the snapshot at t = 0 (the next is at t_end/4), not the stopped state.
   std::vector<std::string> files;
-  for (const auto& e : std::filesystem::directory_iterator(dir)) files.push_back(e.path().filename().string());
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    files.push_back(e.path().filename().string());
   std::sort(files.begin(), files.end());
   CHECK(files == std::vector<std::string>{"amplitude.csv", "interface_t0.csv"});
   std::filesystem::remove_all(dir);
