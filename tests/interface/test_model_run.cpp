@@ -102,13 +102,21 @@ TEST_CASE("model run writes amplitude.csv and snapshots, finite and with the hea
   CHECK(snapshot_file_name(0.0001) == "interface_t0.0001.csv");
 }
 
-TEST_CASE("the marker cap stops the run with a clear message and keeps the output", "[model]") {
+// 50 s of constant shear from 64 markers, a row every second (the chain stretches: markers grow).
+namespace {
+ModelParams long_constant_shear() {
   ModelParams p;
   p.shear = ShearProtocol::constant(1.0);
   p.markers = 64;
-  p.max_markers = 80;
   p.t_end = 50;
   p.output_every = 1;
+  return p;
+}
+}  // namespace
+
+TEST_CASE("the marker cap stops the run with a clear message and keeps the output", "[model]") {
+  ModelParams p = long_constant_shear();
+  p.max_markers = 80;
   const auto r = run_model(p);
   CHECK_FALSE(r.completed);
   INFO(r.stop_reason);
@@ -122,11 +130,7 @@ TEST_CASE("the marker cap stops the run with a clear message and keeps the outpu
 // The runner stops a model beside a DEM that failed or was interrupted: should_stop is asked
 // between integration stretches, and the run ends there as a stopped one, its output kept.
 TEST_CASE("should_stop ends the run early with the output up to there", "[model]") {
-  ModelParams p;
-  p.shear = ShearProtocol::constant(1.0);
-  p.markers = 64;
-  p.t_end = 50;
-  p.output_every = 1;
+  const ModelParams p = long_constant_shear();
   const auto dir = std::filesystem::temp_directory_path() / "granmix_test_model_stop";
   std::filesystem::remove_all(dir);
   ModelRunOptions o;
