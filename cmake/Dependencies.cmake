@@ -14,19 +14,16 @@ granmix_require(OpenMP_CXX_FOUND "libgomp1 (part of g++)" "OpenMP")
 
 find_package(PkgConfig QUIET)
 
-# SUNDIALS 6.4 (CVODE, serial N_Vector, band matrix and band linear solver).
+# SUNDIALS 6.4 (CVODE with its Newton and fixed-point solvers, serial N_Vector; the Newton
+# matrix and its solver are the marker ODEs' own 2×2 blocks, interface/cvode_advector.cpp).
 find_path(SUNDIALS_INCLUDE_DIR cvode/cvode.h)
 find_library(SUNDIALS_CVODE_LIB sundials_cvode)
 find_library(SUNDIALS_NVEC_LIB sundials_nvecserial)
-find_library(SUNDIALS_SUNMATBAND_LIB sundials_sunmatrixband)
-find_library(SUNDIALS_SUNLSBAND_LIB sundials_sunlinsolband)
-if(SUNDIALS_INCLUDE_DIR AND SUNDIALS_CVODE_LIB AND SUNDIALS_NVEC_LIB AND SUNDIALS_SUNMATBAND_LIB
-   AND SUNDIALS_SUNLSBAND_LIB)
+if(SUNDIALS_INCLUDE_DIR AND SUNDIALS_CVODE_LIB AND SUNDIALS_NVEC_LIB)
   set(SUNDIALS_FOUND TRUE)
   add_library(granmix_sundials INTERFACE)
   target_include_directories(granmix_sundials SYSTEM INTERFACE ${SUNDIALS_INCLUDE_DIR})
-  target_link_libraries(granmix_sundials INTERFACE ${SUNDIALS_CVODE_LIB} ${SUNDIALS_NVEC_LIB}
-                        ${SUNDIALS_SUNMATBAND_LIB} ${SUNDIALS_SUNLSBAND_LIB})
+  target_link_libraries(granmix_sundials INTERFACE ${SUNDIALS_CVODE_LIB} ${SUNDIALS_NVEC_LIB})
 endif()
 granmix_require(SUNDIALS_FOUND libsundials-dev "SUNDIALS CVODE")
 

@@ -4,6 +4,7 @@
 // State layout y = [X0, Y0, X1, Y1, …]; f_2i = Δv(t) tanh(Y_i/δ), f_2i+1 = c sin(k X_i).
 #include "interface/cvode_advector.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <memory>
@@ -13,7 +14,7 @@
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sundials/sundials_linearsolver.h>
-#include <sunmatrix/sunmatrix_band.h>
+#include <sundials/sundials_matrix.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <gsl/gsl_errno.h>
@@ -87,34 +88,90 @@ struct CvodeDeleter {
 };
 
 // The Newton matrix M = I − γJ of the marker ODEs is block diagonal: marker i's (X_i, Y_i) couple
-// only to each other (∂f_X/∂Y and ∂f_Y/∂X, see jac). CVODE still assembles M in the band(1,1)
-// matrix; this solver inverts its 2×2 diagonal blocks in closed form instead of the band LU with
-// pivoting (SUNLinSol_Band), which took ≈ 30 % of a model run (perf, the Fig. 1a model).
+// only to each other (∂f_X/∂Y and ∂f_Y/∂X, see jac). A SUNMatrix of its 2×2 blocks holds 4 numbers
+// per marker where the band(1,1) matrix held 8, and CVODE's copies, zeroing and M = I − γJ sweep
+// half the memory (the band matrix's took ≈ 16 % of the Fig. 1a model run, perf); the solver
+// inverts the blocks in closed form (the band LU with pivoting took ≈ 30 % before). Each entry
+// is computed as the band matrix computed it, so the results are the same bit for bit.
+struct Blocks2 {
+  std::vector<double> m;  // per marker: M00, M01, M10, M11
+};
+std::vector<double>& blocks_of(SUNMatrix A) { return static_cast<Blocks2*>(A->content)->m; }
+SUNMatrix block_matrix(std::size_t markers, SUNContext ctx);
+SUNMatrix_ID blocks_id(SUNMatrix) { return SUNMATRIX_CUSTOM; }
+SUNMatrix blocks_clone(SUNMatrix A) {
+  try {
+    return block_matrix(blocks_of(A).size() / 4, A->sunctx);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void blocks_destroy(SUNMatrix A) {
+  if (!A) return;
+  delete static_cast<Blocks2*>(A->content);
+  A->content = nullptr;
+  SUNMatFreeEmpty(A);
+}
+int blocks_zero(SUNMatrix A) {
+  std::fill(blocks_of(A).begin(), blocks_of(A).end(), 0.0);
+  return SUNMAT_SUCCESS;
+}
+int blocks_copy(SUNMatrix A, SUNMatrix B) {  // B = A
+  if (blocks_of(A).size() != blocks_of(B).size()) return SUNMAT_ILL_INPUT;
+  std::copy(blocks_of(A).begin(), blocks_of(A).end(), blocks_of(B).begin());
+  return SUNMAT_SUCCESS;
+}
+int blocks_scale_add_identity(realtype c, SUNMatrix A) {  // A = c A + I
+  std::vector<double>& m = blocks_of(A);
+  for (std::size_t q = 0; q < m.size(); q += 4) {
+    m[q] = c * m[q] + 1.0;
+    m[q + 1] = c * m[q + 1];
+    m[q + 2] = c * m[q + 2];
+    m[q + 3] = c * m[q + 3] + 1.0;
+  }
+  return SUNMAT_SUCCESS;
+}
+int blocks_space(SUNMatrix A, long int* real_words, long int* int_words) {
+  *real_words = static_cast<long int>(blocks_of(A).size());
+  *int_words = 0;
+  return SUNMAT_SUCCESS;
+}
+// Throws std::bad_alloc; nullptr if SUNDIALS could not allocate the shell.
+SUNMatrix block_matrix(std::size_t markers, SUNContext ctx) {
+  auto content = std::make_unique<Blocks2>();
+  content->m.assign(4 * markers, 0.0);
+  SUNMatrix A = SUNMatNewEmpty(ctx);
+  if (!A) return nullptr;
+  A->ops->getid = blocks_id;
+  A->ops->clone = blocks_clone;
+  A->ops->destroy = blocks_destroy;
+  A->ops->zero = blocks_zero;
+  A->ops->copy = blocks_copy;
+  A->ops->scaleaddi = blocks_scale_add_identity;
+  A->ops->space = blocks_space;
+  A->content = content.release();
+  return A;
+}
+
 struct BlockDiagonal2 {
   std::vector<double> inv;  // per block: (M⁻¹)00, 01, 10, 11
 };
 BlockDiagonal2* block_content(SUNLinearSolver S) { return static_cast<BlockDiagonal2*>(S->content); }
 SUNLinearSolver_Type block_type(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
 int block_setup(SUNLinearSolver S, SUNMatrix A) {
-  const sunindextype n = SUNBandMatrix_Columns(A);
-  if (n % 2 != 0 || SUNBandMatrix_LowerBandwidth(A) < 1 || SUNBandMatrix_UpperBandwidth(A) < 1)
-    return SUNLS_ILL_INPUT;
+  if (A->ops->getid != blocks_id) return SUNLS_ILL_INPUT;
+  const std::vector<double>& m = blocks_of(A);
   BlockDiagonal2& c = *block_content(S);
-  c.inv.resize(static_cast<std::size_t>(2 * n));
-  for (sunindextype b = 0; 2 * b < n; ++b) {
-    const sunindextype r = 2 * b;
-    // A coupling between blocks would make this solve wrong: refuse it (never set by jac).
-    if (r + 2 < n && (SM_ELEMENT_B(A, r + 1, r + 2) != 0.0 || SM_ELEMENT_B(A, r + 2, r + 1) != 0.0))
-      return SUNLS_PACKAGE_FAIL_UNREC;
-    const double m00 = SM_ELEMENT_B(A, r, r), m01 = SM_ELEMENT_B(A, r, r + 1);
-    const double m10 = SM_ELEMENT_B(A, r + 1, r), m11 = SM_ELEMENT_B(A, r + 1, r + 1);
+  c.inv.resize(m.size());
+  for (std::size_t q = 0; q < m.size(); q += 4) {
+    const double m00 = m[q], m01 = m[q + 1], m10 = m[q + 2], m11 = m[q + 3];
     const double det = m00 * m11 - m01 * m10;
     if (!(det != 0.0) || !std::isfinite(det)) return SUNLS_LUFACT_FAIL;  // recoverable: CVODE retries
-    double* q = c.inv.data() + 4 * b;
-    q[0] = m11 / det;
-    q[1] = -m01 / det;
-    q[2] = -m10 / det;
-    q[3] = m00 / det;
+    double* v = c.inv.data() + q;
+    v[0] = m11 / det;
+    v[1] = -m01 / det;
+    v[2] = -m10 / det;
+    v[3] = m00 / det;
   }
   return SUNLS_SUCCESS;
 }
@@ -214,22 +271,26 @@ struct CvodeAdvector::Impl {
       return -1;
     }
   }
-  // Band(1,1) Jacobian: only the 2×2 block entries J(2i, 2i+1) and J(2i+1, 2i) are non-zero.
+  // The Jacobian's 2×2 blocks: only ∂f_X/∂Y = J(2i, 2i+1) and ∂f_Y/∂X = J(2i+1, 2i) are non-zero.
   static int jac(realtype t, N_Vector y, N_Vector, SUNMatrix J, void* user, N_Vector, N_Vector,
                  N_Vector) {
     try {
       auto* self = static_cast<Impl*>(user);
       const KinematicField& f = *self->field;
       const double* yy = N_VGetArrayPointer(y);
-      SUNMatZero(J);
+      std::vector<double>& m = blocks_of(J);
+      if (m.size() != 2 * self->n) return -1;
       const double dv = f.shear(t);
       for (std::size_t i = 0; i + 1 < self->n; i += 2) {
         const double th = std::tanh(yy[i + 1] / f.delta);
         const double a = dv * (1.0 - th * th) / f.delta;
         const double b = f.c * f.k * std::cos(f.k * yy[i]);
         if (!std::isfinite(a) || !std::isfinite(b)) return 1;
-        SM_ELEMENT_B(J, i, i + 1) = a;
-        SM_ELEMENT_B(J, i + 1, i) = b;
+        double* q = m.data() + 2 * i;
+        q[0] = 0.0;
+        q[1] = a;
+        q[2] = b;
+        q[3] = 0.0;
       }
       return 0;
     } catch (...) {
@@ -299,7 +360,7 @@ void CvodeAdvector::reset(double t0, const std::vector<double>& y) {
   if (options_.max_step > 0)
     im->check(CVodeSetMaxStep(mem, options_.max_step), "CVodeSetMaxStep");
   if (method_ == Method::bdf) {
-    im->A.reset(Impl::created(SUNBandMatrix(n, 1, 1, ctx), "SUNBandMatrix"));
+    im->A.reset(Impl::created(block_matrix(y.size() / 2, ctx), "block_matrix"));
     im->LS.reset(Impl::created(block_diagonal_solver(ctx), "block_diagonal_solver"));
     im->check(CVodeSetLinearSolver(mem, im->LS.get(), im->A.get()), "CVodeSetLinearSolver");
     im->check(CVodeSetJacFn(mem, &Impl::jac), "CVodeSetJacFn");

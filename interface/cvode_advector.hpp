@@ -1,6 +1,6 @@
 // Integrators of the 2N marker ODEs dX_i/dt = Δv(t) tanh(Y_i/δ), dY_i/dt = c sin(kX_i) (paper
 // Eq. 1). Unknowns are interleaved X0,Y0,X1,Y1,…, so the Jacobian is block diagonal with 2×2 blocks
-// [[0, Δv sech²(Y/δ)/δ], [ck cos kX, 0]]: CVODE BDF uses a band matrix with mu = ml = 1 (O(N) LU).
+// [[0, Δv sech²(Y/δ)/δ], [ck cos kX, 0]]: CVODE BDF's Newton matrix holds just those blocks (O(N)).
 // CVODE Adams uses fixed-point iteration; GSL odeiv2 (rk8pd, msbdf) is an independent cross-check.
 #pragma once
 #include <memory>
