@@ -235,6 +235,7 @@ SUNLinearSolver block_diagonal_solver(SUNContext ctx) {
 struct CvodeAdvector::Impl {
   const KinematicField* field = nullptr;
   std::size_t n = 0;
+  double rtol = 0, atol = 0;
   std::string last_message;  // from CVODE's error handler
   // Declaration order = reverse destruction order: CVODE memory goes first, the context last.
   std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter> ctx;
@@ -296,6 +297,23 @@ struct CvodeAdvector::Impl {
       return -1;
     }
   }
+  // CVODE's error weights w_i = 1/(rtol |y_i| + atol), every step, in one pass: its own
+  // (CVodeSStolerances) makes four over the vector (|y|, scale, add, invert; ≈ 8 % of the Fig. 1a
+  // model). The same operations in the same order (no fused multiply-add), so the same weights.
+  __attribute__((optimize("fp-contract=off"))) static int error_weights(N_Vector y, N_Vector w, void* user) {
+    const auto* self = static_cast<const Impl*>(user);
+    const double* yy = N_VGetArrayPointer(y);
+    double* ww = N_VGetArrayPointer(w);
+    const std::size_t n = static_cast<std::size_t>(N_VGetLength(y));
+    const double rtol = self->rtol, atol = self->atol;
+    bool positive = true;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double t = rtol * std::fabs(yy[i]) + atol;
+      positive = positive && t > 0;
+      ww[i] = 1.0 / t;
+    }
+    return positive ? 0 : -1;  // as CVODE's own: a weight must be positive
+  }
   static void error_handler(int, const char* module, const char* function, char* msg,
                             void* data) {
     auto* self = static_cast<Impl*>(data);
@@ -354,7 +372,9 @@ void CvodeAdvector::reset(double t0, const std::vector<double>& y) {
   im->check(CVodeSetErrHandlerFn(mem, &Impl::error_handler, im.get()), "CVodeSetErrHandlerFn");
   im->check(CVodeInit(mem, &Impl::rhs, t0, im->y.get()), "CVodeInit");
   im->check(CVodeSetUserData(mem, im.get()), "CVodeSetUserData");
-  im->check(CVodeSStolerances(mem, options_.rtol, options_.atol), "CVodeSStolerances");
+  im->rtol = options_.rtol;
+  im->atol = options_.atol;
+  im->check(CVodeWFtolerances(mem, &Impl::error_weights), "CVodeWFtolerances");
   im->check(CVodeSetMaxNumSteps(mem, options_.max_steps), "CVodeSetMaxNumSteps");
   if (options_.max_step > 0)
     im->check(CVodeSetMaxStep(mem, options_.max_step), "CVodeSetMaxStep");
