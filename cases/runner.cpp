@@ -249,6 +249,11 @@ struct ModelBeside {
   std::atomic<int> percent{0};           // of the model's simulated time
   std::atomic<bool> dem_running{false};  // the DEM's progress line shows the model's meanwhile
 };
+// Clears `running` when the model's run ends, also by an exception: the DEM takes its thread back.
+struct ModelEnded {
+  ModelBeside& state;
+  ~ModelEnded() { state.running = false; }
+};
 
 DemOutcome run_dem_module(const CaseSpec& spec, const RunOptions& opt, bool resuming, Report& report,
                           json& results, json& wall, ModelBeside* model) {
@@ -834,7 +839,9 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
     // With two threads or more the model runs on its own thread: during the DEM when it does not
     // read the DEM's Δv (Fig. 1a: its 20 s of model cost the DEM ≈ 6 s on one thread instead of
     // two), else beside the comparison (which starts models from the DEM's interface).
-    const bool model_during_dem = spec.model && spec.dem && !spec.model->shear_from_dem && threads >= 2;
+    // (Not beside a DEM work-precision ladder, whose runs after the DEM take every thread.)
+    const bool model_during_dem = spec.model && spec.dem && !spec.model->shear_from_dem && threads >= 2 &&
+                                  !spec.dem_work_precision;
     const bool beside = spec.model && threads >= 2 && (model_during_dem || spec.compare);
     // GSL's handler is one global: with it off before the threads start, the modules' local
     // off/restore pairs cannot restore GSL's aborting default while the other thread needs it off.
@@ -858,19 +865,14 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
       };
       mo.should_stop = [st = &model_state] { return st->stop.load(); };
       model_state.running = beside;
-      model_run = std::async(beside ? std::launch::async : std::launch::deferred,
-                             [&mparams, &mo, &model_state, own_thread = beside] {
-                               struct Done {
-                                 ModelBeside& st;
-                                 ~Done() {
-                                   st.running = false;
-                                 }  // also when it throws: the DEM takes its thread back
-                               } done{model_state};
-                               if (own_thread) leave_first_place();  // (deferred, it runs on the main thread)
-                               const auto t0 = std::chrono::steady_clock::now();
-                               ModelResult r = run_model(mparams, mo);
-                               return std::make_pair(std::move(r), seconds_since(t0));
-                             });
+      const auto body = [&mparams, &mo, &model_state, own_thread = beside] {
+        const ModelEnded ended{model_state};
+        if (own_thread) leave_first_place();  // (deferred, it runs on the main thread)
+        const auto t0 = std::chrono::steady_clock::now();
+        ModelResult r = run_model(mparams, mo);
+        return std::make_pair(std::move(r), seconds_since(t0));
+      };
+      model_run = std::async(beside ? std::launch::async : std::launch::deferred, body);
     };
     if (model_during_dem) {
       mparams = *spec.model;
