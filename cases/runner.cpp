@@ -840,8 +840,8 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
     // read the DEM's Δv (Fig. 1a: its 20 s of model cost the DEM ≈ 6 s on one thread instead of
     // two), else beside the comparison (which starts models from the DEM's interface).
     // (Not beside a DEM work-precision ladder, whose runs after the DEM take every thread.)
-    const bool model_during_dem = spec.model && spec.dem && !spec.model->shear_from_dem && threads >= 2 &&
-                                  !spec.dem_work_precision;
+    const bool model_during_dem =
+        spec.model && spec.dem && !spec.model->shear_from_dem && threads >= 2 && !spec.dem_work_precision;
     const bool beside = spec.model && threads >= 2 && (model_during_dem || spec.compare);
     // GSL's handler is one global: with it off before the threads start, the modules' local
     // off/restore pairs cannot restore GSL's aborting default while the other thread needs it off.
