@@ -837,8 +837,8 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
     // The run's threads, resolved as the DEM resolves them (--threads, [dem] threads, OpenMP).
     const int threads = resolved_threads(opt.threads > 0 ? opt.threads : spec.dem ? spec.dem->threads : 0);
     // With two threads or more the model runs on its own thread: during the DEM when it does not
-    // read the DEM's Δv (Fig. 1a: its 20 s of model cost the DEM ≈ 6 s on one thread instead of
-    // two), else beside the comparison (which starts models from the DEM's interface).
+    // read the DEM's Δv (Fig. 1a: its 15–18 s of model cost the DEM ≈ 5–6 s on one thread instead
+    // of two), else beside the comparison (which starts models from the DEM's interface).
     // (Not beside a DEM work-precision ladder, whose runs after the DEM take every thread.)
     const bool model_during_dem =
         spec.model && spec.dem && !spec.model->shear_from_dem && threads >= 2 && !spec.dem_work_precision;
