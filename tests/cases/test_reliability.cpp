@@ -420,8 +420,9 @@ TEST_CASE("a DEM that fails stops the model running beside it", "[reliability][n
   // oscillating shear would take tens of minutes (Fig. 1a's 10 s take 15 s) or stop at the
   // marker cap after tens of seconds of model time; stopped with the DEM, it ends within its
   // first output intervals (0.1 s).
-  std::ofstream(w / "overflow.csv") << "species,x,y,vx,vy,radius\nb,10.0,4.0,1e300,1e300,0.5\n"
-                                    << "s,15.0,4.0,0.0,0.0,0.5\nb,20.0,2.0,0.0,0.0,0.5\ns,30.0,6.0,0.0,0.0,0.5\n";
+  std::ofstream(w / "overflow.csv")
+      << "species,x,y,vx,vy,radius\nb,10.0,4.0,1e300,1e300,0.5\n"
+      << "s,15.0,4.0,0.0,0.0,0.5\nb,20.0,2.0,0.0,0.0,0.5\ns,30.0,6.0,0.0,0.0,0.5\n";
   const std::string text =
       "name = \"beside\"\nseed = 3\n[tray]\nLx = 40.0\nLy = 8.0\n"
       "[species.b]\nmass = 1.0\ndiameter = 1.0\nmu = 0.28\ncount = 2\n"
@@ -431,11 +432,11 @@ TEST_CASE("a DEM that fails stops the model running beside it", "[reliability][n
       "[model.shear]\nprotocol = \"oscillating\"\nU = 90.0\nnu = 1.9\n";
   const fs::path case_file = write_case(w, "beside.toml", text);
   const fs::path out = w / "out";
-  const Result r = run("OMP_WAIT_POLICY=passive " + std::string(GRANMIX_BINARY) + " run " + case_file.string() +
-                       " -o " + out.string() + " --threads 2 --quiet");
+  const Result r = run("OMP_WAIT_POLICY=passive " + std::string(GRANMIX_BINARY) + " run " +
+                       case_file.string() + " -o " + out.string() + " --threads 2 --quiet");
   INFO(r.output);
   CHECK(r.code == 1);
-  CHECK(r.output.find("not finite") != std::string::npos);  // the DEM's error, not the model's
+  CHECK(r.output.find("not finite") != std::string::npos);          // the DEM's error, not the model's
   const std::string rows = slurp(out / "model" / "amplitude.csv");  // written as the model stops
   REQUIRE(rows.size() > 10);
   std::istringstream in(rows);
