@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <future>
@@ -854,6 +855,16 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
     // The result and its wall seconds. Declared after what the model's thread reads, so that
     // leaving by an exception waits for that thread (the future's destructor) before those go.
     std::future<std::pair<ModelResult, double>> model_run;
+    // Leaving by an exception (a failed module, a [compare] without frames) stops a model running
+    // beside, so that the future's destructor does not wait for a whole model run. Declared after
+    // the future: it acts first.
+    struct StopOnThrow {
+      ModelBeside& state;
+      int pending = std::uncaught_exceptions();
+      ~StopOnThrow() {
+        if (std::uncaught_exceptions() > pending) state.stop = true;
+      }
+    } stop_on_throw{model_state};
     const auto start_model = [&] {
       model_dir = module_folder(folder.path, "model");
       mo.out_dir = model_dir;

@@ -413,37 +413,51 @@ TEST_CASE("a DEM run that blows up stops with step, time, particle and cause, ex
   fs::remove_all(w);
 }
 
-TEST_CASE("a DEM that fails stops the model running beside it", "[reliability][numerical]") {
+TEST_CASE("a run that fails stops the model running beside the DEM", "[reliability][numerical]") {
   const fs::path w = work_dir("beside-stop");
-  // The blow-up test's "overflow" start fails at the first series row. With 2 threads the model
-  // (its shear is given, not the DEM's) runs beside the DEM from the start. Its 1000 s of
-  // oscillating shear would take tens of minutes (Fig. 1a's 10 s take 15 s) or stop at the
-  // marker cap after tens of seconds of model time; stopped with the DEM, it ends within its
-  // first output intervals (0.1 s).
+  // With 2 threads the model (its shear is given, not the DEM's) runs beside the DEM from the
+  // start. Its 1000 s of oscillating shear would take tens of minutes (Fig. 1a's 10 s take 15 s)
+  // or stop at the marker cap after tens of seconds of model time; stopped with the run, it ends
+  // within its first output intervals (0.1 s). Two ways to fail: the blow-up test's "overflow"
+  // start (the DEM throws at its first series row), and a [compare] that finds fewer than 3
+  // frames after a good DEM (an input error once the DEM is done).
   std::ofstream(w / "overflow.csv")
       << "species,x,y,vx,vy,radius\nb,10.0,4.0,1e300,1e300,0.5\n"
       << "s,15.0,4.0,0.0,0.0,0.5\nb,20.0,2.0,0.0,0.0,0.5\ns,30.0,6.0,0.0,0.0,0.5\n";
-  const std::string text =
-      "name = \"beside\"\nseed = 3\n[tray]\nLx = 40.0\nLy = 8.0\n"
-      "[species.b]\nmass = 1.0\ndiameter = 1.0\nmu = 0.28\ncount = 2\n"
-      "[species.s]\nmass = 0.03\ndiameter = 1.0\nmu = 0.34\ncount = 2\n[contact]\nkn = 2.0e5\n"
-      "[dem]\nt_end = 0.1\ndt = 6.0e-6\ninit = \"file\"\ninit_file = \"overflow.csv\"\ndump_every = 0.0001\n"
-      "series_every = 0.00003\n[model]\nt_end = 1000.0\nc = 0.1\n"
-      "[model.shear]\nprotocol = \"oscillating\"\nU = 90.0\nnu = 1.9\n";
-  const fs::path case_file = write_case(w, "beside.toml", text);
-  const fs::path out = w / "out";
-  const Result r = run("OMP_WAIT_POLICY=passive " + std::string(GRANMIX_BINARY) + " run " +
-                       case_file.string() + " -o " + out.string() + " --threads 2 --quiet");
-  INFO(r.output);
-  CHECK(r.code == 1);
-  CHECK(r.output.find("not finite") != std::string::npos);          // the DEM's error, not the model's
-  const std::string rows = slurp(out / "model" / "amplitude.csv");  // written as the model stops
-  REQUIRE(rows.size() > 10);
-  std::istringstream in(rows);
-  std::string line, last;
-  while (std::getline(in, line))
-    if (!line.empty()) last = line;
-  CHECK(std::stod(last.substr(0, last.find(','))) < 5.0);  // model time of its last row, s
+  const std::string model = "[model]\nt_end = 1000.0\nc = 0.1\n[model.shear]\nprotocol = \"oscillating\"\nU = 90.0\nnu = 1.9\n";
+  struct Setup {
+    std::string name, text, said;
+    int code;
+  };
+  const std::vector<Setup> setups = {
+      {"dem-fails",
+       "name = \"beside\"\nseed = 3\n[tray]\nLx = 40.0\nLy = 8.0\n"
+       "[species.b]\nmass = 1.0\ndiameter = 1.0\nmu = 0.28\ncount = 2\n"
+       "[species.s]\nmass = 0.03\ndiameter = 1.0\nmu = 0.34\ncount = 2\n[contact]\nkn = 2.0e5\n"
+       "[dem]\nt_end = 0.1\ndt = 6.0e-6\ninit = \"file\"\ninit_file = \"overflow.csv\"\ndump_every = 0.0001\n"
+       "series_every = 0.00003\n" + model,
+       "not finite", 1},
+      // 0.02 s with a frame every 0.02 s: frames at 0 and 0.02 s only.
+      {"compare-refused", small_case(3, 0.02, false) + model + "[compare]\nfit = []\n",
+       "at least 3 frames", 2},
+  };
+  for (const auto& [name, text, said, code] : setups) {
+    INFO(name);
+    const fs::path case_file = write_case(w, name + ".toml", text);
+    const fs::path out = w / name;
+    const Result r = run("OMP_WAIT_POLICY=passive " + std::string(GRANMIX_BINARY) + " run " +
+                         case_file.string() + " -o " + out.string() + " --threads 2 --quiet");
+    INFO(r.output);
+    CHECK(r.code == code);
+    CHECK(r.output.find(said) != std::string::npos);  // the run's error, not the model's
+    const std::string rows = slurp(out / "model" / "amplitude.csv");  // written as the model stops
+    REQUIRE(rows.size() > 10);
+    std::istringstream in(rows);
+    std::string line, last;
+    while (std::getline(in, line))
+      if (!line.empty()) last = line;
+    CHECK(std::stod(last.substr(0, last.find(','))) < 5.0);  // model time of its last row, s
+  }
   fs::remove_all(w);
 }
 
