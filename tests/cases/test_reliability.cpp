@@ -424,7 +424,8 @@ TEST_CASE("a run that fails stops the model running beside the DEM", "[reliabili
   std::ofstream(w / "overflow.csv")
       << "species,x,y,vx,vy,radius\nb,10.0,4.0,1e300,1e300,0.5\n"
       << "s,15.0,4.0,0.0,0.0,0.5\nb,20.0,2.0,0.0,0.0,0.5\ns,30.0,6.0,0.0,0.0,0.5\n";
-  const std::string model = "[model]\nt_end = 1000.0\nc = 0.1\n[model.shear]\nprotocol = \"oscillating\"\nU = 90.0\nnu = 1.9\n";
+  const std::string model =
+      "[model]\nt_end = 1000.0\nc = 0.1\n[model.shear]\nprotocol = \"oscillating\"\nU = 90.0\nnu = 1.9\n";
   struct Setup {
     std::string name, text, said;
     int code;
@@ -435,11 +436,12 @@ TEST_CASE("a run that fails stops the model running beside the DEM", "[reliabili
        "[species.b]\nmass = 1.0\ndiameter = 1.0\nmu = 0.28\ncount = 2\n"
        "[species.s]\nmass = 0.03\ndiameter = 1.0\nmu = 0.34\ncount = 2\n[contact]\nkn = 2.0e5\n"
        "[dem]\nt_end = 0.1\ndt = 6.0e-6\ninit = \"file\"\ninit_file = \"overflow.csv\"\ndump_every = 0.0001\n"
-       "series_every = 0.00003\n" + model,
+       "series_every = 0.00003\n" +
+           model,
        "not finite", 1},
       // 0.02 s with a frame every 0.02 s: frames at 0 and 0.02 s only.
-      {"compare-refused", small_case(3, 0.02, false) + model + "[compare]\nfit = []\n",
-       "at least 3 frames", 2},
+      {"compare-refused", small_case(3, 0.02, false) + model + "[compare]\nfit = []\n", "at least 3 frames",
+       2},
   };
   for (const auto& [name, text, said, code] : setups) {
     INFO(name);
@@ -449,7 +451,7 @@ TEST_CASE("a run that fails stops the model running beside the DEM", "[reliabili
                          case_file.string() + " -o " + out.string() + " --threads 2 --quiet");
     INFO(r.output);
     CHECK(r.code == code);
-    CHECK(r.output.find(said) != std::string::npos);  // the run's error, not the model's
+    CHECK(r.output.find(said) != std::string::npos);                  // the run's error, not the model's
     const std::string rows = slurp(out / "model" / "amplitude.csv");  // written as the model stops
     REQUIRE(rows.size() > 10);
     std::istringstream in(rows);
