@@ -12,7 +12,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <future>
@@ -246,7 +245,7 @@ void leave_first_place() {
 // DEM's progress line shows how far it is.
 struct ModelBeside {
   std::atomic<bool> running{false};
-  std::atomic<bool> stop{false};         // the DEM failed or was interrupted: the model stops too
+  std::atomic<bool> stop{false};         // the run is ending (an error, an interrupted DEM)
   std::atomic<int> percent{0};           // of the model's simulated time
   std::atomic<bool> dem_running{false};  // the DEM's progress line shows the model's meanwhile
 };
@@ -285,16 +284,7 @@ DemOutcome run_dem_module(const CaseSpec& spec, const RunOptions& opt, bool resu
     write_configuration_png(c, style, report.path(rel));
   };
   const auto t0 = std::chrono::steady_clock::now();
-  // A DEM that throws or is interrupted stops the model beside it (its future waits for it).
-  struct StopModel {
-    ModelBeside* m;
-    bool armed = true;
-    ~StopModel() {
-      if (m && armed) m->stop = true;
-    }
-  } stop_model{model};
   const DemRunResult r = run_dem(p, o);
-  stop_model.armed = r.interrupted;
   // Past the DEM nothing needs a checkpoint: Ctrl-C and SIGTERM stop the program at once again
   // (outputs are written atomically, and summary.json is absent until the end).
   signal(SIGINT, SIG_DFL);
@@ -855,16 +845,14 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
     // The result and its wall seconds. Declared after what the model's thread reads, so that
     // leaving by an exception waits for that thread (the future's destructor) before those go.
     std::future<std::pair<ModelResult, double>> model_run;
-    // Leaving by an exception (a failed module, a [compare] without frames) stops a model running
-    // beside, so that the future's destructor does not wait for a whole model run. Declared after
-    // the future: it acts first.
-    struct StopOnThrow {
+    // Leaving early (an exception from any module, a [compare] without frames, an interrupted
+    // DEM's return) stops a model running beside, so that the future's destructor does not wait
+    // for a whole model run; a finished run has collected the model already. Declared after the
+    // future: it acts first.
+    struct StopModel {
       ModelBeside& state;
-      int pending = std::uncaught_exceptions();
-      ~StopOnThrow() {
-        if (std::uncaught_exceptions() > pending) state.stop = true;
-      }
-    } stop_on_throw{model_state};
+      ~StopModel() { state.stop = true; }
+    } stop_model{model_state};
     const auto start_model = [&] {
       model_dir = module_folder(folder.path, "model");
       mo.out_dir = model_dir;

@@ -26,8 +26,8 @@ struct ModelRunOptions {
   std::function<void(const InterfaceCurve&)> on_snapshot;
   std::function<void(double t, double t_end)> on_progress;
   // Asked after each integration stretch (≤ check interval): true stops the run as a failed one
-  // (completed = false, output up to there kept). The runner stops a model running beside an
-  // interrupted DEM.
+  // (completed = false, output up to there kept). The runner stops a model running beside the
+  // DEM or the comparison when the run ends early.
   std::function<bool()> should_stop;
 };
 

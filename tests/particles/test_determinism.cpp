@@ -120,7 +120,7 @@ TEST_CASE("run_dem with a varying thread limit writes the files of a 1-thread ru
   int asked = 0;
   o3.threads_now = [&asked] { return (asked++) % 3; };  // 0 (all), 1, 2, 0, …
   const DemRunResult r = run_dem(p, o3);
-  CHECK(asked > 6);  // 5000 steps in stretches of ≤ 2000 between 9 frames and 50 series rows
+  CHECK(asked > 6);  // 5000 steps in stretches that end at each of the 50 series rows at least
   CHECK(r.lent_s > 0);
   CHECK(r.lent_s < r.wall_s);
   for (const char* f : {"/frames.xyz", "/series.csv"}) {
