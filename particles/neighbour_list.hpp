@@ -12,15 +12,17 @@
 #include <cstdint>
 #include <vector>
 
+#include "particles/grain_array.hpp"
+
 namespace granmix {
 
 // Listed pairs as a structure of arrays. The vectors are storage: they only grow (to the largest
 // list seen, so a rebuild neither reallocates nor re-initialises them) and n pairs are valid.
 struct PairList {
-  std::vector<std::int32_t> i, j;  // pair members, i < j not implied
-  std::vector<double> shift;       // cm, added to x_i − x_j
-  std::vector<double> contact2;    // (R_i + R_j)², the squared contact distance of the pair
-  std::vector<double> inner2;      // outer lists only: (R_i + R_j + skin)², the inner list's cut
+  GrainArray<std::int32_t> i, j;  // pair members, i < j not implied
+  GrainArray<double> shift;       // cm, added to x_i − x_j
+  GrainArray<double> contact2;    // (R_i + R_j)², the squared contact distance of the pair
+  GrainArray<double> inner2;      // outer lists only: (R_i + R_j + skin)², the inner list's cut
   std::size_t n = 0;
 
   std::size_t size() const { return n; }

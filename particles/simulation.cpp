@@ -29,6 +29,7 @@
 #include <sstream>
 #include <utility>
 
+#include "particles/grain_array.hpp"
 #include "particles/initial_state.hpp"
 #include "particles/kernel_clones.hpp"
 #include "particles/neighbour_list.hpp"
@@ -320,19 +321,19 @@ struct Simulation::Impl {
   bool verlet = false;
 
   // Per particle, in the current cell-sorted order.
-  std::vector<double> x, y, vx, vy, xref, yref, r, m, inv_m, c, b, s;
+  GrainArray<double> x, y, vx, vy, xref, yref, r, m, inv_m, c, b, s;
   // Positions at the last cell rebuild (the outer list's build), unwrapped since; xref, yref are
   // those at the last build or refilter of the list the forces read.
-  std::vector<double> xout, yout;
+  GrainArray<double> xout, yout;
   // x, y interleaved (2n): the copy touching_avx512 / touching_avx2 read. Kept in step by integrate
   // on every CPU (16 bytes per grain and step; one code path, and a cheap store next to x and y).
-  std::vector<double> xy;
+  GrainArray<double> xy;
   // This step's contact kicks dt·F/m, x and y interleaved (2n): summed by scatter_kicks<true> and
   // consumed (added to v, then zeroed) by integrate, which also needs the y kick for the wall-hit
   // correction. One 16-byte read-modify-write per grain and contact instead of three scalar ones
   // (vx, vy and a y-kick record): the scatter's chains through memory were 15 % of a step.
-  std::vector<double> kick;
-  std::vector<std::int32_t> id, sp;
+  GrainArray<double> kick;
+  GrainArray<std::int32_t> id, sp;
   std::vector<double> beta;  // per species pair: γ_n m_red = beta·√m_red
   // When every grain has its species' mass (the paper; not with mass ∝ D² or a file's own masses)
   // γ_n m_red is a per-pair-of-species constant: no division or square root per contact.
@@ -419,6 +420,7 @@ struct Simulation::Impl {
   struct alignas(64) Drift {
     double far = 0, bad = 0;  // 1 when a grain left the skin/2 disc around c / is not finite
     double x0 = 0, x1 = 0, y0 = 0, y1 = 0;  // bounding box of the displacements (cm)
+    double reach = 0;  // cm²: the largest squared distance of a displacement from c
     // Takes in another range's flags and box (max, min: the same in any order).
     void widen(const Drift& d) {
       far = std::max(far, d.far);
@@ -427,6 +429,7 @@ struct Simulation::Impl {
       x1 = std::max(x1, d.x1);
       y0 = std::min(y0, d.y0);
       y1 = std::max(y1, d.y1);
+      reach = std::max(reach, d.reach);
     }
   };
   std::vector<Drift> drift;
@@ -453,8 +456,8 @@ struct Simulation::Impl {
   std::vector<std::int32_t> order;
   // The rebuild's gather targets, swapped with the arrays of the same names; scratch_d: the
   // permutation of the per-grain properties that are not their species' (shared, by range).
-  std::vector<double> x_gathered, y_gathered, vx_gathered, vy_gathered, scratch_d;
-  std::vector<std::int32_t> id_gathered, sp_gathered;
+  GrainArray<double> x_gathered, y_gathered, vx_gathered, vy_gathered, scratch_d;
+  GrainArray<std::int32_t> id_gathered, sp_gathered;
   std::vector<std::int64_t> not_finite;  // per thread: first non-finite grain of its range, or −1
   Timings tm;
   double rebuild_started = 0;  // s (omp_get_wtime), set by thread 0
@@ -606,7 +609,7 @@ struct Simulation::Impl {
       std::uint32_t cnt = 0, tail = 0;
     };
     std::vector<Part> part;
-    std::vector<double> sx, sy, svx, svy;  // spare x, y, vx, vy: the block's start during a block
+    GrainArray<double> sx, sy, svx, svy;  // spare x, y, vx, vy: the block's start during a block
     std::size_t saved = 0;                 // grains [0, saved) have moved in this block
     std::vector<Drift> row;                // per step: flags and box (far: there are candidates)
     // Candidates of every step in one list (rows fill in no order): displacement and step.
@@ -626,6 +629,12 @@ struct Simulation::Impl {
     double touch_share = 0.25;  // touching pairs per listed pair the arenas are sized for
     bool arena_full = false, cand_full = false;
     bool near_update = false;  // the last block's last step had candidates
+    // The list update comes at the first step whose displacements reach farther than skin/2 from
+    // the centre (Drift::reach; the box check then holds too, the centre being the box's). Their
+    // reach grows steadily, ≈ 1 % of skin/2 per step in the bench workload, so blocks can end at
+    // the predicted update instead of being undone by it (see skew_length).
+    double reach_now = 0;   // cm: the reach after the last step (0 after a list update)
+    double reach_rate = 0;  // cm per step, from the last block of ≥ 8 steps (0: not known)
   };
   Skew skew;
   // Candidates lie farther than (1/2 − slack)·skin from the extrapolated centre, which may differ
@@ -640,10 +649,34 @@ struct Simulation::Impl {
   // list update many grains lie close to the skin/2 disc.
   std::size_t max_candidates() const { return 4096 + n / 4; }
   void skew_setup();  // the environment settings (init)
+  // The next block's length (1: a plain step). With the reach's rate known, m, the steps until the
+  // predicted update (reach > skin/2), is reckoned with the rate taken kFaster times larger, since
+  // the reach, a maximum over the grains, grows by jumps near its end (up to twice the rate in a
+  // step): within kAimed steps the block ends at the update (its last step's rebuild undoes
+  // nothing); farther off, blocks of up to L steps stop short of kEarly·skin/2. An update inside a
+  // block costs the whole block again, a block that ends a few steps early only one more pass
+  // over memory. Without a rate (or with the reach past skin/2 and no update): a tenth of the
+  // interval between list updates, a few steps when grains near the skin/2 disc were seen.
+  static constexpr int kAimed = 6;
+  static constexpr double kEarly = 0.99, kFaster = 1.2;
   int skew_length() const {
-    // Grains already near the skin/2 disc at the end of the last block: a list update is close.
-    if (skew.near_update) return std::min(skew.steps, 4);
-    return static_cast<int>(std::clamp(skew.interval / 10.0, 2.0, static_cast<double>(skew.steps)));
+    const Skew& k = skew;
+    const double half = 0.5 * skin;
+    if (k.reach_rate > 0 && k.reach_now < half) {
+      const double m = std::floor((half - k.reach_now) / (kFaster * k.reach_rate)) + 1.0;
+      if (m <= kAimed) return static_cast<int>(m);
+      const double safe = std::floor((kEarly * half - k.reach_now) / (kFaster * k.reach_rate));
+      return static_cast<int>(std::clamp(safe, 2.0, static_cast<double>(k.steps)));
+    }
+    if (k.near_update) return std::min(k.steps, 4);
+    return static_cast<int>(std::clamp(k.interval / 10.0, 2.0, static_cast<double>(k.steps)));
+  }
+  // The reach's growth per step over the second half of the last block's rows (len ≥ 8).
+  double reach_slope(int len) const {
+    const int a = len / 2;
+    return (std::sqrt(skew.row[static_cast<std::size_t>(len) - 1].reach) -
+            std::sqrt(skew.row[static_cast<std::size_t>(a)].reach)) /
+           (len - 1 - a);
   }
   bool skew_wanted() const;  // for one thread
   void skew_layout();
@@ -880,6 +913,7 @@ void Simulation::Impl::rebuild(int t, int T) {
     }
     skew.last_update = step;
     skew.near_update = false;
+    skew.reach_now = 0;
   }
   if (outer_list_holds(t, T)) {
     // The list from the outer one at the present positions, which become the skin check's reference.
@@ -976,14 +1010,14 @@ void Simulation::Impl::rebuild(int t, int T) {
   // Grain by grain properties that are not their species' (polydispersity, masses ∝ D² or from a
   // file): array by array through the shared scratch (gather this range, wait until every thread
   // has read the array, copy the range back; the next array's gather writes only this range).
-  const auto permute = [&](std::vector<double>& v) {
+  const auto permute = [&](GrainArray<double>& v) {
     for (std::size_t q = a; q < e; ++q) scratch_d[q] = v[ord[q]];
     sync();
     for (std::size_t q = a; q < e; ++q) v[q] = scratch_d[q];
   };
   if (!species_radii) permute(r);
   if (!species_masses)
-    for (std::vector<double>* v : {&m, &inv_m, &c, &b, &s}) permute(*v);
+    for (GrainArray<double>* v : {&m, &inv_m, &c, &b, &s}) permute(*v);
   const auto swap_in = [&] {
     x.swap(x_gathered);
     y.swap(y_gathered);
@@ -1131,7 +1165,7 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
   double* __restrict K = kick.data();
   double* __restrict XY = xy.data();
   // Max and min reductions vectorise (see Drift).
-  double far = 0, bad = 0;
+  double far = 0, bad = 0, reach = 0;
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   // Uniform kicks: the Philox words of a block first, by the hand-vectorised philox_block. Inside
   // the update loop the ten dependent multiply rounds left the loop latency-bound (measured: 8.6 ns
@@ -1141,7 +1175,7 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
   for (std::size_t b0 = a, b1 = a; b0 < e; b0 = b1) {
     b1 = b0 + std::min(kBlock, e - b0);
     if constexpr (N == kUniform) philox_block(ID + b0, b1 - b0, c1, key, W0, W1);
-#pragma omp simd reduction(max : far, bad, x1, y1) reduction(min : x0, y0)
+#pragma omp simd reduction(max : far, bad, x1, y1, reach) reduction(min : x0, y0)
     for (std::size_t i = b0; i < b1; ++i) {
       double n0 = 0, n1 = 0;
       if constexpr (N == kUniform) {
@@ -1194,7 +1228,9 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
       VY[i] = vyn;
       const double ex = xn - XR[i], ey = yn - YR[i];
       const double fx = ex - cx, fy = ey - cy;
-      far = std::max(far, fx * fx + fy * fy <= thr ? 0.0 : 1.0);  // NaN compares false → 1
+      const double r2 = fx * fx + fy * fy;
+      far = std::max(far, r2 <= thr ? 0.0 : 1.0);  // NaN compares false → 1
+      reach = std::max(reach, r2);
       bad = std::max(bad, ex == ex && ey == ey ? 0.0 : 1.0);     // the box would skip a NaN
       x0 = std::min(x0, ex);
       x1 = std::max(x1, ex);
@@ -1202,7 +1238,7 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
       y1 = std::max(y1, ey);
     }
   }
-  out = Drift{far, bad, x0, x1, y0, y1};
+  out = Drift{far, bad, x0, x1, y0, y1, reach};
 }
 
 Simulation::Impl::Drift Simulation::Impl::combined(const std::vector<Drift>& per_thread, int T) {
@@ -1463,8 +1499,8 @@ void Simulation::Impl::forces(int t, int T) {
 }
 
 void Simulation::Impl::synced(std::vector<double>& svx, std::vector<double>& svy) const {
-  svx = vx;
-  svy = vy;
+  svx.assign(vx.begin(), vx.end());
+  svy.assign(vy.begin(), vy.end());
   for (const auto& tb : touch)
     for (std::size_t q = 0; q < tb.n; ++q) {
       const std::int32_t i = tb.i[q], j = tb.j[q];
@@ -1770,7 +1806,8 @@ Simulation::Impl::SkewResult Simulation::Impl::skew_block(std::int64_t st, int l
     if (needs_rebuild(all, c)) {
       if (t == len - 1) {
         centre = c;
-        return {len, true};
+        if (len >= 8) k.reach_rate = reach_slope(len);
+        return {len, true};  // (the rebuild sets reach_now to 0)
       }
       skew_undo();
       return t >= 1 ? skew_block(st, t + 1, centre) : SkewResult{0, false, 1};  // (a plain step rebuilds)
@@ -1779,6 +1816,9 @@ Simulation::Impl::SkewResult Simulation::Impl::skew_block(std::int64_t st, int l
   centre = c;
   k.near_update = false;
   for (const auto& e : k.cand) k.near_update = k.near_update || e.t == len - 1;
+  // (Row t's reach is from the extrapolated centre, within 0.9·slack·skin of the true one.)
+  k.reach_now = std::sqrt(k.row[static_cast<std::size_t>(len) - 1].reach);
+  if (len >= 8) k.reach_rate = reach_slope(len);
   return {len, false};
 }
 
@@ -1836,8 +1876,8 @@ void Simulation::advance(std::int64_t steps) {
       if (t == 0) t_mark = omp_get_wtime();
       if (skewing && steps - k >= 2) {      // one thread: t == 0
         if (S.skew.stale) S.skew_layout();  // after each list update
-        if (S.skew.usable && S.skew.backoff == 0 && S.touch_recomputable) {
-          const int len = static_cast<int>(std::min<std::int64_t>(S.skew_length(), steps - k));
+        const int len = static_cast<int>(std::min<std::int64_t>(S.skew_length(), steps - k));
+        if (S.skew.usable && S.skew.backoff == 0 && S.touch_recomputable && len >= 2) {
           const Impl::SkewResult r = S.skew_block(st, len, centre);
           S.tm.skewed_s += omp_get_wtime() - t_mark;
           if (r.steps > 0) {
@@ -1887,6 +1927,8 @@ void Simulation::advance(std::int64_t steps) {
         S.rebuild(t, T);
         if (!S.error.empty()) break;
         if (t == 0) t_mark = omp_get_wtime();
+      } else if (skewing) {  // (one thread: drift[0] holds every grain)
+        S.skew.reach_now = std::sqrt(S.drift[0].reach);
       }
       work0 = busy_clock(T);
       S.forces(t, T);
@@ -2048,8 +2090,8 @@ std::size_t Simulation::memory_bytes() const {
              tb.hit.capacity();
   // The time-skewed blocks' spare state, arenas, per-slab tables and candidates (when used).
   const Impl::Skew& k = S.skew;
-  for (const auto* v : {&k.sx, &k.sy, &k.svx, &k.svy, &k.tdx, &k.tdy, &k.tfx, &k.tfy})
-    bytes += v->capacity() * sizeof(double);
+  for (const auto* v : {&k.sx, &k.sy, &k.svx, &k.svy}) bytes += v->capacity() * sizeof(double);
+  for (const auto* v : {&k.tdx, &k.tdy, &k.tfx, &k.tfy}) bytes += v->capacity() * sizeof(double);
   bytes +=
       (k.ti.capacity() + k.tj.capacity() + k.idx.capacity() + k.first.capacity() + k.edge.capacity()) * 4 +
       k.hit.capacity() + k.pair0.capacity() * 8 + k.part.capacity() * sizeof(Impl::Skew::Part);
@@ -2084,8 +2126,9 @@ struct Writer {
   std::string buf;
   template <class T>
   void put(const T& v) { buf.append(reinterpret_cast<const char*>(&v), sizeof(T)); }
-  template <class T>
-  void put_vec(const std::vector<T>& v, std::size_t n) {
+  template <class V>
+  void put_vec(const V& v, std::size_t n) {
+    using T = typename V::value_type;
     buf.append(reinterpret_cast<const char*>(v.data()), n * sizeof(T));
   }
 };
@@ -2101,8 +2144,9 @@ struct Reader {
     pos += sizeof(T);
     return v;
   }
-  template <class T>
-  void get_vec(std::vector<T>& v, std::size_t n) {
+  template <class V>
+  void get_vec(V& v, std::size_t n) {
+    using T = typename V::value_type;
     if (pos + n * sizeof(T) > buf.size()) throw CheckpointError("checkpoint: truncated payload");
     v.resize(n);
     std::memcpy(v.data(), buf.data() + pos, n * sizeof(T));

@@ -130,3 +130,19 @@ TEST_CASE("a runaway overlap inside a time-skewed block is reported as the plain
   CHECK(skewed.first == plain.first);  // the same step, time and grain
   CHECK(skewed.second > 0);            // a block ran into it (and was undone)
 }
+
+TEST_CASE("time-skewed blocks end at the predicted list updates instead of being undone by them",
+          "[skew]") {
+  // The reach of the displacements (their largest distance from the centre) grows steadily
+  // between list updates, so skew_length ends most blocks at the update's step. Here, blocks of up
+  // to 16 steps on slabs of one column: 2 of 19 updates fell inside a block (undone and run
+  // again); with the rule before the prediction (a tenth of the interval between updates) 17 did.
+  const DemParams p = strip();
+  Simulation::Timings tm;
+  const Configuration skewed = run(p, true, 3000, 3000, &tm, "1,8,16");
+  const std::int64_t updates = tm.refilters + tm.rebuilds;
+  INFO("blocks " << tm.skewed_blocks << ", undone " << tm.skewed_undone << ", list updates " << updates);
+  REQUIRE(updates > 10);
+  CHECK(tm.skewed_undone * 5 < updates);
+  CHECK(same_state(run(p, false, 3000, 3000), skewed));
+}
