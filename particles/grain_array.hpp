@@ -35,12 +35,15 @@ struct ColouredAllocator {
   ColouredAllocator(const ColouredAllocator<U>&) noexcept {}
 
   T* allocate(std::size_t count) {
-    if (count > (static_cast<std::size_t>(-1) - 2 * detail::kPage) / sizeof(T)) throw std::bad_array_new_length();
+    if (count > (static_cast<std::size_t>(-1) - 2 * detail::kPage) / sizeof(T))
+      throw std::bad_array_new_length();
     const std::size_t bytes = count * sizeof(T);
-    if (bytes < detail::kColourFrom) return static_cast<T*>(::operator new(bytes, std::align_val_t(alignof(T) > 16 ? alignof(T) : 16)));
+    if (bytes < detail::kColourFrom)
+      return static_cast<T*>(::operator new(bytes, std::align_val_t(alignof(T) > 16 ? alignof(T) : 16)));
     // A page-aligned block one page longer; the data start one line past the page start plus the
     // colour; the block's address in the line before the data.
-    char* block = static_cast<char*>(::operator new(bytes + 2 * detail::kPage, std::align_val_t(detail::kPage)));
+    char* block =
+        static_cast<char*>(::operator new(bytes + 2 * detail::kPage, std::align_val_t(detail::kPage)));
     char* data = block + detail::kLine + detail::next_colour();
     reinterpret_cast<char**>(data)[-1] = block;
     return reinterpret_cast<T*>(data);

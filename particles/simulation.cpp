@@ -420,7 +420,7 @@ struct Simulation::Impl {
   struct alignas(64) Drift {
     double far = 0, bad = 0;  // 1 when a grain left the skin/2 disc around c / is not finite
     double x0 = 0, x1 = 0, y0 = 0, y1 = 0;  // bounding box of the displacements (cm)
-    double reach = 0;  // cm²: the largest squared distance of a displacement from c
+    double reach = 0;                       // cm²: the largest squared distance of a displacement from c
     // Takes in another range's flags and box (max, min: the same in any order).
     void widen(const Drift& d) {
       far = std::max(far, d.far);
@@ -609,7 +609,7 @@ struct Simulation::Impl {
       std::uint32_t cnt = 0, tail = 0;
     };
     std::vector<Part> part;
-    GrainArray<double> sx, sy, svx, svy;  // spare x, y, vx, vy: the block's start during a block
+    GrainArray<double> sx, sy, svx, svy;   // spare x, y, vx, vy: the block's start during a block
     std::size_t saved = 0;                 // grains [0, saved) have moved in this block
     std::vector<Drift> row;                // per step: flags and box (far: there are candidates)
     // Candidates of every step in one list (rows fill in no order): displacement and step.

@@ -1,7 +1,6 @@
 // GrainArray (particles/grain_array.hpp): large per-grain arrays start at staggered offsets within
 // a page, so that element i of the step's 15–20 streams does not fall into one L1 set.
 #include <catch2/catch.hpp>
-
 #include <cstdint>
 #include <numeric>
 #include <set>

@@ -131,8 +131,7 @@ TEST_CASE("a runaway overlap inside a time-skewed block is reported as the plain
   CHECK(skewed.second > 0);            // a block ran into it (and was undone)
 }
 
-TEST_CASE("time-skewed blocks end at the predicted list updates instead of being undone by them",
-          "[skew]") {
+TEST_CASE("time-skewed blocks end at the predicted list updates instead of being undone by them", "[skew]") {
   // The reach of the displacements (their largest distance from the centre) grows steadily
   // between list updates, so skew_length ends most blocks at the update's step. Here, blocks of up
   // to 16 steps on slabs of one column: 2 of 19 updates fell inside a block (undone and run
