@@ -60,6 +60,7 @@ DemBenchResult bench_dem(const DemParams& p0, std::int64_t steps, int threads, s
   r.rebuilds_per_1000_steps = 1000.0 * static_cast<double>(after.rebuilds - before.rebuilds) / steps;
   r.refilters_per_1000_steps = 1000.0 * static_cast<double>(after.refilters - before.refilters) / steps;
   r.bytes_per_particle = static_cast<double>(sim.memory_bytes()) / r.particles;
+  r.contacts_per_particle = static_cast<double>(sim.contacts()) / r.particles;
   r.grain_share = after.grain_share;
   const Configuration cfg = sim.configuration();
   std::uint64_t hsh = 0xcbf29ce484222325ull;

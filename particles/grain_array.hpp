@@ -39,8 +39,9 @@ struct ColouredAllocator {
       throw std::bad_array_new_length();
     const std::size_t bytes = count * sizeof(T);
     if (bytes < detail::kColourFrom)
-      return static_cast<T*>(::operator new(bytes, std::align_val_t(alignof(T) > 16 ? alignof(T) : 16)));
-    // A page-aligned block one page longer; the data start one line past the page start plus the
+      return static_cast<T*>(::operator new(bytes, std::align_val_t(detail::kLine)));
+    // (Small arrays too start on a cache line: the vector loops' accesses stay within lines.)
+    // A page-aligned block two pages longer; the data start one line past the page start plus the
     // colour; the block's address in the line before the data.
     char* block =
         static_cast<char*>(::operator new(bytes + 2 * detail::kPage, std::align_val_t(detail::kPage)));
@@ -51,7 +52,7 @@ struct ColouredAllocator {
   void deallocate(T* p, std::size_t count) noexcept {
     const std::size_t bytes = count * sizeof(T);
     if (bytes < detail::kColourFrom) {
-      ::operator delete(p, std::align_val_t(alignof(T) > 16 ? alignof(T) : 16));
+      ::operator delete(p, std::align_val_t(detail::kLine));
       return;
     }
     ::operator delete(reinterpret_cast<char**>(p)[-1], std::align_val_t(detail::kPage));

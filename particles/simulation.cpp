@@ -527,8 +527,26 @@ struct Simulation::Impl {
     }
   }
   // from: null to update x, y, vx, vy in place.
+  // The vector loop's loads and stores on whole cache lines: a range that starts inside one (a
+  // time-skewed row, from a cell column's first grain; a second thread's range) integrates its
+  // first grains apart (GrainArray starts at a line; each grain's update is independent and the
+  // drift's max and min are exact, so the results are the same). At 5·10⁴ grains the plain loop
+  // took 2.6 ns per grain and step on aligned arrays and 3.0–3.3 with them one or two doubles off.
   void integrate_dispatch(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, double thr,
                           Drift& out, const StateView* from = nullptr) {
+    constexpr std::size_t kLineGrains = 8;  // doubles per 64-byte line
+    const std::size_t head = (a + kLineGrains - 1) / kLineGrains * kLineGrains;
+    if (head > a && e >= head + 8 * kLineGrains) {
+      Drift rest;
+      integrate_range(a, head, st, cx, cy, thr, out, from);
+      integrate_range(head, e, st, cx, cy, thr, rest, from);
+      out.widen(rest);
+      return;
+    }
+    integrate_range(a, e, st, cx, cy, thr, out, from);
+  }
+  void integrate_range(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, double thr,
+                           Drift& out, const StateView* from) {
     const StateView none{};
     if (from)
       return verlet ? integrate_noise<true, true>(a, e, st, cx, cy, thr, out, *from)
@@ -563,6 +581,8 @@ struct Simulation::Impl {
                                              const TouchArrays& out, std::int32_t& bad,
                                              const StateView& in) const;
   void synced(std::vector<double>& svx, std::vector<double>& svy) const;
+  template <class F>
+  void each_overlap(F&& f) const;
 
   // Time-skewed blocks (one thread). A step streams every grain's state and the list through memory
   // once per phase; beyond the caches (N ≳ 10⁵) that, not arithmetic, sets the cost (bench/README,
@@ -1670,7 +1690,20 @@ void Simulation::Impl::skew_integrate(int s0, int s1, int t, std::int64_t st) {
               static_cast<std::int32_t>(a), static_cast<std::int32_t>(e), dt);
   };
   if (s0 > 0) add(static_cast<std::size_t>(s0) - 1, true, lo, hi);
-  for (int sl = s0; sl < s1; ++sl) add(static_cast<std::size_t>(sl), false, lo, hi);
+  // Slabs whose parts lie one after the other in the arena (those of one skew_forces call) in one
+  // add_kicks call: the same pairs in the same order, without a call per slab (≈ 5 touching
+  // pairs each in the bench workload).
+  for (int sl = s0; sl < s1;) {
+    const Skew::Part& pt = k.part[static_cast<std::size_t>(sl) * Lz + tz0];
+    std::size_t end = pt.off + pt.cnt;
+    for (++sl; sl < s1; ++sl) {
+      const Skew::Part& nx = k.part[static_cast<std::size_t>(sl) * Lz + tz0];
+      if (nx.off != end) break;
+      end += nx.cnt;
+    }
+    add_kicks(k.ti.data() + pt.off, k.tj.data() + pt.off, k.tfx.data() + pt.off, k.tfy.data() + pt.off,
+              end - pt.off, static_cast<std::int32_t>(lo), static_cast<std::int32_t>(hi), dt);
+  }
   // (A range that holds the last slab too, one tile spanning the tray, had them in the loop, last.)
   if (s0 == 0 && s1 < k.nslab)
     add(static_cast<std::size_t>(k.nslab) - 1, true, 0, static_cast<std::size_t>(k.first[1]));
@@ -2049,19 +2082,30 @@ double Simulation::kinetic_energy() const {
   return e;
 }
 
-double Simulation::elastic_energy() const {
-  const Impl& S = *impl_;
-  double e = 0;
-  for (const auto& tb : S.touch)
+// Calls f(δ) for every listed touching pair (δ > 0 at the present positions).
+template <class F>
+void Simulation::Impl::each_overlap(F&& f) const {
+  for (const auto& tb : touch)
     for (std::size_t q = 0; q < tb.n; ++q) {
       const std::int32_t i = tb.i[q], j = tb.j[q];
-      double dx = S.x[i] - S.x[j];
-      dx -= S.Lx * std::round(dx / S.Lx);
-      const double dy = S.y[i] - S.y[j];
-      const double delta = S.r[i] + S.r[j] - std::sqrt(dx * dx + dy * dy);
-      if (delta > 0) e += 0.5 * S.kn * delta * delta;
+      double dx = x[i] - x[j];
+      dx -= Lx * std::round(dx / Lx);
+      const double dy = y[i] - y[j];
+      const double delta = r[i] + r[j] - std::sqrt(dx * dx + dy * dy);
+      if (delta > 0) f(delta);
     }
+}
+
+double Simulation::elastic_energy() const {
+  double e = 0;
+  impl_->each_overlap([&](double delta) { e += 0.5 * impl_->kn * delta * delta; });
   return e;
+}
+
+std::size_t Simulation::contacts() const {
+  std::size_t n = 0;
+  impl_->each_overlap([&](double) { ++n; });
+  return n;
 }
 
 double Simulation::momentum_x() const {

@@ -59,6 +59,9 @@ class Simulation {
   // Kinetic (erg) and elastic contact energy ½ kn Σ δ² (erg).
   double kinetic_energy() const;
   double elastic_energy() const;
+  // Touching pairs (δ > 0) at the present positions: the contact loop's work, which decides how
+  // the cost per step compares between states (the initial state's overlaps relax over ≈ 10³ steps).
+  std::size_t contacts() const;
   double momentum_x() const;  // g cm/s
 
   void save_checkpoint(std::ostream& out, std::uint64_t case_hash) const;

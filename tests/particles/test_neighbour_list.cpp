@@ -48,6 +48,7 @@ struct Run {
   std::int64_t updates() const { return rebuilds + refilters; }
   int steps_with_contacts = 0;
   double worst = 0;  // largest relative energy shortfall of the list against all pairs
+  int contact_miscounts = 0;  // steps where Simulation::contacts() differs from all pairs' count
 };
 
 template <class Drift>
@@ -71,6 +72,7 @@ Run run(Drift drift, int threads, bool polydisperse = false) {
   for (int k = 0; k < 3000; ++k) {
     sim.advance(1);
     const BruteForce want = all_pairs(sim.configuration(), p.contact.kn);
+    if (static_cast<int>(sim.contacts()) != want.contacts) ++r.contact_miscounts;
     if (want.contacts == 0) continue;
     ++r.steps_with_contacts;
     r.worst = std::max(r.worst, (want.energy - sim.elastic_energy()) / want.energy);
@@ -96,6 +98,7 @@ TEST_CASE("the pair list keeps every contact while all grains drift together, an
                     << "), steps with contacts " << r.steps_with_contacts);
     CHECK(r.steps_with_contacts > 2500);  // a dense gas: contacts at nearly every step
     CHECK(r.worst < 1e-12);  // rounding only: the same per-pair overlaps, summed in another order
+    CHECK(r.contact_miscounts == 0);  // the same δ > 0 test per pair, so the same count exactly
     // The same up to rounding (positions differ by U t, so an update may come a step earlier):
     // the list's skin check and the outer list's box both follow the relative motion only.
     CHECK(std::abs(static_cast<double>(r.updates() - still.updates())) <=
