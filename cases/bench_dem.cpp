@@ -128,7 +128,8 @@ int run_bench_command(const BenchOptions& opt) {
       std::printf(
           "  neighbour rebuilds per 1000 steps: %.1f (cells and outer list) + %.1f (list from the outer "
           "list); memory: %.0f bytes per particle; %.3f contacts per particle at the end\n",
-          m.rebuilds_per_1000_steps, m.refilters_per_1000_steps, m.bytes_per_particle, m.contacts_per_particle);
+          m.rebuilds_per_1000_steps, m.refilters_per_1000_steps, m.bytes_per_particle,
+          m.contacts_per_particle);
       if (m.grain_share.size() > 1) {  // the load balance's split: unequal when a core is slower
         std::printf("  grains per thread (load balance):");
         for (std::size_t u = 0; u < m.grain_share.size(); ++u)

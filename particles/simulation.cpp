@@ -546,7 +546,7 @@ struct Simulation::Impl {
     integrate_range(a, e, st, cx, cy, thr, out, from);
   }
   void integrate_range(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, double thr,
-                           Drift& out, const StateView* from) {
+                       Drift& out, const StateView* from) {
     const StateView none{};
     if (from)
       return verlet ? integrate_noise<true, true>(a, e, st, cx, cy, thr, out, *from)
