@@ -2,11 +2,12 @@
 # Cost per particle-step and memory per particle against N (longer trays at the reference density),
 # one thread, median of REPS runs (default 3). Usage: bench/scaling.sh [build-dir] [reps]
 # (needs the dem_bench target built in that folder). Every N is warmed up by the same 2000 steps,
-# so the states compare: the segregated start's overlaps relax over the first ≈ 10³ steps, and
-# after 100 steps the 2e6 tray had 2.5× the touching pairs per grain of the 5e3 one after 2000
-# (fourteenth session; the contacts column shows each state's). The timed steps shrink with N
-# (the cost is per particle-step); the large points time ≥ 1000 steps, since from 1.5e5 grains one
-# thread runs time-skewed blocks, whose length adapts over the first few hundred.
+# so the states compare: the segregated start's overlaps relax over the first ≈ 10³ steps. Timed
+# after 100 warm-up steps, the 2e6 tray averaged 0.25 touching pairs per grain and step, against
+# 0.095 for 5e3 after 2000 (fourteenth session; the contacts column gives each final state's).
+# The timed steps shrink with N (the cost is per particle-step); the large points time ≥ 1000
+# steps, since from 1e5 grains one thread runs time-skewed blocks, whose length adapts over the
+# first few hundred.
 B=${1:-build}
 REPS=${2:-3}
 echo "load average: $(cut -d' ' -f1-3 /proc/loadavg)"

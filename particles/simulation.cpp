@@ -11,7 +11,7 @@
 //   3. each thread tests its contiguous chunk of the pair list branch-free, then computes forces
 //      for the touching pairs only (≈0.1 per grain in the caged state) into its own buffer.
 // Stored velocities are the post-OU ones; v(t) = v + (dt/2)·F/m (the pending half kick).
-// One thread on a large tray (≥ 1.5·10⁵ grains; GRANMIX_SKEW) runs the same steps in time-skewed
+// One thread on a large tray (≥ 10⁵ grains; GRANMIX_SKEW) runs the same steps in time-skewed
 // blocks instead: several steps per pass over cache-sized tiles of cell columns, the same
 // operations per grain in the same order, so the same results bit for bit (see Skew).
 #include "particles/simulation.hpp"
@@ -1557,9 +1557,10 @@ void Simulation::Impl::skew_setup() {
   }
 }
 
-// Auto: from 1.5·10⁵ grains. Below, one thread's arrays sit in the last-level cache and the plain
-// loop is faster (paired runs, bench/README: 0.78× at 5·10⁴, 0.85× at 10⁵, 1.16× at 2·10⁵).
-bool Simulation::Impl::skew_wanted() const { return skew.mode > 0 || (skew.mode == 0 && n >= 150000); }
+// Auto: from 10⁵ grains. Below, one thread's arrays sit in the last-level cache and the plain
+// loop is faster (paired runs, fourteenth session: 2.6 against 2.8–2.9 ns at 5·10⁴; 3.0–3.1
+// against 2.7–2.9 at 10⁵, 3.0–3.1 against 2.9–3.1 at 1.5·10⁵, 4.2 against 3.0–3.2 at 2·10⁵).
+bool Simulation::Impl::skew_wanted() const { return skew.mode > 0 || (skew.mode == 0 && n >= 100000); }
 
 void Simulation::Impl::skew_layout() {
   Skew& k = skew;
