@@ -621,12 +621,18 @@ struct Simulation::Impl {
     std::vector<double> tdx, tdy, tfx, tfy;
     std::vector<std::uint8_t> hit;
     std::vector<std::size_t> cursor;  // per arena
-    // F(s, t)'s touching pairs in the arenas: the first (off), how many (cnt), where the slab's
-    // last column's begin (tail, from off). Slab-major (s·L + t): a tile's accesses stay on few
-    // pages (row-major, at N = 2·10⁶ each row was 200 kB away: TLB misses, +1 tick per grain).
+    // F(s, t) was computed by one skew_forces call for the slabs [s0, s1) at row t (a run): its
+    // touching pairs, owners in increasing order, are [off, off + cnt) of an arena. Each slab's
+    // own pairs within the run are found when needed (skew_slab): a scan of every slab's
+    // boundaries in each row mispredicted ≈ 2 branches per slab, 0.3 ticks per grain and step at
+    // 5·10⁴ grains, and I needs the boundaries of at most four slabs per row (the first slab of
+    // its range when a run starts one slab earlier, the edge slabs). Slab-major (s·L + t): a
+    // tile's accesses stay on few pages (row-major, at N = 2·10⁶ each row was 200 kB away: TLB
+    // misses, +1 tick per grain).
     struct Part {
       std::size_t off = 0;
-      std::uint32_t cnt = 0, tail = 0;
+      std::uint32_t cnt = 0;
+      std::int32_t s0 = 0, s1 = 0;
     };
     std::vector<Part> part;
     GrainArray<double> sx, sy, svx, svy;   // spare x, y, vx, vy: the block's start during a block
@@ -711,6 +717,12 @@ struct Simulation::Impl {
   void skew_forces(int s0, int s1, int t, int arena);
   void skew_integrate(int s0, int s1, int t, std::int64_t st);
   void skew_undo();
+  // Slab sl's touching pairs of F(sl, t) in the arena, [begin, end); edge_only: those owned from
+  // its last cell column on.
+  struct SlabPairs {
+    std::size_t begin, end;
+  };
+  SlabPairs skew_slab(int sl, int t, bool edge_only) const;
   void skew_swap();  // x, y, vx, vy and the spare arrays change places
   // touch again at the present positions (after skewed blocks); false on a runaway overlap.
   bool refresh_touch();
@@ -1656,22 +1668,42 @@ void Simulation::Impl::skew_forces(int s0, int s1, int t, int arena) {
   const StateView in = t == 0 ? StateView{k.sx.data(), k.sy.data(), k.svx.data(), k.svy.data()} : state();
   const std::size_t nt = touching_forces(nl.part(0), k0, k1, out, bad, in);
   if (bad >= 0) k.failed = true;  // the plain loop names it, at its step
-  // Each slab's part (owners in increasing order) and where its last column's pairs begin, by one
-  // forward scan (binary searches mispredicted: 0.7 ticks per grain and step).
-  const std::int32_t* OI = out.i;
-  std::size_t q = 0;
-  for (int sl = s0; sl < s1; ++sl) {
-    const std::size_t sz = static_cast<std::size_t>(sl);
-    const std::size_t at = sz * static_cast<std::size_t>(k.steps) + static_cast<std::size_t>(t);
-    const std::int32_t edge = k.edge[sz], next = k.first[sz + 1];
-    const std::size_t begin = q;
-    while (q < nt && OI[q] < edge) ++q;
-    const std::size_t tail = q;
-    while (q < nt && OI[q] < next) ++q;
-    k.part[at] = {base + begin, static_cast<std::uint32_t>(q - begin),
-                  static_cast<std::uint32_t>(tail - begin)};
-  }
+  const Skew::Part run{base, static_cast<std::uint32_t>(nt), s0, s1};
+  for (int sl = s0; sl < s1; ++sl)
+    k.part[static_cast<std::size_t>(sl) * static_cast<std::size_t>(k.steps) + static_cast<std::size_t>(t)] = run;
   cur += nt;
+}
+
+Simulation::Impl::SlabPairs Simulation::Impl::skew_slab(int sl, int t, bool edge_only) const {
+  const Skew& k = skew;
+  const std::size_t sz = static_cast<std::size_t>(sl);
+  const Skew::Part& run = k.part[sz * static_cast<std::size_t>(k.steps) + static_cast<std::size_t>(t)];
+  const std::int32_t* OI = k.ti.data();
+  std::size_t a = run.off, e = run.off + run.cnt;
+  // From the run's nearer end (a slab's pairs are ≈ 5 in the bench workload).
+  if (sl - run.s0 <= run.s1 - 1 - sl) {
+    if (sl > run.s0)
+      while (a < e && OI[a] < k.first[sz]) ++a;
+    if (sl < run.s1 - 1) {
+      std::size_t q = a;
+      while (q < e && OI[q] < k.first[sz + 1]) ++q;
+      e = q;
+    }
+  } else {
+    if (sl < run.s1 - 1)
+      while (e > a && OI[e - 1] >= k.first[sz + 1]) --e;
+    if (sl > run.s0) {
+      std::size_t q = e;
+      while (q > a && OI[q - 1] >= k.first[sz]) --q;
+      a = q;
+    }
+  }
+  if (edge_only) {  // the pairs owned from the slab's last column on: those that reach the next slab
+    std::size_t q = e;
+    while (q > a && OI[q - 1] >= k.edge[sz]) --q;
+    a = q;
+  }
+  return {a, e};
 }
 
 void Simulation::Impl::skew_integrate(int s0, int s1, int t, std::int64_t st) {
@@ -1683,31 +1715,22 @@ void Simulation::Impl::skew_integrate(int s0, int s1, int t, std::int64_t st) {
   // The kicks in global pair order: the slab before the range (its last column's pairs), then the
   // range's slabs in turn; slab 0 gets the last slab's pairs after its own (they come last in the
   // list).
-  const std::size_t Lz = static_cast<std::size_t>(k.steps), tz0 = static_cast<std::size_t>(t);
-  const auto add = [&](std::size_t from, bool edge_only, std::size_t a, std::size_t e) {
-    const Skew::Part& pt = k.part[from * Lz + tz0];
-    const std::size_t q0 = edge_only ? pt.tail : 0, b0 = pt.off + q0;
-    add_kicks(k.ti.data() + b0, k.tj.data() + b0, k.tfx.data() + b0, k.tfy.data() + b0, pt.cnt - q0,
-              static_cast<std::int32_t>(a), static_cast<std::int32_t>(e), dt);
+  const auto add = [&](const SlabPairs& sp, std::size_t a, std::size_t e) {
+    add_kicks(k.ti.data() + sp.begin, k.tj.data() + sp.begin, k.tfx.data() + sp.begin, k.tfy.data() + sp.begin,
+              sp.end - sp.begin, static_cast<std::int32_t>(a), static_cast<std::int32_t>(e), dt);
   };
-  if (s0 > 0) add(static_cast<std::size_t>(s0) - 1, true, lo, hi);
-  // Slabs whose parts lie one after the other in the arena (those of one skew_forces call) in one
-  // add_kicks call: the same pairs in the same order, without a call per slab (≈ 5 touching
-  // pairs each in the bench workload).
+  if (s0 > 0) add(skew_slab(s0 - 1, t, true), lo, hi);
+  // Each run's slabs in the range in one add_kicks call: the same pairs in the same order.
   for (int sl = s0; sl < s1;) {
-    const Skew::Part& pt = k.part[static_cast<std::size_t>(sl) * Lz + tz0];
-    std::size_t end = pt.off + pt.cnt;
-    for (++sl; sl < s1; ++sl) {
-      const Skew::Part& nx = k.part[static_cast<std::size_t>(sl) * Lz + tz0];
-      if (nx.off != end) break;
-      end += nx.cnt;
-    }
-    add_kicks(k.ti.data() + pt.off, k.tj.data() + pt.off, k.tfx.data() + pt.off, k.tfy.data() + pt.off,
-              end - pt.off, static_cast<std::int32_t>(lo), static_cast<std::int32_t>(hi), dt);
+    const Skew::Part& run = k.part[static_cast<std::size_t>(sl) * static_cast<std::size_t>(k.steps) +
+                                   static_cast<std::size_t>(t)];
+    const int last = std::min(s1, run.s1) - 1;
+    const SlabPairs first = skew_slab(sl, t, false);
+    add({first.begin, last == sl ? first.end : skew_slab(last, t, false).end}, lo, hi);
+    sl = last + 1;
   }
   // (A range that holds the last slab too, one tile spanning the tray, had them in the loop, last.)
-  if (s0 == 0 && s1 < k.nslab)
-    add(static_cast<std::size_t>(k.nslab) - 1, true, 0, static_cast<std::size_t>(k.first[1]));
+  if (s0 == 0 && s1 < k.nslab) add(skew_slab(k.nslab - 1, t, true), 0, static_cast<std::size_t>(k.first[1]));
   const std::size_t tz = static_cast<std::size_t>(t);
   const double near = (0.5 - kCentreSlack) * skin;
   Drift d;
