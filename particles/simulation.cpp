@@ -1670,7 +1670,8 @@ void Simulation::Impl::skew_forces(int s0, int s1, int t, int arena) {
   if (bad >= 0) k.failed = true;  // the plain loop names it, at its step
   const Skew::Part run{base, static_cast<std::uint32_t>(nt), s0, s1};
   for (int sl = s0; sl < s1; ++sl)
-    k.part[static_cast<std::size_t>(sl) * static_cast<std::size_t>(k.steps) + static_cast<std::size_t>(t)] = run;
+    k.part[static_cast<std::size_t>(sl) * static_cast<std::size_t>(k.steps) + static_cast<std::size_t>(t)] =
+        run;
   cur += nt;
 }
 
@@ -1716,8 +1717,9 @@ void Simulation::Impl::skew_integrate(int s0, int s1, int t, std::int64_t st) {
   // range's slabs in turn; slab 0 gets the last slab's pairs after its own (they come last in the
   // list).
   const auto add = [&](const SlabPairs& sp, std::size_t a, std::size_t e) {
-    add_kicks(k.ti.data() + sp.begin, k.tj.data() + sp.begin, k.tfx.data() + sp.begin, k.tfy.data() + sp.begin,
-              sp.end - sp.begin, static_cast<std::int32_t>(a), static_cast<std::int32_t>(e), dt);
+    add_kicks(k.ti.data() + sp.begin, k.tj.data() + sp.begin, k.tfx.data() + sp.begin,
+              k.tfy.data() + sp.begin, sp.end - sp.begin, static_cast<std::int32_t>(a),
+              static_cast<std::int32_t>(e), dt);
   };
   if (s0 > 0) add(skew_slab(s0 - 1, t, true), lo, hi);
   // Each run's slabs in the range in one add_kicks call: the same pairs in the same order.
