@@ -622,12 +622,12 @@ struct Simulation::Impl {
     std::vector<std::uint8_t> hit;
     std::vector<std::size_t> cursor;  // per arena
     // F(s, t) was computed by one skew_forces call for the slabs [s0, s1) at row t (a run): its
-    // touching pairs, owners in increasing order, are [off, off + cnt) of an arena. Each slab's
-    // own pairs within the run are found when needed (skew_slab): a scan of every slab's
-    // boundaries in each row mispredicted ≈ 2 branches per slab, 0.3 ticks per grain and step at
-    // 5·10⁴ grains, and I needs the boundaries of at most four slabs per row (the first slab of
-    // its range when a run starts one slab earlier, the edge slabs). Slab-major (s·L + t): a
-    // tile's accesses stay on few pages (row-major, at N = 2·10⁶ each row was 200 kB away: TLB
+    // touching pairs, owners in increasing order, are [off, off + cnt) of an arena. A slab's own
+    // pairs within the run are found when needed (skew_slab): I needs them for at most four slabs
+    // per row (its range's first slab when the run starts a slab earlier, the edge slabs), where a
+    // scan of every slab's boundaries in each row mispredicted ≈ 2 branches per slab (at 5·10⁵
+    // grains, 1500 steps of blocks took 2.20–2.33 s with it, 2.15 s without). Slab-major (s·L + t):
+    // a tile's accesses stay on few pages (row-major, at N = 2·10⁶ each row was 200 kB away: TLB
     // misses, +1 tick per grain).
     struct Part {
       std::size_t off = 0;
