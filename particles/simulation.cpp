@@ -333,6 +333,20 @@ struct Simulation::Impl {
   // correction. One 16-byte read-modify-write per grain and contact instead of three scalar ones
   // (vx, vy and a y-kick record): the scatter's chains through memory were 15 % of a step.
   GrainArray<double> kick;
+  // A time-skewed row's kicks go to its own buffer, row_kick, whose entry 2(i − row_kick_from)
+  // is grain i's (the grains [row_kick_from, …) of the row; −1 outside a row): kick is zero
+  // between the rows, so the row needs no other, and the rows do not carry kick's 16 bytes per
+  // grain through memory at each block's first row.
+  GrainArray<double> row_kick;
+  std::int64_t row_kick_from = -1;
+  // Where grain i's kicks are, as K[2i] (integrate, add_kicks). The shifted row buffer is formed
+  // by integer arithmetic: the pointer itself lies before the buffer; only K[2i] for the row's
+  // grains is used.
+  double* kicks() {
+    if (row_kick_from < 0) return kick.data();
+    return reinterpret_cast<double*>(reinterpret_cast<std::uintptr_t>(row_kick.data()) -
+                                     static_cast<std::uintptr_t>(row_kick_from) * 2 * sizeof(double));
+  }
   GrainArray<std::int32_t> id, sp;
   std::vector<double> beta;  // per species pair: γ_n m_red = beta·√m_red
   // When every grain has its species' mass (the paper; not with mass ∝ D² or a file's own masses)
@@ -1194,7 +1208,7 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
   const double* __restrict B = b.data();
   const double* __restrict S = s.data();
   const std::int32_t* __restrict ID = id.data();
-  double* __restrict K = kick.data();
+  double* __restrict K = kicks();
   double* __restrict XY = xy.data();
   // Max and min reductions vectorise (see Drift).
   double far = 0, bad = 0, reach = 0;
@@ -1314,7 +1328,7 @@ inline void add_kick(double* __restrict K, const double* __restrict IM, std::int
 void Simulation::Impl::add_kicks(const std::int32_t* __restrict TI, const std::int32_t* __restrict TJ,
                                  const double* __restrict FX, const double* __restrict FY, std::size_t nt,
                                  std::int32_t lo, std::int32_t hi, double factor) {
-  double* __restrict K = kick.data();
+  double* __restrict K = kicks();
   const double* __restrict IM = inv_m.data();
   for (std::size_t q = 0; q < nt; ++q) {
     const std::int32_t i = TI[q], j = TJ[q];
@@ -1641,6 +1655,14 @@ void Simulation::Impl::skew_layout() {
   for (auto* v : {&k.far, &k.cx, &k.cy}) v->resize(Lz);
   k.pcx.resize(Lz);
   k.pcy.resize(Lz);
+  // The longest row: at most max(W0, 2W) slabs (tile 0's first row, the last tile's).
+  {
+    const std::size_t span = static_cast<std::size_t>(std::max(k.first_width, 2 * W));
+    std::size_t most_row = 0;
+    for (std::size_t q = 0; q < ns_; ++q)
+      most_row = std::max(most_row, static_cast<std::size_t>(k.first[std::min(q + span, ns_)] - k.first[q]));
+    if (row_kick.size() < 2 * most_row + 16) row_kick.assign(2 * most_row + 2 * most_row / 4 + 16, 0.0);
+  }
   k.usable = true;
 }
 
@@ -1721,6 +1743,9 @@ void Simulation::Impl::skew_integrate(int s0, int s1, int t, std::int64_t st) {
               k.tfy.data() + sp.begin, sp.end - sp.begin, static_cast<std::int32_t>(a),
               static_cast<std::int32_t>(e), dt);
   };
+  // (From a multiple of 8 grains: the buffer's lines match the other arrays'.)
+  const std::size_t from = lo / 8 * 8;
+  if (2 * (hi - from) <= row_kick.size()) row_kick_from = static_cast<std::int64_t>(from);
   if (s0 > 0) add(skew_slab(s0 - 1, t, true), lo, hi);
   // Each run's slabs in the range in one add_kicks call: the same pairs in the same order.
   for (int sl = s0; sl < s1;) {
@@ -1738,6 +1763,7 @@ void Simulation::Impl::skew_integrate(int s0, int s1, int t, std::int64_t st) {
   Drift d;
   const StateView start{k.sx.data(), k.sy.data(), k.svx.data(), k.svy.data()};
   integrate_dispatch(lo, hi, st + t, k.pcx[tz], k.pcy[tz], near * near, d, t == 0 ? &start : nullptr);
+  row_kick_from = -1;
   k.row[tz].widen(d);  // (its far, at the candidates' distance, is replaced at the block's end)
   if (d.bad > 0) k.failed = true;
   if (d.far > 0) {  // the candidates' displacements, as integrate formed them
