@@ -88,6 +88,7 @@ int run_bench_command(const BenchOptions& opt) {
     const double total = m.neighbour_s + m.forces_s + m.integrate_s + m.skewed_s;
     if (opt.json) {
       out.push_back({{"threads", m.threads},
+                     {"threads_run", m.team},
                      {"particles", m.particles},
                      {"steps", m.steps},
                      {"runs", runs.size()},
@@ -115,6 +116,8 @@ int run_bench_command(const BenchOptions& opt) {
       std::printf("threads %d: %.3e particle-steps/s (median of %zu; min %.3e, max %.3e), %.2f ns per particle-step\n",
                   m.threads, m.particle_steps_per_s, runs.size(), runs.front().particle_steps_per_s,
                   runs.back().particle_steps_per_s, 1e9 / m.particle_steps_per_s);
+      if (m.team != m.threads)  // a large tray: one thread in time-skewed blocks beats two in the plain loop
+        std::printf("  ran on %d thread (time-skewed blocks; GRANMIX_SKEW=off keeps %d)\n", m.team, m.threads);
       std::printf("  N = %lld, %lld steps; split: neighbour %.1f %%, contact forces %.1f %%, "
                   "drive/drag/noise/integration %.1f %%, output 0 %%\n",
                   static_cast<long long>(m.particles), static_cast<long long>(m.steps),

@@ -47,6 +47,7 @@ DemBenchResult bench_dem(const DemParams& p0, std::int64_t steps, int threads, s
   const auto after = sim.timings();
   DemBenchResult r;
   r.threads = sim.threads();
+  r.team = after.team;
   r.particles = static_cast<std::int64_t>(sim.size());
   r.steps = steps;
   r.wall_s = wall;

@@ -18,6 +18,7 @@ double tray_length_for(const DemParams& p, std::int64_t n);
 
 struct DemBenchResult {
   int threads = 1;
+  int team = 1;  // threads the timed steps ran on (Simulation::Timings::team)
   std::int64_t particles = 0, steps = 0;
   double wall_s = 0, particle_steps_per_s = 0;
   double neighbour_s = 0, forces_s = 0, integrate_s = 0;

@@ -719,6 +719,7 @@ struct Simulation::Impl {
            (len - 1 - a);
   }
   bool skew_wanted() const;  // for one thread
+  bool skew_instead_of_two() const;  // one thread in blocks instead of a team of two
   void skew_layout();
   struct SkewResult {
     int steps = 0;         // steps advanced (0: none, run the plain loop)
@@ -1588,6 +1589,14 @@ void Simulation::Impl::skew_setup() {
 // against 2.7–2.9 at 10⁵, 3.0–3.1 against 2.9–3.1 at 1.5·10⁵, 4.2 against 3.0–3.2 at 2·10⁵).
 bool Simulation::Impl::skew_wanted() const { return skew.mode > 0 || (skew.mode == 0 && n >= 100000); }
 
+// Two threads: from 6·10⁵ grains one thread in time-skewed blocks is faster than two in the plain
+// loop, which then waits on memory (this 2-core VM, fourteenth session, ns per particle-step, one
+// skewed thread against two plain ones: 3.0 / 3.0 at 5·10⁵, 3.0 / 3.6 at 7·10⁵, 2.9 / 3.2 at 10⁶,
+// 3.0 / 4.8 at 2·10⁶). GRANMIX_SKEW=on takes one thread at any size, off keeps the two.
+bool Simulation::Impl::skew_instead_of_two() const {
+  return skew.mode > 0 || (skew.mode == 0 && n >= 600000);
+}
+
 void Simulation::Impl::skew_layout() {
   Skew& k = skew;
   k.stale = false;
@@ -1934,7 +1943,8 @@ void Simulation::advance(std::int64_t steps) {
   std::int64_t done = 0;
   std::int32_t bad = -1;
   S.error.clear();
-  const int team = S.thread_limit > 0 ? std::min(S.thread_limit, S.nthreads) : S.nthreads;
+  int team = S.thread_limit > 0 ? std::min(S.thread_limit, S.nthreads) : S.nthreads;
+  if (team == 2 && S.skew_instead_of_two()) team = 1;
 #pragma omp parallel num_threads(team)
   {
     const int t = omp_get_thread_num();
@@ -2064,6 +2074,7 @@ Simulation::Timings Simulation::timings() const {
   Timings out = impl_->tm;
   out.skewed_blocks = impl_->skew.blocks;
   out.skewed_undone = impl_->skew.undone;
+  out.team = impl_->active_threads;
   const int T = impl_->split.empty() ? 1 : static_cast<int>(impl_->split.size()) - 1;
   for (int t = 0; t < T; ++t) {
     const auto range = impl_->particle_range(t, T);

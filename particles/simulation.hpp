@@ -79,6 +79,9 @@ class Simulation {
     // Share of the grains each thread handles now (set by the load balance at each rebuild;
     // equal shares before the first rebuild on a team).
     std::vector<double> grain_share;
+    // Threads the last advance call ran on: threads(), or fewer under limit_threads, or one where
+    // two would run a large tray (≥ 6·10⁵ grains) slower than one thread in time-skewed blocks.
+    int team = 1;
   };
   Timings timings() const;
   // The load balance gives each thread a share of the grains in proportion to its measured speed.

@@ -145,3 +145,31 @@ TEST_CASE("time-skewed blocks end at the predicted list updates instead of being
   CHECK(tm.skewed_undone * 5 < updates);
   CHECK(same_state(run(p, false, 3000, 3000), skewed));
 }
+
+TEST_CASE("two threads on a tray for time-skewed blocks run them on one thread", "[skew][threads]") {
+  // From 6·10⁵ grains (GRANMIX_SKEW=auto), or at any size with GRANMIX_SKEW=on, a team of two
+  // advances on one thread in blocks: faster there than two in the plain loop, and the same
+  // trajectory, since it does not depend on the team.
+  DemParams p = strip();
+  const Configuration plain = run(p, false, 1500, 1500);
+  p.threads = 2;
+  {
+    EnvSetting mode("GRANMIX_SKEW", "on");
+    EnvSetting shape("GRANMIX_SKEW_SHAPE", "2,8,4");
+    Simulation sim(p);
+    sim.advance(1500);
+    CHECK(sim.threads() == 2);
+    CHECK(sim.timings().team == 1);
+    CHECK(sim.timings().skewed_blocks > 100);
+    CHECK(same_state(plain, sim.configuration()));
+  }
+  // auto on this small tray, and off: the team of two in the plain loop.
+  for (const char* mode : {"auto", "off"}) {
+    INFO(mode);
+    EnvSetting skewing("GRANMIX_SKEW", mode);
+    Simulation sim(p);
+    sim.advance(300);
+    CHECK(sim.timings().team == 2);
+    CHECK(sim.timings().skewed_blocks == 0);
+  }
+}
