@@ -117,7 +117,8 @@ int run_bench_command(const BenchOptions& opt) {
                   m.threads, m.particle_steps_per_s, runs.size(), runs.front().particle_steps_per_s,
                   runs.back().particle_steps_per_s, 1e9 / m.particle_steps_per_s);
       if (m.team != m.threads)  // a large tray: one thread in time-skewed blocks beats two in the plain loop
-        std::printf("  ran on %d thread (time-skewed blocks; GRANMIX_SKEW=off keeps %d)\n", m.team, m.threads);
+        std::printf("  ran on %d thread (time-skewed blocks; GRANMIX_SKEW=off keeps %d)\n", m.team,
+                    m.threads);
       std::printf("  N = %lld, %lld steps; split: neighbour %.1f %%, contact forces %.1f %%, "
                   "drive/drag/noise/integration %.1f %%, output 0 %%\n",
                   static_cast<long long>(m.particles), static_cast<long long>(m.steps),
