@@ -1,12 +1,12 @@
-// Per-grain arrays whose starts are staggered within a page.
+// Per-grain arrays that start on a cache line, staggered within the page.
 //
-// The step's loops stream 15–20 per-grain arrays at the same index. Large allocations come from
-// mmap, page-aligned plus the same 16-byte header, so element i of every array falls in the same
-// L1 set (a 48 kB, 12-way L1 indexes sets by address bits 6–11): more streams than ways, and
-// lines evict each other. Small arrays from the heap land at unrelated offsets, so the effect
-// appears only beyond ≈ 10⁴ grains: the plain loop ran 3.0–3.1 ns per grain and step at 5·10⁴
-// grains against 2.6–2.7 with the starts staggered, and 4.6 against 3.6 at 2·10⁵ (bench/README,
-// fourteenth session). Staggering changes only where the data lies, never a result.
+// The step's loops stream 15–20 per-grain arrays at the same index with 64-byte vectors. Large
+// allocations come from mmap, page-aligned plus glibc's 16-byte header: no vector lay within one
+// line, and element i of every array fell in the same L1 set (a 48 kB, 12-way L1 indexes sets by
+// address bits 6–11). Both are mended here. Measured (bench/README, fourteenth session), plain
+// loop at 5·10⁴ grains: 3.0–3.1 ns per grain and step before, 2.6 with the starts on lines and
+// staggered, 3.0–3.3 staggered but one or two doubles off a line; so the alignment is what
+// mattered there. (At 2·10⁵: 4.6 → 3.6 ns.) Where the data lies changes no result.
 #pragma once
 
 #include <atomic>

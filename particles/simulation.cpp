@@ -1585,8 +1585,9 @@ void Simulation::Impl::skew_setup() {
 }
 
 // Auto: from 10⁵ grains. Below, one thread's arrays sit in the last-level cache and the plain
-// loop is faster (paired runs, fourteenth session: 2.6 against 2.8–2.9 ns at 5·10⁴; 3.0–3.1
-// against 2.7–2.9 at 10⁵, 3.0–3.1 against 2.9–3.1 at 1.5·10⁵, 4.2 against 3.0–3.2 at 2·10⁵).
+// loop is faster (paired runs, fourteenth session, ns per particle-step, plain against skewed:
+// 2.6 / 2.8–2.9 at 5·10⁴, 3.0–3.1 / 2.7–2.9 at 10⁵, 3.0–3.1 / 2.9–3.1 at 1.5·10⁵, 4.2 / 3.0–3.2
+// at 2·10⁵).
 bool Simulation::Impl::skew_wanted() const { return skew.mode > 0 || (skew.mode == 0 && n >= 100000); }
 
 // Two threads: from 6·10⁵ grains one thread in time-skewed blocks is faster than two in the plain
@@ -1664,9 +1665,10 @@ void Simulation::Impl::skew_layout() {
   for (auto* v : {&k.far, &k.cx, &k.cy}) v->resize(Lz);
   k.pcx.resize(Lz);
   k.pcy.resize(Lz);
-  // The longest row: at most max(W0, 2W) slabs (tile 0's first row, the last tile's).
+  // The longest row: fewer than W0 + W slabs (tile 0's first row, the last tile's rows, a tile
+  // spanning the tray; a longer one would use kick itself).
   {
-    const std::size_t span = static_cast<std::size_t>(std::max(k.first_width, 2 * W));
+    const std::size_t span = static_cast<std::size_t>(k.first_width + W);
     std::size_t most_row = 0;
     for (std::size_t q = 0; q < ns_; ++q)
       most_row = std::max(most_row, static_cast<std::size_t>(k.first[std::min(q + span, ns_)] - k.first[q]));
