@@ -1,5 +1,6 @@
-// GrainArray (particles/grain_array.hpp): large per-grain arrays start at staggered offsets within
-// a page, so that element i of the step's 15–20 streams does not fall into one L1 set.
+// GrainArray (particles/grain_array.hpp): per-grain arrays start on a cache line (the vector loops'
+// accesses stay within lines), the large ones at staggered offsets within a page (element i of
+// the step's 15–20 streams not in one L1 set).
 #include <catch2/catch.hpp>
 #include <cstdint>
 #include <numeric>
