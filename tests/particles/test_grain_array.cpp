@@ -30,7 +30,8 @@ TEST_CASE("large grain arrays start on distinct cache-line offsets within a page
 }
 
 TEST_CASE("grain arrays keep their contents through growth, copies and swaps", "[grain_array]") {
-  GrainArray<std::int32_t> a(10);  // small: an ordinary aligned allocation
+  GrainArray<std::int32_t> a(10);  // small: an ordinary allocation, on a cache line too
+  CHECK(reinterpret_cast<std::uintptr_t>(a.data()) % 64 == 0);
   std::iota(a.begin(), a.end(), 0);
   a.resize(200000);  // grows past the staggering threshold: reallocated, contents moved
   CHECK(a[9] == 9);
