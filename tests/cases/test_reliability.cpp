@@ -334,8 +334,11 @@ TEST_CASE("the same case and seed give identical DEM, analysis, model and compar
   const auto dem_of = [&](const char* run) {
     return nlohmann::json::parse(slurp(w / run / "summary.json"))["results"]["dem"];
   };
+  // (How long the DEM ran lent is not asserted: this short model may end before the DEM's first
+  // stretch, as it did once in a sanitized CI run under load, and then the DEM lent nothing.)
   CHECK_FALSE(dem_of("t1").contains("model_beside_s"));
-  CHECK(dem_of("t2")["model_beside_s"].get<double>() > 0);
+  REQUIRE(dem_of("t2").contains("model_beside_s"));
+  CHECK(dem_of("t2")["model_beside_s"].get<double>() >= 0);
   const auto listed = figures(slurp(w / "t1" / "report.md"));
   CHECK(listed.size() >= 9);  // DEM, analysis, model and comparison figures
   CHECK(listed == figures(slurp(w / "t2" / "report.md")));
