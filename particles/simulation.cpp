@@ -1212,7 +1212,7 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
   double* __restrict K = kicks();
   double* __restrict XY = xy.data();
   // Max and min reductions vectorise (see Drift).
-  double far = 0, bad = 0, reach = 0;
+  double bad = 0, reach = 0;
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   // Uniform kicks: the Philox words of a block first, by the hand-vectorised philox_block. Inside
   // the update loop the ten dependent multiply rounds left the loop latency-bound (measured: 8.6 ns
@@ -1222,7 +1222,7 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
   for (std::size_t b0 = a, b1 = a; b0 < e; b0 = b1) {
     b1 = b0 + std::min(kBlock, e - b0);
     if constexpr (N == kUniform) philox_block(ID + b0, b1 - b0, c1, key, W0, W1);
-#pragma omp simd reduction(max : far, bad, x1, y1, reach) reduction(min : x0, y0)
+#pragma omp simd reduction(max : bad, x1, y1, reach) reduction(min : x0, y0)
     for (std::size_t i = b0; i < b1; ++i) {
       double n0 = 0, n1 = 0;
       if constexpr (N == kUniform) {
@@ -1275,9 +1275,7 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
       VY[i] = vyn;
       const double ex = xn - XR[i], ey = yn - YR[i];
       const double fx = ex - cx, fy = ey - cy;
-      const double r2 = fx * fx + fy * fy;
-      far = std::max(far, r2 <= thr ? 0.0 : 1.0);  // NaN compares false → 1
-      reach = std::max(reach, r2);
+      reach = std::max(reach, fx * fx + fy * fy);
       bad = std::max(bad, ex == ex && ey == ey ? 0.0 : 1.0);     // the box would skip a NaN
       x0 = std::min(x0, ex);
       x1 = std::max(x1, ex);
@@ -1285,7 +1283,9 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
       y1 = std::max(y1, ey);
     }
   }
-  out = Drift{far, bad, x0, x1, y0, y1, reach};
+  // A grain left the disc when the reach passed thr. (A NaN may drop out of the max; bad has it,
+  // and it rebuilds before far is read.)
+  out = Drift{reach <= thr ? 0.0 : 1.0, bad, x0, x1, y0, y1, reach};
 }
 
 Simulation::Impl::Drift Simulation::Impl::combined(const std::vector<Drift>& per_thread, int T) {
@@ -2192,7 +2192,7 @@ std::size_t Simulation::memory_bytes() const {
     bytes += v->capacity() * sizeof(double);
   bytes += (S.id_gathered.capacity() + S.sp_gathered.capacity()) * 4;
   bytes += (S.id.capacity() + S.sp.capacity() + S.order.capacity()) * 4;
-  bytes += (S.kick.capacity() + S.xy.capacity()) * sizeof(double);
+  bytes += (S.kick.capacity() + S.row_kick.capacity() + S.xy.capacity()) * sizeof(double);
   for (const auto& tb : S.touch)
     bytes += (tb.idx.capacity() + tb.i.capacity() + tb.j.capacity() + tb.foreign.capacity()) * 4 +
              (tb.dx.capacity() + tb.dy.capacity() + tb.fx.capacity() + tb.fy.capacity()) * 8 +
