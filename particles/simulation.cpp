@@ -4,10 +4,11 @@
 //      half drift, exact OU step v ← c v + (1−c)(v_tray + g sinθ τ) + σ ξ, half drift, walls;
 //   2. (if two grains may have moved closer by more than the skin since the last build; see
 //      Drift) each thread filters its part of the list again from its outer list (outer skin;
-//      NeighbourList), or, when the grains have moved too far for the outer list
-//      (outer_list_holds), the threads re-sort by cell and rebuild both lists (each thread
+//      NeighbourList), or, when the grains have moved too far for the outer list since the last
+//      cell rebuild (update_due), the threads re-sort by cell and rebuild both lists (each thread
 //      assigns the cells of its grains, one counting-sorts; the gather into the new order and the
-//      pair search are split over the threads);
+//      pair search are split over the threads). Only the re-sorts change the order of the sums:
+//      they come at steps set by the trajectory alone; the refilters change no result;
 //   3. each thread tests its contiguous chunk of the pair list branch-free, then computes forces
 //      for the touching pairs only (≈0.1 per grain in the caged state) into its own buffer.
 // Stored velocities are the post-OU ones; v(t) = v + (dt/2)·F/m (the pending half kick).
@@ -314,6 +315,9 @@ struct Simulation::Impl {
   // loop (the environment variable GRANMIX_PAIR_KERNEL=portable|avx2|avx512 picks one, for tests
   // and benchmarks). Results are the same bit for bit.
   int pair_kernel = kPortable;
+  // GRANMIX_EXTRA_REFILTERS=N (a check of the claim that refilters change no result; tests and
+  // diagnostics): the plain loop also refilters the list after every step st with (st + 1) % N = 0.
+  int extra_refilters = 0;
   double dt = 0, h = 0, Lx = 0, Ly = 0, kn = 0, skin = 0, outer_skin = 0, t0 = 0;
   double U = 0, omega = 0, gsin = 0;
   std::int64_t step = 0;
@@ -425,16 +429,32 @@ struct Simulation::Impl {
   };
   std::vector<Busy> busy;
   std::vector<double> fixed_speed;  // set_thread_speeds: used instead of the measured speeds
-  // The skin check. Each thread's integrate reports, for its range, whether a grain moved more than
-  // skin/2 from a centre c (or is not finite) and the bounding box of the displacements d since
-  // the last rebuild. The list still holds every touching pair while either all d lie within
-  // skin/2 of c or the box's diagonal is at most the skin: both bound |d_i − d_j| by the skin for
-  // every pair, for any c. c is the box centre after the last step plus its change per step, so a
-  // collective drift (grains carried along by the tray) costs no rebuild.
+  // The list checks. Each thread's integrate reports, for its range, whether a grain moved more
+  // than skin/2 from a centre c since the last list update (d = x − xref; or is not finite), and
+  // the bounding box of the displacements since the last cell rebuild (x − xout).
+  // - The list still holds every touching pair while all d lie within skin/2 of c, for any c: that
+  //   bounds |d_i − d_j| by the skin for every pair. c follows the box's centre (Centre), so a
+  //   collective drift (grains carried along by the tray) costs no update.
+  // - The outer list still holds every pair within the skin while the box's diagonal is at most
+  //   outer_skin − skin (see NeighbourList). The cell rebuild, which re-sorts the grains and so
+  //   changes the order of the sums, comes at the first step where it is not (update_due): a
+  //   function of the trajectory alone, so every loop (any thread count, time-skewed blocks)
+  //   re-sorts at the same steps.
+  // - The refilters between, at whatever steps a loop finds them due, change no result: the
+  //   touching pairs are the outer list's, in its order, whatever list holds them.
   struct alignas(64) Drift {
     double far = 0, bad = 0;  // 1 when a grain left the skin/2 disc around c / is not finite
-    double x0 = 0, x1 = 0, y0 = 0, y1 = 0;  // bounding box of the displacements (cm)
-    double reach = 0;                       // cm²: the largest squared distance of a displacement from c
+    double x0 = 0, x1 = 0, y0 = 0, y1 = 0;  // cm: bounding box of the displacements since xout
+    double reach = 0;  // cm²: the largest squared distance of a displacement d from c
+    // Nothing seen yet: the identity of widen.
+    static Drift empty() {
+      const double inf = std::numeric_limits<double>::infinity();
+      return Drift{0.0, 0.0, inf, -inf, inf, -inf, 0.0};
+    }
+    double spread() const {  // cm: the box's diagonal
+      const double wx = x1 - x0, wy = y1 - y0;
+      return std::sqrt(wx * wx + wy * wy);
+    }
     // Takes in another range's flags and box (max, min: the same in any order).
     void widen(const Drift& d) {
       far = std::max(far, d.far);
@@ -447,22 +467,30 @@ struct Simulation::Impl {
     }
   };
   std::vector<Drift> drift;
-  // Per thread, at a rebuild: the box of the displacements since the last cell rebuild (and bad).
-  std::vector<Drift> outer_drift;
   // Threads 0 … T−1's flags and boxes together (max, min: the same for any split).
   static Drift combined(const std::vector<Drift>& per_thread, int T);
+  // The centre c of the displacements since the last list update, from the box of those since the
+  // last cell rebuild: its centre after the last step plus its change per step, less its centre
+  // at the last list update. It only decides when the refilters come.
   struct Centre {
-    double box_x = 0, box_y = 0;    // cm: box centre after the last step (0 after a rebuild)
-    double rate_x = 0, rate_y = 0;  // cm per step: its change over the last step without a rebuild
-    double x() const { return box_x + rate_x; }
-    double y() const { return box_y + rate_y; }
-    // After a step without a rebuild: the box centre of its displacements and its change.
+    double box_x = 0, box_y = 0;    // cm: box centre after the last step (0 after a cell rebuild)
+    double rate_x = 0, rate_y = 0;  // cm per step: its change over the last step
+    double ref_x = 0, ref_y = 0;    // cm: box centre at the last list update
+    double x() const { return box_x + rate_x - ref_x; }
+    double y() const { return box_y + rate_y - ref_y; }
+    // After a step: the box centre of its displacements and its change.
     void follow(const Drift& d) {
       const double bx = 0.5 * (d.x0 + d.x1), by = 0.5 * (d.y0 + d.y1);
       rate_x = bx - box_x;
       rate_y = by - box_y;
       box_x = bx;
       box_y = by;
+    }
+    // After a list update at the present positions (sorted: a cell rebuild, the box is 0 again).
+    void updated(bool sorted) {
+      if (sorted) box_x = box_y = 0;
+      ref_x = box_x;
+      ref_y = box_y;
     }
   };
   Centre centre;  // between advance calls (the step loop's threads hold copies); in checkpoints
@@ -487,10 +515,6 @@ struct Simulation::Impl {
     nl.configure(Lx, Ly, dmax, skin, outer_skin);
     nl.prepare_cells(n);
   }
-  // A refilter instead of a cell rebuild: whether every grain's displacement since the last cell
-  // rebuild lies in a box of diagonal ≤ outer_skin − skin (then the outer list holds every pair
-  // within the skin; see NeighbourList). Every thread gets the same answer.
-  bool outer_list_holds(int t, int T);
   // The interleaved positions for NeighbourList::refilter_part's AVX-512 loop when the distance
   // test is the AVX-512 one (GRANMIX_PAIR_KERNEL applies to both), else null.
   const double* refilter_xy() const { return pair_kernel == kAvx512 ? xy.data() : nullptr; }
@@ -508,7 +532,9 @@ struct Simulation::Impl {
     return {n * static_cast<std::size_t>(t) / static_cast<std::size_t>(T),
             n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(T)};
   }
-  void rebuild(int t = 0, int T = 1);
+  // sort: a cell rebuild (re-sort, both lists; the first build, and when update_due says so), else
+  // a refilter of the list from the outer one at the present positions.
+  void rebuild(int t = 0, int T = 1, bool sort = true);
   // Wraps x of the grains [a, e) into [0, Lx); false when a position or velocity there is not
   // finite.
   GRANMIX_KERNEL bool wrap_positions(std::size_t a, std::size_t e);
@@ -520,25 +546,36 @@ struct Simulation::Impl {
     }
   }
   void balance(int T);
-  // thr (cm²): out.far is 1 when a grain lies farther than √thr from (cx, cy); the skin check's
-  // thr is skin²/4 (the time-skewed blocks ask for a smaller one, see Skew).
+  // thr (cm²): out.far is 1 when a grain lies farther than √thr from (cx, cy) (the skin check's
+  // thr is skin²/4).
   // From: read the grains' state there instead of x, y, vx, vy (Split; the results still go to x,
   // y, vx, vy).
-  template <int N, bool Verlet, bool Split>
+  // Table: every grain has its species' radius and mass and there are at most two species (the
+  // paper): R, c, b, s per lane from the species table by a select on the species instead of from
+  // the per-grain arrays (the same values bit for bit, see setup_coefficients; 4 loads fewer per
+  // grain, and 28 bytes per grain fewer through memory on large trays).
+  template <int N, bool Verlet, bool Split, bool Table>
   GRANMIX_KERNEL void integrate(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy,
                                 double thr, Drift& out, const StateView& from);
-  template <bool Verlet, bool Split>
+  template <bool Verlet, bool Split, bool Table>
   void integrate_noise(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, double thr,
                        Drift& out, const StateView& from) {
     switch (noise) {
       case kUniform:
-        return (st & 3) ? integrate<kNoNoise, Verlet, Split>(a, e, st, cx, cy, thr, out, from)
-                        : integrate<kUniform, Verlet, Split>(a, e, st, cx, cy, thr, out, from);
+        return (st & 3) ? integrate<kNoNoise, Verlet, Split, Table>(a, e, st, cx, cy, thr, out, from)
+                        : integrate<kUniform, Verlet, Split, Table>(a, e, st, cx, cy, thr, out, from);
       case kGaussian:
-        return integrate<kGaussian, Verlet, Split>(a, e, st, cx, cy, thr, out, from);
+        return integrate<kGaussian, Verlet, Split, Table>(a, e, st, cx, cy, thr, out, from);
       default:
-        return integrate<kNoNoise, Verlet, Split>(a, e, st, cx, cy, thr, out, from);
+        return integrate<kNoNoise, Verlet, Split, Table>(a, e, st, cx, cy, thr, out, from);
     }
+  }
+  template <bool Verlet, bool Split>
+  void integrate_table(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, double thr,
+                       Drift& out, const StateView& from) {
+    if (species_masses && species_radii && ns <= 2)
+      return integrate_noise<Verlet, Split, true>(a, e, st, cx, cy, thr, out, from);
+    return integrate_noise<Verlet, Split, false>(a, e, st, cx, cy, thr, out, from);
   }
   // from: null to update x, y, vx, vy in place.
   // The vector loop's loads and stores on whole cache lines: a range that starts inside one (a
@@ -563,15 +600,20 @@ struct Simulation::Impl {
                        Drift& out, const StateView* from) {
     const StateView none{};
     if (from)
-      return verlet ? integrate_noise<true, true>(a, e, st, cx, cy, thr, out, *from)
-                    : integrate_noise<false, true>(a, e, st, cx, cy, thr, out, *from);
-    return verlet ? integrate_noise<true, false>(a, e, st, cx, cy, thr, out, none)
-                  : integrate_noise<false, false>(a, e, st, cx, cy, thr, out, none);
+      return verlet ? integrate_table<true, true>(a, e, st, cx, cy, thr, out, *from)
+                    : integrate_table<false, true>(a, e, st, cx, cy, thr, out, *from);
+    return verlet ? integrate_table<true, false>(a, e, st, cx, cy, thr, out, none)
+                  : integrate_table<false, false>(a, e, st, cx, cy, thr, out, none);
   }
   double skin_threshold() const { return 0.25 * skin * skin; }
-  // After every thread's integrate: whether the list must be rebuilt; updates the centre.
-  bool needs_rebuild(int T, Centre& c) const;
-  bool needs_rebuild(const Drift& all, Centre& c) const;  // the same for the flags and box of every grain
+  // After every thread's integrate: which list update the next forces need; updates the centre. A
+  // refilter when the list may no longer hold every touching pair (a grain left the skin/2 disc
+  // about the centre and the box is wider than the skin); a cell rebuild when the outer list may no
+  // longer hold every pair within the skin (the outer box's diagonal passed outer_skin − skin, or
+  // a value is not finite; with outer_skin = skin, whenever the list needs an update).
+  enum ListUpdate { kNoUpdate = 0, kRefilter = 1, kSort = 2 };
+  ListUpdate update_due(int T, Centre& c) const;
+  ListUpdate update_due(const Drift& all, Centre& c) const;  // the same for the flags and boxes of every grain
   // Kicks factor·F/m of every thread's buffer onto the grains [a, e): into kick (the step loop,
   // integrate adds them) or straight into the velocities.
   void scatter(std::size_t a, std::size_t e, double factor, int T, bool to_kicks);
@@ -609,14 +651,15 @@ struct Simulation::Impl {
   // t) (slab 0: F(0, t), then F(last, t)), which is the global pair order, then its integration. So
   // every grain sees the same operations in the same order as in the plain loop: the results are the
   // same bit for bit (tests/particles/test_skew.cpp), and only the speed depends on the blocks. The
-  // skin check of each step is known only when all slabs have passed it: each slab reports its box
-  // and the grains farther than (1/2 − slack)·skin from a centre extrapolated from the block's start
-  // (candidates); at the block's end the true centre of each step decides exactly as the plain loop
-  // does (a candidate is far or not by the plain loop's own test; any other grain is not, since the
-  // two centres differ by less than 0.9·slack·skin, checked). A rebuild due inside the block, a
-  // runaway overlap, a non-finite value or too many candidates: the block is undone (its first row
-  // wrote into spare arrays, so the start is still there) and run again up to the rebuild, or by the
-  // plain loop.
+  // list check of each step is known only when all slabs have passed it: each row reduces its
+  // boxes and its displacements' reach from a centre extrapolated from the block's start (any
+  // centre bounds the pair distances' change by twice the reach), and at the block's end the steps
+  // are checked in order by update_due. So a cell rebuild comes at the plain loop's step (the outer
+  // box depends on no centre). A cell rebuild or a refilter due inside the block, a runaway overlap
+  // or a non-finite value: the block is undone (its first row wrote into spare arrays, so the start
+  // is still there) and run again up to that step, or by the plain loop. Refilters, whose steps
+  // change no result (see Drift), come between blocks: before a block whose end the reach would
+  // not reach within skin/2 (skew_plan), so that blocks need not end at them.
   struct Skew {
     int mode = 0;                             // GRANMIX_SKEW: 0 auto (large trays), 1 on, −1 off
     int columns = 4, width = 64, steps = 32;  // G, W, L (GRANMIX_SKEW_SHAPE="G,W,L"; bench/README)
@@ -651,82 +694,99 @@ struct Simulation::Impl {
     std::vector<Part> part;
     GrainArray<double> sx, sy, svx, svy;   // spare x, y, vx, vy: the block's start during a block
     std::size_t saved = 0;                 // grains [0, saved) have moved in this block
-    std::vector<Drift> row;                // per step: flags and box (far: there are candidates)
-    // Candidates of every step in one list (rows fill in no order): displacement and step.
-    struct Candidate {
-      double ex, ey;
-      int t;
-    };
-    std::vector<Candidate> cand;
-    std::vector<double> far, cx, cy;  // per step, at the block's end: far flag, true centre
-    std::vector<double> pcx, pcy;     // per step: the extrapolated centre
+    std::vector<Drift> row;                // per step: flags and boxes, reach about (pcx, pcy)
+    std::vector<double> pcx, pcy;          // per step: the extrapolated centre
     bool failed = false;
     std::int64_t blocks = 0, undone = 0;
-    // Steps between list updates (a running mean) and the step of the last one: a block with an
-    // update inside is run twice, so blocks are kept to a tenth of the interval (at most L).
+    // Steps between list updates (a running mean) and the step of the last one: before the reach's
+    // rate is known, blocks are a tenth of the interval (at most L).
     double interval = 1e9;
     std::int64_t last_update = -1;
     double touch_share = 0.25;  // touching pairs per listed pair the arenas are sized for
-    bool arena_full = false, cand_full = false;
-    bool near_update = false;  // the last block's last step had candidates
-    // The list update comes at the first step whose displacements reach farther than skin/2 from
-    // the centre (Drift::reach; the box check then holds too, the centre being the box's). Their
-    // reach grows steadily, ≈ 1 % of skin/2 per step in the bench workload, so blocks can end at
-    // the predicted update instead of being undone by it (see skew_length).
-    double reach_now = 0;   // cm: the reach after the last step (0 after a list update)
-    double reach_rate = 0;  // cm per step, from the last block of ≥ 8 steps (0: not known)
+    bool arena_full = false;
+    // The list needs an update at the first step whose displacements reach farther than skin/2
+    // from the centre (Drift::reach). Their reach grows steadily, ≈ 1 % of skin/2 per step in the
+    // bench workload, so the update can be made before the block in which it would fall; the
+    // spread (the outer box's diagonal, Drift::spread) too, and the block ends at the cell
+    // rebuild (see skew_plan).
+    double reach_now = 0;    // cm: the reach after the last step (0 after a list update)
+    double reach_rate = 0;   // cm per step, from the last block of ≥ 8 steps (0: not known)
+    double spread_now = 0;   // cm: the spread after the last step (0 after a cell rebuild)
+    double spread_rate = 0;  // cm per step, as reach_rate
   };
   Skew skew;
-  // Candidates lie farther than (1/2 − slack)·skin from the extrapolated centre, which may differ
-  // from the true one by 0.9·slack·skin (the margin covers rounding).
-  static constexpr double kCentreSlack = 0.04;
   bool touch_stale = false;  // touch holds forces of an earlier step (after time-skewed blocks)
   // touch is what forces() gives now: false after init (the velocities moved by −(dt/2)F/m after
   // the forces) and after a checkpoint load (its table may be such an initial one). A block's
   // first row computes those forces again, so it waits for one plain step.
   bool touch_recomputable = false;
-  // Candidates a block holds at first (more: the block is undone and the room doubled): near a
-  // list update many grains lie close to the skin/2 disc.
-  std::size_t max_candidates() const { return 4096 + n / 4; }
   void skew_setup();  // the environment settings (init)
-  // The next block's length (1: a plain step). With the reach's rate known, m, the steps until the
-  // predicted update (reach > skin/2), is reckoned with the rate taken kFaster times larger, since
-  // the reach, a maximum over the grains, grows by jumps near its end (up to twice the rate in a
-  // step): within kAimed steps the block ends at the update (its last step's rebuild undoes
-  // nothing); farther off, blocks of up to L steps stop short of kEarly·skin/2. An update inside a
-  // block costs the whole block again, a block that ends a few steps early only one more pass
-  // over memory. Without a rate (or with the reach past skin/2 and no update): a tenth of the
-  // interval between list updates, a few steps when grains near the skin/2 disc were seen.
+  // The next block: its length (< 2: a plain step) and whether the list is refiltered before it.
+  // Rates are taken kFaster times larger (the reach and the spread, maxima over the grains, grow
+  // by jumps). A block lasts while the reach stays within kEarly·skin/2, up to L steps; where that
+  // leaves fewer than L/2 steps, the list is refiltered first and the block reckoned from a reach
+  // of 0 (a refilter costs about one more pass over memory, as a block does, and where it comes
+  // changes no result). A cell rebuild must come at its own step: within kAimed steps of the
+  // predicted one the block ends there, farther off it stops short of kEarly·(outer skin − skin).
+  // An update inside a block costs the whole block again. Without a rate: a tenth of the
+  // interval between list updates.
   static constexpr int kAimed = 6;
   static constexpr double kEarly = 0.99, kFaster = 1.2;
-  int skew_length() const {
+  struct SkewPlan {
+    int len = 0;
+    bool refilter = false;
+  };
+  SkewPlan skew_plan() const {
     const Skew& k = skew;
-    const double half = 0.5 * skin;
-    if (k.reach_rate > 0 && k.reach_now < half) {
-      const double m = std::floor((half - k.reach_now) / (kFaster * k.reach_rate)) + 1.0;
-      if (m <= kAimed) return static_cast<int>(m);
-      const double safe = std::floor((kEarly * half - k.reach_now) / (kFaster * k.reach_rate));
-      return static_cast<int>(std::clamp(safe, 2.0, static_cast<double>(k.steps)));
+    const double L = static_cast<double>(k.steps), half = 0.5 * skin, room = outer_skin - skin;
+    double list_now = std::max(2.0, k.interval / 10.0), list_fresh = list_now;  // steps the list lasts
+    if (k.reach_rate > 0) {
+      const double rate = kFaster * k.reach_rate;
+      list_now = std::floor((kEarly * half - k.reach_now) / rate);
+      list_fresh = std::floor(kEarly * half / rate);
     }
-    if (k.near_update) return std::min(k.steps, 4);
-    return static_cast<int>(std::clamp(k.interval / 10.0, 2.0, static_cast<double>(k.steps)));
+    double len = L;
+    if (k.spread_rate > 0) {
+      const double rate = kFaster * k.spread_rate;
+      const double at = std::floor((room - k.spread_now) / rate) + 1.0;  // the predicted re-sort
+      len = std::min(len, at <= kAimed ? at : std::floor((kEarly * room - k.spread_now) / rate));
+    }
+    if (list_now >= len) return {static_cast<int>(std::max(1.0, len)), false};
+    if (k.reach_rate > 0 && k.reach_now > 0 && list_now < 0.5 * L && list_fresh > list_now)
+      return {static_cast<int>(std::clamp(std::min(len, list_fresh), 1.0, L)), true};
+    return {static_cast<int>(std::clamp(list_now, 2.0, L)), false};
   }
-  // The reach's growth per step over the second half of the last block's rows (len ≥ 8).
-  double reach_slope(int len) const {
+  // The growth per step of the reach (Spread: the spread) over the second half of the last
+  // block's rows (len ≥ 8).
+  template <bool Spread>
+  double row_slope(int len) const {
+    const auto at = [&](int t) {
+      const Drift& d = skew.row[static_cast<std::size_t>(t)];
+      return Spread ? d.spread() : std::sqrt(d.reach);
+    };
     const int a = len / 2;
-    return (std::sqrt(skew.row[static_cast<std::size_t>(len) - 1].reach) -
-            std::sqrt(skew.row[static_cast<std::size_t>(a)].reach)) /
-           (len - 1 - a);
+    return (at(len - 1) - at(a)) / (len - 1 - a);
   }
   bool skew_wanted() const;  // for one thread
   bool skew_instead_of_two() const;  // one thread in blocks instead of a team of two
   void skew_layout();
   struct SkewResult {
     int steps = 0;         // steps advanced (0: none, run the plain loop)
-    bool rebuild = false;  // the list must be rebuilt now (the block's last step asked)
+    ListUpdate update = kNoUpdate;  // the list update due now (the block's last step asked)
     int plain = 0;         // with steps = 0: plain steps to run before the next block
   };
   SkewResult skew_block(std::int64_t st, int len, Centre& centre);
+  // After a block of len steps: the reach and spread after it, and their rates (len ≥ 8).
+  void skew_rates(int len) {
+    Skew& k = skew;
+    const Drift& last = k.row[static_cast<std::size_t>(len) - 1];
+    k.reach_now = std::sqrt(last.reach);
+    k.spread_now = last.spread();
+    if (len >= 8) {
+      k.reach_rate = row_slope<false>(len);
+      k.spread_rate = row_slope<true>(len);
+    }
+  }
   void skew_pass(std::int64_t st, int len);
   // F(s, t) and I(s, t) for the slabs [s0, s1) (see Skew).
   void skew_forces(int s0, int s1, int t, int arena);
@@ -825,7 +885,6 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
   setup_coefficients();
   kick.assign(2 * n, 0.0);
   drift.assign(static_cast<std::size_t>(nthreads), Drift{});
-  outer_drift.assign(static_cast<std::size_t>(nthreads), Drift{});
   touch.resize(nthreads);
   not_finite.assign(static_cast<std::size_t>(nthreads), -1);
   busy.assign(static_cast<std::size_t>(nthreads), Busy{});
@@ -942,7 +1001,7 @@ bool Simulation::Impl::wrap_positions(std::size_t a, std::size_t e) {
 // in order and the new order are those of a serial rebuild for any T. Working by range keeps each
 // thread's share of the arrays and of the list in its own cache; thread 0 merging the parts made
 // thread 1's next pair search 3× slower (measured, sheared state at dt = "auto", 2 threads).
-void Simulation::Impl::rebuild(int t, int T) {
+void Simulation::Impl::rebuild(int t, int T, bool sort) {
   // A barrier whose last thread runs f (with one thread, just f).
   const auto sync_then = [&](auto&& f) {
     if (T > 1)
@@ -959,10 +1018,10 @@ void Simulation::Impl::rebuild(int t, int T) {
       skew.interval = skew.interval > 1e8 ? since : 0.75 * skew.interval + 0.25 * since;
     }
     skew.last_update = step;
-    skew.near_update = false;
     skew.reach_now = 0;
+    if (sort) skew.spread_now = 0;
   }
-  if (outer_list_holds(t, T)) {
+  if (!sort) {
     // The list from the outer one at the present positions, which become the skin check's reference.
     const std::uint64_t work0 = busy_clock(T);
     const double* XY = refilter_xy();
@@ -1100,32 +1159,6 @@ void Simulation::Impl::rebuild(int t, int T) {
   sync_then(finish);
 }
 
-bool Simulation::Impl::outer_list_holds(int t, int T) {
-  if (!(outer_skin > skin) || xout.size() != n) return false;
-  const auto range = particle_range(t, T);
-  const double* __restrict X = x.data();
-  const double* __restrict Y = y.data();
-  const double* __restrict XO = xout.data();
-  const double* __restrict YO = yout.data();
-  double bad = 0, x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
-#pragma omp simd reduction(max : bad, x1, y1) reduction(min : x0, y0)
-  for (std::size_t i = range.first; i < range.second; ++i) {
-    const double ex = X[i] - XO[i], ey = Y[i] - YO[i];
-    bad = std::max(bad, ex == ex && ey == ey ? 0.0 : 1.0);  // not finite: a cell rebuild reports it
-    x0 = std::min(x0, ex);
-    x1 = std::max(x1, ex);
-    y0 = std::min(y0, ey);
-    y1 = std::max(y1, ey);
-  }
-  outer_drift[static_cast<std::size_t>(t)] = Drift{0.0, bad, x0, x1, y0, y1};
-  if (T > 1) barrier.wait();
-  const Drift all = combined(outer_drift, T);
-  // Every thread must have read outer_drift before any thread writes it again (next rebuild):
-  // the barriers of the step in between order that.
-  const double wx = all.x1 - all.x0, wy = all.y1 - all.y0, room = outer_skin - skin;
-  return all.bad == 0 && wx * wx + wy * wy <= room * room;
-}
-
 // Thread 0, after cell_order: the new split. Thread u's speed is the grains it handled per tick of
 // busy time (scatter, integration, its share of the rebuild and the forces, barrier waits left
 // out); the new shares are proportional to the speeds, moved halfway from the old shares (a
@@ -1183,7 +1216,7 @@ void Simulation::Impl::balance(int T) {
 // Quality: Philox2x32-10 passes TestU01 BigCrush (Salmon et al. 2011); distinct (id, step/4)
 // counters give independent outputs. Tested by the equipartition (3 %) and kurtosis checks of
 // tests/particles/test_tray.cpp; noise = "gaussian" draws exact normals every step.
-template <int N, bool Verlet, bool Split>
+template <int N, bool Verlet, bool Split, bool Table>
 void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy,
                                  double thr, Drift& out, const StateView& from) {
   // Drive at the centre of the OU sub-step (ou_split) or at t_n (leapfrog).
@@ -1204,10 +1237,15 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
   const double* __restrict VYI = from.vy;
   const double* __restrict XR = xref.data();
   const double* __restrict YR = yref.data();
+  const double* __restrict XO = xout.data();
+  const double* __restrict YO = yout.data();
   const double* __restrict R = r.data();
   const double* __restrict C = c.data();
   const double* __restrict B = b.data();
   const double* __restrict S = s.data();
+  const std::int32_t* __restrict SP = sp.data();
+  const SpeciesConstants k0 = Table ? per_species[0] : SpeciesConstants{};
+  const SpeciesConstants k1 = Table ? per_species[ns > 1 ? 1 : 0] : SpeciesConstants{};
   const std::int32_t* __restrict ID = id.data();
   double* __restrict K = kicks();
   double* __restrict XY = xy.data();
@@ -1240,9 +1278,12 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
       K[2 * i] = 0.0;
       K[2 * i + 1] = 0.0;
       const double x_old = Split ? XI[i] : X[i], y_old = Split ? YI[i] : Y[i];
-      const double vxo = (Split ? VXI[i] : VX[i]) + kx, vyo = (Split ? VYI[i] : VY[i]) + ky, ci = C[i];
-      const double vxn = vxo * ci + (1.0 - ci) * vt + B[i] + S[i] * n0;
-      double vyn = vyo * ci + S[i] * n1;
+      const bool second = Table && SP[i] != 0;
+      const double ci = Table ? (second ? k1.c : k0.c) : C[i], bi = Table ? (second ? k1.b : k0.b) : B[i];
+      const double si = Table ? (second ? k1.s : k0.s) : S[i], ri = Table ? (second ? k1.r : k0.r) : R[i];
+      const double vxo = (Split ? VXI[i] : VX[i]) + kx, vyo = (Split ? VYI[i] : VY[i]) + ky;
+      const double vxn = vxo * ci + (1.0 - ci) * vt + bi + si * n0;
+      double vyn = vyo * ci + si * n1;
       // ou_split: half drift with the old velocity, OU step, half drift with the new one, as
       // x + (dt/2)(v_old + v_new); leapfrog: x + dt v_new.
       const double xn = Verlet ? x_old + hs * vxn : x_old + hs * (vxo + vxn);
@@ -1258,7 +1299,7 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
       // anything (even 0/0) and is discarded by the selects. (One reflection per step: a grain that
       // crossed the whole gap Ly − 2R within one step, possible only for grains almost as wide as
       // the tray, would need a second one; not handled.)
-      const double lo = R[i], hi = ly - R[i];
+      const double lo = ri, hi = ly - ri;
       const double ay = std::fabs(vyn);
       const bool below = yn < lo;
       const bool crossed = below | (yn > hi);
@@ -1277,10 +1318,11 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
       const double fx = ex - cx, fy = ey - cy;
       reach = std::max(reach, fx * fx + fy * fy);
       bad = std::max(bad, ex == ex && ey == ey ? 0.0 : 1.0);     // the box would skip a NaN
-      x0 = std::min(x0, ex);
-      x1 = std::max(x1, ex);
-      y0 = std::min(y0, ey);
-      y1 = std::max(y1, ey);
+      const double gx = xn - XO[i], gy = yn - YO[i];
+      x0 = std::min(x0, gx);
+      x1 = std::max(x1, gx);
+      y0 = std::min(y0, gy);
+      y1 = std::max(y1, gy);
     }
   }
   // A grain left the disc when the reach passed thr. (A NaN may drop out of the max; bad has it,
@@ -1294,18 +1336,18 @@ Simulation::Impl::Drift Simulation::Impl::combined(const std::vector<Drift>& per
   return all;
 }
 
-bool Simulation::Impl::needs_rebuild(int T, Centre& c) const { return needs_rebuild(combined(drift, T), c); }
+Simulation::Impl::ListUpdate Simulation::Impl::update_due(int T, Centre& c) const {
+  return update_due(combined(drift, T), c);
+}
 
-bool Simulation::Impl::needs_rebuild(const Drift& all, Centre& c) const {
-  const double wx = all.x1 - all.x0, wy = all.y1 - all.y0;
-  const bool rebuild = all.bad > 0 || (all.far > 0 && !(wx * wx + wy * wy <= skin * skin));
+Simulation::Impl::ListUpdate Simulation::Impl::update_due(const Drift& all, Centre& c) const {
+  const double wx = all.x1 - all.x0, wy = all.y1 - all.y0, room = outer_skin - skin;
+  const bool refilter = all.far > 0;
+  const bool sort = all.bad > 0 || (room > 0 ? !(wx * wx + wy * wy <= room * room) : refilter);
   // min and max are exact, so the centre is the same for any split of the grains.
-  if (rebuild) {  // d = 0 after it; the drift rate carries over
-    c.box_x = c.box_y = 0;
-  } else {
-    c.follow(all);
-  }
-  return rebuild;
+  c.follow(all);
+  if (sort || refilter) c.updated(sort);
+  return sort ? kSort : refilter ? kRefilter : kNoUpdate;
 }
 
 void Simulation::Impl::scatter(std::size_t a, std::size_t e, double factor, int T, bool to_kicks) {
@@ -1571,6 +1613,12 @@ void Simulation::Impl::skew_setup() {
     skew.mode = 0;
   else
     throw std::invalid_argument("GRANMIX_SKEW = '" + want + "': expected on, off or auto");
+  if (const char* every = std::getenv("GRANMIX_EXTRA_REFILTERS")) {
+    char tail = 0;
+    if (std::sscanf(every, "%d%c", &extra_refilters, &tail) != 1 || extra_refilters < 1)
+      throw std::invalid_argument(std::string("GRANMIX_EXTRA_REFILTERS = '") + every +
+                                  "': expected a whole number of steps ≥ 1");
+  }
   if (const char* shape = std::getenv("GRANMIX_SKEW_SHAPE")) {
     int g = 0, w = 0, l = 0;
     char tail = 0;
@@ -1602,7 +1650,9 @@ void Simulation::Impl::skew_layout() {
   Skew& k = skew;
   k.stale = false;
   k.usable = false;
-  if (nl.parts() != 1) return;
+  // Without room between the skins every list update is a cell rebuild, due by the plain loop's
+  // own centre (update_due), which the blocks do not follow: the plain loop.
+  if (nl.parts() != 1 || !(outer_skin > skin)) return;
   const int L = k.steps, W = k.width;
   k.nslab = nl.columns() / k.columns;
   // Tile 0, a trapezoid, needs 2L slabs for its last row; the others any W.
@@ -1661,8 +1711,6 @@ void Simulation::Impl::skew_layout() {
   k.part.resize(Lz * ns_);
   for (auto* v : {&k.sx, &k.sy, &k.svx, &k.svy}) v->resize(n);
   k.row.resize(Lz);
-  k.cand.reserve(max_candidates());
-  for (auto* v : {&k.far, &k.cx, &k.cy}) v->resize(Lz);
   k.pcx.resize(Lz);
   k.pcy.resize(Lz);
   // The longest row: fewer than W0 + W slabs (tile 0's first row, the last tile's rows, a tile
@@ -1770,26 +1818,12 @@ void Simulation::Impl::skew_integrate(int s0, int s1, int t, std::int64_t st) {
   // (A range that holds the last slab too, one tile spanning the tray, had them in the loop, last.)
   if (s0 == 0 && s1 < k.nslab) add(skew_slab(k.nslab - 1, t, true), 0, static_cast<std::size_t>(k.first[1]));
   const std::size_t tz = static_cast<std::size_t>(t);
-  const double near = (0.5 - kCentreSlack) * skin;
   Drift d;
   const StateView start{k.sx.data(), k.sy.data(), k.svx.data(), k.svy.data()};
-  integrate_dispatch(lo, hi, st + t, k.pcx[tz], k.pcy[tz], near * near, d, t == 0 ? &start : nullptr);
+  integrate_dispatch(lo, hi, st + t, k.pcx[tz], k.pcy[tz], skin_threshold(), d, t == 0 ? &start : nullptr);
   row_kick_from = -1;
-  k.row[tz].widen(d);  // (its far, at the candidates' distance, is replaced at the block's end)
+  k.row[tz].widen(d);
   if (d.bad > 0) k.failed = true;
-  if (d.far > 0) {  // the candidates' displacements, as integrate formed them
-    auto& c = k.cand;
-    for (std::size_t i = lo; i < hi; ++i) {
-      const double ex = x[i] - xref[i], ey = y[i] - yref[i];
-      const double fx = ex - k.pcx[tz], fy = ey - k.pcy[tz];
-      if (fx * fx + fy * fy <= near * near) continue;
-      if (c.size() == c.capacity()) {
-        k.failed = k.cand_full = true;
-        return;
-      }
-      c.push_back({ex, ey, t});
-    }
-  }
 }
 
 void Simulation::Impl::skew_pass(std::int64_t st, int len) {
@@ -1797,9 +1831,7 @@ void Simulation::Impl::skew_pass(std::int64_t st, int len) {
   const int S = k.nslab, W = k.width, K = k.ntiles, W0 = k.first_width;
   k.failed = false;
   k.saved = 0;
-  const double inf = std::numeric_limits<double>::infinity();
-  for (int t = 0; t < len; ++t) k.row[static_cast<std::size_t>(t)] = Drift{0.0, 0.0, inf, -inf, inf, -inf};
-  k.cand.clear();
+  for (int t = 0; t < len; ++t) k.row[static_cast<std::size_t>(t)] = Drift::empty();
   const auto reset = [&](int arena) { k.cursor[static_cast<std::size_t>(arena)] = 0; };
   // Within a row every F reads step t's positions and every I writes step t + 1's, so a row is
   // one call of each over consecutive slabs: F for the whole range, then I (the kicks per slab in
@@ -1850,72 +1882,41 @@ Simulation::Impl::SkewResult Simulation::Impl::skew_block(std::int64_t st, int l
   ++k.blocks;
   // The centre of step t extrapolated from the block's start; row 0's is exact (box + rate).
   for (int t = 0; t < len; ++t) {
-    k.pcx[static_cast<std::size_t>(t)] = centre.box_x + centre.rate_x * (t + 1);
-    k.pcy[static_cast<std::size_t>(t)] = centre.box_y + centre.rate_y * (t + 1);
+    k.pcx[static_cast<std::size_t>(t)] = centre.box_x + centre.rate_x * (t + 1) - centre.ref_x;
+    k.pcy[static_cast<std::size_t>(t)] = centre.box_y + centre.rate_y * (t + 1) - centre.ref_y;
   }
   // The block writes its first row into the spare arrays, which become x, y, vx, vy; the start
   // stays in the old ones (read by the first row, kept for an undo): no copy.
   skew_swap();
-  k.arena_full = k.cand_full = false;
+  k.arena_full = false;
   skew_pass(st, len);
   if (k.failed) {
     skew_undo();
-    // Again with twice the room (a few times at most; candidates up to two per grain, then the
-    // plain loop takes these steps).
-    if (k.arena_full || (k.cand_full && k.cand.capacity() < 2 * n)) {
-      if (k.arena_full) k.touch_share *= 2;
-      if (k.cand_full) k.cand.reserve(2 * k.cand.capacity());
+    if (k.arena_full) {  // again with twice the room (a few times at most)
+      k.touch_share *= 2;
       skew_layout();
       if (k.usable) return skew_block(st, len, centre);
     }
-    return {0, false, len};  // a runaway overlap, a non-finite value (the plain loop names it), or no room
+    return {0, kNoUpdate, len};  // a runaway overlap, a non-finite value (the plain loop names it), or no room
   }
-  // Each step's true centre while no list update comes before it (as needs_rebuild moves it), then
-  // which steps have a candidate outside the skin/2 disc about it (the plain loop's own test).
-  const double thr = skin_threshold(), off_max = 0.9 * kCentreSlack * skin;
-  {
-    Centre c = centre;
-    for (int t = 0; t < len; ++t) {
-      const std::size_t tz = static_cast<std::size_t>(t);
-      k.cx[tz] = c.x();
-      k.cy[tz] = c.y();
-      k.far[tz] = 0;
-      c.follow(k.row[tz]);
-    }
-    for (const auto& e : k.cand) {
-      const std::size_t tz = static_cast<std::size_t>(e.t);
-      const double fx = e.ex - k.cx[tz], fy = e.ey - k.cy[tz];
-      k.far[tz] = std::max(k.far[tz], fx * fx + fy * fy <= thr ? 0.0 : 1.0);
-    }
-  }
-  // Each step's skin check in order, as needs_rebuild after the plain loop's integrate.
+  // Each step's list check in order, as update_due after the plain loop's integrate (its far flag
+  // about the extrapolated centre, which bounds the pairs' approach as any centre does).
   Centre c = centre;
   for (int t = 0; t < len; ++t) {
-    const std::size_t tz = static_cast<std::size_t>(t);
-    const double ox = k.cx[tz] - k.pcx[tz], oy = k.cy[tz] - k.pcy[tz];
-    if (!(ox * ox + oy * oy <= off_max * off_max)) {  // the extrapolated centre was off
-      skew_undo();
-      return {0, false, len};
+    const ListUpdate u = update_due(k.row[static_cast<std::size_t>(t)], c);
+    if (u == kNoUpdate) continue;
+    if (t == len - 1) {
+      centre = c;
+      skew_rates(len);
+      return {len, u};  // (the update sets reach_now, and a cell rebuild spread_now, to 0)
     }
-    Drift all = k.row[tz];
-    all.far = k.far[tz];
-    if (needs_rebuild(all, c)) {
-      if (t == len - 1) {
-        centre = c;
-        if (len >= 8) k.reach_rate = reach_slope(len);
-        return {len, true};  // (the rebuild sets reach_now to 0)
-      }
-      skew_undo();
-      return t >= 1 ? skew_block(st, t + 1, centre) : SkewResult{0, false, 1};  // (a plain step rebuilds)
-    }
+    // The forces of step t + 1 may lack a pair, or come before the plain loop's re-sort.
+    skew_undo();
+    return t >= 1 ? skew_block(st, t + 1, centre) : SkewResult{0, kNoUpdate, 1};  // (a plain step updates)
   }
   centre = c;
-  k.near_update = false;
-  for (const auto& e : k.cand) k.near_update = k.near_update || e.t == len - 1;
-  // (Row t's reach is from the extrapolated centre, within 0.9·slack·skin of the true one.)
-  k.reach_now = std::sqrt(k.row[static_cast<std::size_t>(len) - 1].reach);
-  if (len >= 8) k.reach_rate = reach_slope(len);
-  return {len, false};
+  skew_rates(len);
+  return {len, kNoUpdate};
 }
 
 bool Simulation::Impl::refresh_touch() {
@@ -1973,28 +1974,31 @@ void Simulation::advance(std::int64_t steps) {
       if (t == 0) t_mark = omp_get_wtime();
       if (skewing && steps - k >= 2) {      // one thread: t == 0
         if (S.skew.stale) S.skew_layout();  // after each list update
-        const int len = static_cast<int>(std::min<std::int64_t>(S.skew_length(), steps - k));
+        const Impl::SkewPlan plan = S.skew_plan();
+        const int len = static_cast<int>(std::min<std::int64_t>(plan.len, steps - k));
+        if (S.skew.usable && S.skew.backoff == 0 && S.touch_recomputable && len >= 2 && plan.refilter) {
+          // At the present positions: the steps before st are done (their forces are recomputed
+          // by the block's first row).
+          S.step = st;
+          S.rebuild(0, 1, false);
+          centre.updated(false);
+          S.skew_layout();
+          t_mark = omp_get_wtime();
+        }
         if (S.skew.usable && S.skew.backoff == 0 && S.touch_recomputable && len >= 2) {
           const Impl::SkewResult r = S.skew_block(st, len, centre);
           S.tm.skewed_s += omp_get_wtime() - t_mark;
           if (r.steps > 0) {
             k += r.steps - 1;
             done = k;  // the last step counts once its forces are there, as in the plain loop
+            // (The next block's first row or the plain loop computes them, and any runaway overlap.)
             S.touch_stale = true;
-            bool fine = true;
-            if (r.rebuild) {
+            if (r.update != Impl::kNoUpdate) {
               S.step = step0 + k + 1;
-              S.rebuild(0, 1);
+              S.rebuild(0, 1, r.update == Impl::kSort);
               if (!S.error.empty()) break;
-              t_mark = omp_get_wtime();
-              fine = S.refresh_touch();
-              S.tm.forces_s += omp_get_wtime() - t_mark;
             }
             done = k + 1;
-            if (!fine) {
-              bad = S.touch[0].worst;
-              break;
-            }
             continue;
           }
           S.skew.backoff = r.plain;  // undone: the plain loop for a while
@@ -2019,13 +2023,19 @@ void Simulation::advance(std::int64_t steps) {
         S.tm.integrate_s += now - t_mark;
         t_mark = now;
       }
-      if (S.needs_rebuild(T, centre)) {  // every thread reads the same drifts: all rebuild together
+      Impl::ListUpdate u = S.update_due(T, centre);  // the same drifts: all update together
+      if (u == Impl::kNoUpdate && S.extra_refilters > 0 && (st + 1) % S.extra_refilters == 0) {
+        u = Impl::kRefilter;
+        centre.updated(false);
+      }
+      if (u != Impl::kNoUpdate) {
         if (t == 0) S.step = st + 1;
-        S.rebuild(t, T);
+        S.rebuild(t, T, u == Impl::kSort);
         if (!S.error.empty()) break;
         if (t == 0) t_mark = omp_get_wtime();
       } else if (skewing) {  // (one thread: drift[0] holds every grain)
         S.skew.reach_now = std::sqrt(S.drift[0].reach);
+        S.skew.spread_now = S.drift[0].spread();
       }
       work0 = busy_clock(T);
       S.forces(t, T);
@@ -2197,14 +2207,13 @@ std::size_t Simulation::memory_bytes() const {
     bytes += (tb.idx.capacity() + tb.i.capacity() + tb.j.capacity() + tb.foreign.capacity()) * 4 +
              (tb.dx.capacity() + tb.dy.capacity() + tb.fx.capacity() + tb.fy.capacity()) * 8 +
              tb.hit.capacity();
-  // The time-skewed blocks' spare state, arenas, per-slab tables and candidates (when used).
+  // The time-skewed blocks' spare state, arenas and per-slab tables (when used).
   const Impl::Skew& k = S.skew;
   for (const auto* v : {&k.sx, &k.sy, &k.svx, &k.svy}) bytes += v->capacity() * sizeof(double);
   for (const auto* v : {&k.tdx, &k.tdy, &k.tfx, &k.tfy}) bytes += v->capacity() * sizeof(double);
   bytes +=
       (k.ti.capacity() + k.tj.capacity() + k.idx.capacity() + k.first.capacity() + k.edge.capacity()) * 4 +
       k.hit.capacity() + k.pair0.capacity() * 8 + k.part.capacity() * sizeof(Impl::Skew::Part);
-  bytes += k.cand.capacity() * sizeof(Impl::Skew::Candidate);
   return bytes;
 }
 
@@ -2220,7 +2229,9 @@ constexpr char kMagic[8] = {'G', 'M', 'X', 'D', 'E', 'M', 'C', 'K'};
 // a resumed run would rebuild its list at other steps than the run that wrote it.
 // Version 5: the positions at the last cell rebuild (xout, yout) follow yref: the outer list is
 // built from them and the list the forces read filtered from it at xref, yref.
-constexpr std::uint32_t kVersion = 5;
+// Version 6: the centre's box is that of the displacements since the last cell rebuild, and its
+// centre at the last list update follows (2 doubles more).
+constexpr std::uint32_t kVersion = 6;
 
 std::uint64_t fnv1a(const char* data, std::size_t len) {
   std::uint64_t hsh = 0xcbf29ce484222325ull;
@@ -2276,7 +2287,8 @@ void Simulation::save_checkpoint(std::ostream& out, std::uint64_t case_hash) con
   pl.put(S.step);
   pl.put(S.t0);
   pl.put(S.dt);
-  for (double v : {S.centre.box_x, S.centre.box_y, S.centre.rate_x, S.centre.rate_y}) pl.put(v);
+  for (double v : {S.centre.box_x, S.centre.box_y, S.centre.rate_x, S.centre.rate_y, S.centre.ref_x, S.centre.ref_y})
+    pl.put(v);
   pl.put_vec(S.id, S.n);
   pl.put_vec(S.sp, S.n);
   for (const auto* v : {&S.x, &S.y, &S.vx, &S.vy, &S.xref, &S.yref, &S.xout, &S.yout, &S.r, &S.m})
@@ -2328,8 +2340,11 @@ void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
   S.t0 = rd.get<double>();
   const double dt = rd.get<double>();
   if (dt != S.dt) throw CheckpointError("checkpoint: written with another dt");
-  for (double* v : {&S.centre.box_x, &S.centre.box_y, &S.centre.rate_x, &S.centre.rate_y}) *v = rd.get<double>();
-  if (!std::isfinite(S.centre.box_x + S.centre.box_y + S.centre.rate_x + S.centre.rate_y))
+  for (double* v : {&S.centre.box_x, &S.centre.box_y, &S.centre.rate_x, &S.centre.rate_y, &S.centre.ref_x,
+                    &S.centre.ref_y})
+    *v = rd.get<double>();
+  if (!std::isfinite(S.centre.box_x + S.centre.box_y + S.centre.rate_x + S.centre.rate_y + S.centre.ref_x +
+                     S.centre.ref_y))
     throw CheckpointError("checkpoint: corrupt skin-check centre");
   S.n = n;
   rd.get_vec(S.id, n);

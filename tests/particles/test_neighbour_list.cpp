@@ -1,12 +1,15 @@
 // The Verlet list must hold every touching pair between rebuilds. The skin check accepts the list
-// while the grains' displacements since the build stay within skin/2 of a common centre, or while
-// their bounding box has a diagonal of at most the skin (Simulation::Impl::needs_rebuild). Checked
+// while the grains' displacements since the build stay within skin/2 of a common centre
+// (Simulation::Impl::update_due), and the cells are rebuilt when the displacements since the last
+// cell rebuild span a box of diagonal > outer skin − skin. Checked
 // here against all N² pairs at every step: the list's elastic energy ½ kn Σ δ² must equal the one
 // of every overlapping pair. A missed contact makes the list's energy smaller.
 #include <catch2/catch.hpp>
 
+#include <cstdlib>
 #include <random>
 #include <set>
+#include <string>
 #include <utility>
 
 #include "dem_test_util.hpp"
@@ -211,4 +214,43 @@ TEST_CASE("the list holds exactly the pairs closer than R_i + R_j + skin", "[nei
       }
     }
   }
+}
+
+TEST_CASE("refilters at other steps change no result: the cell rebuilds alone set the order of the sums",
+          "[neighbours][determinism]") {
+  // The touching pairs are those of the outer list, in its order, whatever refiltered list holds
+  // them, so a list refiltered after every step, or every 7th, must give the default run's
+  // trajectory bit for bit, on 1 and 2 threads; the cell rebuilds (re-sorts, which change the
+  // order) come at the steps the displacements since the last one set. The driven strip of the
+  // paper's mixture, 12000 steps: 8 cell rebuilds after the first build, 120 refilters by default.
+  const DemParams base = paper_driven_strip(40);
+  const auto run_with = [&](const char* every, int threads, Simulation::Timings& tm) {
+    if (every)
+      ::setenv("GRANMIX_EXTRA_REFILTERS", every, 1);
+    else
+      ::unsetenv("GRANMIX_EXTRA_REFILTERS");
+    DemParams p = base;
+    p.threads = threads;
+    Simulation sim(p);
+    ::unsetenv("GRANMIX_EXTRA_REFILTERS");
+    sim.advance(12000);
+    tm = sim.timings();
+    return sim.configuration();
+  };
+  Simulation::Timings plain;
+  const Configuration want = run_with(nullptr, 1, plain);
+  INFO("default: " << plain.refilters << " refilters, " << plain.rebuilds << " cell rebuilds");
+  REQUIRE(plain.rebuilds >= 3);  // the first build and at least two re-sorts during the run
+  for (const char* every : {"1", "7"})
+    for (int threads : {1, 2}) {
+      Simulation::Timings tm;
+      const Configuration got = run_with(every, threads, tm);
+      INFO("every " << every << " steps, " << threads << " threads: " << tm.refilters << " refilters");
+      CHECK(tm.refilters > plain.refilters + 1500);  // (12000 / 7 = 1714 extra at least)
+      CHECK(tm.rebuilds == plain.rebuilds);
+      CHECK(same_state(got, want));
+    }
+  ::setenv("GRANMIX_EXTRA_REFILTERS", "0", 1);
+  CHECK_THROWS_WITH(Simulation(base), Catch::Contains("GRANMIX_EXTRA_REFILTERS"));
+  ::unsetenv("GRANMIX_EXTRA_REFILTERS");
 }

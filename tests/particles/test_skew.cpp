@@ -1,6 +1,7 @@
 // Time-skewed blocks (GRANMIX_SKEW, particles/simulation.cpp "Skew"): several steps per pass over
 // slabs of cell columns must give the plain step loop's trajectory bit for bit, through list
-// updates that fall inside a block (the block is undone and run again up to the update), block
+// updates that fall inside a block (the block is undone and run again up to the update), list
+// refilters made before a block (at other steps than the plain loop's: they change no result), block
 // lengths cut short by the advance() calls, both integrators and noise kinds, polydisperse grains
 // with masses ∝ D² (the generic force loop), and a checkpoint taken between blocks.
 #include <catch2/catch.hpp>
@@ -61,8 +62,9 @@ TEST_CASE("time-skewed blocks give the plain loop's trajectory bit for bit", "[s
     INFO("GRANMIX_SKEW_SHAPE " << blocks);
     Simulation::Timings tm;
     const Configuration skewed = run(p, true, steps, 3000, &tm, blocks);
-    // The blocks really ran, and list updates fell inside some (undone and run again): with a
-    // block of 4 steps and ≈ 40 list updates per 3000 steps here, three in four land inside one.
+    // The blocks really ran, and list updates fell inside some (undone and run again): with
+    // blocks of 4 steps no rate of the reach is known (it is measured over blocks of ≥ 8), and
+    // 15–20 of the ≈ 22 list updates per 3000 steps here land inside one.
     CHECK(tm.skewed_blocks > 300);
     CHECK(tm.skewed_undone > 5);
     CHECK(tm.refilters + tm.rebuilds > 10);
@@ -131,11 +133,12 @@ TEST_CASE("a runaway overlap inside a time-skewed block is reported as the plain
   CHECK(skewed.second > 0);            // a block ran into it (and was undone)
 }
 
-TEST_CASE("time-skewed blocks end at the predicted list updates instead of being undone by them", "[skew]") {
+TEST_CASE("time-skewed blocks refilter the list before the block it would not last through", "[skew]") {
   // The reach of the displacements (their largest distance from the centre) grows steadily
-  // between list updates, so skew_length ends most blocks at the update's step. Here, blocks of up
-  // to 16 steps on slabs of one column: 2 of 19 updates fell inside a block (undone and run
-  // again); with the rule before the prediction (a tenth of the interval between updates) 17 did.
+  // between list updates, so skew_plan ends a block before the reach passes skin/2, or refilters
+  // the list first. Here, blocks of up to 16 steps on slabs of one column: 2 of 22 list updates
+  // fell inside a block (undone and run again); with a tenth of the interval between updates as
+  // the block (the rule before the prediction) 17 of 19 did.
   const DemParams p = strip();
   Simulation::Timings tm;
   const Configuration skewed = run(p, true, 3000, 3000, &tm, "1,8,16");
