@@ -24,13 +24,14 @@ int main(int argc, char** argv) {
     std::printf(
         "N=%lld steps=%lld threads=%d%s  %.3e particle-steps/s  (%.1f ns/particle-step)  "
         "split: neighbour %.3f s, forces %.3f s, integrate %.3f s, skewed blocks %.3f s (%lld, %lld undone)  "
-        "rebuilds/1000 steps %.1f  refilters/1000 steps %.1f  bytes/particle %.0f  contacts/particle %.3f  state %016llx\n",
+        "rebuilds/1000 steps %.1f  refilters/1000 steps %.1f  bytes/particle %.0f  contacts/particle %.3f  "
+        "state %016llx\n",
         (long long)r.particles, (long long)r.steps, r.threads,
         r.team != r.threads ? " (ran on 1: time-skewed blocks)" : "", r.particle_steps_per_s,
         1e9 / r.particle_steps_per_s, r.neighbour_s, r.forces_s, r.integrate_s, r.skewed_s,
         (long long)r.skewed_blocks, (long long)r.skewed_undone, r.rebuilds_per_1000_steps,
-        r.refilters_per_1000_steps,
-        r.bytes_per_particle, r.contacts_per_particle, (unsigned long long)r.state_hash);
+        r.refilters_per_1000_steps, r.bytes_per_particle, r.contacts_per_particle,
+        (unsigned long long)r.state_hash);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "dem_bench: %s\n", e.what());

@@ -445,7 +445,7 @@ struct Simulation::Impl {
   struct alignas(64) Drift {
     double far = 0, bad = 0;  // 1 when a grain left the skin/2 disc around c / is not finite
     double x0 = 0, x1 = 0, y0 = 0, y1 = 0;  // cm: bounding box of the displacements since xout
-    double reach = 0;  // cm²: the largest squared distance of a displacement d from c
+    double reach = 0;                       // cm²: the largest squared distance of a displacement d from c
     // Nothing seen yet: the identity of widen.
     static Drift empty() {
       const double inf = std::numeric_limits<double>::infinity();
@@ -613,7 +613,8 @@ struct Simulation::Impl {
   // a value is not finite; with outer_skin = skin, whenever the list needs an update).
   enum ListUpdate { kNoUpdate = 0, kRefilter = 1, kSort = 2 };
   ListUpdate update_due(int T, Centre& c) const;
-  ListUpdate update_due(const Drift& all, Centre& c) const;  // the same for the flags and boxes of every grain
+  ListUpdate update_due(const Drift& all,
+                        Centre& c) const;  // the same for the flags and boxes of every grain
   // Kicks factor·F/m of every thread's buffer onto the grains [a, e): into kick (the step loop,
   // integrate adds them) or straight into the velocities.
   void scatter(std::size_t a, std::size_t e, double factor, int T, bool to_kicks);
@@ -1897,7 +1898,8 @@ Simulation::Impl::SkewResult Simulation::Impl::skew_block(std::int64_t st, int l
       skew_layout();
       if (k.usable) return skew_block(st, len, centre);
     }
-    return {0, kNoUpdate, len};  // a runaway overlap, a non-finite value (the plain loop names it), or no room
+    return {0, kNoUpdate,
+            len};  // a runaway overlap, a non-finite value (the plain loop names it), or no room
   }
   // Each step's list check in order, as update_due after the plain loop's integrate (its far flag
   // about the extrapolated centre, which bounds the pairs' approach as any centre does).
@@ -2287,7 +2289,8 @@ void Simulation::save_checkpoint(std::ostream& out, std::uint64_t case_hash) con
   pl.put(S.step);
   pl.put(S.t0);
   pl.put(S.dt);
-  for (double v : {S.centre.box_x, S.centre.box_y, S.centre.rate_x, S.centre.rate_y, S.centre.ref_x, S.centre.ref_y})
+  for (double v :
+       {S.centre.box_x, S.centre.box_y, S.centre.rate_x, S.centre.rate_y, S.centre.ref_x, S.centre.ref_y})
     pl.put(v);
   pl.put_vec(S.id, S.n);
   pl.put_vec(S.sp, S.n);
