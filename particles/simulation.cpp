@@ -663,7 +663,7 @@ struct Simulation::Impl {
   // not reach within skin/2 (skew_plan), so that blocks need not end at them.
   struct Skew {
     int mode = 0;                             // GRANMIX_SKEW: 0 auto (large trays), 1 on, −1 off
-    int columns = 4, width = 64, steps = 32;  // G, W, L (GRANMIX_SKEW_SHAPE="G,W,L"; bench/README)
+    int columns = 8, width = 32, steps = 64;  // G, W, L (GRANMIX_SKEW_SHAPE="G,W,L"; bench/README)
     bool stale = true;                        // the list changed: slabs and pair ranges again
     bool usable = false;
     int nslab = 0, ntiles = 0, first_width = 0, backoff = 0;  // first_width: tile 0's, max(W, 2L)
@@ -672,13 +672,18 @@ struct Simulation::Impl {
     // The first grain of slab s's last cell column: only pairs owned from there on can reach the
     // next slab (owners are in increasing order), so its I reads only that tail of F(s, t).
     std::vector<std::int32_t> edge;
-    std::size_t region = 0;  // touching pairs one arena holds (its L rows; see skew_layout)
-    // Four arenas: tile 0's (its left edge waits for the periodic seam), two that alternate
-    // between the other tiles (tile q reads tile q − 1's last F of each row), and the seam's.
+    // The touching pairs: the row's, in a scratch area [0, region) that each row fills again (its I
+    // reads F of its own row only), and those later rows read, copied after their row into the
+    // carry area [region, region + carry_room) of ti, tj, tfx, tfy (filled in the block's order):
+    // each row's last slab's edge pairs (the next tile's or the seam's first I reads them), tile 0's
+    // F(t − 1, t) (the seam integrates slab t − 1 at row t) and F(S − 1, 0) (the last tile's row
+    // 0). So a tile's rows keep ≈ 20 kB of pairs in cache, not all of its L rows' (with an arena per
+    // tile of L rows, two of them alternating, ≈ 1.2 MB at L = 32, more than this CPU's L2).
+    std::size_t region = 0, carry_room = 0;
     std::vector<std::int32_t> ti, tj, idx;
     std::vector<double> tdx, tdy, tfx, tfy;
     std::vector<std::uint8_t> hit;
-    std::vector<std::size_t> cursor;  // per arena
+    std::size_t cursor = 0, carried = 0;  // pairs in the scratch area and in the carry area
     // F(s, t) was computed by one skew_forces call for the slabs [s0, s1) at row t (a run): its
     // touching pairs, owners in increasing order, are [off, off + cnt) of an arena. A slab's own
     // pairs within the run are found when needed (skew_slab): I needs them for at most four slabs
@@ -753,7 +758,7 @@ struct Simulation::Impl {
       len = std::min(len, at <= kAimed ? at : std::floor((kEarly * room - k.spread_now) / rate));
     }
     if (list_now >= len) return {static_cast<int>(std::max(1.0, len)), false};
-    if (k.reach_rate > 0 && k.reach_now > 0 && list_now < 0.5 * L && list_fresh > list_now)
+    if (k.reach_rate > 0 && k.reach_now > 0 && list_fresh > list_now)
       return {static_cast<int>(std::clamp(std::min(len, list_fresh), 1.0, L)), true};
     return {static_cast<int>(std::clamp(list_now, 2.0, L)), false};
   }
@@ -790,7 +795,9 @@ struct Simulation::Impl {
   }
   void skew_pass(std::int64_t st, int len);
   // F(s, t) and I(s, t) for the slabs [s0, s1) (see Skew).
-  void skew_forces(int s0, int s1, int t, int arena);
+  void skew_forces(int s0, int s1, int t);
+  // Slab sl's F(sl, t) (edge_only: its edge pairs) from the scratch area into the carry area.
+  void skew_carry(int sl, int t, bool edge_only);
   void skew_integrate(int s0, int s1, int t, std::int64_t st);
   void skew_undo();
   // Slab sl's touching pairs of F(sl, t) in the arena, [begin, end); edge_only: those owned from
@@ -1623,10 +1630,10 @@ void Simulation::Impl::skew_setup() {
   if (const char* shape = std::getenv("GRANMIX_SKEW_SHAPE")) {
     int g = 0, w = 0, l = 0;
     char tail = 0;
-    if (std::sscanf(shape, "%d,%d,%d%c", &g, &w, &l, &tail) != 3 || g < 1 || w < 1 || l < 2 || l > 64)
+    if (std::sscanf(shape, "%d,%d,%d%c", &g, &w, &l, &tail) != 3 || g < 1 || w < 1 || l < 2 || l > 256)
       throw std::invalid_argument(std::string("GRANMIX_SKEW_SHAPE = '") + shape +
                                   "': expected G,W,L (cell columns per slab ≥ 1, slabs per tile ≥ 1, "
-                                  "steps per block 2 ≤ L ≤ 64)");
+                                  "steps per block 2 ≤ L ≤ 256)");
     skew.columns = g;
     skew.width = w;
     skew.steps = l;
@@ -1686,29 +1693,32 @@ void Simulation::Impl::skew_layout() {
     if (!own && !(next && i >= k.edge[sl])) return;
   }
   for (std::size_t q = 0; q < ns_; ++q) most = std::max(most, k.pair0[q + 1] - k.pair0[q]);
-  // An arena holds a tile's L rows: at most W0 + W slabs per row (the last tile; tile 0 has W0 and
-  // F(last, 0)), with touching pairs for a share of their listed pairs (doubled after an arena
-  // ran full; 7 % touch in the bench workload, 25 % in the sheared Fig. 1a state), plus one
-  // slab's worst case. Sized for the worst case (every listed pair) it took 500 bytes per grain at
-  // N = 5·10⁵.
+  // The scratch area holds one row: at most W0 + W slabs (the last tile; tile 0 has W0 and F(last,
+  // 0)), with touching pairs for a share of their listed pairs (doubled after it ran full; 7 %
+  // touch in the bench workload, 25 % in the sheared Fig. 1a state), plus one slab's worst case.
+  // The carry area, per row: up to K edges, tile 0's first slab and F(last, 0), a slab's share each.
   const std::size_t Lz = static_cast<std::size_t>(L);
   const double per_slab = static_cast<double>(list.n) / static_cast<double>(ns_);
-  const std::size_t row = static_cast<std::size_t>(
-      static_cast<double>(k.first_width + W + 2) * per_slab * k.touch_share + static_cast<double>(most) + 8);
-  k.region = Lz * row + 64;
-  const std::size_t arena = 4 * k.region;
+  k.region = static_cast<std::size_t>(static_cast<double>(k.first_width + W + 2) * per_slab * k.touch_share +
+                                      static_cast<double>(most)) +
+             64;
+  const std::size_t slab_share = static_cast<std::size_t>(per_slab * k.touch_share) + 8;
+  k.carry_room = Lz * static_cast<std::size_t>(k.ntiles + 2) * slab_share + most + 64;
   // Grown with room to spare: the largest slab's pair count changes with every list update, and a
   // resize (reallocate, copy, zero: ≈ 4 ms for N = 5·10⁴) each time it grew cost 8 % of the step.
-  if (k.ti.size() < arena) {
-    const std::size_t room = arena + arena / 2;
-    for (auto* v : {&k.ti, &k.tj}) v->resize(room);
-    for (auto* v : {&k.tdx, &k.tdy, &k.tfx, &k.tfy}) v->resize(room);
+  const std::size_t all = k.region + k.carry_room;
+  if (k.ti.size() < all) {
+    for (auto* v : {&k.ti, &k.tj}) v->resize(all + all / 2);
+    for (auto* v : {&k.tfx, &k.tfy}) v->resize(all + all / 2);
+  }
+  if (k.tdx.size() < k.region) {  // (separations: the scratch area only)
+    for (auto* v : {&k.tdx, &k.tdy}) v->resize(k.region + k.region / 2);
   }
   if (k.idx.size() < most + 16) {
     k.idx.resize(most + most / 4 + 16);
     k.hit.assign(k.idx.size(), 0);
   }
-  k.cursor.assign(4, 0);
+  k.cursor = k.carried = 0;
   k.part.resize(Lz * ns_);
   for (auto* v : {&k.sx, &k.sy, &k.svx, &k.svy}) v->resize(n);
   k.row.resize(Lz);
@@ -1726,18 +1736,16 @@ void Simulation::Impl::skew_layout() {
   k.usable = true;
 }
 
-void Simulation::Impl::skew_forces(int s0, int s1, int t, int arena) {
+void Simulation::Impl::skew_forces(int s0, int s1, int t) {
   Skew& k = skew;
   if (k.failed || s1 <= s0) return;
-  // Each arena is filled in the order the rows run (contiguous writes, few pages in use).
-  std::size_t& cur = k.cursor[static_cast<std::size_t>(arena)];
-  const std::size_t base = static_cast<std::size_t>(arena) * k.region + cur;
+  const std::size_t base = k.cursor;  // filled in the order of the row's runs
   const std::size_t k0 = k.pair0[static_cast<std::size_t>(s0)], k1 = k.pair0[static_cast<std::size_t>(s1)];
-  if (cur + (k1 - k0) + 8 > k.region) {  // maybe no room for the worst case (every pair touching)
-    if (s1 - s0 > 1) {                   // then in halves, which land one after the other
+  if (base + (k1 - k0) + 8 > k.region) {  // maybe no room for the worst case (every pair touching)
+    if (s1 - s0 > 1) {                    // then in halves, which land one after the other
       const int mid = s0 + (s1 - s0) / 2;
-      skew_forces(s0, mid, t, arena);
-      skew_forces(mid, s1, t, arena);
+      skew_forces(s0, mid, t);
+      skew_forces(mid, s1, t);
     } else {
       k.failed = k.arena_full = true;
     }
@@ -1752,9 +1760,26 @@ void Simulation::Impl::skew_forces(int s0, int s1, int t, int arena) {
   if (bad >= 0) k.failed = true;  // the plain loop names it, at its step
   const Skew::Part run{base, static_cast<std::uint32_t>(nt), s0, s1};
   for (int sl = s0; sl < s1; ++sl)
-    k.part[static_cast<std::size_t>(sl) * static_cast<std::size_t>(k.steps) + static_cast<std::size_t>(t)] =
-        run;
-  cur += nt;
+    k.part[static_cast<std::size_t>(sl) * static_cast<std::size_t>(k.steps) + static_cast<std::size_t>(t)] = run;
+  k.cursor += nt;
+}
+
+void Simulation::Impl::skew_carry(int sl, int t, bool edge_only) {
+  Skew& k = skew;
+  if (k.failed) return;
+  const SlabPairs sp = skew_slab(sl, t, edge_only);
+  const std::size_t cnt = sp.end - sp.begin, to = k.region + k.carried;
+  if (k.carried + cnt > k.carry_room) {
+    k.failed = k.arena_full = true;
+    return;
+  }
+  std::copy_n(k.ti.data() + sp.begin, cnt, k.ti.data() + to);
+  std::copy_n(k.tj.data() + sp.begin, cnt, k.tj.data() + to);
+  std::copy_n(k.tfx.data() + sp.begin, cnt, k.tfx.data() + to);
+  std::copy_n(k.tfy.data() + sp.begin, cnt, k.tfy.data() + to);
+  k.part[static_cast<std::size_t>(sl) * static_cast<std::size_t>(k.steps) + static_cast<std::size_t>(t)] =
+      Skew::Part{to, static_cast<std::uint32_t>(cnt), sl, sl + 1};
+  k.carried += cnt;
 }
 
 Simulation::Impl::SlabPairs Simulation::Impl::skew_slab(int sl, int t, bool edge_only) const {
@@ -1833,7 +1858,7 @@ void Simulation::Impl::skew_pass(std::int64_t st, int len) {
   k.failed = false;
   k.saved = 0;
   for (int t = 0; t < len; ++t) k.row[static_cast<std::size_t>(t)] = Drift::empty();
-  const auto reset = [&](int arena) { k.cursor[static_cast<std::size_t>(arena)] = 0; };
+  k.carried = 0;
   // Within a row every F reads step t's positions and every I writes step t + 1's, so a row is
   // one call of each over consecutive slabs: F for the whole range, then I (the kicks per slab in
   // pair order).
@@ -1842,22 +1867,25 @@ void Simulation::Impl::skew_pass(std::int64_t st, int len) {
   // (the last tile skips it). Tile q ≥ 1 leans left, a parallelogram: row t integrates and computes F for [a
   // − t, b − t), the slabs on its left coming hot from tile q − 1, whose F(a − t − 1, t) it reads. The
   // periodic seam last: row t computes F for [S − t, S) and [0, t − 1) and integrates [S − t, S) and [0, t).
+  // After each row, what later rows read goes to the carry area (see Skew).
   const auto tile = [&](int q) {
     const int a = q == 0 ? 0 : W0 + (q - 1) * W, b = q == K - 1 ? S : W0 + q * W;
-    const int arena = q == 0 ? 0 : 1 + q % 2;  // tile q − 1's stays until tile q has run
-    reset(arena);
     for (int t = 0; t < len && !k.failed; ++t) {
       const int lo = q == 0 ? t : a - t, hi = b - t;
-      if (t == 0 && q == 0) skew_forces(S - 1, S, 0, arena);
-      skew_forces(q == 0 && t > 0 ? t - 1 : lo, t == 0 && q == K - 1 ? hi - 1 : hi, t, arena);
+      k.cursor = 0;
+      if (t == 0 && q == 0) skew_forces(S - 1, S, 0);
+      skew_forces(q == 0 && t > 0 ? t - 1 : lo, t == 0 && q == K - 1 ? hi - 1 : hi, t);
       skew_integrate(lo, hi, t, st);
+      if (q == 0 && K > 1) skew_carry(t == 0 ? S - 1 : t - 1, t, false);  // the last tile's, the seam's
+      if (q == 0 && K == 1 && t > 0) skew_carry(t - 1, t, false);
+      if (q < K - 1 || t > 0) skew_carry(hi - 1, t, true);  // the next tile's or the seam's
     }
   };
   for (int q = 0; q < K && !k.failed; ++q) tile(q);
-  reset(3);
   for (int t = 1; t < len && !k.failed; ++t) {
-    skew_forces(S - t, S, t, 3);
-    skew_forces(0, t - 1, t, 3);
+    k.cursor = 0;
+    skew_forces(S - t, S, t);
+    skew_forces(0, t - 1, t);
     skew_integrate(S - t, S, t, st);
     skew_integrate(0, t, t, st);
   }
