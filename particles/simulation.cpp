@@ -1760,7 +1760,8 @@ void Simulation::Impl::skew_forces(int s0, int s1, int t) {
   if (bad >= 0) k.failed = true;  // the plain loop names it, at its step
   const Skew::Part run{base, static_cast<std::uint32_t>(nt), s0, s1};
   for (int sl = s0; sl < s1; ++sl)
-    k.part[static_cast<std::size_t>(sl) * static_cast<std::size_t>(k.steps) + static_cast<std::size_t>(t)] = run;
+    k.part[static_cast<std::size_t>(sl) * static_cast<std::size_t>(k.steps) + static_cast<std::size_t>(t)] =
+        run;
   k.cursor += nt;
 }
 
