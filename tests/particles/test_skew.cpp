@@ -90,7 +90,7 @@ TEST_CASE("GRANMIX_SKEW and GRANMIX_SKEW_SHAPE refuse what they cannot use", "[s
     EnvSetting mode("GRANMIX_SKEW", "yes");
     CHECK_THROWS_WITH(Simulation(p), Catch::Contains("GRANMIX_SKEW") && Catch::Contains("on, off or auto"));
   }
-  for (const char* bad : {"2,8", "2,0,4", "0,8,4", "2,8,4x", "2,200,100"}) {
+  for (const char* bad : {"2,8", "2,0,4", "0,8,4", "2,8,4x", "2,200,300", "2,8,1"}) {
     INFO(bad);
     EnvSetting shape("GRANMIX_SKEW_SHAPE", bad);
     CHECK_THROWS_WITH(Simulation(p), Catch::Contains("GRANMIX_SKEW_SHAPE"));
