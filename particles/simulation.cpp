@@ -160,47 +160,65 @@ struct ContactIn {
 // GCC 12 warns about the _mm512_undefined_pd() inside its own sqrt, min and max intrinsics.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// One round of contact_forces_avx512: pairs q … q + 7 (the lanes of `valid`), members ti, tj,
+// separations dx, dy; forces to FX, FY (valid lanes); bad: the last runaway pair, if any.
+struct ContactTables {
+  __m512d damp_lo, damp_hi, rsum_lo, rsum_hi, rmin_lo, rmin_hi;
+};
+__attribute__((target("avx512f,avx512vl,avx512dq"), always_inline)) inline void contact_round8(
+    const ContactIn& in, const ContactTables& tb, std::size_t q, const std::int32_t* __restrict ti,
+    const std::int32_t* __restrict tj, __m512d dx, __m512d dy, __mmask8 valid, double* __restrict FX,
+    double* __restrict FY, std::int32_t& bad) {
+  const __m256i ns = _mm256_set1_epi32(in.ns);
+  const __m512d kn = _mm512_set1_pd(in.kn), zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
+  const __m512d dvx = _mm512_sub_pd(gather8(in.vx, ti), gather8(in.vx, tj));
+  const __m512d dvy = _mm512_sub_pd(gather8(in.vy, ti), gather8(in.vy, tj));
+  const __m256i si = gather8i(in.sp, ti), sj = gather8i(in.sp, tj);
+  const __m512i pair = _mm512_cvtepi32_epi64(_mm256_add_epi32(_mm256_mullo_epi32(si, ns), sj));
+  const __m512d d = _mm512_sqrt_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)));
+  const __m512d delta = _mm512_sub_pd(_mm512_permutex2var_pd(tb.rsum_lo, pair, tb.rsum_hi), d);
+  const __mmask8 positive = _mm512_cmp_pd_mask(d, zero, _CMP_GT_OQ);
+  const __m512d rm = _mm512_permutex2var_pd(tb.rmin_lo, pair, tb.rmin_hi);
+  const __mmask8 runaway =
+      (_mm512_cmp_pd_mask(delta, rm, _CMP_GT_OQ) | static_cast<__mmask8>(~positive)) & valid;
+  if (runaway) bad = static_cast<std::int32_t>(q) + 31 - __builtin_clz(static_cast<unsigned>(runaway));
+  const __m512d inv_d = _mm512_maskz_div_pd(positive, one, d);
+  const __m512d nx = _mm512_mul_pd(dx, inv_d), ny = _mm512_mul_pd(dy, inv_d);
+  const __m512d vn = _mm512_add_pd(_mm512_mul_pd(dvx, nx), _mm512_mul_pd(dvy, ny));
+  const __m512d dmp = _mm512_permutex2var_pd(tb.damp_lo, pair, tb.damp_hi);
+  __m512d fn = _mm512_sub_pd(_mm512_mul_pd(kn, delta), _mm512_mul_pd(dmp, vn));
+  if (in.clip) fn = _mm512_max_pd(zero, fn);  // std::max(fn, 0.0): fn unless fn < 0 (−0, NaN kept)
+  _mm512_mask_storeu_pd(FX + q, valid, _mm512_mul_pd(fn, nx));
+  _mm512_mask_storeu_pd(FY + q, valid, _mm512_mul_pd(fn, ny));
+}
+
 // The force loop of contact_forces<true, Clip> for grains that all have their species' radius and
-// mass, for the touching pairs [0, q1), q1 a multiple of 8, eight per round. R_i + R_j,
+// mass, for the touching pairs [0, nt), eight per round (the last round masked: the compiler's
+// loop for a last few pairs per call took 1 % of a time-skewed step, which calls this once per
+// run of slabs). R_i + R_j,
 // min(R_i, R_j) and the damping are lookups by species pair in registers (R_a + R_b is the sum the
 // compiler's loop forms from R[i] and R[j]): three of the loop's nine gathers (8 scalar loads and
 // inserts each in GCC's code) fewer. The same IEEE operations otherwise, in the same order: the
 // same forces bit for bit. Returns the last runaway pair (δ > min(R_i, R_j) or d = 0), or −1.
 __attribute__((target("avx512f,avx512vl,avx512dq"))) std::int32_t contact_forces_avx512(
     const std::int32_t* __restrict TI, const std::int32_t* __restrict TJ, const double* __restrict DX,
-    const double* __restrict DY, double* __restrict FX, double* __restrict FY, std::size_t q1,
+    const double* __restrict DY, double* __restrict FX, double* __restrict FY, std::size_t nt,
     const ContactIn& in) {
   // (Loaded straight from the padded tables: a local copy cost a 384-byte memset per call, which
   // the time-skewed blocks make once per slab and step.)
-  const __m512d damp_lo = _mm512_loadu_pd(in.damp), damp_hi = _mm512_loadu_pd(in.damp + 8);
-  const __m512d rsum_lo = _mm512_loadu_pd(in.rsum), rsum_hi = _mm512_loadu_pd(in.rsum + 8);
-  const __m512d rmin_lo = _mm512_loadu_pd(in.rmin), rmin_hi = _mm512_loadu_pd(in.rmin + 8);
-  const __m256i ns = _mm256_set1_epi32(in.ns);
-  const __m512d kn = _mm512_set1_pd(in.kn), zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
-  const std::int32_t* __restrict SP = in.sp;
+  const ContactTables tb{_mm512_loadu_pd(in.damp), _mm512_loadu_pd(in.damp + 8), _mm512_loadu_pd(in.rsum),
+                         _mm512_loadu_pd(in.rsum + 8), _mm512_loadu_pd(in.rmin), _mm512_loadu_pd(in.rmin + 8)};
   std::int32_t bad = -1;
-  for (std::size_t q = 0; q < q1; q += 8) {
-    const std::int32_t* ti = TI + q;
-    const std::int32_t* tj = TJ + q;
-    const __m512d dvx = _mm512_sub_pd(gather8(in.vx, ti), gather8(in.vx, tj));
-    const __m512d dvy = _mm512_sub_pd(gather8(in.vy, ti), gather8(in.vy, tj));
-    const __m256i si = gather8i(SP, ti), sj = gather8i(SP, tj);
-    const __m512i pair = _mm512_cvtepi32_epi64(_mm256_add_epi32(_mm256_mullo_epi32(si, ns), sj));
-    const __m512d dx = _mm512_loadu_pd(DX + q), dy = _mm512_loadu_pd(DY + q);
-    const __m512d d = _mm512_sqrt_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)));
-    const __m512d delta = _mm512_sub_pd(_mm512_permutex2var_pd(rsum_lo, pair, rsum_hi), d);
-    const __mmask8 positive = _mm512_cmp_pd_mask(d, zero, _CMP_GT_OQ);
-    const __m512d rm = _mm512_permutex2var_pd(rmin_lo, pair, rmin_hi);
-    const __mmask8 runaway = _mm512_cmp_pd_mask(delta, rm, _CMP_GT_OQ) | static_cast<__mmask8>(~positive);
-    if (runaway) bad = static_cast<std::int32_t>(q) + 31 - __builtin_clz(static_cast<unsigned>(runaway));
-    const __m512d inv_d = _mm512_maskz_div_pd(positive, one, d);
-    const __m512d nx = _mm512_mul_pd(dx, inv_d), ny = _mm512_mul_pd(dy, inv_d);
-    const __m512d vn = _mm512_add_pd(_mm512_mul_pd(dvx, nx), _mm512_mul_pd(dvy, ny));
-    const __m512d dmp = _mm512_permutex2var_pd(damp_lo, pair, damp_hi);
-    __m512d fn = _mm512_sub_pd(_mm512_mul_pd(kn, delta), _mm512_mul_pd(dmp, vn));
-    if (in.clip) fn = _mm512_max_pd(zero, fn);  // std::max(fn, 0.0): fn unless fn < 0 (−0, NaN kept)
-    _mm512_storeu_pd(FX + q, _mm512_mul_pd(fn, nx));
-    _mm512_storeu_pd(FY + q, _mm512_mul_pd(fn, ny));
+  std::size_t q = 0;
+  for (; q + 8 <= nt; q += 8)
+    contact_round8(in, tb, q, TI + q, TJ + q, _mm512_loadu_pd(DX + q), _mm512_loadu_pd(DY + q), 0xff, FX, FY, bad);
+  if (q < nt) {  // the last pairs; the other lanes read grain 0 and a zero separation
+    const __mmask8 valid = static_cast<__mmask8>((1u << (nt - q)) - 1);
+    alignas(32) std::int32_t ti[8] = {}, tj[8] = {};
+    std::copy(TI + q, TI + nt, ti);
+    std::copy(TJ + q, TJ + nt, tj);
+    contact_round8(in, tb, q, ti, tj, _mm512_maskz_loadu_pd(valid, DX + q), _mm512_maskz_loadu_pd(valid, DY + q),
+                   valid, FX, FY, bad);
   }
   return bad;
 }
@@ -732,12 +750,13 @@ struct Simulation::Impl {
   // by jumps). A block lasts while the reach stays within kEarly·skin/2, up to L steps; where that
   // leaves fewer than L/2 steps, the list is refiltered first and the block reckoned from a reach
   // of 0 (a refilter costs about one more pass over memory, as a block does, and where it comes
-  // changes no result). A cell rebuild must come at its own step: within kAimed steps of the
-  // predicted one the block ends there, farther off it stops short of kEarly·(outer skin − skin).
-  // An update inside a block costs the whole block again. Without a rate: a tenth of the
-  // interval between list updates.
-  static constexpr int kAimed = 6;
-  static constexpr double kEarly = 0.99, kFaster = 1.2;
+  // changes no result). A cell rebuild must come at its own step, and the block ends at the
+  // predicted one: the spread, set by the grains at the box's edges, grows almost linearly (its
+  // steps differed from the rate by < 1 % on the 2·10⁶-grain bench tray), so its rate is taken
+  // only kSpreadFaster times larger; a prediction one step early costs a plain step, one late
+  // the block. An update inside a block costs the whole block again. Without a rate: a tenth of
+  // the interval between list updates.
+  static constexpr double kEarly = 0.99, kFaster = 1.2, kSpreadFaster = 1.05;
   struct SkewPlan {
     int len = 0;
     bool refilter = false;
@@ -752,10 +771,9 @@ struct Simulation::Impl {
       list_fresh = std::floor(kEarly * half / rate);
     }
     double len = L;
-    if (k.spread_rate > 0) {
-      const double rate = kFaster * k.spread_rate;
-      const double at = std::floor((room - k.spread_now) / rate) + 1.0;  // the predicted re-sort
-      len = std::min(len, at <= kAimed ? at : std::floor((kEarly * room - k.spread_now) / rate));
+    if (k.spread_rate > 0) {  // the block ends at the predicted re-sort
+      const double at = std::floor((room - k.spread_now) / (kSpreadFaster * k.spread_rate)) + 1.0;
+      len = std::min(len, std::max(1.0, at));
     }
     if (list_now >= len) return {static_cast<int>(std::max(1.0, len)), false};
     if (k.reach_rate > 0 && k.reach_now > 0 && list_fresh > list_now)
@@ -1531,7 +1549,7 @@ std::size_t Simulation::Impl::touching_forces(const PairList& list, std::size_t 
   std::size_t q0 = 0;  // the pairs the hand-written kernel leaves to the loop below
 #if GRANMIX_X86_DISPATCH
   if (contact_avx512()) {
-    q0 = nt - nt % 8;
+    q0 = nt;
     const ContactIn ci{in.vx,
                        in.vy,
                        sp.data(),
