@@ -75,6 +75,8 @@ class NeighbourList {
 
   int parts() const { return parts_; }
   const PairList& part(int p) const { return p == 0 ? pairs : part_[static_cast<std::size_t>(p)]; }
+  // The outer list part p's list was filtered from (its pairs, in the same order, and more).
+  const PairList& outer_part(int p) const { return outer_[static_cast<std::size_t>(p)]; }
   std::size_t size() const;              // pairs over all parts
   std::size_t largest_part() const;
   double skin() const { return skin_; }

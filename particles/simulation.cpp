@@ -81,14 +81,15 @@ struct TouchingOut {
   double* __restrict dy;
 };
 
-// The pairs [k, k1) one by one (the kernels' last few), appending to out[0, nt).
+// The pairs [k, k1) one by one (the kernels' last few), appending to out[0, nt). SH null: no
+// shifts (all zero; + 0.0 is still added, as it was, so that the separations are the same bits).
 inline std::size_t touching_rest(const std::int32_t* __restrict PI, const std::int32_t* __restrict PJ,
                                  const double* __restrict SH, const double* __restrict RC2,
                                  const double* __restrict XY, std::size_t k, std::size_t k1,
                                  const TouchingOut& out, std::size_t nt) {
   for (; k < k1; ++k) {
     const std::int32_t i = PI[k], j = PJ[k];
-    const double dx = XY[2 * i] - XY[2 * j] + SH[k], dy = XY[2 * i + 1] - XY[2 * j + 1];
+    const double dx = XY[2 * i] - XY[2 * j] + (SH ? SH[k] : 0.0), dy = XY[2 * i + 1] - XY[2 * j + 1];
     out.i[nt] = i;
     out.j[nt] = j;
     out.dx[nt] = dx;
@@ -100,7 +101,9 @@ inline std::size_t touching_rest(const std::int32_t* __restrict PI, const std::i
 
 // Eight pairs per round: each grain's (x, y) is one 16-byte load from the interleaved copy XY
 // (hardware gathers ran at 2.0 ns per pair here, slower than the portable loop's 1.35–1.6;
-// these loads: 0.76–0.94, measured on the sheared Fig. 1a state's list).
+// these loads: 0.76–0.94, measured on the sheared Fig. 1a state's list). Shift false: the pairs'
+// shifts are all zero and not read (SH may be null; the time-skewed blocks' slabs off the seam).
+template <bool Shift>
 __attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t touching_avx512(
     const std::int32_t* __restrict PI, const std::int32_t* __restrict PJ, const double* __restrict SH,
     const double* __restrict RC2, const double* __restrict XY, std::size_t k0, std::size_t k1,
@@ -112,7 +115,7 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t touching_avx512
   double* __restrict ODY = out.dy;
   std::size_t nt = 0, k = k0;
   for (; k + 8 <= k1; k += 8) {
-    const Separations8 sep = separations8(XY, PI + k, PJ + k, _mm512_loadu_pd(SH + k));
+    const Separations8 sep = separations8(XY, PI + k, PJ + k, Shift ? _mm512_loadu_pd(SH + k) : _mm512_setzero_pd());
     const __mmask8 hit = _mm512_cmp_pd_mask(sep.r2, _mm512_loadu_pd(RC2 + k), _CMP_LT_OQ);
     // Register compresses and full stores (a compress straight to memory is microcoded on AMD).
     const __m256i pi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(PI + k));
@@ -123,7 +126,7 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t touching_avx512
     _mm512_storeu_pd(ODY + nt, _mm512_maskz_compress_pd(hit, sep.dy));
     nt += static_cast<std::size_t>(__builtin_popcount(hit));
   }
-  return touching_rest(PI, PJ, SH, RC2, XY, k, k1, out, nt);
+  return touching_rest(PI, PJ, Shift ? SH : nullptr, RC2, XY, k, k1, out, nt);
 }
 
 // Eight grains' values base[idx[0 … 7]] in one register (scalar loads and inserts: hardware
@@ -654,9 +657,10 @@ struct Simulation::Impl {
   // (room for k1 − k0 + 8 pairs; idx and hit: scratch of that size, the portable test's). Returns
   // the count; bad: the index in out of the last runaway pair (δ > R_min, or coincident centres),
   // else −1.
+  // no_shifts: every pair's shift is zero (the AVX-512 test then reads none).
   GRANMIX_KERNEL std::size_t touching_forces(const PairList& list, std::size_t k0, std::size_t k1,
-                                             const TouchArrays& out, std::int32_t& bad,
-                                             const StateView& in) const;
+                                             const TouchArrays& out, std::int32_t& bad, const StateView& in,
+                                             bool no_shifts = false) const;
   void synced(std::vector<double>& svx, std::vector<double>& svy) const;
   template <class F>
   void each_overlap(F&& f) const;
@@ -685,6 +689,9 @@ struct Simulation::Impl {
     int mode = 0;                             // GRANMIX_SKEW: 0 auto (large trays), 1 on, −1 off
     int columns = 8, width = 32, steps = 64;  // G, W, L (GRANMIX_SKEW_SHAPE="G,W,L"; bench/README)
     bool stale = true;                        // the list changed: slabs and pair ranges again
+    // The outer list was checked since the last cell rebuild (outer_checked), and holds what the
+    // blocks rely on (outer_fits; see skew_layout): then so does every list filtered from it.
+    bool outer_checked = false, outer_fits = false;
     bool usable = false;
     int nslab = 0, ntiles = 0, first_width = 0, backoff = 0;  // first_width: tile 0's, max(W, 2L)
     std::vector<std::int32_t> first;  // nslab + 1: slab s holds the grains [first[s], first[s + 1])
@@ -1048,6 +1055,7 @@ void Simulation::Impl::rebuild(int t, int T, bool sort) {
     skew.last_update = step;
     skew.reach_now = 0;
     if (sort) skew.spread_now = 0;
+    if (sort) skew.outer_checked = false;
   }
   if (!sort) {
     // The list from the outer one at the present positions, which become the skin check's reference.
@@ -1501,7 +1509,7 @@ std::int32_t Simulation::Impl::contact_forces(const TouchArrays& tb, std::size_t
 
 std::size_t Simulation::Impl::touching_forces(const PairList& list, std::size_t k0, std::size_t k1,
                                               const TouchArrays& out, std::int32_t& bad,
-                                              const StateView& in) const {
+                                              const StateView& in, bool no_shifts) const {
   const std::int32_t* __restrict PI = list.i.data();
   const std::int32_t* __restrict PJ = list.j.data();
   const double* __restrict SH = list.shift.data();
@@ -1512,10 +1520,12 @@ std::size_t Simulation::Impl::touching_forces(const PairList& list, std::size_t 
   // one) and lists the touching ones in increasing pair order.
   const std::size_t len = k1 - k0;
   std::size_t nt = 0;
+  (void)no_shifts;  // (read by the AVX-512 test only)
 #if GRANMIX_X86_DISPATCH
   const TouchingOut to{out.i, out.j, out.dx, out.dy};
   if (pair_kernel == kAvx512) {
-    nt = touching_avx512(PI, PJ, SH, RC2, xy.data(), k0, k1, to);
+    nt = no_shifts ? touching_avx512<false>(PI, PJ, SH, RC2, xy.data(), k0, k1, to)
+                   : touching_avx512<true>(PI, PJ, SH, RC2, xy.data(), k0, k1, to);
   } else if (pair_kernel == kAvx2) {
     nt = touching_avx2(PI, PJ, SH, RC2, xy.data(), k0, k1, to);
   } else
@@ -1695,23 +1705,40 @@ void Simulation::Impl::skew_layout() {
   for (int q = 0; q < k.nslab; ++q)
     k.edge[static_cast<std::size_t>(q)] =
         nl.first_in_column(q + 1 < k.nslab ? (q + 1) * k.columns - 1 : nl.columns() - 1);
-  // Each slab's pairs, and a check of what the blocks rely on: owners in slab order, partners in
-  // the owner's slab or the next one (periodically), the next one only from the slab's last
-  // column (the edge: I reads only that tail of the previous slab's contacts).
+  // A check of what the blocks rely on, once per outer list (every list filtered from it keeps
+  // it): owners in slab order, partners in the owner's slab or the next one (periodically), the
+  // next one only from the slab's last column (the edge: I reads only that tail of the previous
+  // slab's contacts), and a periodic shift only on the last slab's pairs (the others' distance
+  // test reads none).
+  if (!k.outer_checked) {
+    k.outer_checked = true;
+    k.outer_fits = false;
+    const PairList& outer = nl.outer_part(0);
+    std::size_t sl = 0;
+    for (std::size_t q = 0; q < outer.n; ++q) {
+      const std::int32_t i = outer.i[q], j = outer.j[q];
+      while (sl < ns_ && i >= k.first[sl + 1]) ++sl;
+      if (sl >= ns_ || i < k.first[sl]) return;
+      const bool own = j >= k.first[sl] && j < k.first[sl + 1];
+      const bool next = sl + 1 < ns_ ? j >= k.first[sl + 1] && j < k.first[sl + 2] : j >= 0 && j < k.first[1];
+      if (!own && !(next && i >= k.edge[sl])) return;
+      if (sl + 1 < ns_ && outer.shift[q] != 0.0) return;
+    }
+    k.outer_fits = true;
+  }
+  if (!k.outer_fits) return;
+  // Each slab's pairs: owners in slab order, so each slab's start by bisection.
   const PairList& list = nl.part(0);
   const std::int32_t* PI = list.i.data();
-  const std::int32_t* PJ = list.j.data();
-  k.pair0.assign(ns_ + 1, list.n);
+  k.pair0.resize(ns_ + 1);
   k.pair0[0] = 0;
-  std::size_t sl = 0, most = 0;
-  for (std::size_t q = 0; q < list.n; ++q) {
-    const std::int32_t i = PI[q], j = PJ[q];
-    while (sl < ns_ && i >= k.first[sl + 1]) k.pair0[++sl] = q;
-    if (sl >= ns_ || i < k.first[sl]) return;
-    const bool own = j >= k.first[sl] && j < k.first[sl + 1];
-    const bool next = sl + 1 < ns_ ? j >= k.first[sl + 1] && j < k.first[sl + 2] : j >= 0 && j < k.first[1];
-    if (!own && !(next && i >= k.edge[sl])) return;
+  for (std::size_t q = 1; q < ns_; ++q) {
+    const std::int32_t from = k.first[q];
+    k.pair0[q] = static_cast<std::size_t>(
+        std::partition_point(PI + k.pair0[q - 1], PI + list.n, [from](std::int32_t i) { return i < from; }) - PI);
   }
+  k.pair0[ns_] = list.n;
+  std::size_t most = 0;
   for (std::size_t q = 0; q < ns_; ++q) most = std::max(most, k.pair0[q + 1] - k.pair0[q]);
   // The scratch area holds one row: at most W0 + W slabs (the last tile; tile 0 has W0 and F(last,
   // 0)), with touching pairs for a share of their listed pairs (doubled after it ran full; 7 %
@@ -1776,7 +1803,8 @@ void Simulation::Impl::skew_forces(int s0, int s1, int t) {
   std::int32_t bad = -1;
   // Row 0 reads the block's start from the spare arrays (see skew_block).
   const StateView in = t == 0 ? StateView{k.sx.data(), k.sy.data(), k.svx.data(), k.svy.data()} : state();
-  const std::size_t nt = touching_forces(nl.part(0), k0, k1, out, bad, in);
+  // Only the last slab's pairs have shifts (checked in skew_layout).
+  const std::size_t nt = touching_forces(nl.part(0), k0, k1, out, bad, in, s1 < k.nslab);
   if (bad >= 0) k.failed = true;  // the plain loop names it, at its step
   const Skew::Part run{base, static_cast<std::uint32_t>(nt), s0, s1};
   for (int sl = s0; sl < s1; ++sl)
@@ -2010,6 +2038,7 @@ void Simulation::advance(std::int64_t steps) {
       if (S.nl.parts() > 1 && S.nl.parts() != T) {  // built by another team size
         S.nl.merge_parts();
         S.skew.stale = true;
+        S.skew.outer_checked = false;
       }
       if (S.split.size() != static_cast<std::size_t>(T) + 1) S.split.clear();
       if (T != S.active_threads) {  // another team size (limit_threads, OpenMP's limits): other chunks
@@ -2422,6 +2451,7 @@ void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
   S.nl.build(S.xout.data(), S.yout.data(), S.r.data(), n);
   S.nl.refilter_part(0, S.xref.data(), S.yref.data());
   S.skew.stale = true;
+  S.skew.outer_checked = false;
   S.touch_recomputable = false;
   const auto nt = rd.get<std::uint64_t>();
   if (nt > S.nl.size()) throw CheckpointError("checkpoint: corrupt contact table");
