@@ -115,7 +115,8 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) std::size_t touching_avx512
   double* __restrict ODY = out.dy;
   std::size_t nt = 0, k = k0;
   for (; k + 8 <= k1; k += 8) {
-    const Separations8 sep = separations8(XY, PI + k, PJ + k, Shift ? _mm512_loadu_pd(SH + k) : _mm512_setzero_pd());
+    const Separations8 sep =
+        separations8(XY, PI + k, PJ + k, Shift ? _mm512_loadu_pd(SH + k) : _mm512_setzero_pd());
     const __mmask8 hit = _mm512_cmp_pd_mask(sep.r2, _mm512_loadu_pd(RC2 + k), _CMP_LT_OQ);
     // Register compresses and full stores (a compress straight to memory is microcoded on AMD).
     const __m256i pi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(PI + k));
@@ -1508,8 +1509,8 @@ std::int32_t Simulation::Impl::contact_forces(const TouchArrays& tb, std::size_t
 }
 
 std::size_t Simulation::Impl::touching_forces(const PairList& list, std::size_t k0, std::size_t k1,
-                                              const TouchArrays& out, std::int32_t& bad,
-                                              const StateView& in, bool no_shifts) const {
+                                              const TouchArrays& out, std::int32_t& bad, const StateView& in,
+                                              bool no_shifts) const {
   const std::int32_t* __restrict PI = list.i.data();
   const std::int32_t* __restrict PJ = list.j.data();
   const double* __restrict SH = list.shift.data();
@@ -1735,7 +1736,8 @@ void Simulation::Impl::skew_layout() {
   for (std::size_t q = 1; q < ns_; ++q) {
     const std::int32_t from = k.first[q];
     k.pair0[q] = static_cast<std::size_t>(
-        std::partition_point(PI + k.pair0[q - 1], PI + list.n, [from](std::int32_t i) { return i < from; }) - PI);
+        std::partition_point(PI + k.pair0[q - 1], PI + list.n, [from](std::int32_t i) { return i < from; }) -
+        PI);
   }
   k.pair0[ns_] = list.n;
   std::size_t most = 0;
