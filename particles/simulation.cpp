@@ -12,7 +12,7 @@
 //   3. each thread tests its contiguous chunk of the pair list branch-free, then computes forces
 //      for the touching pairs only (≈0.1 per grain in the caged state) into its own buffer.
 // Stored velocities are the post-OU ones; v(t) = v + (dt/2)·F/m (the pending half kick).
-// One thread on a large tray (≥ 10⁵ grains; GRANMIX_SKEW) runs the same steps in time-skewed
+// One thread on a large tray (≥ 5·10⁴ grains; GRANMIX_SKEW) runs the same steps in time-skewed
 // blocks instead: several steps per pass over cache-sized tiles of cell columns, the same
 // operations per grain in the same order, so the same results bit for bit (see Skew).
 #include "particles/simulation.hpp"
@@ -1671,18 +1671,20 @@ void Simulation::Impl::skew_setup() {
   }
 }
 
-// Auto: from 10⁵ grains. Below, one thread's arrays sit in the last-level cache and the plain
-// loop is faster (paired runs, fourteenth session, ns per particle-step, plain against skewed:
-// 2.6 / 2.8–2.9 at 5·10⁴, 3.0–3.1 / 2.7–2.9 at 10⁵, 3.0–3.1 / 2.9–3.1 at 1.5·10⁵, 4.2 / 3.0–3.2
-// at 2·10⁵).
-bool Simulation::Impl::skew_wanted() const { return skew.mode > 0 || (skew.mode == 0 && n >= 100000); }
+// Auto: from 5·10⁴ grains. Below, one thread's arrays sit in the last-level cache and the plain
+// loop is as fast or faster (fifteenth session, 10⁸ particle-steps per s, plain against skewed,
+// three alternated runs each: 3.68–3.74 / 3.76–3.78 at 5·10⁴, 3.64–3.74 / 3.83–3.86 at 7·10⁴;
+// at 2·10⁴ the tray is shorter than a first tile of the default shape).
+bool Simulation::Impl::skew_wanted() const { return skew.mode > 0 || (skew.mode == 0 && n >= 50000); }
 
-// Two threads: from 6·10⁵ grains one thread in time-skewed blocks is faster than two in the plain
-// loop, which then waits on memory (this 2-core VM, fourteenth session, ns per particle-step, one
-// skewed thread against two plain ones: 3.0 / 3.0 at 5·10⁵, 3.0 / 3.6 at 7·10⁵, 2.9 / 3.2 at 10⁶,
-// 3.0 / 4.8 at 2·10⁶). GRANMIX_SKEW=on takes one thread at any size, off keeps the two.
+// Two threads: from 5·10⁵ grains one thread in time-skewed blocks is faster than two in the plain
+// loop, which then waits on memory (this 2-core VM, fifteenth session, 10⁸ particle-steps per s,
+// two plain threads against one skewed, two alternated runs: 4.49–4.53 / 3.64–3.67 at 3·10⁵,
+// 3.94–3.99 / 3.60–3.63 at 4·10⁵, 3.52–3.60 / 3.69–3.73 at 5·10⁵; fourteenth session, ns per
+// particle-step, 3.2 / 2.9 at 10⁶, 4.8 / 3.0 at 2·10⁶). GRANMIX_SKEW=on takes one thread at any
+// size, off keeps the two.
 bool Simulation::Impl::skew_instead_of_two() const {
-  return skew.mode > 0 || (skew.mode == 0 && n >= 600000);
+  return skew.mode > 0 || (skew.mode == 0 && n >= 500000);
 }
 
 void Simulation::Impl::skew_layout() {

@@ -80,7 +80,7 @@ class Simulation {
     // equal shares before the first rebuild on a team).
     std::vector<double> grain_share;
     // Threads the last advance call ran on: threads(), or fewer under limit_threads, or one where
-    // two would run a large tray (≥ 6·10⁵ grains) slower than one thread in time-skewed blocks.
+    // two would run a large tray (≥ 5·10⁵ grains) slower than one thread in time-skewed blocks.
     int team = 1;
   };
   Timings timings() const;

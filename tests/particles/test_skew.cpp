@@ -150,7 +150,7 @@ TEST_CASE("time-skewed blocks refilter the list before the block it would not la
 }
 
 TEST_CASE("two threads on a tray for time-skewed blocks run them on one thread", "[skew][threads]") {
-  // From 6·10⁵ grains (GRANMIX_SKEW=auto), or at any size with GRANMIX_SKEW=on, a team of two
+  // From 5·10⁵ grains (GRANMIX_SKEW=auto), or at any size with GRANMIX_SKEW=on, a team of two
   // advances on one thread in blocks: faster there than two in the plain loop, and the same
   // trajectory, since it does not depend on the team.
   DemParams p = strip();
