@@ -673,19 +673,19 @@ struct Simulation::Impl {
   // as the half stencil looks only in +x), and slabs are advanced step after step inside tiles of W
   // slabs that stay in cache: a first trapezoid, then tiles leaning left by a slab per step, then
   // the periodic seam (skew_pass). F(s, t): the distance test and forces of slab s's listed pairs at
-  // step t's positions, kept in an arena; I(s, t): slab s's kicks summed from F(s − 1, t) and F(s,
+  // step t's positions, kept in a scratch area; I(s, t): slab s's kicks summed from F(s − 1, t) and F(s,
   // t) (slab 0: F(0, t), then F(last, t)), which is the global pair order, then its integration. So
   // every grain sees the same operations in the same order as in the plain loop: the results are the
   // same bit for bit (tests/particles/test_skew.cpp), and only the speed depends on the blocks. The
   // list check of each step is known only when all slabs have passed it: each row reduces its
-  // boxes and its displacements' reach from a centre extrapolated from the block's start (any
+  // box and its displacements' reach from a centre extrapolated from the block's start (any
   // centre bounds the pair distances' change by twice the reach), and at the block's end the steps
   // are checked in order by update_due. So a cell rebuild comes at the plain loop's step (the outer
   // box depends on no centre). A cell rebuild or a refilter due inside the block, a runaway overlap
   // or a non-finite value: the block is undone (its first row wrote into spare arrays, so the start
   // is still there) and run again up to that step, or by the plain loop. Refilters, whose steps
-  // change no result (see Drift), come between blocks: before a block whose end the reach would
-  // not reach within skin/2 (skew_plan), so that blocks need not end at them.
+  // change no result (see Drift), come between blocks, before a block the list would not last
+  // through, and a block ends at the predicted cell rebuild (skew_plan).
   struct Skew {
     int mode = 0;                             // GRANMIX_SKEW: 0 auto (large trays), 1 on, −1 off
     int columns = 8, width = 32, steps = 64;  // G, W, L (GRANMIX_SKEW_SHAPE="G,W,L"; bench/README)
@@ -713,7 +713,7 @@ struct Simulation::Impl {
     std::vector<std::uint8_t> hit;
     std::size_t cursor = 0, carried = 0;  // pairs in the scratch area and in the carry area
     // F(s, t) was computed by one skew_forces call for the slabs [s0, s1) at row t (a run): its
-    // touching pairs, owners in increasing order, are [off, off + cnt) of an arena. A slab's own
+    // touching pairs, owners in increasing order, are [off, off + cnt) of the scratch or the carry area. A slab's own
     // pairs within the run are found when needed (skew_slab): I needs them for at most four slabs
     // per row (its range's first slab when the run starts a slab earlier, the edge slabs), where a
     // scan of every slab's boundaries in each row mispredicted ≈ 2 branches per slab (at 5·10⁵
@@ -736,7 +736,7 @@ struct Simulation::Impl {
     // rate is known, blocks are a tenth of the interval (at most L).
     double interval = 1e9;
     std::int64_t last_update = -1;
-    double touch_share = 0.25;  // touching pairs per listed pair the arenas are sized for
+    double touch_share = 0.25;  // touching pairs per listed pair the areas are sized for
     bool arena_full = false;
     // The list needs an update at the first step whose displacements reach farther than skin/2
     // from the centre (Drift::reach). Their reach grows steadily, ≈ 1 % of skin/2 per step in the
@@ -828,7 +828,7 @@ struct Simulation::Impl {
   void skew_carry(int sl, int t, bool edge_only);
   void skew_integrate(int s0, int s1, int t, std::int64_t st);
   void skew_undo();
-  // Slab sl's touching pairs of F(sl, t) in the arena, [begin, end); edge_only: those owned from
+  // Slab sl's touching pairs of F(sl, t) in the scratch or carry area, [begin, end); edge_only: those owned from
   // its last cell column on.
   struct SlabPairs {
     std::size_t begin, end;
@@ -2291,7 +2291,7 @@ std::size_t Simulation::memory_bytes() const {
     bytes += (tb.idx.capacity() + tb.i.capacity() + tb.j.capacity() + tb.foreign.capacity()) * 4 +
              (tb.dx.capacity() + tb.dy.capacity() + tb.fx.capacity() + tb.fy.capacity()) * 8 +
              tb.hit.capacity();
-  // The time-skewed blocks' spare state, arenas and per-slab tables (when used).
+  // The time-skewed blocks' spare state, pair areas and per-slab tables (when used).
   const Impl::Skew& k = S.skew;
   for (const auto* v : {&k.sx, &k.sy, &k.svx, &k.svy}) bytes += v->capacity() * sizeof(double);
   for (const auto* v : {&k.tdx, &k.tdy, &k.tfx, &k.tfy}) bytes += v->capacity() * sizeof(double);
