@@ -713,8 +713,8 @@ struct Simulation::Impl {
     std::vector<std::uint8_t> hit;
     std::size_t cursor = 0, carried = 0;  // pairs in the scratch area and in the carry area
     // F(s, t) was computed by one skew_forces call for the slabs [s0, s1) at row t (a run): its
-    // touching pairs, owners in increasing order, are [off, off + cnt) of the scratch or the carry area. A slab's own
-    // pairs within the run are found when needed (skew_slab): I needs them for at most four slabs
+    // touching pairs, owners in increasing order, are [off, off + cnt) of the scratch or the carry area. A
+    // slab's own pairs within the run are found when needed (skew_slab): I needs them for at most four slabs
     // per row (its range's first slab when the run starts a slab earlier, the edge slabs), where a
     // scan of every slab's boundaries in each row mispredicted ≈ 2 branches per slab (at 5·10⁵
     // grains, 1500 steps of blocks took 2.20–2.33 s with it, 2.15 s without). Slab-major (s·L + t):
@@ -828,8 +828,8 @@ struct Simulation::Impl {
   void skew_carry(int sl, int t, bool edge_only);
   void skew_integrate(int s0, int s1, int t, std::int64_t st);
   void skew_undo();
-  // Slab sl's touching pairs of F(sl, t) in the scratch or carry area, [begin, end); edge_only: those owned from
-  // its last cell column on.
+  // Slab sl's touching pairs of F(sl, t) in the scratch or carry area, [begin, end); edge_only: those owned
+  // from its last cell column on.
   struct SlabPairs {
     std::size_t begin, end;
   };
