@@ -632,13 +632,13 @@ struct Simulation::Impl {
   double skin_threshold() const { return 0.25 * skin * skin; }
   // After every thread's integrate: which list update the next forces need; updates the centre. A
   // refilter when the list may no longer hold every touching pair (a grain left the skin/2 disc
-  // about the centre and the box is wider than the skin); a cell rebuild when the outer list may no
+  // about the centre); a cell rebuild when the outer list may no
   // longer hold every pair within the skin (the outer box's diagonal passed outer_skin − skin, or
   // a value is not finite; with outer_skin = skin, whenever the list needs an update).
   enum ListUpdate { kNoUpdate = 0, kRefilter = 1, kSort = 2 };
   ListUpdate update_due(int T, Centre& c) const;
   ListUpdate update_due(const Drift& all,
-                        Centre& c) const;  // the same for the flags and boxes of every grain
+                        Centre& c) const;  // the same for the flags and box of every grain
   // Kicks factor·F/m of every thread's buffer onto the grains [a, e): into kick (the step loop,
   // integrate adds them) or straight into the velocities.
   void scatter(std::size_t a, std::size_t e, double factor, int T, bool to_kicks);
@@ -728,7 +728,7 @@ struct Simulation::Impl {
     std::vector<Part> part;
     GrainArray<double> sx, sy, svx, svy;   // spare x, y, vx, vy: the block's start during a block
     std::size_t saved = 0;                 // grains [0, saved) have moved in this block
-    std::vector<Drift> row;                // per step: flags and boxes, reach about (pcx, pcy)
+    std::vector<Drift> row;                // per step: flags, box, reach about (pcx, pcy)
     std::vector<double> pcx, pcy;          // per step: the extrapolated centre
     bool failed = false;
     std::int64_t blocks = 0, undone = 0;
@@ -756,11 +756,12 @@ struct Simulation::Impl {
   bool touch_recomputable = false;
   void skew_setup();  // the environment settings (init)
   // The next block: its length (< 2: a plain step) and whether the list is refiltered before it.
-  // Rates are taken kFaster times larger (the reach and the spread, maxima over the grains, grow
-  // by jumps). A block lasts while the reach stays within kEarly·skin/2, up to L steps; where that
-  // leaves fewer than L/2 steps, the list is refiltered first and the block reckoned from a reach
-  // of 0 (a refilter costs about one more pass over memory, as a block does, and where it comes
-  // changes no result). A cell rebuild must come at its own step, and the block ends at the
+  // The reach's rate is taken kFaster times larger (the reach, a maximum over the grains, grows by
+  // jumps). A block lasts while the reach stays within kEarly·skin/2, up to L steps; where the
+  // list would not last the block, it is refiltered first and the block reckoned from a reach of
+  // 0 (a refilter costs about one more pass over memory, as a block does, and where it comes
+  // changes no result; a block that ended the list's life was undone by a jump of the reach in ≈ 1
+  // of 20 at L = 64). A cell rebuild must come at its own step, and the block ends at the
   // predicted one: the spread, set by the grains at the box's edges, grows almost linearly (its
   // steps differed from the rate by < 1 % on the 2·10⁶-grain bench tray), so its rate is taken
   // only kSpreadFaster times larger; a prediction one step early costs a plain step, one late

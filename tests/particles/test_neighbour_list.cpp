@@ -5,6 +5,7 @@
 // here against all N² pairs at every step: the list's elastic energy ½ kn Σ δ² must equal the one
 // of every overlapping pair. A missed contact makes the list's energy smaller.
 #include <catch2/catch.hpp>
+
 #include <cstdlib>
 #include <random>
 #include <set>
