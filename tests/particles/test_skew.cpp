@@ -176,3 +176,20 @@ TEST_CASE("two threads on a tray for time-skewed blocks run them on one thread",
     CHECK(sim.timings().skewed_blocks == 0);
   }
 }
+
+TEST_CASE("the default block shape on a tray long enough for it gives the plain loop's trajectory", "[skew]") {
+  // The other cases use small shapes on an 80 cm strip; the default one (8 columns per slab, 32
+  // slabs per tile, 64 steps) needs a first tile of 128 slabs. A 2000 cm strip (≈ 3.2·10⁴ grains)
+  // has 196 slabs: the first tile, two leaning ones (the last takes the rest) and the seam, with
+  // the carry area between them, refilters before blocks and a predicted re-sort.
+  const DemParams p = paper_driven_strip(2000);
+  Simulation::Timings tm;
+  const Configuration skewed = run(p, true, 2500, 2500, &tm, "8,32,64");
+  INFO("blocks " << tm.skewed_blocks << ", undone " << tm.skewed_undone << ", refilters " << tm.refilters
+                 << ", cell rebuilds " << tm.rebuilds);
+  // (Measured: 41 blocks, 35 refilters and one re-sort after the first build in the 2500 steps.)
+  CHECK(tm.skewed_blocks >= 20);
+  CHECK(tm.refilters >= 10);
+  CHECK(tm.rebuilds >= 2);
+  CHECK(same_state(run(p, false, 2500, 2500), skewed));
+}
