@@ -706,7 +706,7 @@ struct Simulation::Impl {
     // each row's last slab's edge pairs (the next tile's or the seam's first I reads them), tile 0's
     // F(t − 1, t) (the seam integrates slab t − 1 at row t) and F(S − 1, 0) (the last tile's row
     // 0). So a tile's rows keep ≈ 20 kB of pairs in cache, not all of its L rows' (with an arena per
-    // tile of L rows, two of them alternating, ≈ 1.2 MB at L = 32, more than this CPU's L2).
+    // tile of L rows, two of them alternating, ≈ 1.2 MB at L = 32, more than a Zen 5 core's 1 MB L2).
     std::size_t region = 0, carry_room = 0;
     std::vector<std::int32_t> ti, tj, idx;
     std::vector<double> tdx, tdy, tfx, tfy;
