@@ -453,9 +453,9 @@ struct Simulation::Impl {
   };
   std::vector<Busy> busy;
   std::vector<double> fixed_speed;  // set_thread_speeds: used instead of the measured speeds
-  // The list checks. Each thread's integrate reports, for its range, whether a grain moved more
-  // than skin/2 from a centre c since the last list update (d = x − xref; or is not finite), and
-  // the bounding box of the displacements since the last cell rebuild (x − xout).
+  // The list checks. Each thread's integrate reports, for its range, how far the displacements
+  // since the last list update (d = x − xref) reach from a centre c, whether a position is not
+  // finite, and the bounding box of the displacements since the last cell rebuild (x − xout).
   // - The list still holds every touching pair while all d lie within skin/2 of c, for any c: that
   //   bounds |d_i − d_j| by the skin for every pair. c follows the box's centre (Centre), so a
   //   collective drift (grains carried along by the tray) costs no update.
@@ -467,13 +467,13 @@ struct Simulation::Impl {
   // - The refilters between, at whatever steps a loop finds them due, change no result: the
   //   touching pairs are the outer list's, in its order, whatever list holds them.
   struct alignas(64) Drift {
-    double far = 0, bad = 0;  // 1 when a grain left the skin/2 disc around c / is not finite
+    double bad = 0;  // 1 when a grain's position is not finite
     double x0 = 0, x1 = 0, y0 = 0, y1 = 0;  // cm: bounding box of the displacements since xout
     double reach = 0;                       // cm²: the largest squared distance of a displacement d from c
     // Nothing seen yet: the identity of widen.
     static Drift empty() {
       const double inf = std::numeric_limits<double>::infinity();
-      return Drift{0.0, 0.0, inf, -inf, inf, -inf, 0.0};
+      return Drift{0.0, inf, -inf, inf, -inf, 0.0};
     }
     double spread() const {  // cm: the box's diagonal
       const double wx = x1 - x0, wy = y1 - y0;
@@ -481,7 +481,6 @@ struct Simulation::Impl {
     }
     // Takes in another range's flags and box (max, min: the same in any order).
     void widen(const Drift& d) {
-      far = std::max(far, d.far);
       bad = std::max(bad, d.bad);
       x0 = std::min(x0, d.x0);
       x1 = std::max(x1, d.x1);
@@ -570,8 +569,8 @@ struct Simulation::Impl {
     }
   }
   void balance(int T);
-  // thr (cm²): out.far is 1 when a grain lies farther than √thr from (cx, cy) (the skin check's
-  // thr is skin²/4).
+  // out.reach: the largest squared distance of a displacement since the last list update from
+  // (cx, cy).
   // From: read the grains' state there instead of x, y, vx, vy (Split; the results still go to x,
   // y, vx, vy).
   // Table: every grain has its species' radius and mass and there are at most two species (the
@@ -580,26 +579,26 @@ struct Simulation::Impl {
   // grain, and 28 bytes per grain fewer through memory on large trays).
   template <int N, bool Verlet, bool Split, bool Table>
   GRANMIX_KERNEL void integrate(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy,
-                                double thr, Drift& out, const StateView& from);
+                                Drift& out, const StateView& from);
   template <bool Verlet, bool Split, bool Table>
-  void integrate_noise(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, double thr,
+  void integrate_noise(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy,
                        Drift& out, const StateView& from) {
     switch (noise) {
       case kUniform:
-        return (st & 3) ? integrate<kNoNoise, Verlet, Split, Table>(a, e, st, cx, cy, thr, out, from)
-                        : integrate<kUniform, Verlet, Split, Table>(a, e, st, cx, cy, thr, out, from);
+        return (st & 3) ? integrate<kNoNoise, Verlet, Split, Table>(a, e, st, cx, cy, out, from)
+                        : integrate<kUniform, Verlet, Split, Table>(a, e, st, cx, cy, out, from);
       case kGaussian:
-        return integrate<kGaussian, Verlet, Split, Table>(a, e, st, cx, cy, thr, out, from);
+        return integrate<kGaussian, Verlet, Split, Table>(a, e, st, cx, cy, out, from);
       default:
-        return integrate<kNoNoise, Verlet, Split, Table>(a, e, st, cx, cy, thr, out, from);
+        return integrate<kNoNoise, Verlet, Split, Table>(a, e, st, cx, cy, out, from);
     }
   }
   template <bool Verlet, bool Split>
-  void integrate_table(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, double thr,
+  void integrate_table(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy,
                        Drift& out, const StateView& from) {
     if (species_masses && species_radii && ns <= 2)
-      return integrate_noise<Verlet, Split, true>(a, e, st, cx, cy, thr, out, from);
-    return integrate_noise<Verlet, Split, false>(a, e, st, cx, cy, thr, out, from);
+      return integrate_noise<Verlet, Split, true>(a, e, st, cx, cy, out, from);
+    return integrate_noise<Verlet, Split, false>(a, e, st, cx, cy, out, from);
   }
   // from: null to update x, y, vx, vy in place.
   // The vector loop's loads and stores on whole cache lines: a range that starts inside one (a
@@ -607,27 +606,27 @@ struct Simulation::Impl {
   // first grains apart (GrainArray starts at a line; each grain's update is independent and the
   // drift's max and min are exact, so the results are the same). At 5·10⁴ grains the plain loop
   // took 2.6 ns per grain and step on aligned arrays and 3.0–3.3 with them one or two doubles off.
-  void integrate_dispatch(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, double thr,
+  void integrate_dispatch(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy,
                           Drift& out, const StateView* from = nullptr) {
     constexpr std::size_t kLineGrains = 8;  // doubles per 64-byte line
     const std::size_t head = (a + kLineGrains - 1) / kLineGrains * kLineGrains;
     if (head > a && e >= head + 8 * kLineGrains) {
       Drift rest;
-      integrate_range(a, head, st, cx, cy, thr, out, from);
-      integrate_range(head, e, st, cx, cy, thr, rest, from);
+      integrate_range(a, head, st, cx, cy, out, from);
+      integrate_range(head, e, st, cx, cy, rest, from);
       out.widen(rest);
       return;
     }
-    integrate_range(a, e, st, cx, cy, thr, out, from);
+    integrate_range(a, e, st, cx, cy, out, from);
   }
-  void integrate_range(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, double thr,
+  void integrate_range(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy,
                        Drift& out, const StateView* from) {
     const StateView none{};
     if (from)
-      return verlet ? integrate_table<true, true>(a, e, st, cx, cy, thr, out, *from)
-                    : integrate_table<false, true>(a, e, st, cx, cy, thr, out, *from);
-    return verlet ? integrate_table<true, false>(a, e, st, cx, cy, thr, out, none)
-                  : integrate_table<false, false>(a, e, st, cx, cy, thr, out, none);
+      return verlet ? integrate_table<true, true>(a, e, st, cx, cy, out, *from)
+                    : integrate_table<false, true>(a, e, st, cx, cy, out, *from);
+    return verlet ? integrate_table<true, false>(a, e, st, cx, cy, out, none)
+                  : integrate_table<false, false>(a, e, st, cx, cy, out, none);
   }
   double skin_threshold() const { return 0.25 * skin * skin; }
   // After every thread's integrate: which list update the next forces need; updates the centre. A
@@ -754,7 +753,7 @@ struct Simulation::Impl {
   // the forces) and after a checkpoint load (its table may be such an initial one). A block's
   // first row computes those forces again, so it waits for one plain step.
   bool touch_recomputable = false;
-  void skew_setup();  // the environment settings (init)
+  void read_environment();  // GRANMIX_SKEW, GRANMIX_SKEW_SHAPE, GRANMIX_EXTRA_REFILTERS (init)
   // The next block: its length (< 2: a plain step) and whether the list is refiltered before it.
   // The reach's rate is taken kFaster times larger (the reach, a maximum over the grains, grows by
   // jumps). A block lasts while the reach stays within kEarly·skin/2, up to L steps; where the
@@ -881,7 +880,7 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
   nthreads = resolved_threads(p);
   active_threads = nthreads;
   pair_kernel = choose_pair_kernel();
-  skew_setup();
+  read_environment();
 
   beta.assign(ns * ns, 0.0);
   for (int a = 0; a < ns; ++a)
@@ -1256,7 +1255,7 @@ void Simulation::Impl::balance(int T) {
 // tests/particles/test_tray.cpp; noise = "gaussian" draws exact normals every step.
 template <int N, bool Verlet, bool Split, bool Table>
 void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy,
-                                 double thr, Drift& out, const StateView& from) {
+                                 Drift& out, const StateView& from) {
   // Drive at the centre of the OU sub-step (ou_split) or at t_n (leapfrog).
   const double vt = U * std::sin(omega * (time_at(st) + (Verlet ? 0.0 : h)));
   const std::uint64_t ctr = N == kUniform ? static_cast<std::uint64_t>(st) >> 2 : static_cast<std::uint64_t>(st);
@@ -1363,9 +1362,8 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
       y1 = std::max(y1, gy);
     }
   }
-  // A grain left the disc when the reach passed thr. (A NaN may drop out of the max; bad has it,
-  // and it rebuilds before far is read.)
-  out = Drift{reach <= thr ? 0.0 : 1.0, bad, x0, x1, y0, y1, reach};
+  // (A NaN may drop out of the max: bad has it, and it re-sorts, which reports it.)
+  out = Drift{bad, x0, x1, y0, y1, reach};
 }
 
 Simulation::Impl::Drift Simulation::Impl::combined(const std::vector<Drift>& per_thread, int T) {
@@ -1380,7 +1378,7 @@ Simulation::Impl::ListUpdate Simulation::Impl::update_due(int T, Centre& c) cons
 
 Simulation::Impl::ListUpdate Simulation::Impl::update_due(const Drift& all, Centre& c) const {
   const double wx = all.x1 - all.x0, wy = all.y1 - all.y0, room = outer_skin - skin;
-  const bool refilter = all.far > 0;
+  const bool refilter = !(all.reach <= skin_threshold());  // a grain left the skin/2 disc
   const bool sort = all.bad > 0 || (room > 0 ? !(wx * wx + wy * wy <= room * room) : refilter);
   // min and max are exact, so the centre is the same for any split of the grains.
   c.follow(all);
@@ -1642,7 +1640,7 @@ void Simulation::Impl::synced(std::vector<double>& svx, std::vector<double>& svy
 
 // ---- Time-skewed blocks (see Skew) ----
 
-void Simulation::Impl::skew_setup() {
+void Simulation::Impl::read_environment() {
   const char* env = std::getenv("GRANMIX_SKEW");
   const std::string want = env ? env : "";
   if (want == "on")
@@ -1736,15 +1734,15 @@ void Simulation::Impl::skew_layout() {
   const std::int32_t* PI = list.i.data();
   k.pair0.resize(ns_ + 1);
   k.pair0[0] = 0;
-  for (std::size_t q = 1; q < ns_; ++q) {
+  std::size_t most = 0;  // the largest slab's pairs
+  for (std::size_t q = 1; q <= ns_; ++q) {
     const std::int32_t from = k.first[q];
-    k.pair0[q] = static_cast<std::size_t>(
-        std::partition_point(PI + k.pair0[q - 1], PI + list.n, [from](std::int32_t i) { return i < from; }) -
-        PI);
+    k.pair0[q] = q == ns_ ? list.n
+                          : static_cast<std::size_t>(std::partition_point(PI + k.pair0[q - 1], PI + list.n,
+                                                                          [from](std::int32_t i) { return i < from; }) -
+                                                     PI);
+    most = std::max(most, k.pair0[q] - k.pair0[q - 1]);
   }
-  k.pair0[ns_] = list.n;
-  std::size_t most = 0;
-  for (std::size_t q = 0; q < ns_; ++q) most = std::max(most, k.pair0[q + 1] - k.pair0[q]);
   // The scratch area holds one row: at most W0 + W slabs (the last tile; tile 0 has W0 and F(last,
   // 0)), with touching pairs for a share of their listed pairs (doubled after it ran full; 7 %
   // touch in the bench workload, 25 % in the sheared Fig. 1a state), plus one slab's worst case.
@@ -1900,7 +1898,7 @@ void Simulation::Impl::skew_integrate(int s0, int s1, int t, std::int64_t st) {
   const std::size_t tz = static_cast<std::size_t>(t);
   Drift d;
   const StateView start{k.sx.data(), k.sy.data(), k.svx.data(), k.svy.data()};
-  integrate_dispatch(lo, hi, st + t, k.pcx[tz], k.pcy[tz], skin_threshold(), d, t == 0 ? &start : nullptr);
+  integrate_dispatch(lo, hi, st + t, k.pcx[tz], k.pcy[tz], d, t == 0 ? &start : nullptr);
   row_kick_from = -1;
   k.row[tz].widen(d);
   if (d.bad > 0) k.failed = true;
@@ -1930,8 +1928,8 @@ void Simulation::Impl::skew_pass(std::int64_t st, int len) {
       if (t == 0 && q == 0) skew_forces(S - 1, S, 0);
       skew_forces(q == 0 && t > 0 ? t - 1 : lo, t == 0 && q == K - 1 ? hi - 1 : hi, t);
       skew_integrate(lo, hi, t, st);
-      if (q == 0 && K > 1) skew_carry(t == 0 ? S - 1 : t - 1, t, false);  // the last tile's, the seam's
-      if (q == 0 && K == 1 && t > 0) skew_carry(t - 1, t, false);
+      // F(S − 1, 0) for the last tile's row 0 (unless tile 0 is the last), F(t − 1, t) for the seam's.
+      if (q == 0 && (t > 0 || K > 1)) skew_carry(t == 0 ? S - 1 : t - 1, t, false);
       if (q < K - 1 || t > 0) skew_carry(hi - 1, t, true);  // the next tile's or the seam's
     }
   };
@@ -1983,7 +1981,7 @@ Simulation::Impl::SkewResult Simulation::Impl::skew_block(std::int64_t st, int l
     return {0, kNoUpdate,
             len};  // a runaway overlap, a non-finite value (the plain loop names it), or no room
   }
-  // Each step's list check in order, as update_due after the plain loop's integrate (its far flag
+  // Each step's list check in order, as update_due after the plain loop's integrate (its reach
   // about the extrapolated centre, which bounds the pairs' approach as any centre does).
   Centre c = centre;
   for (int t = 0; t < len; ++t) {
@@ -2061,7 +2059,8 @@ void Simulation::advance(std::int64_t steps) {
         if (S.skew.stale) S.skew_layout();  // after each list update
         const Impl::SkewPlan plan = S.skew_plan();
         const int len = static_cast<int>(std::min<std::int64_t>(plan.len, steps - k));
-        if (S.skew.usable && S.skew.backoff == 0 && S.touch_recomputable && len >= 2 && plan.refilter) {
+        const bool ready = S.skew.backoff == 0 && S.touch_recomputable && len >= 2;
+        if (ready && S.skew.usable && plan.refilter) {
           // At the present positions: the steps before st are done (their forces are recomputed
           // by the block's first row).
           S.step = st;
@@ -2070,7 +2069,7 @@ void Simulation::advance(std::int64_t steps) {
           S.skew_layout();
           t_mark = omp_get_wtime();
         }
-        if (S.skew.usable && S.skew.backoff == 0 && S.touch_recomputable && len >= 2) {
+        if (ready && S.skew.usable) {  // (the refilter may have left the list unfit for blocks)
           const Impl::SkewResult r = S.skew_block(st, len, centre);
           S.tm.skewed_s += omp_get_wtime() - t_mark;
           if (r.steps > 0) {
@@ -2099,7 +2098,7 @@ void Simulation::advance(std::int64_t steps) {
       std::uint64_t work0 = busy_clock(T);
       // Kicks of every buffer (a previous call may have used more threads than this region got).
       S.scatter(range.first, range.second, S.dt, S.nthreads, true);
-      S.integrate_dispatch(range.first, range.second, st, centre.x(), centre.y(), S.skin_threshold(),
+      S.integrate_dispatch(range.first, range.second, st, centre.x(), centre.y(),
                            S.drift[static_cast<std::size_t>(t)]);
       busy += busy_clock(T) - work0;
       S.barrier.wait();
