@@ -467,7 +467,7 @@ struct Simulation::Impl {
   // - The refilters between, at whatever steps a loop finds them due, change no result: the
   //   touching pairs are the outer list's, in its order, whatever list holds them.
   struct alignas(64) Drift {
-    double bad = 0;  // 1 when a grain's position is not finite
+    double bad = 0;                         // 1 when a grain's position is not finite
     double x0 = 0, x1 = 0, y0 = 0, y1 = 0;  // cm: bounding box of the displacements since xout
     double reach = 0;                       // cm²: the largest squared distance of a displacement d from c
     // Nothing seen yet: the identity of widen.
@@ -581,8 +581,8 @@ struct Simulation::Impl {
   GRANMIX_KERNEL void integrate(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy,
                                 Drift& out, const StateView& from);
   template <bool Verlet, bool Split, bool Table>
-  void integrate_noise(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy,
-                       Drift& out, const StateView& from) {
+  void integrate_noise(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, Drift& out,
+                       const StateView& from) {
     switch (noise) {
       case kUniform:
         return (st & 3) ? integrate<kNoNoise, Verlet, Split, Table>(a, e, st, cx, cy, out, from)
@@ -594,8 +594,8 @@ struct Simulation::Impl {
     }
   }
   template <bool Verlet, bool Split>
-  void integrate_table(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy,
-                       Drift& out, const StateView& from) {
+  void integrate_table(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, Drift& out,
+                       const StateView& from) {
     if (species_masses && species_radii && ns <= 2)
       return integrate_noise<Verlet, Split, true>(a, e, st, cx, cy, out, from);
     return integrate_noise<Verlet, Split, false>(a, e, st, cx, cy, out, from);
@@ -606,8 +606,8 @@ struct Simulation::Impl {
   // first grains apart (GrainArray starts at a line; each grain's update is independent and the
   // drift's max and min are exact, so the results are the same). At 5·10⁴ grains the plain loop
   // took 2.6 ns per grain and step on aligned arrays and 3.0–3.3 with them one or two doubles off.
-  void integrate_dispatch(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy,
-                          Drift& out, const StateView* from = nullptr) {
+  void integrate_dispatch(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, Drift& out,
+                          const StateView* from = nullptr) {
     constexpr std::size_t kLineGrains = 8;  // doubles per 64-byte line
     const std::size_t head = (a + kLineGrains - 1) / kLineGrains * kLineGrains;
     if (head > a && e >= head + 8 * kLineGrains) {
@@ -619,8 +619,8 @@ struct Simulation::Impl {
     }
     integrate_range(a, e, st, cx, cy, out, from);
   }
-  void integrate_range(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy,
-                       Drift& out, const StateView* from) {
+  void integrate_range(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy, Drift& out,
+                       const StateView* from) {
     const StateView none{};
     if (from)
       return verlet ? integrate_table<true, true>(a, e, st, cx, cy, out, *from)
@@ -1737,10 +1737,12 @@ void Simulation::Impl::skew_layout() {
   std::size_t most = 0;  // the largest slab's pairs
   for (std::size_t q = 1; q <= ns_; ++q) {
     const std::int32_t from = k.first[q];
-    k.pair0[q] = q == ns_ ? list.n
-                          : static_cast<std::size_t>(std::partition_point(PI + k.pair0[q - 1], PI + list.n,
-                                                                          [from](std::int32_t i) { return i < from; }) -
-                                                     PI);
+    k.pair0[q] =
+        q == ns_
+            ? list.n
+            : static_cast<std::size_t>(std::partition_point(PI + k.pair0[q - 1], PI + list.n,
+                                                            [from](std::int32_t i) { return i < from; }) -
+                                       PI);
     most = std::max(most, k.pair0[q] - k.pair0[q - 1]);
   }
   // The scratch area holds one row: at most W0 + W slabs (the last tile; tile 0 has W0 and F(last,
