@@ -19,11 +19,24 @@ double inside_fraction(double r, double y, double Ly) {
   const double a = std::clamp(y / r, -1.0, 1.0), b = std::clamp((Ly - y) / r, -1.0, 1.0);
   return std::max(1e-3, 1.0 - (std::acos(std::max(0.0, a)) + std::acos(std::max(0.0, b))) / kPi);
 }
+
+// Area of the disc of radius R about height y that lies inside 0 <= y' <= Ly: the disc less the
+// circular segment beyond each wall it crosses (the two segments lie on opposite sides of the
+// centre, so they never overlap).
+double disc_area_inside(double R, double y, double Ly) {
+  auto segment = [R](double d) {  // the part of the disc beyond a line at distance d from its centre
+    if (d >= R) return 0.0;
+    d = std::max(d, -R);
+    return R * R * std::acos(d / R) - d * std::sqrt(R * R - d * d);
+  };
+  return std::max(1e-12, kPi * R * R - segment(y) - segment(Ly - y));
+}
 }  // namespace
 
-RdfAccumulator::RdfAccumulator(int species, double r_max, double bin)
-    : species_(species), r_max_(r_max), bin_(bin) {
+RdfAccumulator::RdfAccumulator(int species, double r_max, double bin, double local_radius)
+    : species_(species), r_max_(r_max), bin_(bin), local_radius_(local_radius) {
   if (!(bin > 0.0) || !(r_max > bin)) throw std::invalid_argument("RdfAccumulator: need 0 < bin < r_max");
+  if (!(local_radius >= 0.0)) throw std::invalid_argument("RdfAccumulator: the local radius must be >= 0");
   const std::size_t nb = static_cast<std::size_t>(std::ceil(r_max / bin));
   weighted_.assign(nb, 0.0);
   counts_.assign(nb, 0.0);
@@ -37,14 +50,23 @@ void RdfAccumulator::add(const Configuration& c) {
   if (ids.size() < 2) return;
   for (int i : ids) diameter_sum_ += 2.0 * c.radius[i];
   grains_ += static_cast<long long>(ids.size());
-  norm_ += n * (n - 1.0) / (c.Lx * c.Ly);
+  const bool local = local_radius_ > 0.0;
+  if (!local) norm_ += n * (n - 1.0) / (c.Lx * c.Ly);
+  std::vector<double> neighbours(local ? c.size() : 0, 0.0);  // per grain, within local_radius_
   const std::size_t nb = weighted_.size();
-  for_each_pair(c, ids, r_max_, [&](int i, int j, double, double, double r) {
+  for_each_pair(c, ids, std::max(r_max_, local_radius_), [&](int i, int j, double, double, double r) {
+    if (local && r < local_radius_) {
+      neighbours[i] += 1.0;
+      neighbours[j] += 1.0;
+    }
+    if (r >= r_max_) return;
     const std::size_t b = static_cast<std::size_t>(r / bin_);
     if (b >= nb) return;
     weighted_[b] += 1.0 / inside_fraction(r, c.y[i], c.Ly) + 1.0 / inside_fraction(r, c.y[j], c.Ly);
     counts_[b] += 1.0;  // unordered pairs: the independent events
   });
+  if (local)
+    for (int i : ids) norm_ += neighbours[i] / disc_area_inside(local_radius_, c.y[i], c.Ly);
 }
 
 RadialDistribution RdfAccumulator::result() const {
@@ -69,8 +91,9 @@ RadialDistribution RdfAccumulator::result() const {
   return out;
 }
 
-RadialDistribution radial_distribution(const Configuration& config, int species, double r_max, double bin) {
-  RdfAccumulator acc(species, r_max, bin);
+RadialDistribution radial_distribution(const Configuration& config, int species, double r_max, double bin,
+                                       double local_radius) {
+  RdfAccumulator acc(species, r_max, bin, local_radius);
   acc.add(config);
   return acc.result();
 }
