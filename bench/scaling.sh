@@ -4,7 +4,7 @@
 # (needs the dem_bench target built in that folder). Every N is warmed up by the same 2000 steps,
 # so the states compare: the segregated start's overlaps relax over the first ≈ 10³ steps. Timed
 # after 100 warm-up steps, the 2e6 tray averaged 0.25 touching pairs per grain and step, against
-# 0.095 for 5e3 after 2000 (fourteenth session; the contacts column gives each final state's).
+# 0.095 for 5e3 after 2000 (the contacts column gives each final state's).
 # The timed steps shrink with N (the cost is per particle-step); the large points time ≥ 1000
 # steps, since from 5e4 grains one thread runs time-skewed blocks, whose length adapts over the
 # first few hundred.

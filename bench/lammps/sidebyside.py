@@ -191,7 +191,7 @@ def run_granmix(granmix, cores, args, rep):
     env.pop("OMP_NUM_THREADS", None)
     if cores > 1:
         # mpirun binds LAMMPS's ranks to cores (OpenMPI's default for -np <= 2); bind granmix's
-        # threads too, unless the caller chose otherwise. Measured in the eighth session: +5 % on
+        # threads too, unless the caller chose otherwise. Measured: +5 % on
         # this workload with 2 threads (3.47-3.51 -> 3.66-3.72e8, interleaved), +1 % on a sheared
         # state.
         env.setdefault("OMP_PROC_BIND", "true")
