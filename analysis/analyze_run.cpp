@@ -187,10 +187,26 @@ AnalysisResult analyze_frames(const std::vector<Configuration>& frames, const An
   const std::string modes = join(out_dir, "modes.csv"), growth = join(out_dir, "growth.csv"),
                     stripes = join(out_dir, "stripes.csv"), spectrum = join(out_dir, "spectrum_final.csv"),
                     gr = join(out_dir, "gr.csv"), iface = join(out_dir, "interface_final.csv"),
-                    models = join(out_dir, "growth_models.csv");
+                    models = join(out_dir, "growth_models.csv"), late = join(out_dir, "wavelength.csv"),
+                    mobility = join(out_dir, "mobility.csv");
   write_modes(r, modes);
   write_growth(r, growth);
   write_growth_models(r, models);
+  {
+    const StripeWavelength& w = r.phase.wavelength;
+    AtomicFile f(late);
+    f << "mode,k,S,S_floor\n";
+    for (std::size_t i = 0; i < w.k.size(); ++i)
+      f << i + 1 << "," << num(w.k[i]) << "," << num(w.S[i]) << "," << num(w.S_floor[i]) << "\n";
+    f.commit();
+  }
+  {
+    AtomicFile f(mobility);
+    f << "t,displacement_rms\n";
+    for (std::size_t i = 0; i < r.phase.mobility.times.size(); ++i)
+      f << num(r.phase.mobility.times[i]) << "," << num(r.phase.mobility.rms[i]) << "\n";
+    f.commit();
+  }
   {
     AtomicFile f(stripes);
     f << "t,lambda_peak,lambda_mean,contrast\n";
@@ -221,7 +237,7 @@ AnalysisResult analyze_frames(const std::vector<Configuration>& frames, const An
         << r.final_crossings[i] << "\n";
     f.commit();
   }
-  r.files = {modes, growth, models, stripes, spectrum, gr, iface};
+  r.files = {modes, growth, models, stripes, spectrum, gr, iface, late, mobility};
   return r;
 }
 

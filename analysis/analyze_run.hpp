@@ -68,8 +68,10 @@ struct AnalysisResult {
 // (mode, k, sigma, sigma_err, r2, t_begin, t_end, points, ok; numbers left empty for a failed
 // fit), stripes.csv (t, lambda_peak, lambda_mean, contrast; lambdas empty where the contrast is 0),
 // spectrum_final.csv (k, S), gr.csv (r, g, g_err) and interface_final.csv (x, h, mixing_width,
-// crossings) and growth_models.csv (per mode the logistic K, A0, sigma and the linear a, b with
-// their errors over the whole series), each through AtomicFile. out_dir = "" writes nothing.
+// crossings), growth_models.csv (per mode the logistic K, A0, sigma and the linear a, b with
+// their errors over the whole series), wavelength.csv (mode, k, S, S_floor: the late-window
+// stripe spectrum and its shuffled floor) and mobility.csv (t, displacement_rms of the crystal
+// species), each through AtomicFile. out_dir = "" writes nothing.
 AnalysisResult analyze_frames(const std::vector<Configuration>& frames, const AnalysisParams& params,
                               const std::string& out_dir);
 

@@ -104,7 +104,7 @@ PhaseResult classify_run(const std::vector<Configuration>& frames, const PhasePa
   const std::size_t nf = frames.size();
   const std::size_t n_final = std::max<std::size_t>(
       1, static_cast<std::size_t>(std::ceil(p.final_fraction * static_cast<double>(nf))));
-  RdfAccumulator rdf(p.crystal_species, p.gr_r_max, p.gr_bin);
+  RdfAccumulator rdf(p.crystal_species, p.gr_r_max, p.gr_bin, p.gr_local_radius);
   SegregationMeasure sum;
   int lambda_frames = 0;
   for (std::size_t f = 0; f < nf; ++f) {
@@ -148,7 +148,18 @@ PhaseResult classify_run(const std::vector<Configuration>& frames, const PhasePa
   out.crystal = out.structure.crystal;
   out.stripes = out.final_state.contrast >= p.contrast_min && out.final_state.order >= p.segregation_min;
   out.drift = stationarity(out.times, out.order, p);
-  if (out.drift.tested && !out.drift.stationary)
+  out.mobility = species_mobility(frames, p.crystal_species);
+  out.mobility_tested = nf >= 2 && out.mobility.grains > 0;
+  out.blocked = out.mobility_tested && out.mobility.final_in_diameters() < p.blocked_displacement;
+  WavelengthParams wp;
+  wp.heavy_species = p.heavy_species;
+  wp.kernel_width = p.kernel_width;
+  wp.cell = p.cell;
+  wp.window = p.lambda_window;
+  wp.shuffles = p.lambda_shuffles;
+  wp.false_alarm = p.lambda_false_alarm;
+  out.wavelength = stripe_wavelength(frames, wp);
+  if (out.blocked)
     out.label = "glassy";
   else if (out.stripes)
     out.label = out.crystal ? "stripes-crystal" : "stripes-fluid";
@@ -161,18 +172,32 @@ PhaseResult classify_run(const std::vector<Configuration>& frames, const PhasePa
 
 std::vector<std::pair<std::string, double>> phase_numbers(const PhaseResult& r) {
   const auto& f = r.final_state;
-  std::vector<std::pair<std::string, double>> v = {{"segregation_order", f.order},
-                                                   {"like_fraction", f.like_fraction},
-                                                   {"random_like_fraction", f.random_like_fraction},
-                                                   {"contrast", f.contrast},
-                                                   {"contrast_raw", f.contrast_raw}};
+  const StripeWavelength& w = r.wavelength;
+  std::vector<std::pair<std::string, double>> v = {
+      {"segregation_order", f.order},     {"segregation_order_initial", r.order.front()},
+      {"like_fraction", f.like_fraction}, {"random_like_fraction", f.random_like_fraction},
+      {"contrast", f.contrast},           {"contrast_raw", f.contrast_raw}};
+  if (w.ok) {
+    v.emplace_back("lambda", w.lambda);
+    v.emplace_back("lambda_frames_err", w.lambda_frames_err);
+    v.emplace_back("lambda_moment", w.lambda_moment);
+  }
+  v.emplace_back("lambda_frames", w.frames);
+  v.emplace_back("lambda_signal_to_noise", w.peak_signal_to_noise);
+  v.emplace_back("lambda_threshold", w.detection_threshold);
   if (f.lambda_ok) {
     v.emplace_back("lambda_peak", f.lambda_peak);
     v.emplace_back("lambda_mean", f.lambda_mean);
   }
   v.emplace_back("stripes", r.stripes ? 1.0 : 0.0);
   v.emplace_back("crystal", r.crystal ? 1.0 : 0.0);
+  v.emplace_back("blocked", r.blocked ? 1.0 : 0.0);
+  v.emplace_back("mobility_tested", r.mobility_tested ? 1.0 : 0.0);
+  v.emplace_back("displacement_rms", r.mobility.final_rms());
+  v.emplace_back("displacement_in_diameters", r.mobility.final_in_diameters());
+  v.emplace_back("peak_at_D", r.structure.peak_at_D ? 1.0 : 0.0);
   v.emplace_back("peak_at_sqrt3D", r.structure.peak_at_sqrt3D ? 1.0 : 0.0);
+  v.emplace_back("peak_at_2D", r.structure.peak_at_2D ? 1.0 : 0.0);
   v.emplace_back("psi6_local", r.psi6.local);
   v.emplace_back("psi6_global", r.psi6.global);
   v.emplace_back("drift_tested", r.drift.tested ? 1.0 : 0.0);

@@ -4,15 +4,27 @@
 //     its value for a random mixture (0 mixed, 1 fully segregated);
 //   stripe contrast  C = sqrt(max(0, var_x c(x) - noise) / (cbar (1 - cbar))) with c(x) the
 //     heavy fraction across y and noise the variance a random mixture of the same grains gives;
-//   glassy = Phi still drifting over the last third of the run: |slope| > drift_sigmas * its
-//     standard error and |slope| * duration > drift_noise_factor * the scatter about the line;
-//   crystal = g(r) of the large species has a peak at sqrt(3) D (structure.hpp).
+//   glassy = blocked in the starting configuration (the paper: "the system is blocked in its
+//     starting disordered configuration"): the rms non-affine displacement of the large species
+//     from the first frame to the last stays below blocked_displacement diameters (mobility.hpp);
+//     a state that coarsens, however slowly, has moved its grains into stripes and is not glassy;
+//   crystal = g(r) of the large species, normalised by its local density, has a peak at sqrt(3) D
+//     (structure.hpp); every other state that is not blocked is fluid, its peaks at D and 2D
+//     reported beside the label (the paper's dilute corner, which it draws as fluid, has no
+//     resolved 2D peak);
+//   lambda = the period of the stripes from the late-window spectrum less its noise floor
+//     (stripe_wavelength.hpp).
+// Whether Phi is still drifting over the last third (|slope| > drift_sigmas * its standard error
+// and |slope| * duration > drift_noise_factor * the scatter about the line) is reported as
+// `stationary`; it does not decide the label.
 #pragma once
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "analysis/mobility.hpp"
 #include "analysis/spectrum.hpp"
+#include "analysis/stripe_wavelength.hpp"
 #include "analysis/structure.hpp"
 #include "particles/configuration.hpp"
 
@@ -28,9 +40,14 @@ struct PhaseParams {
   double contrast_min = 0.35;            // stripes need C >= contrast_min ...
   double segregation_min = 0.2;          // ... and Phi >= segregation_min
   double gr_r_max = 5.0, gr_bin = 0.05;  // cm
+  double gr_local_radius = 2.0;          // cm, g(r) normalised by the density within it (0: tray-wide)
   double gr_min_prominence = 0.1;
-  double psi6_cutoff = 1.3;         // in units of D
-  double drift_window = 1.0 / 3.0;  // last fraction of the run tested for drift
+  double blocked_displacement = 1.0;  // glassy below this rms displacement, in diameters
+  double lambda_window = 0.25;        // lambda from the last fraction of the run's duration
+  int lambda_shuffles = 4;            // labellings per frame for lambda's noise floor
+  double lambda_false_alarm = 0.01;   // chance that a random mixture reports a lambda
+  double psi6_cutoff = 1.3;           // in units of D
+  double drift_window = 1.0 / 3.0;    // last fraction of the run tested for drift
   double drift_sigmas = 3.0;
   double drift_noise_factor = 1.0;
   int drift_min_frames = 6;  // fewer frames in the window: stationarity not tested
@@ -59,14 +76,18 @@ StationarityResult stationarity(const std::vector<double>& t, const std::vector<
                                 const PhaseParams& params);
 
 struct PhaseResult {
+  // blocked (glassy) needs two frames or more; with one, mobility is not tested
   // The paper's "mixed-fluid", "stripes-fluid", "stripes-crystal", "glassy"; and two states
   // outside its diagram, reported rather than forced into it: "bands-fluid" / "bands-crystal"
   // (segregated, Phi >= segregation_min, but not in stripes across x: the bands parallel to the
   // drive of the initial state of Fig. 1a) and "mixed-crystal".
   std::string label;
   bool stripes = false, crystal = false;
+  bool blocked = false, mobility_tested = false;
   SegregationMeasure final_state;  // averaged over the final frames
   StationarityResult drift;        // of Phi
+  Mobility mobility;               // of the crystal species from the first frame
+  StripeWavelength wavelength;     // over the late window
   StructureResult structure;       // from g(r) of the crystal species over the final frames
   RadialDistribution gr;
   Psi6 psi6;                                   // averaged over the final frames
@@ -77,9 +98,13 @@ struct PhaseResult {
 PhaseResult classify_run(const std::vector<Configuration>& frames, const PhaseParams& params);
 
 // The numbers behind a label as (name, value) pairs in a fixed order, for summary.json:
-// segregation_order, like_fraction, random_like_fraction, contrast, contrast_raw, lambda_peak and
-// lambda_mean (only when defined), stripes, crystal, peak_at_sqrt3D (0/1), psi6_local,
-// psi6_global, drift_tested, stationary (0/1), drift_slope, drift_slope_err, drift, drift_noise.
+// segregation_order, segregation_order_initial, like_fraction, random_like_fraction, contrast,
+// contrast_raw, lambda, lambda_frames_err, lambda_moment (only when a peak is found),
+// lambda_frames, lambda_signal_to_noise, lambda_threshold, lambda_peak and lambda_mean of the
+// final frames on the grid (only when defined), stripes, crystal, blocked, mobility_tested
+// (0/1), displacement_rms (cm), displacement_in_diameters, peak_at_D, peak_at_sqrt3D, peak_at_2D
+// (0/1), psi6_local, psi6_global, drift_tested, stationary (0/1), drift_slope, drift_slope_err,
+// drift, drift_noise.
 std::vector<std::pair<std::string, double>> phase_numbers(const PhaseResult& phase);
 
 }  // namespace granmix

@@ -92,6 +92,11 @@ AnalysisParams parse_analysis(Section& root, const std::vector<std::string>& spe
   ph.contrast_min = a.number("contrast_min", ph.contrast_min, Range::open_closed(0.0, 1.0));
   ph.segregation_min = a.number("segregation_min", ph.segregation_min, Range::open_closed(0.0, 1.0));
   ph.gr_min_prominence = a.number("gr_min_prominence", ph.gr_min_prominence, Range::nonnegative());
+  ph.gr_local_radius = a.number("gr_local_radius", ph.gr_local_radius, Range::nonnegative());
+  ph.blocked_displacement = a.number("blocked_displacement", ph.blocked_displacement, Range::nonnegative());
+  ph.lambda_window = a.number("lambda_window", ph.lambda_window, Range::open_closed(0.0, 1.0));
+  ph.lambda_shuffles = static_cast<int>(a.integer("lambda_shuffles", ph.lambda_shuffles, 1, 1000));
+  ph.lambda_false_alarm = a.number("lambda_false_alarm", ph.lambda_false_alarm, Range::open(0.0, 1.0));
   ph.psi6_cutoff = a.number("psi6_cutoff", ph.psi6_cutoff, Range::open(1.0, 1.7));
   ph.drift_window = a.number("drift_window", ph.drift_window, Range::open_closed(0.0, 1.0));
   ph.drift_sigmas = a.number("drift_sigmas", ph.drift_sigmas, Range::positive());

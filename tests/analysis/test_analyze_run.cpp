@@ -84,11 +84,11 @@ TEST_CASE("analyze_frames: growing interface, files and dominant mode", "[analyz
 
 TEST_CASE("analyze_frames on stripes: wavelength, spectrum and phase", "[analyze_run]") {
   const double Lx = 64.0, Ly = 16.0, D = 1.0, lambda = 16.0;
-  const auto pts = testing::rsa_gas(Lx, Ly, D, 0.45, 17);
-  std::vector<Configuration> frames;
+  std::vector<Configuration> frames;  // a fresh packing per frame: the grains move (not glassy)
   for (int f = 0; f < 3; ++f)
     frames.push_back(testing::make_config(
-        pts, Lx, Ly, D, [&](double x, double) { return std::fmod(x, lambda) < 0.5 * lambda; }, f));
+        testing::rsa_gas(Lx, Ly, D, 0.45, 17 + f), Lx, Ly, D,
+        [&](double x, double) { return std::fmod(x, lambda) < 0.5 * lambda; }, f));
   AnalysisParams p;
   const auto r = analyze_frames(frames, p, "");
   REQUIRE(r.stripes.back().ok);

@@ -1,8 +1,10 @@
 // Phase classification on synthetic runs: a dilute random mixture (mixed-fluid), a dense random
-// packing in stripes (stripes-fluid), crystalline stripes (stripes-crystal) and an order parameter
-// still drifting at the end of the run (glassy).
+// packing in stripes (stripes-fluid), crystalline stripes (stripes-crystal), a dense packing that
+// only rattles (glassy), a shaken dilute gas (fluid) and stripes that still coarsen (stripes).
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <functional>
 #include <random>
 
 #include "analysis/phases.hpp"
@@ -91,26 +93,92 @@ TEST_CASE("stationarity: a drifting order parameter is glassy, a noisy constant 
   CHECK(s.stationary);
 }
 
-TEST_CASE("classify_run labels a run whose segregation still grows as glassy", "[phases]") {
-  // Frames in which a growing share of the grains sits in its stripe: Phi rises until the end.
-  const double Lx = 64.0, Ly = 16.0, D = 1.0, lambda = 16.0;
-  const auto pts = testing::rsa_gas(Lx, Ly, D, 0.4, 6);
-  std::vector<Configuration> frames;
-  for (int f = 0; f < 12; ++f) {
-    std::mt19937 rng(100 + f);
-    std::uniform_real_distribution<double> u(0, 1);
-    const double order = 0.05 + 0.07 * f;  // probability to be placed by the stripe rule
-    frames.push_back(testing::make_config(
-        pts, Lx, Ly, D,
-        [&](double x, double) { return u(rng) < order ? in_stripe(x, lambda) : u(rng) < 0.5; }, 1.0 * f));
+namespace {
+// Grains of fixed species that move between frames: each frame moves every grain by `move`(f, i).
+std::vector<Configuration> moving_frames(Configuration c, int n, double dt,
+                                         const std::function<void(int, Configuration&)>& move) {
+  std::vector<Configuration> frames{c};
+  for (int f = 1; f < n; ++f) {
+    move(f, c);
+    c.time = f * dt;
+    frames.push_back(c);
   }
-  PhaseParams p = params();
-  p.drift_min_frames = 4;
-  const auto r = classify_run(frames, p);
+  return frames;
+}
+}  // namespace
+
+TEST_CASE("a dense mixed packing that only rattles is glassy", "[phases]") {
+  // The densest corner barely shaken: every grain stays within 0.1 D of its start (and the whole
+  // packing sways by 3 cm with the tray), so the rms displacement is ~0.1 D < 1 D.
+  const double Lx = 128.0, Ly = 16.0, D = 1.0;
+  std::mt19937 rng(2);
+  std::bernoulli_distribution coin(0.5);
+  const auto start = testing::make_config(testing::rsa_gas(Lx, Ly, D, 0.5, 12), Lx, Ly, D,
+                                          [&](double, double) { return coin(rng); });
+  std::normal_distribution<double> rattle(0.0, 0.07);
+  const auto frames = moving_frames(start, 20, 5.0, [&](int f, Configuration& c) {
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      c.x[i] = std::fmod(start.x[i] + 3.0 * std::sin(f) + rattle(rng) + Lx, Lx);
+      c.y[i] = start.y[i] + rattle(rng);
+    }
+  });
+  const auto r = classify_run(frames, params());
   CHECK(r.label == "glassy");
-  CHECK(r.drift.tested);
-  CHECK(r.order.size() == 12);
-  CHECK(r.order.back() > r.order.front());
+  CHECK(r.blocked);
+  CHECK(r.mobility.final_in_diameters() == Approx(0.1).margin(0.03));  // sqrt(2) * 0.07
+}
+
+TEST_CASE("a dilute shaken gas is fluid and mixed, not glassy", "[phases]") {
+  // Random walks of 1.5 cm per axis per frame over 20 frames: rms ~ 9 cm from the start.
+  const double Lx = 160.0, Ly = 16.0, D = 1.0;
+  std::mt19937 rng(4);
+  std::bernoulli_distribution coin(0.5);
+  std::normal_distribution<double> step(0.0, 1.5);
+  const auto frames = moving_frames(testing::make_config(testing::rsa_gas(Lx, Ly, D, 0.15, 13), Lx, Ly, D,
+                                                         [&](double, double) { return coin(rng); }),
+                                    20, 0.5, [&](int, Configuration& c) {
+                                      for (std::size_t i = 0; i < c.size(); ++i) {
+                                        c.x[i] = std::fmod(c.x[i] + step(rng) + 10 * Lx, Lx);
+                                        c.y[i] = std::clamp(c.y[i] + step(rng), 0.5 * D,
+                                                            Ly - 0.5 * D);  // overlaps allowed: a gas
+                                      }
+                                    });
+  const auto r = classify_run(frames, params());
+  CHECK(r.label == "mixed-fluid");
+  CHECK_FALSE(r.blocked);
+  CHECK(r.mobility.final_in_diameters() > 5.0);
+  CHECK_FALSE(r.wavelength.ok);  // no stripes: no wavelength
+}
+
+TEST_CASE("slowly coarsening stripes are stripes, not glassy, though their order still drifts", "[phases]") {
+  // Frame f places the heavy grains in stripes of period 8 + 12 (f / 39)^3 cm and the light ones
+  // between them: the pattern coarsens until the end, so Phi (about 1 - 1.8 cm / period) still
+  // rises by ~0.06 over the last third, but the grains have moved: stripes, not glassy.
+  const double Lx = 160.0, Ly = 16.0, D = 1.0;
+  std::mt19937 rng(6);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Configuration c = testing::make_config(testing::rsa_gas(Lx, Ly, D, 0.4, 14), Lx, Ly, D,
+                                         [&](double, double) { return u(rng) < 0.5; });
+  auto place = [&](double lambda, Configuration& cfg) {  // x mod lambda < lambda / 2 is heavy
+    for (std::size_t i = 0; i < cfg.size(); ++i) {
+      do cfg.x[i] = Lx * u(rng);
+      while ((std::fmod(cfg.x[i], lambda) < 0.5 * lambda) != (cfg.species[i] == 0));
+      cfg.y[i] = 0.5 * D + (Ly - D) * u(rng);
+    }
+  };
+  auto period = [](int f) { return 8.0 + 12.0 * std::pow(f / 39.0, 3); };
+  place(period(0), c);
+  const auto frames = moving_frames(c, 40, 2.5, [&](int f, Configuration& cfg) { place(period(f), cfg); });
+  PhaseParams p = params();
+  const auto r = classify_run(frames, p);
+  CHECK(r.label == "stripes-fluid");
+  CHECK_FALSE(r.blocked);
+  REQUIRE(r.drift.tested);
+  CHECK_FALSE(r.drift.stationary);  // Phi still rises over the last third
+  REQUIRE(r.wavelength.ok);
+  // The late window (t >= 73 s: frames 30-39) holds periods from 13.6 to 20 cm.
+  CHECK(r.wavelength.lambda > 13.6);
+  CHECK(r.wavelength.lambda < 20.0);
 }
 
 TEST_CASE("the counting-noise model of the stripe profile matches random mixtures", "[phases]") {

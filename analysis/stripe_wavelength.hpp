@@ -1,0 +1,52 @@
+// The stripe wavelength lambda of the late stage of a run (paper, Fig. 3b, c). The stripe spectrum
+// S(k_m) of c(x) (spectrum.hpp: the variance of the heavy fraction across y carried by mode m,
+// k_m = 2 pi m / Lx) is averaged over the frames of the late window and the noise floor S0 is
+// taken off: the same spectrum of the same grains with the species labels shuffled among them (a
+// random mixture at the same positions), averaged over a few labellings per frame. The peak is
+// located between the grid modes by a parabola through log(S - S0) at the three modes around the
+// largest, m*, and
+//   lambda = Lx / m*            (cm; the period of the pattern, one heavy and one light stripe),
+//   lambda_moment = 2 pi / <k>  with <k> the first moment of max(0, S - S0) over k > 0.
+// A pattern with a non-integer number of periods over Lx (stripes with a defect at the seam)
+// thus gives its own period rather than the nearest Lx/m.
+// Detection: for a random mixture each mode's S averaged over n frames is S0 times a Gamma(n, 1/n)
+// variable, so a peak counts only where S / S0 exceeds that law's 1 - false_alarm / M quantile
+// (M modes): a random mixture then reports a wavelength in at most a fraction false_alarm of runs.
+#pragma once
+#include <vector>
+
+#include "particles/configuration.hpp"
+
+namespace granmix {
+
+struct WavelengthParams {
+  int heavy_species = 0;
+  double kernel_width = 1.0;  // cm, 1D Gaussian kernel of the stripe profile
+  double cell = 0.5;          // cm, profile grid spacing (nx = round(Lx / cell))
+  double window = 0.25;       // the late window: the last fraction of the run's duration
+  int shuffles = 4;           // labellings per frame for the noise floor
+  double false_alarm = 0.01;  // chance that a random mixture shows a peak
+};
+
+struct StripeWavelength {
+  bool ok = false;                    // a peak stands above the floor (else no wavelength is reported)
+  int frames = 0;                     // frames in the late window
+  double t_begin = 0.0, t_end = 0.0;  // s, the window
+  double peak_mode = 0.0;             // m*, between grid modes
+  double lambda = 0.0;                // cm, Lx / m*
+  double lambda_frames_err = 0.0;     // cm, jackknife over the window's frames (not over seeds)
+  double lambda_moment = 0.0;         // cm
+  double peak_signal_to_noise = 0.0;  // (S - S0) / S0 at the largest mode
+  double detection_threshold = 0.0;   // the (S - S0) / S0 a peak needed
+  std::vector<double> k, S, S_floor;  // 1/cm and fraction^2, m = 1..nx/2
+};
+
+// The peak of S - S0 on the grid k_m = 2 pi m / L (S, S_floor indexed m - 1), S averaged over
+// `frames` frames (which sets the detection threshold with params.false_alarm).
+StripeWavelength wavelength_from_spectra(const std::vector<double>& S, const std::vector<double>& S_floor,
+                                         double L, int frames, const WavelengthParams& params);
+
+// frames of one run in time order. Deterministic: the labellings come from a fixed seed per frame.
+StripeWavelength stripe_wavelength(const std::vector<Configuration>& frames, const WavelengthParams& params);
+
+}  // namespace granmix

@@ -1,0 +1,107 @@
+// The late-window stripe wavelength on synthetic striped packings with a known, non-integer
+// number of periods over the tray (a defect at the seam), with and without label noise, and on
+// random mixtures (no wavelength).
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+
+#include "analysis/spectrum.hpp"
+#include "analysis/stripe_wavelength.hpp"
+#include "analysis/synthetic_configs.hpp"
+
+using namespace granmix;
+
+namespace {
+// Frames 1 s apart of fresh random packings, heavy where x mod lambda < lambda / 2, each label
+// flipped with probability `flip`.
+std::vector<Configuration> striped_frames(double Lx, double lambda, double flip, int n, unsigned seed) {
+  std::vector<Configuration> frames;
+  for (int f = 0; f < n; ++f) {
+    std::mt19937 rng(seed + f);
+    std::bernoulli_distribution flipped(flip);
+    frames.push_back(testing::make_config(
+        testing::rsa_gas(Lx, 16.0, 1.0, 0.45, seed + 100 + f), Lx, 16.0, 1.0,
+        [&](double x, double) { return (std::fmod(x, lambda) < 0.5 * lambda) != flipped(rng); }, 1.0 * f));
+  }
+  return frames;
+}
+}  // namespace
+
+TEST_CASE("lambda of stripes with a non-integer number of periods comes back within 3 %", "[wavelength]") {
+  const double Lx = 320.0;
+  WavelengthParams p;
+  p.window = 1.0;  // every frame
+  for (double periods : {8.4, 5.7, 11.25}) {
+    const double lambda = Lx / periods;
+    for (double flip : {0.0, 0.2}) {
+      const auto w = stripe_wavelength(striped_frames(Lx, lambda, flip, 6, 17), p);
+      INFO("periods " << periods << ", flip " << flip << ": lambda " << w.lambda << " cm");
+      REQUIRE(w.ok);
+      CHECK(w.frames == 6);
+      // 3 %: the requirement; the grid alone (Lx / round(periods)) misses by up to 6 %.
+      CHECK(std::abs(w.lambda - lambda) < 0.03 * lambda);
+      CHECK(w.lambda_frames_err < 0.03 * lambda);
+      CHECK(w.peak_signal_to_noise > w.detection_threshold);
+    }
+  }
+}
+
+TEST_CASE("the sub-grid peak beats the grid: 8.5 periods are not reported as 8 or 9", "[wavelength]") {
+  const double Lx = 320.0, lambda = Lx / 8.5;
+  WavelengthParams p;
+  p.window = 1.0;
+  const auto w = stripe_wavelength(striped_frames(Lx, lambda, 0.1, 4, 3), p);
+  REQUIRE(w.ok);
+  // Symmetric leakage into m = 8 and 9 puts the parabola's top half-way.
+  CHECK(w.peak_mode == Approx(8.5).margin(0.15));
+}
+
+TEST_CASE("random mixtures report no wavelength", "[wavelength]") {
+  // With false_alarm = 0.01 about 1 run in 100 shows a peak; 20 packings of 10 frames each may
+  // show at most 2 (the chance of 3 or more is 1e-3).
+  WavelengthParams p;
+  p.window = 1.0;
+  int detected = 0;
+  for (unsigned run = 0; run < 20; ++run) {
+    std::vector<Configuration> frames;
+    for (int f = 0; f < 10; ++f) {
+      std::mt19937 rng(1000 * run + f);
+      std::bernoulli_distribution coin(0.5);
+      frames.push_back(testing::make_config(
+          testing::rsa_gas(160.0, 16.0, 1.0, 0.4, 50 * run + f), 160.0, 16.0, 1.0,
+          [&](double, double) { return coin(rng); }, f));
+    }
+    if (stripe_wavelength(frames, p).ok) ++detected;
+  }
+  CHECK(detected <= 2);
+}
+
+TEST_CASE("the late window takes the last quarter of the run", "[wavelength]") {
+  // 40 frames: stripes of 40 cm for the first 30 s, 20 cm after; the window [30, 39] sees only 20.
+  std::vector<Configuration> frames;
+  const auto early = striped_frames(160.0, 40.0, 0.1, 30, 5), late = striped_frames(160.0, 20.0, 0.1, 10, 7);
+  for (const auto& c : early) frames.push_back(c);
+  for (auto c : late) {
+    c.time += 30.0;
+    frames.push_back(c);
+  }
+  const auto w = stripe_wavelength(frames, WavelengthParams{});
+  REQUIRE(w.ok);
+  CHECK(w.frames == 10);  // t >= 39 - 0.25 * 39 = 29.25
+  CHECK(w.t_begin == Approx(30.0));
+  CHECK(w.lambda == Approx(20.0).epsilon(0.03));
+}
+
+TEST_CASE("wavelength_from_spectra: the floor is taken off before the peak is found", "[wavelength]") {
+  // A floor rising towards small m would put the raw peak at m = 1; less the floor it is at m = 6.
+  std::vector<double> S(40), floor(40);
+  for (int m = 1; m <= 40; ++m) {
+    floor[m - 1] = 1.0 / m;
+    S[m - 1] = floor[m - 1] + 0.5 * std::exp(-0.5 * (m - 6.3) * (m - 6.3));
+  }
+  const auto w = wavelength_from_spectra(S, floor, 100.0, 1000, WavelengthParams{});
+  REQUIRE(w.ok);
+  // A Gaussian in m is a parabola in log: the top is found exactly.
+  CHECK(w.peak_mode == Approx(6.3).epsilon(1e-9));
+  CHECK(w.lambda == Approx(100.0 / 6.3).epsilon(1e-9));
+}
