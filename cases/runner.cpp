@@ -356,6 +356,10 @@ json analysis_summary(const AnalysisResult& a) {
     j["lambda_mean"] = finite_or_null(a.stripes.back().lambda_mean);
     j["stripe_contrast"] = finite_or_null(a.stripes.back().contrast);
   }
+  if (a.has_phase && a.phase.wavelength.ok) {  // the late-window lambda, the one Fig. 3b, c plot
+    j["lambda"] = finite_or_null(a.phase.wavelength.lambda);
+    j["lambda_frames_err"] = finite_or_null(a.phase.wavelength.lambda_frames_err);
+  }
   if (a.has_phase) {
     j["phase"] = a.phase.label;
     for (const auto& [name, value] : phase_numbers(a.phase)) j["phase_numbers"][name] = finite_or_null(value);

@@ -19,6 +19,7 @@
 #include "cases/plot.hpp"
 #include "cases/progress.hpp"
 #include "cases/report.hpp"
+#include "cases/sweep_ensemble.hpp"
 #include "particles/atomic_file.hpp"
 
 namespace granmix {
@@ -135,7 +136,7 @@ json sweep_headline_spread(const std::string& folder) {
   const json& stats = all["statistics"];
   for (auto it = stats.begin(); it != stats.end(); ++it) {
     const std::string& k = it.key();
-    const bool headline = k == "analysis.growth_rate" || k == "analysis.lambda_peak" ||
+    const bool headline = k == "analysis.growth_rate" || k == "analysis.lambda" || k == "analysis.lambda_peak" ||
                           k == "analysis.lambda_mean" || k == "analysis.stripe_contrast" ||
                           k == "analysis.dominant_mode" || k.rfind("compare.fit.", 0) == 0 ||
                           k.find(".rms_total") != std::string::npos || k == "compare.mode_at_cap";
@@ -323,6 +324,10 @@ int summarise_sweep(const std::vector<std::string>& folders, const std::string& 
              << csv_cell(q["max"]) << ",\n";
   }
   write_file_atomic((fs::path(out_dir) / "sweep_statistics.csv").string(), st_csv.str());
+  std::vector<std::string> axes;
+  for (const auto& a : spec.sweep->axes) axes.push_back(a.key);
+  const std::vector<Ensemble> ensembles = seed_ensembles(all, axes);
+  write_file_atomic((fs::path(out_dir) / "ensembles.csv").string(), ensembles_csv(ensembles));
 
   // Plots of the paper's Fig. 3.
   if (spec.sweep->plot == "phase_diagram") {
@@ -349,11 +354,11 @@ int summarise_sweep(const std::vector<std::string>& folders, const std::string& 
     plot.xlabel = spec.sweep->plot_x;
     plot.ylabel = "lambda (cm)";
     Series s;
-    s.label = "DEM, lambda_peak";
+    s.label = "DEM, lambda of the late window";
     s.style = Series::LinePoints;
     for (const auto& row : all) {
       const json x = row["keys"].value(spec.sweep->plot_x, json());
-      const json y = row["results"].value("analysis.lambda_peak", json());
+      const json y = row["results"].value("analysis.lambda", json());
       if (x.is_string() && y.is_number()) {
         s.x.push_back(std::stod(x.get<std::string>()));
         s.y.push_back(y.get<double>());

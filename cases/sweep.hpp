@@ -22,7 +22,8 @@ void validate_sweep_points(const CaseSpec& spec, const std::vector<std::string>&
 // shard finished, 1 otherwise.
 int run_sweep(const CaseSpec& spec, const RunOptions& options, const std::string& folder);
 
-// Writes sweep.csv, sweep.json, sweep_statistics.csv (and the plot) for the finished points found
+// Writes sweep.csv, sweep.json, sweep_statistics.csv, ensembles.csv (the points that differ only
+// in the seed, grouped: sweep_ensemble.hpp) and the plot for the finished points found
 // under `folders` (each a sweep folder or a shard of one, all of the same case) into out_dir.
 // Returns the number of points found. Throws schema::InputError for folders of other cases.
 int summarise_sweep(const std::vector<std::string>& folders, const std::string& out_dir);
