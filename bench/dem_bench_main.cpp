@@ -1,6 +1,8 @@
 // dem_bench [particles] [steps] [threads] [uniform|gaussian|none] [warmup steps]: times the reference
 // workload (see particles/dem_bench.hpp) and prints one line per run. Used for the numbers in
-// bench/README.md. GRANMIX_OUTER_SKIN sets the outer list's skin (largest diameters; unset: "auto").
+// bench/README.md. GRANMIX_OUTER_SKIN sets the outer list's skin (largest diameters; unset: "auto");
+// GRANMIX_PAIR_KERNEL, GRANMIX_SKEW, GRANMIX_SKEW_SHAPE and GRANMIX_EXTRA_REFILTERS the execution
+// options (particles/execution_options.hpp).
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -15,6 +17,8 @@ int main(int argc, char** argv) {
     auto p = granmix::reference_workload(n);
     if (argc > 4) p.noise = argv[4];  // uniform | gaussian | none
     if (const char* outer = std::getenv("GRANMIX_OUTER_SKIN")) p.outer_skin = std::atof(outer);
+    granmix::apply_environment(p.execution,
+                               [](const char* name) -> const char* { return std::getenv(name); });
     if (p.noise == "none") {
       p.noise = "uniform";
       p.noise_gamma = 0;

@@ -2,6 +2,7 @@
 #include "cases/bench_dem.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -44,6 +45,7 @@ Workload bench_workload(const BenchOptions& opt) {
       p.tray.Lx = tray_length_for(p, opt.particles);
     }
   }
+  apply_environment(p.execution, [](const char* name) -> const char* { return std::getenv(name); });
   if (!opt.state_file.empty()) {
     const std::string what = "bench --state " + opt.state_file + ": ";
     Configuration c;

@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 
@@ -97,8 +98,12 @@ int cli_main(int argc, char** argv) {
     return 2;
   }
 
+  // GRANMIX_PAIR_KERNEL, GRANMIX_SKEW, GRANMIX_SKEW_SHAPE, GRANMIX_EXTRA_REFILTERS override a case's
+  // [dem.execution] (bench: the workload's); a bad value exits 2 before anything is written.
+  const EnvironmentLookup environment = [](const char* name) -> const char* { return std::getenv(name); };
   try {
-    check_pair_kernel_setting();  // a bad GRANMIX_PAIR_KERNEL: exit 2 before anything is written
+    ExecutionOptions check;
+    apply_environment(check, environment);
   } catch (const std::invalid_argument& e) {
     std::cerr << "granmix: error: " << e.what() << "\n";
     return 2;
@@ -108,7 +113,8 @@ int cli_main(int argc, char** argv) {
 #ifdef GRANMIX_HAVE_RUNNER
     if (*run) {
       run_opts.self_exe = self_path(argv[0]);
-      const CaseSpec spec = load_case(case_file, run_opts.overrides, run_opts.sweep_point);
+      CaseSpec spec = load_case(case_file, run_opts.overrides, run_opts.sweep_point);
+      if (spec.dem) apply_environment(spec.dem->execution, environment);
       return run_case(spec, run_opts);
     }
     if (*check) {

@@ -324,6 +324,10 @@ DemOutcome run_dem_module(const CaseSpec& spec, const RunOptions& opt, bool resu
   }
   out.frames = read_xyz_frames(out.dir + "/frames.xyz");
   json& d = results["dem"];
+  d["execution"] = {{"pair_kernel", to_string(p.execution.pair_kernel)},
+                    {"time_skewed_blocks", to_string(p.execution.skew)},
+                    {"skew_shape", to_string(p.execution.skew_shape)},
+                    {"extra_refilters", p.execution.extra_refilters}};
   d["grains"] = r.particles;
   d["steps"] = r.steps;
   d["wall_s"] = r.wall_s;

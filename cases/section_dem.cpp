@@ -80,7 +80,7 @@ DemParams parse_dem(Section& root) {
 
   Section contact = root.table("contact");
   p.contact.kn = contact.number("kn", 2e5, Range::positive());
-  const double e_all = contact.number("restitution", 0.8, Range::open_closed(0, 1));
+  const double e_all = contact.number("restitution", ContactParams::kDefaultRestitution, Range::open_closed(0, 1));
   const std::size_t ns = p.species.size();
   p.contact.restitution.assign(ns * ns, e_all);
   p.contact.clip_attractive = contact.boolean("clip_attractive", false);
@@ -154,6 +154,22 @@ DemParams parse_dem(Section& root) {
              "must be at least the skin (" + fmt(resolved_skin(p)) + " × largest D), or \"auto\"");
   p.mass_scales_with_area = dem.boolean("mass_scales_with_area", false);
   p.threads = static_cast<int>(dem.integer("threads", 0, 0, 1024));
+  Section execution = dem.table("execution");
+  if (execution.present()) {
+    ExecutionOptions& o = p.execution;
+    const std::string kernel =
+        execution.choice("pair_kernel", "fastest", {"fastest", "portable", "avx2", "avx512"});
+    o.pair_kernel = parse_pair_kernel(kernel);
+    o.skew = parse_skew_mode(execution.choice("time_skewed_blocks", "auto", {"auto", "on", "off"}));
+    const std::string shape = execution.string("skew_shape", to_string(o.skew_shape));
+    try {
+      o.skew_shape = parse_skew_shape(shape);
+    } catch (const std::invalid_argument& e) {
+      execution.fail("skew_shape", e.what());
+    }
+    o.extra_refilters = static_cast<int>(execution.integer("extra_refilters", 0, 0, 1000000000));
+    execution.finish();
+  }
 
   const double tc = min_contact_time(p);
   if (!p.dt_auto && p.dt > tc / 10)

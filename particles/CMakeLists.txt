@@ -5,8 +5,12 @@ granmix_module(particles DEPS OpenMP::OpenMP_CXX granmix_random123)
 # inside a branch and gives up vectorising the integration loop. No trapping changes no value.
 # Without errno, sqrt is the instruction (no libm call kept for negative arguments), so the
 # contact-force loop vectorises too; no code here reads errno.
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/simulation.cpp PROPERTIES COMPILE_OPTIONS
-                            "-fno-trapping-math;-fno-math-errno")
+# Every source of the step loop (simulation.cpp and the files split from it) gets them.
+foreach(src simulation simulation_setup simulation_observables contact_forces list_update thread_balance
+            skew_layout skew_blocks checkpoint)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/${src}.cpp PROPERTIES COMPILE_OPTIONS
+                              "-fno-trapping-math;-fno-math-errno")
+endforeach()
 # No contraction of a*b + c into FMA, which rounds once instead of twice: the portable build's
 # AVX-512 clones (GCC's avx512f target enables FMA), its AVX2 and SSE2 clones and a -march=native
 # build then all give the same trajectory bit for bit (the initial state and the pair order too).

@@ -16,7 +16,7 @@ DemParams reference_workload(std::int64_t n_particles) {
   p.tray.A = 1.2;
   p.tray.nu = 12;
   p.contact.kn = 2e5;
-  p.contact.restitution = {0.8};
+  p.contact.restitution = {ContactParams::kDefaultRestitution};
   SpeciesParams b{"b", 1.0, 1.0, 0.0, 0.28, 0.37, 0};
   SpeciesParams s{"s", 0.03, 1.0, 0.0, 0.34, 0.41, 0};
   p.species = {b, s};

@@ -11,11 +11,12 @@
 
 namespace granmix {
 
-double gamma_n(double kn, double m_red, double e) {
-  const double w0 = std::sqrt(kn / m_red);
+double dashpot_rate(double omega0, double e) {
   const double le = std::log(e);
-  return 2.0 * w0 * std::abs(le) / std::sqrt(M_PI * M_PI + le * le);
+  return 2.0 * omega0 * std::abs(le) / std::sqrt(M_PI * M_PI + le * le);
 }
+
+double gamma_n(double kn, double m_red, double e) { return dashpot_rate(std::sqrt(kn / m_red), e); }
 
 double contact_time(double kn, double m_red, double gamma) {
   const double wd2 = kn / m_red - 0.25 * gamma * gamma;
@@ -25,7 +26,7 @@ double contact_time(double kn, double m_red, double gamma) {
 
 double restitution(const DemParams& p, std::size_t a, std::size_t b) {
   const std::size_t n = p.species.size();
-  if (p.contact.restitution.empty()) return 0.8;
+  if (p.contact.restitution.empty()) return ContactParams::kDefaultRestitution;
   if (p.contact.restitution.size() == 1) return p.contact.restitution[0];
   if (p.contact.restitution.size() != n * n)
     throw std::invalid_argument("restitution table must have n_species² entries");

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "particles/execution_options.hpp"
+
 namespace granmix {
 
 struct SpeciesParams {
@@ -30,14 +32,15 @@ struct TrayParams {
   double theta_deg = 0;      // degrees, tilt about the y axis (force m g sinθ x̂)
   double g = 981;            // cm/s²
 
-  double peak_speed() const { return 2 * M_PI * A * nu; }             // cm/s, U = 2πAν
-  double omega() const { return angular_nu ? nu : 2 * M_PI * nu; }    // rad/s
-  double frequency_hz() const { return omega() / (2 * M_PI); }        // Hz, 1/period
+  double peak_speed() const { return 2 * M_PI * A * nu; }           // cm/s, U = 2πAν
+  double omega() const { return angular_nu ? nu : 2 * M_PI * nu; }  // rad/s
+  double frequency_hz() const { return omega() / (2 * M_PI); }      // Hz, 1/period
 };
 
 struct ContactParams {
+  static constexpr double kDefaultRestitution = 0.8;
   double kn = 2e5;                  // g/s², normal spring constant
-  std::vector<double> restitution;  // n_species × n_species, row-major; empty = 0.8 for all
+  std::vector<double> restitution;  // n_species × n_species, row-major; empty = kDefaultRestitution
   bool clip_attractive = false;     // clip the normal force at zero (not in the paper)
 };
 
@@ -65,15 +68,19 @@ struct DemParams {
   double skin = 0;                      // Verlet skin in units of the largest diameter; 0 = auto
   double outer_skin = 0;                // the outer list's skin, same units; 0 = auto
   std::uint64_t seed = 1;
-  int threads = 0;  // 0 = OpenMP default
+  int threads = 0;             // 0 = OpenMP default
+  ExecutionOptions execution;  // how the step loop runs (no trajectory depends on it)
 };
 
 // Damping rate γ_n (1/s) giving restitution e for reduced mass m_red (g):
 // γ_n = 2 ω0 |ln e| / √(π² + ln² e), ω0² = kn / m_red.
 double gamma_n(double kn, double m_red, double e);
+// The same formula for a given ω0: 2 ω0 |ln e| / √(π² + ln² e). With ω0 = √kn it is γ_n √m_red
+// (the step loop's per-species-pair damping table; the same operations as gamma_n, bit for bit).
+double dashpot_rate(double omega0, double e);
 // Duration (s) of a binary contact: t_c = π / √(ω0² − γ_n²/4).
 double contact_time(double kn, double m_red, double gamma);
-// Restitution of the pair of species (a, b) (0.8 when the table is empty).
+// Restitution of the pair of species (a, b) (kDefaultRestitution when the table is empty).
 double restitution(const DemParams& p, std::size_t a, std::size_t b);
 // Lightest grain (g) of a species, accounting for mass_scales_with_area and the diameter cut-off.
 double min_grain_mass(const DemParams& p, std::size_t species);

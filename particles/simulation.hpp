@@ -24,11 +24,6 @@ struct CheckpointError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// The environment variable GRANMIX_PAIR_KERNEL (portable, avx2 or avx512; unset: the fastest
-// this CPU runs) picks the distance-test kernel, for tests and benchmarks: every kernel gives the
-// same results. Throws std::invalid_argument when it names none of them.
-void check_pair_kernel_setting();
-
 class Simulation {
  public:
   // Builds the initial state from p.init (segregated, mixed or file). Throws std::invalid_argument
@@ -74,8 +69,8 @@ class Simulation {
     double skewed_s = 0;
     std::int64_t skewed_blocks = 0;  // blocks run (an undone block's rerun counts again)
     std::int64_t skewed_undone = 0;  // blocks undone (a rebuild inside, or a check failed)
-    std::int64_t rebuilds = 0;   // cell rebuilds (sort, outer list, list)
-    std::int64_t refilters = 0;  // list updates filtered from the outer list without a cell rebuild
+    std::int64_t rebuilds = 0;       // cell rebuilds (sort, outer list, list)
+    std::int64_t refilters = 0;      // list updates filtered from the outer list without a cell rebuild
     // Share of the grains each thread handles now (set by the load balance at each rebuild;
     // equal shares before the first rebuild on a team).
     std::vector<double> grain_share;

@@ -5,7 +5,6 @@
 // here against all N² pairs at every step: the list's elastic energy ½ kn Σ δ² must equal the one
 // of every overlapping pair. A missed contact makes the list's energy smaller.
 #include <catch2/catch.hpp>
-
 #include <cstdlib>
 #include <random>
 #include <set>
@@ -50,7 +49,7 @@ struct Run {
   std::int64_t refilters = 0;  // list updates from the outer list
   std::int64_t updates() const { return rebuilds + refilters; }
   int steps_with_contacts = 0;
-  double worst = 0;  // largest relative energy shortfall of the list against all pairs
+  double worst = 0;           // largest relative energy shortfall of the list against all pairs
   int contact_miscounts = 0;  // steps where Simulation::contacts() differs from all pairs' count
 };
 
@@ -87,7 +86,8 @@ Run run(Drift drift, int threads, bool polydisperse = false) {
 
 }  // namespace
 
-TEST_CASE("the pair list keeps every contact while all grains drift together, and the drift costs no rebuild", "[neighbours]") {
+TEST_CASE("the pair list keeps every contact while all grains drift together, and the drift costs no rebuild",
+          "[neighbours]") {
   // A uniform vx = U is a Galilean symmetry of this tray (periodic in x, walls only in y): the
   // relative motion, and so the rebuilds a correct skin check needs, are those of U = 0. U carries
   // every grain 5.4 cm in the 3000 steps (dt = 6 μs), 540 half-skins (skin 0.02 cm); a check of
@@ -100,13 +100,14 @@ TEST_CASE("the pair list keeps every contact while all grains drift together, an
                     << "), cell rebuilds " << r.rebuilds << " (U = 0: " << still.rebuilds
                     << "), steps with contacts " << r.steps_with_contacts);
     CHECK(r.steps_with_contacts > 2500);  // a dense gas: contacts at nearly every step
-    CHECK(r.worst < 1e-12);  // rounding only: the same per-pair overlaps, summed in another order
+    CHECK(r.worst < 1e-12);           // rounding only: the same per-pair overlaps, summed in another order
     CHECK(r.contact_miscounts == 0);  // the same δ > 0 test per pair, so the same count exactly
     // The same up to rounding (positions differ by U t, so an update may come a step earlier):
     // the list's skin check and the outer list's box both follow the relative motion only.
     CHECK(std::abs(static_cast<double>(r.updates() - still.updates())) <=
           0.05 * static_cast<double>(still.updates()) + 2);
-    CHECK(std::abs(static_cast<double>(r.rebuilds - still.rebuilds)) <= 0.05 * static_cast<double>(still.rebuilds) + 2);
+    CHECK(std::abs(static_cast<double>(r.rebuilds - still.rebuilds)) <=
+          0.05 * static_cast<double>(still.rebuilds) + 2);
   }
   CHECK(still.worst < 1e-12);
 }
@@ -196,10 +197,12 @@ TEST_CASE("the list holds exactly the pairs closer than R_i + R_j + skin", "[nei
       split.assign_cells(x.data(), y.data(), 0, n / 3);
       std::vector<std::int32_t> again;
       split.cell_order_assigned(n, again);
-      for (std::size_t k = 0; k < n; ++k) REQUIRE(again[k] == static_cast<std::int32_t>(k));  // already sorted
+      for (std::size_t k = 0; k < n; ++k)
+        REQUIRE(again[k] == static_cast<std::int32_t>(k));  // already sorted
       split.prepare_sorted(parts);
       const int nx = split.columns();
-      for (int q = 0; q < parts; ++q) split.build_part(q, nx * q / parts, nx * (q + 1) / parts, x.data(), y.data(), r.data());
+      for (int q = 0; q < parts; ++q)
+        split.build_part(q, nx * q / parts, nx * (q + 1) / parts, x.data(), y.data(), r.data());
       INFO("parts " << parts);
       REQUIRE(split.size() == list.n);
       std::size_t k = 0;
@@ -224,24 +227,20 @@ TEST_CASE("refilters at other steps change no result: the cell rebuilds alone se
   // order) come at the steps the displacements since the last one set. The driven strip of the
   // paper's mixture, 12000 steps: 8 cell rebuilds after the first build, 120 refilters by default.
   const DemParams base = paper_driven_strip(40);
-  const auto run_with = [&](const char* every, int threads, Simulation::Timings& tm) {
-    if (every)
-      ::setenv("GRANMIX_EXTRA_REFILTERS", every, 1);
-    else
-      ::unsetenv("GRANMIX_EXTRA_REFILTERS");
+  const auto run_with = [&](int every, int threads, Simulation::Timings& tm) {
     DemParams p = base;
+    p.execution.extra_refilters = every;
     p.threads = threads;
     Simulation sim(p);
-    ::unsetenv("GRANMIX_EXTRA_REFILTERS");
     sim.advance(12000);
     tm = sim.timings();
     return sim.configuration();
   };
   Simulation::Timings plain;
-  const Configuration want = run_with(nullptr, 1, plain);
+  const Configuration want = run_with(0, 1, plain);
   INFO("default: " << plain.refilters << " refilters, " << plain.rebuilds << " cell rebuilds");
   REQUIRE(plain.rebuilds >= 3);  // the first build and at least two re-sorts during the run
-  for (const char* every : {"1", "7"})
+  for (int every : {1, 7})
     for (int threads : {1, 2}) {
       Simulation::Timings tm;
       const Configuration got = run_with(every, threads, tm);
@@ -250,7 +249,8 @@ TEST_CASE("refilters at other steps change no result: the cell rebuilds alone se
       CHECK(tm.rebuilds == plain.rebuilds);
       CHECK(same_state(got, want));
     }
-  ::setenv("GRANMIX_EXTRA_REFILTERS", "0", 1);
-  CHECK_THROWS_WITH(Simulation(base), Catch::Contains("GRANMIX_EXTRA_REFILTERS"));
-  ::unsetenv("GRANMIX_EXTRA_REFILTERS");
+  DemParams bad = base;
+  bad.execution.extra_refilters = -1;
+  CHECK_THROWS_WITH(Simulation(bad), Catch::Contains("extra refilters"));
+  CHECK_THROWS_WITH(parse_extra_refilters("0"), Catch::Contains("≥ 1"));
 }

@@ -1,13 +1,12 @@
-// Time-skewed blocks (GRANMIX_SKEW, particles/simulation.cpp "Skew"): several steps per pass over
+// Time-skewed blocks (ExecutionOptions::skew, particles/skew_blocks.cpp): several steps per pass over
 // slabs of cell columns must give the plain step loop's trajectory bit for bit, through list
 // updates that fall inside a block (the block is undone and run again up to the update), list
 // refilters made before a block (at other steps than the plain loop's: they change no result), block
 // lengths cut short by the advance() calls, both integrators and noise kinds, polydisperse grains
 // with masses ∝ D² (the generic force loop), and a checkpoint taken between blocks.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
-#include <cstdlib>
+#include <catch2/catch.hpp>
+#include <stdexcept>
 #include <string>
 
 #include "dem_test_util.hpp"
@@ -17,12 +16,13 @@ using namespace granmix;
 using namespace granmix::test;
 
 namespace {
-// Sets an environment variable for one scope (read when a Simulation is built).
-struct EnvSetting {
-  std::string name;
-  EnvSetting(const char* n, const char* value) : name(n) { ::setenv(n, value, 1); }
-  ~EnvSetting() { ::unsetenv(name.c_str()); }
-};
+// p with the time-skewed blocks forced on or off (or left to their automatic choice) and the
+// block shape "G,W,L".
+DemParams with_blocks(DemParams p, SkewMode mode, const char* shape = nullptr) {
+  p.execution.skew = mode;
+  if (shape) p.execution.skew_shape = parse_skew_shape(shape);
+  return p;
+}
 
 // A driven strip of the paper's system (φ = 0.78, oscillating tray, noise), 80 cm: 63 cell
 // columns, i.e. 31 slabs of 2 columns. Shape "2,8,4": a trapezoid of 8 slabs, then two leaning
@@ -34,9 +34,7 @@ DemParams strip() { return paper_driven_strip(80); }
 // The state after `steps` steps in advance() calls of `chunk` steps, plain or skewed.
 Configuration run(const DemParams& p, bool skewed, int steps, int chunk, Simulation::Timings* tm = nullptr,
                   const char* blocks = "2,8,4") {
-  EnvSetting mode("GRANMIX_SKEW", skewed ? "on" : "off");
-  EnvSetting shape("GRANMIX_SKEW_SHAPE", blocks);
-  Simulation sim(p);
+  Simulation sim(with_blocks(p, skewed ? SkewMode::on : SkewMode::off, blocks));
   for (int done = 0; done < steps; done += chunk) sim.advance(std::min(chunk, steps - done));
   if (tm) *tm = sim.timings();
   return sim.configuration();
@@ -59,7 +57,7 @@ TEST_CASE("time-skewed blocks give the plain loop's trajectory bit for bit", "[s
   const int steps = 3000;
   const Configuration plain = run(p, false, steps, 3000);
   for (const char* blocks : {"2,8,4", "2,12,4", "2,16,4", "2,3,4"}) {
-    INFO("GRANMIX_SKEW_SHAPE " << blocks);
+    INFO("block shape " << blocks);
     Simulation::Timings tm;
     const Configuration skewed = run(p, true, steps, 3000, &tm, blocks);
     // The blocks really ran, and list updates fell inside some (undone and run again): with
@@ -75,30 +73,31 @@ TEST_CASE("time-skewed blocks give the plain loop's trajectory bit for bit", "[s
 }
 
 TEST_CASE("a checkpoint between time-skewed blocks resumes bit for bit", "[skew][checkpoint]") {
-  const DemParams p = strip();
-  EnvSetting mode("GRANMIX_SKEW", "on");
-  EnvSetting shape("GRANMIX_SKEW_SHAPE", "2,8,4");
+  const DemParams p = with_blocks(strip(), SkewMode::on, "2,8,4");
   Simulation a(p);
   a.advance(1501);
   CHECK(resumes_alike(a, p, 1000));
   CHECK(same_state(a.configuration(), run(p, false, 2501, 2501)));
 }
 
-TEST_CASE("GRANMIX_SKEW and GRANMIX_SKEW_SHAPE refuse what they cannot use", "[skew]") {
+TEST_CASE("the time-skewed blocks' settings refuse what they cannot use", "[skew]") {
   const DemParams p = strip();
-  {
-    EnvSetting mode("GRANMIX_SKEW", "yes");
-    CHECK_THROWS_WITH(Simulation(p), Catch::Contains("GRANMIX_SKEW") && Catch::Contains("on, off or auto"));
-  }
+  CHECK_THROWS_WITH(parse_skew_mode("yes"), Catch::Contains("on, off or auto"));
   for (const char* bad : {"2,8", "2,0,4", "0,8,4", "2,8,4x", "2,200,300", "2,8,1"}) {
     INFO(bad);
-    EnvSetting shape("GRANMIX_SKEW_SHAPE", bad);
-    CHECK_THROWS_WITH(Simulation(p), Catch::Contains("GRANMIX_SKEW_SHAPE"));
+    CHECK_THROWS_WITH(parse_skew_shape(bad), Catch::Contains("G,W,L"));
   }
+  DemParams bad_shape = p;
+  bad_shape.execution.skew_shape = SkewShape{2, 8, 1};
+  CHECK_THROWS_AS(Simulation(bad_shape), std::invalid_argument);
+  // The command-line tools' environment variables: the error names the variable.
+  ExecutionOptions from_env;
+  const auto lookup = [](const char* name) -> const char* {
+    return std::string(name) == "GRANMIX_SKEW" ? "yes" : nullptr;
+  };
+  CHECK_THROWS_WITH(apply_environment(from_env, lookup), Catch::Contains("GRANMIX_SKEW"));
   // A tray with fewer slabs than one trapezoid runs the plain loop (and says so in its timings).
-  EnvSetting mode("GRANMIX_SKEW", "on");
-  EnvSetting shape("GRANMIX_SKEW_SHAPE", "8,16,8");
-  Simulation sim(p);
+  Simulation sim(with_blocks(p, SkewMode::on, "8,16,8"));
   sim.advance(100);
   CHECK(sim.timings().skewed_blocks == 0);
 }
@@ -114,10 +113,8 @@ TEST_CASE("a runaway overlap inside a time-skewed block is reported as the plain
     grains.push_back({0, x, k % 2 ? 1.0 : 3.0, 0, 0, 0.5});
     grains.push_back({0, x, k % 2 ? 1.999 : 2.001, 0, 0, 0.5});
   }
-  const auto message = [&](const char* mode) {
-    EnvSetting skewing("GRANMIX_SKEW", mode);
-    EnvSetting shape("GRANMIX_SKEW_SHAPE", "1,2,4");
-    Simulation sim(p, make_config(p, grains));
+  const auto message = [&](SkewMode mode) {
+    Simulation sim(with_blocks(p, mode, "1,2,4"), make_config(p, grains));
     sim.advance(1);  // the first step after the start is always a plain one
     std::string what;
     try {
@@ -127,7 +124,7 @@ TEST_CASE("a runaway overlap inside a time-skewed block is reported as the plain
     }
     return std::make_pair(what, sim.timings().skewed_blocks);
   };
-  const auto plain = message("off"), skewed = message("on");
+  const auto plain = message(SkewMode::off), skewed = message(SkewMode::on);
   CHECK_THAT(plain.first, Catch::Contains("runaway overlap"));
   CHECK(skewed.first == plain.first);  // the same step, time and grain
   CHECK(skewed.second > 0);            // a block ran into it (and was undone)
@@ -150,16 +147,14 @@ TEST_CASE("time-skewed blocks refilter the list before the block it would not la
 }
 
 TEST_CASE("two threads on a tray for time-skewed blocks run them on one thread", "[skew][threads]") {
-  // From 5·10⁵ grains (GRANMIX_SKEW=auto), or at any size with GRANMIX_SKEW=on, a team of two
+  // From 5·10⁵ grains (SkewMode::automatic), or at any size with SkewMode::on, a team of two
   // advances on one thread in blocks: faster there than two in the plain loop, and the same
   // trajectory, since it does not depend on the team.
   DemParams p = strip();
   const Configuration plain = run(p, false, 1500, 1500);
   p.threads = 2;
   {
-    EnvSetting mode("GRANMIX_SKEW", "on");
-    EnvSetting shape("GRANMIX_SKEW_SHAPE", "2,8,4");
-    Simulation sim(p);
+    Simulation sim(with_blocks(p, SkewMode::on, "2,8,4"));
     sim.advance(1500);
     CHECK(sim.threads() == 2);
     CHECK(sim.timings().team == 1);
@@ -167,17 +162,17 @@ TEST_CASE("two threads on a tray for time-skewed blocks run them on one thread",
     CHECK(same_state(plain, sim.configuration()));
   }
   // auto on this small tray, and off: the team of two in the plain loop.
-  for (const char* mode : {"auto", "off"}) {
-    INFO(mode);
-    EnvSetting skewing("GRANMIX_SKEW", mode);
-    Simulation sim(p);
+  for (SkewMode mode : {SkewMode::automatic, SkewMode::off}) {
+    INFO(to_string(mode));
+    Simulation sim(with_blocks(p, mode));
     sim.advance(300);
     CHECK(sim.timings().team == 2);
     CHECK(sim.timings().skewed_blocks == 0);
   }
 }
 
-TEST_CASE("the default block shape on a tray long enough for it gives the plain loop's trajectory", "[skew]") {
+TEST_CASE("the default block shape on a tray long enough for it gives the plain loop's trajectory",
+          "[skew]") {
   // The other cases use small shapes on an 80 cm strip; the default one (8 columns per slab, 32
   // slabs per tile, 64 steps) needs a first tile of 128 slabs. A 2000 cm strip (≈ 3.2·10⁴ grains)
   // has 196 slabs: the first tile, two leaning ones (the last takes the rest) and the seam, with
