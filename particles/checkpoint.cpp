@@ -14,17 +14,12 @@ namespace granmix {
 // ---- checkpoints: "GMXDEMCK", version, case hash, payload size, payload, FNV-1a 64 of all before.
 namespace {
 constexpr char kMagic[8] = {'G', 'M', 'X', 'D', 'E', 'M', 'C', 'K'};
-// Version 2: the uniform noise became one kick every fourth step (third session); a version-1
-// checkpoint would continue with other kicks than the run that wrote it, so it is refused.
-// Version 3: the contact table is written as all i, all j, all fx, all fy. Version 2 wrote them
-// per thread buffer, which the reader took for that layout only when one thread wrote it: a
-// checkpoint of a multi-threaded run was refused as corrupt (or worse), so version 2 is refused.
-// Version 4: the skin check's centre (box centre and its rate, 4 doubles) follows dt; without it
-// a resumed run would rebuild its list at other steps than the run that wrote it.
-// Version 5: the positions at the last cell rebuild (xout, yout) follow yref: the outer list is
-// built from them and the list the forces read filtered from it at xref, yref.
-// Version 6: the centre's box is that of the displacements since the last cell rebuild, and its
-// centre at the last list update follows (2 doubles more).
+// The payload's layout, in order: n, n_species, step, t0, dt; the skin check's centre (box centre,
+// its rate and its value at the last list update, 6 doubles: without them a resumed run would
+// update its list at other steps than the run that wrote it); id, species; x, y, vx, vy; xref,
+// yref (the list's reference positions) and xout, yout (the outer list's, at the last cell
+// rebuild); radius, mass; the contact count, then all i, all j, all fx, all fy. A checkpoint of any
+// other version is refused: its noise, contact table or list state would not continue the run.
 constexpr std::uint32_t kVersion = 6;
 
 std::uint64_t fnv1a(const char* data, std::size_t len) {
@@ -105,8 +100,10 @@ void Simulation::save_checkpoint(std::ostream& out, std::uint64_t case_hash) con
   if (!out) throw CheckpointError("checkpoint: write failed");
 }
 
-void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
-  Impl& S = *impl_;
+namespace {
+// The payload of a checkpoint read from in, after its magic, version, length, checksum and case
+// hash have been checked.
+std::string read_payload(std::istream& in, std::uint64_t case_hash) {
   std::string head(8 + 4 + 8 + 8, '\0');
   if (!in.read(&head[0], static_cast<std::streamsize>(head.size())))
     throw CheckpointError("checkpoint: file too short");
@@ -131,6 +128,13 @@ void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
     throw CheckpointError("checkpoint: checksum mismatch (corrupt file)");
   if (hash != case_hash)
     throw CheckpointError("checkpoint: written for another case (hash differs); start without --resume");
+  return payload;
+}
+}  // namespace
+
+void Simulation::load_checkpoint(std::istream& in, std::uint64_t case_hash) {
+  Impl& S = *impl_;
+  const std::string payload = read_payload(in, case_hash);
   Reader rd{payload};
   const auto n = rd.get<std::uint64_t>();
   const auto ns = rd.get<std::uint32_t>();

@@ -36,7 +36,7 @@ struct TouchingOut {
 };
 
 // The pairs [k, k1) one by one (the kernels' last few), appending to out[0, nt). SH null: no
-// shifts (all zero; + 0.0 is still added, as it was, so that the separations are the same bits).
+// shifts (all zero; + 0.0 is still added, so that the separations are the portable loop's bits).
 inline std::size_t touching_rest(const std::int32_t* __restrict PI, const std::int32_t* __restrict PJ,
                                  const double* __restrict SH, const double* __restrict RC2,
                                  const double* __restrict XY, std::size_t k, std::size_t k1,

@@ -3,7 +3,7 @@
 // The step's loops stream 15–20 per-grain arrays at the same index with 64-byte vectors. Large
 // allocations come from mmap, page-aligned plus glibc's 16-byte header: no vector lay within one
 // line, and element i of every array fell in the same L1 set (a 48 kB, 12-way L1 indexes sets by
-// address bits 6–11). Both are mended here. Measured (bench/README, fourteenth session), plain
+// address bits 6–11). Both are mended here. Measured (bench/README), plain
 // loop at 5·10⁴ grains: 3.0–3.1 ns per grain and step before, 2.6 with the starts on lines and
 // staggered, 3.0–3.3 staggered but one or two doubles off a line; so the alignment is what
 // mattered there. (At 2·10⁵: 4.6 → 3.6 ns.) Where the data lies changes no result.

@@ -3,8 +3,8 @@
 // particles module is compiled with -ffp-contract=off (particles/CMakeLists.txt; GCC's avx512f
 // target would otherwise fuse multiply-adds), so every clone, and a -march=native build, executes
 // the same IEEE double operations in the same order and gives bit-identical results (the same
-// trajectory on any x86-64, any thread count). The AVX-512 clone: caged bench 2.10 → 2.49·10⁸ on
-// 1 thread, 2.96 → 3.39·10⁸ on 2 (interleaved, 6 rounds). Builds that already target AVX2
+// trajectory on any x86-64, any thread count). Caged bench without and with the AVX-512 clone: 2.10 and
+// 2.49·10⁸ on 1 thread, 2.96 and 3.39·10⁸ on 2 (interleaved, 6 rounds). Builds that already target AVX2
 // (-march=native) skip the clones.
 #pragma once
 

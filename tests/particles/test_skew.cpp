@@ -135,7 +135,7 @@ TEST_CASE("time-skewed blocks refilter the list before the block it would not la
   // between list updates, so skew_plan ends a block before the reach passes skin/2, or refilters
   // the list first. Here, blocks of up to 16 steps on slabs of one column: 2 of 22 list updates
   // fell inside a block (undone and run again); with a tenth of the interval between updates as
-  // the block (the rule before the prediction) 17 of 19 did.
+  // the block length (skew_plan's rule while no rate is known) 17 of 19 did.
   const DemParams p = strip();
   Simulation::Timings tm;
   const Configuration skewed = run(p, true, 3000, 3000, &tm, "1,8,16");
