@@ -1,5 +1,6 @@
 #include "cases/sweep.hpp"
 
+#include <sched.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -39,6 +40,15 @@ std::string read_text(const fs::path& p) {
 }
 
 bool finished(const fs::path& point) { return fs::exists(point / "summary.json"); }
+
+// The cores this process may run on: its CPU affinity mask, which a batch scheduler's binding
+// (Slurm's cgroups or task affinity) narrows to the job's cores, unlike hardware_concurrency().
+int usable_cores() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) return CPU_COUNT(&set);
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
 
 // A headline number of a point's summary: results.<module>.<key>, or null.
 json lookup(const json& j, const std::string& dotted) {
@@ -170,7 +180,7 @@ int run_sweep(const CaseSpec& spec, const RunOptions& options, const std::string
   fs::create_directories(fs::path(folder) / "points");
 
   int parallel = spec.sweep->parallel;
-  if (parallel <= 0) parallel = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (parallel <= 0) parallel = usable_cores();
   struct sigaction sa {};
   sa.sa_handler = sweep_signal_handler;
   sigaction(SIGINT, &sa, nullptr);
