@@ -325,7 +325,7 @@ DemOutcome run_dem_module(const CaseSpec& spec, const RunOptions& opt, bool resu
   out.frames = read_xyz_frames(out.dir + "/frames.xyz");
   json& d = results["dem"];
   d["grains"] = r.particles;
-  d["steps"] = r.steps;
+  d["steps"] = r.total_steps;  // a resumed run's too: the summary reads as an uninterrupted run's
   d["wall_s"] = r.wall_s;
   d["particle_steps_per_s"] = finite_or_null(r.wall_s > 0 ? static_cast<double>(r.steps) * r.particles / r.wall_s
                                                           : std::nan(""));

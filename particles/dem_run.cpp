@@ -254,6 +254,7 @@ DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
     series.commit();
   }
   res.steps = sim.step() - start_step;
+  res.total_steps = sim.step();
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   res.particles = sim.size();
   res.particle_steps_per_s = res.wall_s > 0 ? res.steps * static_cast<double>(sim.size()) / res.wall_s : 0;

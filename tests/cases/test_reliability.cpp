@@ -124,6 +124,13 @@ struct Reference {
   std::string frames, series;
 };
 
+// The summary's results.dem, less its timings (wall_s, particle_steps_per_s, ...).
+nlohmann::json dem_results(const fs::path& out) {
+  nlohmann::json d = nlohmann::json::parse(slurp(out / "summary.json"))["results"]["dem"];
+  for (const char* k : {"wall_s", "particle_steps_per_s", "model_beside_s"}) d.erase(k);
+  return d;
+}
+
 // `granmix run CASE -o OUT --threads 1 --quiet [--resume]`, waited for.
 Result run_granmix(const fs::path& case_file, const fs::path& out, bool resume) {
   return run(std::string(GRANMIX_BINARY) + " run " + case_file.string() + " -o " + out.string() +
@@ -150,6 +157,8 @@ void require_identical(const Reference& ref, const fs::path& out) {
   const bool series_same = slurp(out / "dem" / "series.csv") == ref.series;
   CHECK(frames_same);
   CHECK(series_same);
+  // The summary too: a resumed run reports the whole run's steps, not those since the resume.
+  CHECK(dem_results(out) == dem_results(ref.out));
 }
 
 // Interrupts the run in `out` with `sig` at output progress `progress`; returns the wait status.
