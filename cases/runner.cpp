@@ -266,7 +266,11 @@ DemOutcome run_dem_module(const CaseSpec& spec, const RunOptions& opt, bool resu
   style.strips = p.tray.Lx > 100 ? 4 : (p.tray.Lx > 40 ? 2 : 1);
   DemRunOptions o;
   o.out_dir = out.dir;
-  o.resume = resuming;
+  // A run stopped before its first checkpoint (SIGKILL, a lost node) has nothing to continue
+  // from and nothing kept (its frames are still .part files): its DEM starts again from t = 0.
+  o.resume = resuming && fs::exists(out.dir + "/checkpoint.bin");
+  if (resuming && !o.resume && !opt.quiet)
+    std::cerr << "granmix: " << out.dir << " has no checkpoint yet; the DEM starts again from t = 0\n";
   o.case_hash = spec.hash;
   Progress progress("dem " + spec.name, opt.quiet);
   o.on_progress = [&](double t, double t_end, double rate) {

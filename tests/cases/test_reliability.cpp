@@ -240,6 +240,24 @@ TEST_CASE("SIGTERM and SIGINT write a checkpoint, exit 1 with a resume hint, and
   fs::remove_all(w);
 }
 
+TEST_CASE("a run stopped before its first checkpoint resumes from t = 0 and equals the uninterrupted run",
+          "[reliability][checkpoint]") {
+  // As a SIGKILL (or a lost batch node) right after the start leaves it: the run's marker and
+  // case, the first frames in a .part file, no checkpoint. A sweep resumes such a point too.
+  const fs::path w = work_dir("early");
+  const Reference ref = reference_run(w);
+  const fs::path out = w / "early";
+  fs::create_directories(out / "dem");
+  fs::copy_file(ref.out / ".granmix-run", out / ".granmix-run");
+  fs::copy_file(ref.out / "case.toml", out / "case.toml");
+  std::ofstream(out / "dem" / "frames.xyz.part", std::ios::binary) << ref.frames.substr(0, 5000);
+  const Result res = run_granmix(ref.case_file, out, true);
+  INFO(res.output);
+  REQUIRE(res.code == 0);
+  require_identical(ref, out);
+  fs::remove_all(w);
+}
+
 TEST_CASE("corrupt, truncated, wrong-version and foreign checkpoints are refused with exit 2 and never loaded",
           "[reliability][checkpoint]") {
   const fs::path w = work_dir("corrupt");
