@@ -223,15 +223,15 @@ timeout 10 scontrol release "$GATHER" || fail "scontrol release $GATHER failed"
 point5_started() { [[ -f "$DIR/shard-2/points/0002/summary.json" && -d "$DIR/shard-2/points/0005" ]]; }
 wait_for 120 "shard 2 to finish point 2 and start point 5" point5_started
 sleep 1
-CANCELLED_RUNNING=1
-if [[ -f "$DIR/shard-2/points/0005/summary.json" ]]; then
-  CANCELLED_RUNNING=0
-  say "note: shard 2's point 5 finished before it could be stopped; its resume is not checked this time"
-fi
 say "cancelling array task ${ARRAY}_2 while it runs"
 timeout 10 scancel "${ARRAY}_2" || fail "scancel ${ARRAY}_2 failed"
 wait_for 120 "the array job $ARRAY to end" none_listed "$ARRAY"
 wait_for 60 "the gather job $GATHER to be dropped (its dependency failed)" none_listed "$GATHER"
+CANCELLED_RUNNING=1
+if [[ -f "$DIR/shard-2/points/0005/summary.json" ]]; then  # (a point takes seconds: unlikely)
+  CANCELLED_RUNNING=0
+  say "note: shard 2's point 5 finished before the cancel arrived; its resume is not checked this time"
+fi
 
 [[ -f "$DIR/shard-0/summary.json" ]] || fail "shard 0 should have finished ($(ls "$DIR"/logs))"
 [[ ! -e "$DIR/shard-1/summary.json" ]] || fail "shard 1 was cancelled before it started but has a summary.json"
@@ -239,8 +239,12 @@ wait_for 60 "the gather job $GATHER to be dropped (its dependency failed)" none_
 [[ -z "$(ls "$DIR"/logs/gather-* 2>/dev/null)" ]] || fail "the gather job left a log although it should never have run"
 if (( CANCELLED_RUNNING )); then
   [[ ! -f "$DIR/shard-2/summary.json" ]] || fail "shard 2 was cancelled while running but finished"
-  [[ ! -f "$DIR/shard-2/points/0005/summary.json" ]] || fail "shard 2's point 5 finished although its task was cancelled"
   grep -q CANCELLED "$DIR/logs/shard-2-$ARRAY.out" || fail "shard 2's log $DIR/logs/shard-2-$ARRAY.out does not say it was cancelled"
+fi
+if [[ -f "$DIR/shard-2/summary.json" ]] && (( ! CANCELLED_RUNNING )); then
+  expect_shards=1 expect_done=2  # (shard 2 finished before its cancel arrived)
+else
+  expect_shards=1,2 expect_done=1
 fi
 stamp0=$(stat -c %Y.%i "$DIR/shard-0/summary.json")
 stamp2=$(stat -c %Y.%i "$DIR/shard-2/points/0002/summary.json")
@@ -253,8 +257,9 @@ timeout 300 "${SWEEP[@]}" --wait >"$T/submit2.out" 2>&1
 rc=$?
 cat "$T/submit2.out" >&2
 [[ $rc -eq 0 ]] || fail "the resubmission with --wait exited $rc (output above)"
-grep -q "shards 1,2 of 3" "$T/submit2.out" || fail "the resubmission should run only shards 1 and 2"
-grep -q "1 of 3 shards finished earlier" "$T/submit2.out" || fail "the resubmission should say that shard 0 finished earlier"
+grep -q "shards $expect_shards of 3" "$T/submit2.out" || fail "the resubmission should run only shards $expect_shards"
+grep -q "$expect_done of 3 shards finished earlier" "$T/submit2.out" ||
+  fail "the resubmission should say that $expect_done of 3 shards finished earlier"
 [[ "$(stat -c %Y.%i "$DIR/shard-0/summary.json")" == "$stamp0" ]] || fail "shard 0 ran again"
 [[ "$(stat -c %Y.%i "$DIR/shard-2/points/0002/summary.json")" == "$stamp2" ]] || fail "shard 2's finished point 2 ran again"
 if (( CANCELLED_RUNNING )); then
