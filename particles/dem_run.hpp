@@ -24,7 +24,7 @@ struct DemRunOptions {
 };
 
 struct DemRunResult {
-  std::int64_t steps = 0;  // steps taken in this call
+  std::int64_t steps = 0;        // steps taken in this call
   std::int64_t total_steps = 0;  // the run's steps from t = 0 (a resumed run's earlier ones too)
   double wall_s = 0;
   bool interrupted = false;
