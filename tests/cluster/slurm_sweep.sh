@@ -89,10 +89,10 @@ wait_for() {
 
 # A TCP port nobody listens on (from /proc/net/tcp*, state 0A = LISTEN).
 listening() {
-  local f sl addr rest st
+  local f addr rest st
   for f in /proc/net/tcp /proc/net/tcp6; do
     [[ -r $f ]] || continue
-    while read -r sl addr rest st _; do [[ $st == 0A ]] && echo $((16#${addr##*:})); done < <(tail -n +2 "$f")
+    while read -r _ addr rest st _; do [[ $st == 0A ]] && echo $((16#${addr##*:})); done < <(tail -n +2 "$f")
   done
 }
 free_port() {
