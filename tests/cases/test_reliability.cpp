@@ -124,6 +124,13 @@ struct Reference {
   std::string frames, series;
 };
 
+// The summary's results.dem, less its timings (wall_s, particle_steps_per_s, ...).
+nlohmann::json dem_results(const fs::path& out) {
+  nlohmann::json d = nlohmann::json::parse(slurp(out / "summary.json"))["results"]["dem"];
+  for (const char* k : {"wall_s", "particle_steps_per_s", "model_beside_s"}) d.erase(k);
+  return d;
+}
+
 // `granmix run CASE -o OUT --threads 1 --quiet [--resume]`, waited for.
 Result run_granmix(const fs::path& case_file, const fs::path& out, bool resume) {
   return run(std::string(GRANMIX_BINARY) + " run " + case_file.string() + " -o " + out.string() +
@@ -150,6 +157,8 @@ void require_identical(const Reference& ref, const fs::path& out) {
   const bool series_same = slurp(out / "dem" / "series.csv") == ref.series;
   CHECK(frames_same);
   CHECK(series_same);
+  // The summary too: a resumed run reports the whole run's steps, not those since the resume.
+  CHECK(dem_results(out) == dem_results(ref.out));
 }
 
 // Interrupts the run in `out` with `sig` at output progress `progress`; returns the wait status.
@@ -228,6 +237,24 @@ TEST_CASE("SIGTERM and SIGINT write a checkpoint, exit 1 with a resume hint, and
       require_identical(ref, out);
     }
   }
+  fs::remove_all(w);
+}
+
+TEST_CASE("a run stopped before its first checkpoint resumes from t = 0 and equals the uninterrupted run",
+          "[reliability][checkpoint]") {
+  // As a SIGKILL (or a lost batch node) right after the start leaves it: the run's marker and
+  // case, the first frames in a .part file, no checkpoint. A sweep resumes such a point too.
+  const fs::path w = work_dir("early");
+  const Reference ref = reference_run(w);
+  const fs::path out = w / "early";
+  fs::create_directories(out / "dem");
+  fs::copy_file(ref.out / ".granmix-run", out / ".granmix-run");
+  fs::copy_file(ref.out / "case.toml", out / "case.toml");
+  std::ofstream(out / "dem" / "frames.xyz.part", std::ios::binary) << ref.frames.substr(0, 5000);
+  const Result res = run_granmix(ref.case_file, out, true);
+  INFO(res.output);
+  REQUIRE(res.code == 0);
+  require_identical(ref, out);
   fs::remove_all(w);
 }
 
