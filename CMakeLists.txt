@@ -1,6 +1,6 @@
 # granmix — shear instabilities in granular mixtures (Pica Ciamarra, Coniglio & Nicodemi, PRL 2005).
-# Modules are library targets with a one-way dependency graph:
-#   particles  <-  continuum  <-  interface  <-  analysis  <-  cases (granmix program)
+# Modules are library targets with a one-way dependency graph (docs/ARCHITECTURE.md):
+#   common  <-  particles, continuum  <-  interface, analysis  <-  compare  <-  app (granmix program)
 cmake_minimum_required(VERSION 3.22)
 project(granmix VERSION 0.1.0 LANGUAGES CXX)
 
@@ -16,11 +16,15 @@ option(GRANMIX_NATIVE "Compile with -march=native (faster, not portable)" OFF)
 option(GRANMIX_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(GRANMIX_TESTS "Build the test suite" ON)
 option(GRANMIX_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(GRANMIX_WERROR "Treat compiler warnings as errors (scripts/build turns it on)" OFF)
 
 include(cmake/Dependencies.cmake)
 include(cmake/Module.cmake)
 
 add_compile_options(-Wall -Wextra)
+if(GRANMIX_WERROR)
+  add_compile_options(-Werror)
+endif()
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
   add_compile_options(-O3)
 endif()
@@ -33,9 +37,9 @@ if(GRANMIX_SANITIZE)
 endif()
 
 # The git commit goes into summary.json so every report says which code made it: written at every
-# build by cases/CMakeLists.txt (cmake/GitCommit.cmake).
+# build by app/CMakeLists.txt (cmake/GitCommit.cmake).
 
-foreach(module particles continuum interface analysis cases)
+foreach(module common particles continuum interface analysis compare app)
   add_subdirectory(${module})
 endforeach()
 if(EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)

@@ -1,2 +1,2 @@
 # analysis: FFTW spectra, GSL growth fits, stripes, g(r), phases, work-precision.
-granmix_module(analysis DEPS granmix_interface granmix_fftw GSL::gsl)
+granmix_module(analysis DEPS granmix_continuum granmix_common granmix_fftw GSL::gsl)

@@ -8,9 +8,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/atomic_file.hpp"
 #include "continuum/coarse_grain.hpp"
-#include "interface/extract.hpp"
-#include "particles/atomic_file.hpp"
+#include "continuum/extract.hpp"
 
 namespace granmix {
 namespace {

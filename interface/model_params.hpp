@@ -1,6 +1,6 @@
 // Parameters of one run of the kinematic interface model (paper Eq. 1):
 // v_X = Δv(t) tanh(Y/δ), v_Y = c sin(kX), markers on X ∈ [0, L), L = 2π·periods/k by default.
-// cgs units; validated in cases/section_model.cpp, trusted here.
+// cgs units; validated in app/schema/section_model.cpp, trusted here.
 #pragma once
 #include <string>
 #include <vector>

@@ -10,9 +10,9 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "common/atomic_file.hpp"
 #include "interface/cvode_advector.hpp"
 #include "interface/remesh.hpp"
-#include "particles/atomic_file.hpp"
 
 namespace granmix {
 

@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/atomic_file.hpp"
 #include "continuum/kinematic_field.hpp"
 #include "interface/model_run.hpp"
-#include "particles/atomic_file.hpp"
 
 namespace granmix {
 

@@ -1,5 +1,5 @@
-# particles: the DEM. Depends on no other granmix module.
-granmix_module(particles DEPS OpenMP::OpenMP_CXX granmix_random123)
+# particles: the DEM. Depends on no other granmix module but common.
+granmix_module(particles DEPS granmix_common OpenMP::OpenMP_CXX granmix_random123)
 # The step kernels select between values computed for every lane (wall reflection and its
 # contact-kick correction); with the default -ftrapping-math GCC keeps a division that might trap
 # inside a branch and gives up vectorising the integration loop. No trapping changes no value.

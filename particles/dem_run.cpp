@@ -14,7 +14,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "particles/atomic_file.hpp"
+#include "common/atomic_file.hpp"
 #include "particles/frames_io.hpp"
 #include "particles/simulation.hpp"
 

@@ -25,7 +25,9 @@ granmix_test_folder(particles LIBS granmix_particles)
 granmix_test_folder(continuum LIBS granmix_continuum)
 granmix_test_folder(interface LIBS granmix_interface)
 granmix_test_folder(analysis LIBS granmix_analysis)
-granmix_test_folder(cases LIBS granmix_cases)
+granmix_test_folder(compare LIBS granmix_compare)
+# tests/cases/: the granmix program (app/) end to end and its parts, on the scenes in cases/.
+granmix_test_folder(cases LIBS granmix_app)
 
 # The portable build's DEM kernels have AVX-512 and AVX2 clones chosen from the CPU at load time.
 # The SSE2-only twin of the particles library (particles/CMakeLists.txt) must give the same
@@ -60,5 +62,5 @@ if(GRANMIX_FUZZ)
   add_executable(fuzz_case_parser fuzz/fuzz_case_parser.cpp)
   target_compile_options(fuzz_case_parser PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_case_parser PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(fuzz_case_parser PRIVATE granmix_cases)
+  target_link_libraries(fuzz_case_parser PRIVATE granmix_app)
 endif()

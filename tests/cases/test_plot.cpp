@@ -11,8 +11,8 @@
 #include <memory>
 #include <string>
 
-#include "cases/pictures.hpp"
-#include "cases/plot.hpp"
+#include "app/report/pictures.hpp"
+#include "app/report/plot.hpp"
 
 namespace fs = std::filesystem;
 using namespace granmix;

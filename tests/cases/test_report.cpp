@@ -3,9 +3,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "cases/report.hpp"
-#include "cases/schema.hpp"
-#include "particles/atomic_file.hpp"
+#include "app/report/report.hpp"
+#include "app/schema/schema.hpp"
+#include "common/atomic_file.hpp"
 #include "program.hpp"
 
 namespace fs = std::filesystem;

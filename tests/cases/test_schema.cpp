@@ -1,7 +1,7 @@
 // The strict case schema: values, ranges, unknown keys with suggestions, locations, overrides.
 #include <catch2/catch.hpp>
 
-#include "cases/schema.hpp"
+#include "app/schema/schema.hpp"
 
 using namespace granmix::schema;
 

@@ -3,7 +3,7 @@
 #include <catch2/catch.hpp>
 #include <memory>
 
-#include "cases/section_analysis.hpp"
+#include "app/schema/section_analysis.hpp"
 
 using namespace granmix;
 using Catch::Matchers::Contains;

@@ -2,7 +2,7 @@
 // the key (dt above t_c,min/10, φ > 0.85, both area_fraction and count, A > 0 with ν = 0).
 #include <catch2/catch.hpp>
 
-#include "cases/section_dem.hpp"
+#include "app/schema/section_dem.hpp"
 
 using namespace granmix;
 

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <memory>
 
-#include "cases/section_model.hpp"
+#include "app/schema/section_model.hpp"
 
 using namespace granmix;
 using Catch::Matchers::Contains;

@@ -1,18 +1,16 @@
 // Sweep expansion and sharding, a sharded sweep gathered against the unsplit one, resume of an
-// interrupted sweep, and the model fit on synthetic data with a known c.
-#include <catch2/catch.hpp>
-
+// interrupted sweep, and a model-only case.
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 
-#include "cases/case_spec.hpp"
-#include "cases/runner.hpp"
-#include "interface/interface_curve.hpp"
+#include "app/run/runner.hpp"
+#include "app/schema/case_spec.hpp"
 
 namespace fs = std::filesystem;
 using namespace granmix;
@@ -77,20 +75,23 @@ TEST_CASE("every point of a sweep is validated before any runs") {
   CHECK_THROWS_AS(load_case_text(std::string(kSweepCase), "s.toml", ".", {"model.c=-1"}), schema::InputError);
 }
 
-TEST_CASE("a sweep split in two shards and gathered equals the unsplit sweep, and resume skips finished points") {
+TEST_CASE(
+    "a sweep split in two shards and gathered equals the unsplit sweep, and resume skips finished points") {
   const fs::path dir = work_dir("shards");
   const fs::path case_file = dir / "sweep.toml";
   std::ofstream(case_file) << kSweepCase;
   const std::string exe = GRANMIX_BINARY;
   REQUIRE(run(exe + " run " + case_file.string() + " --quiet -o " + (dir / "whole").string()) == 0);
-  REQUIRE(run(exe + " run " + case_file.string() + " --quiet --shard 0/2 -o " + (dir / "shard0").string()) == 0);
-  REQUIRE(run(exe + " run " + case_file.string() + " --quiet --shard 1/2 -o " + (dir / "shard1").string()) == 0);
+  REQUIRE(run(exe + " run " + case_file.string() + " --quiet --shard 0/2 -o " + (dir / "shard0").string()) ==
+          0);
+  REQUIRE(run(exe + " run " + case_file.string() + " --quiet --shard 1/2 -o " + (dir / "shard1").string()) ==
+          0);
   // Each shard ran only its points: p % 2 == i.
   CHECK(fs::exists(dir / "shard0" / "points" / "0000" / "summary.json"));
   CHECK_FALSE(fs::exists(dir / "shard0" / "points" / "0001"));
   CHECK(fs::exists(dir / "shard1" / "points" / "0001" / "summary.json"));
-  REQUIRE(run(exe + " gather " + (dir / "shard0").string() + " " + (dir / "shard1").string() + " --quiet -o " +
-              (dir / "gathered").string()) == 0);
+  REQUIRE(run(exe + " gather " + (dir / "shard0").string() + " " + (dir / "shard1").string() +
+              " --quiet -o " + (dir / "gathered").string()) == 0);
   const std::string whole = slurp(dir / "whole" / "sweep.csv");
   CHECK(std::count(whole.begin(), whole.end(), '\n') == 7);  // header + 6 points
   CHECK(slurp(dir / "gathered" / "sweep.csv") == whole);
@@ -125,7 +126,8 @@ TEST_CASE("gather lists nested results by their dotted path and their spread ove
     fs::create_directories(point);
     std::ofstream(point / "summary.json") << results[p];
   }
-  REQUIRE(run(std::string(GRANMIX_BINARY) + " gather " + dir.string() + " --quiet -o " + (dir / "out").string()) == 0);
+  REQUIRE(run(std::string(GRANMIX_BINARY) + " gather " + dir.string() + " --quiet -o " +
+              (dir / "out").string()) == 0);
   const std::string csv = slurp(dir / "out" / "sweep.csv");
   CHECK(csv.rfind("point,seed,analysis.growth_rate,compare.fit.c,compare.fit.ok\n", 0) == 0);
   CHECK(csv.find("\n2,3,,0.9,false\n") != std::string::npos);  // the missing growth rate stays empty
@@ -137,85 +139,12 @@ TEST_CASE("gather lists nested results by their dotted path and their spread ove
   fs::remove_all(dir);
 }
 
-TEST_CASE("the model fit recovers a known c from synthetic amplitude data") {
-  ModelParams mp;
-  mp.shear = ShearProtocol::constant(1.0);  // cm/s
-  mp.k = 5.0;
-  mp.delta = 1.0;
-  mp.periods = 1;
-  mp.rtol = 1e-9;
-  mp.atol = 1e-11;
-  InterfaceCurve initial;
-  initial.L = 2 * M_PI / mp.k;
-  initial.time = 0.0;
-  for (int i = 0; i < 64; ++i) {
-    initial.X.push_back(initial.L * i / 64.0);
-    initial.Y.push_back(0.02 * std::sin(mp.k * initial.X.back() + 0.3));
-  }
-  mp.L = initial.L;
-  std::vector<double> times;
-  for (int i = 0; i <= 10; ++i) times.push_back(0.2 * i);
-  AnalysisParams ap;
-  ModelParams truth = mp;
-  truth.c = 0.17;  // cm/s
-  const ModelCurves data = model_curves(truth, initial, times, 1, ap);
-  REQUIRE(data.ok);
-  REQUIRE(data.total.a.size() == times.size());
-  mp.c = 0.1;  // start away from the truth
-  const ParameterFit fit = fit_model(mp, initial, times, data.total.a, true, false, 1, ap);
-  REQUIRE(fit.ok);
-  // The data are the model itself at rtol 1e-9 (fit runs at 1e-9 too): c is recovered to ~1e-6;
-  // 1e-4 leaves room for the finite-difference Jacobian's convergence tolerance.
-  CHECK(fit.values[0] == Approx(0.17).epsilon(1e-4));
-}
-
-// k is a mode of the periodic box: synthetic data from the model with k = 2π·3/L and c = 0.17
-// (initial interface a mix of modes 2 and 3, so that k changes the shape of the growth, not only
-// its rate). The scan over m = 1 … 5 with c fitted at each must pick m = 3 and recover c; every
-// other mode leaves a residual well above the one at the truth.
-TEST_CASE("the mode scan recovers a known k = 2 pi m / L and c from synthetic amplitude data") {
-  ModelParams mp;
-  mp.shear = ShearProtocol::constant(1.0);  // cm/s
-  mp.delta = 1.0;
-  mp.periods = 1;
-  mp.rtol = 1e-9;
-  mp.atol = 1e-11;
-  InterfaceCurve initial;
-  initial.L = 4 * M_PI;  // cm
-  initial.time = 0.0;
-  for (int i = 0; i < 128; ++i) {
-    const double X = initial.L * i / 128.0;
-    initial.X.push_back(X);
-    initial.Y.push_back(0.02 * std::sin(2 * 2 * M_PI * X / initial.L) + 0.01 * std::sin(3 * 2 * M_PI * X / initial.L + 0.4));
-  }
-  mp.L = initial.L;
-  std::vector<double> times;
-  for (int i = 0; i <= 12; ++i) times.push_back(0.25 * i);
-  AnalysisParams ap;
-  ModelParams truth = mp;
-  truth.c = 0.17;
-  truth.k = 2 * M_PI * 3 / initial.L;
-  const ModelCurves data = model_curves(truth, initial, times, 3, ap);
-  REQUIRE(data.ok);
-  mp.c = 0.1;
-  const ModeScan scan = scan_model_mode(mp, initial, times, data.total.a, true, false, 1, 5, ap);
-  REQUIRE(scan.modes.size() == 5);
-  CHECK(scan.best_mode == 3);
-  REQUIRE(scan.best.ok);
-  CHECK(scan.best.values[0] == Approx(0.17).epsilon(1e-4));
-  for (std::size_t q = 0; q < scan.modes.size(); ++q) {
-    INFO("mode " << scan.modes[q] << " rms " << scan.rms[q]);
-    // Measured: the truth leaves 8e-12 cm (integrator noise at rtol 1e-9), the nearest wrong modes
-    // 3.6e-3 cm. The bound 1e-6 cm (1e-4 of the 0.02 cm initial amplitude) sits far between both.
-    if (scan.modes[q] != 3) CHECK((!std::isfinite(scan.rms[q]) || scan.rms[q] > 100 * scan.best.rms + 1e-6));
-  }
-}
-
 // A model-only case takes A from [tray] and may give the frequency in [model.shear]: the DEM's
 // "A > 0 needs nu" check does not apply; the [tray] keys are still validated.
 TEST_CASE("model-only case: tray A with the frequency in model.shear, tray keys still checked") {
   const std::string text =
-      "name = \"m\"\n[tray]\nA = 1.2\n[model]\nt_end = 1.0\n[model.shear]\nprotocol = \"oscillating\"\nnu = 2.0\n";
+      "name = \"m\"\n[tray]\nA = 1.2\n[model]\nt_end = 1.0\n[model.shear]\nprotocol = \"oscillating\"\nnu = "
+      "2.0\n";
   const CaseSpec spec = load_case_text(text, "m.toml", ".", {});
   REQUIRE(spec.model);
   CHECK_FALSE(spec.dem);

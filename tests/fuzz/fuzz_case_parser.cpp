@@ -4,7 +4,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "cases/case_spec.hpp"
+#include "app/schema/case_spec.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

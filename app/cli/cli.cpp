@@ -1,0 +1,137 @@
+// The granmix command line (CLI11). Maps exceptions to exit codes: 0 success, 1 a run failed,
+// 2 bad input (case file, option, input file, output folder).
+#include "app/cli/cli.hpp"
+
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "app/cli/version.hpp"
+#include "app/schema/schema.hpp"
+#include "particles/simulation.hpp"
+#if __has_include("app/run/runner.hpp")
+#define GRANMIX_HAVE_RUNNER 1
+#include "app/run/runner.hpp"
+#endif
+#if __has_include("app/cli/bench_dem.hpp")
+#define GRANMIX_HAVE_BENCH 1
+#include "app/cli/bench_dem.hpp"
+#endif
+
+namespace granmix {
+
+namespace {
+
+std::string self_path(const char* argv0) {
+  std::error_code ec;
+  auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string(argv0) : p.string();
+}
+
+}  // namespace
+
+int cli_main(int argc, char** argv) {
+  CLI::App app{"granmix: shear instabilities in granular mixtures (DEM, interface model, analysis)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("granmix ") + version_string() + " (" + git_commit() + ")");
+
+#ifdef GRANMIX_HAVE_RUNNER
+  RunOptions run_opts;
+  std::string case_file;
+  auto* run = app.add_subcommand("run", "Run a case (TOML scene) and write its report folder");
+  run->add_option("case", case_file, "Case file (TOML)")->required();
+  run->add_option("-o,--output", run_opts.out_dir, "Report folder (default runs/<case name>, numbered if taken)");
+  run->add_option("--set", run_opts.overrides, "Override a case key: section.key=value (repeatable)");
+  run->add_option("--threads", run_opts.threads,
+                  "Threads for the DEM; with two or more the model runs beside the comparison "
+                  "(default: all cores)")
+      ->check(CLI::Range(1, 1024));
+  run->add_flag("--resume", run_opts.resume, "Continue an interrupted run in its folder");
+  run->add_flag("--force", run_opts.force, "Replace an earlier run in the -o folder");
+  run->add_flag("--quiet", run_opts.quiet, "No progress output");
+  run->add_option("--shard", run_opts.shard, "Sweeps: run only points p with p % n == i (i/n)");
+  run->add_flag("--sweep-point", run_opts.sweep_point, "Internal: run one point of a sweep")->group("");
+
+  std::string check_file;
+  std::vector<std::string> check_overrides;
+  auto* check = app.add_subcommand("check", "Parse and validate a case and print its plan; runs nothing");
+  check->add_option("case", check_file, "Case file (TOML)")->required();
+  check->add_option("--set", check_overrides, "Override a case key: section.key=value (repeatable)");
+
+  std::vector<std::string> gather_dirs;
+  std::string gather_out;
+  bool gather_quiet = false;
+  auto* gather = app.add_subcommand("gather", "Merge sweep shard folders into one sweep summary");
+  gather->add_option("dirs", gather_dirs, "Sweep (shard) folders")->required();
+  gather->add_option("-o,--output", gather_out, "Folder for the merged summary")->required();
+  gather->add_flag("--quiet", gather_quiet, "No progress output");
+#endif
+
+#ifdef GRANMIX_HAVE_BENCH
+  BenchOptions bench_opts;
+  auto* bench = app.add_subcommand("bench", "Measure DEM throughput on the paper's Fig. 1a system");
+  bench->add_option("--particles", bench_opts.particles, "Disks (default: the paper's 5085; more = a longer tray)")
+      ->check(CLI::Range(std::int64_t{100}, std::int64_t{100000000}));
+  bench->add_option("--steps", bench_opts.steps, "Timed steps per run")->check(CLI::Range(std::int64_t{1}, std::int64_t{1000000000}));
+  bench->add_option("--threads", bench_opts.threads, "Threads (default: 1 and 2)")->check(CLI::Range(1, 1024));
+  bench->add_option("--repeats", bench_opts.repeats, "Runs per thread count (median reported)")->check(CLI::Range(1, 100));
+  bench->add_flag("--json", bench_opts.json, "JSON on stdout");
+  bench->add_option("--case", bench_opts.case_file, "Take the DEM parameters from this case file instead of Fig. 1a's");
+  bench->add_option("--state", bench_opts.state_file,
+                    "Start from this configuration (CSV, or extended XYZ: its last frame), e.g. a run's dem/frames.xyz");
+#endif
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  }
+
+  try {
+    check_pair_kernel_setting();  // a bad GRANMIX_PAIR_KERNEL: exit 2 before anything is written
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "granmix: error: " << e.what() << "\n";
+    return 2;
+  }
+
+  try {
+#ifdef GRANMIX_HAVE_RUNNER
+    if (*run) {
+      run_opts.self_exe = self_path(argv[0]);
+      const CaseSpec spec = load_case(case_file, run_opts.overrides, run_opts.sweep_point);
+      return run_case(spec, run_opts);
+    }
+    if (*check) {
+      const CaseSpec spec = load_case(check_file, check_overrides);
+      std::cout << describe_plan(spec);
+      return 0;
+    }
+    if (*gather) return gather_sweeps(gather_dirs, gather_out, gather_quiet);
+#endif
+#ifdef GRANMIX_HAVE_BENCH
+    if (*bench) return run_bench_command(bench_opts);
+#endif
+  } catch (const schema::InputError& e) {
+    std::cerr << "granmix: error: " << e.what() << "\n";
+    return 2;
+  } catch (const CheckpointError& e) {  // a corrupt, truncated or foreign checkpoint is bad input
+    std::cerr << "granmix: error: checkpoint refused, nothing was loaded: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "granmix: run failed: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace granmix

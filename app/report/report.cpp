@@ -1,0 +1,197 @@
+#include "app/report/report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "app/schema/schema.hpp"
+#include "common/atomic_file.hpp"
+
+namespace granmix {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* kMarker = ".granmix-run";  // holds the case hash of the run in this folder
+
+bool folder_is_empty(const fs::path& p) { return fs::is_directory(p) && fs::directory_iterator(p) == fs::directory_iterator(); }
+
+std::string read_marker(const fs::path& dir) {
+  std::ifstream in(dir / kMarker);
+  std::string s;
+  std::getline(in, s);
+  return s;
+}
+
+std::string hash_text(std::uint64_t h) {
+  std::ostringstream s;
+  s << std::hex << h;
+  return s.str();
+}
+
+void check_writable(const fs::path& dir) {
+  const fs::path probe = dir / ".granmix-write-test";
+  std::ofstream out(probe);
+  if (!out) throw schema::InputError(dir.string() + ": output folder is not writable");
+  out.close();
+  fs::remove(probe);
+}
+
+}  // namespace
+
+namespace {
+ReportFolder prepare_report_folder_unchecked(const std::string& case_name, const FolderOptions& options,
+                                            const std::string& resolved_case_text, std::uint64_t case_hash);
+}
+
+ReportFolder prepare_report_folder(const std::string& case_name, const FolderOptions& options,
+                                   const std::string& resolved_case_text, std::uint64_t case_hash) {
+  try {
+    return prepare_report_folder_unchecked(case_name, options, resolved_case_text, case_hash);
+  } catch (const fs::filesystem_error& e) {  // e.g. a name too long: the -o folder is bad input
+    throw schema::InputError(std::string("output folder: ") + e.what());
+  }
+}
+
+namespace {
+ReportFolder prepare_report_folder_unchecked(const std::string& case_name, const FolderOptions& options,
+                                            const std::string& resolved_case_text, std::uint64_t case_hash) {
+  ReportFolder result;
+  fs::path dir;
+  std::error_code ec;
+  if (!options.out_dir.empty()) {
+    dir = options.out_dir;
+  } else {
+    // runs/<name>, runs/<name>-2, ...: a new run never lands in an earlier run's folder; with
+    // --resume the newest one is continued.
+    const fs::path root = options.runs_root;
+    fs::path last;
+    for (int n = 1;; ++n) {
+      fs::path cand = root / (n == 1 ? case_name : case_name + "-" + std::to_string(n));
+      if (!fs::exists(cand) || folder_is_empty(cand)) {
+        dir = (options.resume && !last.empty()) ? last : cand;
+        break;
+      }
+      last = cand;
+    }
+  }
+  if (fs::exists(dir) && !fs::is_directory(dir))
+    throw schema::InputError(dir.string() + ": output path exists and is not a folder");
+  const bool had_content = fs::exists(dir) && !folder_is_empty(dir);
+  if (had_content) {
+    const std::string marker = read_marker(dir);
+    if (options.resume) {
+      if (marker.empty())
+        throw schema::InputError(dir.string() + ": --resume: the folder holds no granmix run to resume");
+      if (marker != hash_text(case_hash))
+        throw schema::InputError(dir.string() + ": --resume: the folder holds a run of another case "
+                                 "(or of this case with other parameters); refusing to mix them");
+      if (fs::exists(dir / "summary.json"))
+        throw schema::InputError(dir.string() + ": --resume: that run already finished (summary.json exists)");
+      result.resuming = true;
+    } else if (options.force) {
+      if (marker.empty())
+        throw schema::InputError(dir.string() + ": --force: the folder holds files that are not a granmix run; "
+                                 "refusing to delete them");
+      for (const char* name : {"summary.json", "report.md", "case.toml", "dem", "model", "analysis", "compare",
+                               "points", "sweep"})
+        fs::remove_all(dir / name, ec);
+    } else {
+      throw schema::InputError(dir.string() + ": output folder already holds " +
+                               (marker.empty() ? std::string("other files") : std::string("another run")) +
+                               "; use --resume to continue it, --force to replace it, or another -o");
+    }
+  }
+  fs::create_directories(dir, ec);
+  if (ec) throw schema::InputError(dir.string() + ": cannot create the output folder: " + ec.message());
+  check_writable(dir);
+  if (!result.resuming) {
+    write_file_atomic((dir / "case.toml").string(), resolved_case_text);
+    write_file_atomic((dir / kMarker).string(), hash_text(case_hash) + "\n");
+  }
+  result.path = dir.string();
+  return result;
+}
+}  // namespace
+
+std::string module_folder(const std::string& folder, const std::string& name) {
+  const fs::path p = fs::path(folder) / name;
+  std::error_code ec;
+  fs::create_directories(p, ec);
+  if (ec) throw IoError("cannot create " + p.string() + ": " + ec.message());
+  return p.string();
+}
+
+nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+void write_summary(const std::string& folder, const nlohmann::json& summary) {
+  write_file_atomic((fs::path(folder) / "summary.json").string(), summary.dump(2) + "\n");
+}
+
+namespace {
+// A spread over sweep points ({n, mean, std, min, max}) as one row: "mean ± std (min … max, n = N)";
+// a flag's ({n, true}): "true at T of N points".
+bool spread_line(std::ostringstream& md, const std::string& key, const nlohmann::json& v) {
+  if (v.is_object() && v.size() == 2 && v.contains("n") && v.contains("true") && v["n"].is_number() &&
+      v["true"].is_number()) {
+    md << "| " << key << " | true at " << v["true"].get<int>() << " of " << v["n"].get<int>()
+       << " points |\n";
+    return true;
+  }
+  if (!v.is_object() || !v.contains("n") || !v.contains("mean") || !v.contains("min") || !v.contains("max")) return false;
+  if (!v["n"].is_number() || !v["mean"].is_number() || !v["min"].is_number() || !v["max"].is_number()) return false;
+  char buf[160];
+  const double std_dev = v.contains("std") && v["std"].is_number() ? v["std"].get<double>() : -1;
+  if (std_dev >= 0)
+    std::snprintf(buf, sizeof buf, "%.4g ± %.2g (%.4g … %.4g, n = %d)", v["mean"].get<double>(), std_dev,
+                  v["min"].get<double>(), v["max"].get<double>(), v["n"].get<int>());
+  else
+    std::snprintf(buf, sizeof buf, "%.4g (n = %d)", v["mean"].get<double>(), v["n"].get<int>());
+  md << "| " << key << " | " << buf << " |\n";
+  return true;
+}
+
+void headline_lines(std::ostringstream& md, const nlohmann::json& j, const std::string& prefix, int depth) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
+    if (spread_line(md, key, *it)) continue;
+    if (it->is_object() && depth < 3) {
+      headline_lines(md, *it, key, depth + 1);
+    } else if (it->is_primitive()) {
+      md << "| " << key << " | " << it->dump() << " |\n";
+    }
+  }
+}
+}  // namespace
+
+void write_report_md(const std::string& folder, const std::string& title, const nlohmann::json& summary,
+                     const std::vector<Figure>& figures) {
+  std::ostringstream md;
+  md << "# " << title << "\n\n";
+  if (summary.contains("modules")) {
+    md << "Modules run: ";
+    bool first = true;
+    for (const auto& m : summary["modules"]) {
+      md << (first ? "" : ", ") << m.get<std::string>();
+      first = false;
+    }
+    md << ".\n\n";
+  }
+  if (summary.contains("results") && summary["results"].is_object()) {
+    md << "## Results\n\n| quantity | value |\n|---|---|\n";
+    headline_lines(md, summary["results"], "", 0);
+    md << "\n";
+  }
+  if (!figures.empty()) {
+    md << "## Figures\n\n";
+    for (const auto& f : figures) md << "![" << f.caption << "](" << f.file << ")\n\n*" << f.caption << "*\n\n";
+  }
+  md << "Parameters: `case.toml` (resolved). Data: the CSV files in each module folder; "
+        "`summary.json` for machine reading.\n";
+  write_file_atomic((fs::path(folder) / "report.md").string(), md.str());
+}
+
+}  // namespace granmix

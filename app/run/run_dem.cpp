@@ -1,0 +1,148 @@
+// The DEM stage and its work-precision ladder (see stages.hpp).
+#include <signal.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "app/report/module_report.hpp"
+#include "app/report/pictures.hpp"
+#include "app/run/dem_work_precision.hpp"
+#include "app/run/stages.hpp"
+#include "common/atomic_file.hpp"
+#include "particles/dem_params.hpp"
+#include "particles/dem_run.hpp"
+#include "particles/frames_io.hpp"
+
+namespace granmix::run_detail {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// A CSV with a header row → columns by name (numbers only; empty cells are NaN).
+std::map<std::string, std::vector<double>> read_csv_columns(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  {
+    std::stringstream s(line);
+    std::string cell;
+    while (std::getline(s, cell, ',')) names.push_back(cell);
+  }
+  std::map<std::string, std::vector<double>> cols;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::stringstream s(line);
+    std::string cell;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (!std::getline(s, cell, ',')) cell.clear();
+      cols[names[i]].push_back(cell.empty() ? std::nan("") : std::strtod(cell.c_str(), nullptr));
+    }
+  }
+  return cols;
+}
+
+}  // namespace
+
+DemOutcome run_dem_module(const CaseSpec& spec, const RunOptions& opt, bool resuming, RunRecord& rec,
+                          ModelBeside* model) {
+  Report& report = rec.report;
+  DemOutcome out;
+  out.dir = module_folder(report.folder, "dem");
+  DemParams p = *spec.dem;
+  if (opt.threads > 0) p.threads = opt.threads;
+  SnapshotStyle style;
+  style.heavy_species = spec.analysis ? spec.analysis->heavy_species : 0;
+  style.strips = p.tray.Lx > 100 ? 4 : (p.tray.Lx > 40 ? 2 : 1);
+  DemRunOptions o;
+  o.out_dir = out.dir;
+  o.resume = resuming;
+  o.case_hash = spec.hash;
+  Progress progress("dem " + spec.name, opt.quiet);
+  o.on_progress = [&](double t, double t_end, double rate) {
+    const std::string note =
+        model && model->running ? "  (model beside: " + std::to_string(model->percent) + " %)" : "";
+    progress.update(t, t_end, rate, "steps/s", note);
+  };
+  if (model) {
+    const int threads = resolved_threads(p);
+    o.threads_now = [model, threads] { return model->running ? threads - 1 : 0; };
+  }
+  o.on_snapshot = [&](const Configuration& c) {
+    const std::string rel = "dem/snapshot_t" + time_label(c.time) + ".png";
+    style.title = spec.name + ", DEM, t = " + time_label(c.time) + " s";
+    write_configuration_png(c, style, report.path(rel));
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  const DemRunResult r = run_dem(p, o);
+  // Past the DEM nothing needs a checkpoint: Ctrl-C and SIGTERM stop the program at once again
+  // (outputs are written atomically, and summary.json is absent until the end).
+  signal(SIGINT, SIG_DFL);
+  signal(SIGTERM, SIG_DFL);
+  progress.done();
+  rec.wall["dem"] = seconds_since(t0);
+  if (r.interrupted) {
+    out.interrupted = true;
+    return out;
+  }
+  out.ran = true;
+  for (double t : p.snapshots) {
+    const std::string rel = "dem/snapshot_t" + time_label(t) + ".png";
+    if (fs::exists(report.path(rel)))
+      report.add(rel, "DEM snapshot at t = " + time_label(t) +
+                          " s (heavy grains red, light blue; the tray cut into " +
+                          std::to_string(style.strips) + " strips)");
+  }
+  // Series plot: the bulk relative velocity that drives the model.
+  const auto series = read_csv_columns(out.dir + "/series.csv");
+  if (series.count("t") && series.count("delta_v")) dem_velocity_plot(p, series, report);
+  out.frames = read_xyz_frames(out.dir + "/frames.xyz");
+  nlohmann::json& d = rec.results["dem"];
+  d["grains"] = r.particles;
+  d["steps"] = r.steps;
+  d["wall_s"] = r.wall_s;
+  d["particle_steps_per_s"] =
+      finite_or_null(r.wall_s > 0 ? static_cast<double>(r.steps) * r.particles / r.wall_s : std::nan(""));
+  d["frames"] = out.frames.size();
+  if (model) d["model_beside_s"] = r.lent_s;  // wall seconds on one thread fewer, lent to the model
+  if (series.count("delta_v")) {
+    double m = 0;
+    for (double v : series.at("delta_v"))
+      if (std::isfinite(v)) m = std::max(m, std::fabs(v));
+    d["delta_v_max"] = m;
+  }
+  return out;
+}
+
+DemOutcome stored_dem(const CaseSpec& spec) {
+  DemOutcome dem;
+  std::string stored = spec.analysis_dem_run;
+  if (stored.empty() && spec.compare) stored = spec.compare->dem_run;
+  if (!stored.empty()) {
+    dem.dir = (fs::path(stored) / "dem").string();
+    dem.frames = read_xyz_frames(dem.dir + "/frames.xyz");
+  }
+  return dem;
+}
+
+void run_dem_work_precision(const CaseSpec& spec, const RunOptions& opt, const AnalysisParams& aparams,
+                            const std::string& folder, RunRecord& rec) {
+  rec.modules.push_back("dem_work_precision");
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!opt.quiet) std::cerr << "dem work-precision: " << spec.dem_work_precision->dts.size() + 1 << " runs\n";
+  const auto rows = dem_work_precision(*spec.dem, *spec.dem_work_precision, aparams);
+  const std::string dir = module_folder(folder, "dem");
+  write_file_atomic(dir + "/work_precision.csv", dem_work_precision_csv(rows, *spec.dem));
+  rec.summary["dem_work_precision"] = dem_work_precision_report(rows, rec.report);
+  rec.results["dem_work_precision"]["rungs"] = rows.size() - 1;
+  rec.wall["dem_work_precision"] = seconds_since(t0);
+}
+
+}  // namespace granmix::run_detail

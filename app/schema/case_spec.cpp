@@ -1,0 +1,435 @@
+// Case loading: TOML → overrides → per-module sections → validated CaseSpec. See case_spec.hpp.
+#include "app/schema/case_spec.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "app/report/report.hpp"
+
+namespace granmix {
+
+namespace fs = std::filesystem;
+using schema::InputError;
+using schema::Range;
+using schema::Section;
+
+namespace {
+
+std::string toml_text(const toml::table& t) {
+  std::ostringstream s;
+  s << t;
+  return s.str();
+}
+
+std::string value_text(const toml::node& n) {
+  // TOML spelling of a scalar, so "key=value" overrides reparse to the same value.
+  std::ostringstream s;
+  s.precision(15);
+  if (auto str = n.as_string()) return "\"" + str->get() + "\"";
+  if (auto f = n.as_floating_point()) {
+    s << f->get();
+    std::string t = s.str();
+    if (t.find_first_of(".eE") == std::string::npos) t += ".0";
+    return t;
+  }
+  if (auto i = n.as_integer()) return std::to_string(i->get());
+  if (auto b = n.as_boolean()) return b->get() ? "true" : "false";
+  return "?";
+}
+
+CompareParams parse_compare(Section& root) {
+  Section sec = root.table("compare");
+  CompareParams p;
+  p.dem_run = sec.string("dem_run", "");
+  p.shear = sec.choice("shear", "both", {"measured", "prescribed", "both"});
+  std::vector<double> window = sec.numbers("window", {}, Range::nonnegative());
+  if (!window.empty()) {
+    if (window.size() != 2 || !(window[1] > window[0]))
+      sec.fail("window", "[t0, t1] with t1 > t0 (s)", std::to_string(window.size()) + " values");
+    p.t0 = window[0];
+    p.t1 = window[1];
+  }
+  const std::vector<std::string> fit = sec.strings("fit", {"c"});
+  p.fit_c = p.fit_k = p.fit_delta = false;
+  for (const auto& f : fit) {
+    if (f == "c") p.fit_c = true;
+    else if (f == "k") p.fit_k = true;
+    else if (f == "delta") p.fit_delta = true;
+    else {
+      const std::string near = schema::nearest(f, {"c", "k", "delta"});
+      sec.fail("fit", "a list of \"c\", \"k\", \"delta\"",
+               "\"" + f + "\"" + (near.empty() ? "" : " (did you mean \"" + near + "\"?)"));
+    }
+  }
+  p.fit_t1 = sec.number("fit_until", 0.0, Range::nonnegative());
+  p.mode = static_cast<int>(sec.integer("mode", 0, 0, 4096));
+  sec.finish();
+  return p;
+}
+
+DemWorkPrecisionParams parse_dem_work_precision(Section& root, const DemParams& dem) {
+  Section sec = root.table("dem_work_precision");
+  DemWorkPrecisionParams p;
+  const double tc = min_contact_time(dem);
+  const toml::node* n = sec.raw("dt");
+  if (!n) {
+    p.dts = {6e-6, 1.2e-5, 2.4e-5, 0.0};
+  } else {
+    auto arr = n->as_array();
+    if (!arr || arr->empty()) sec.fail("dt", "an array of time steps (s) or \"auto\"", "something else");
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+      const toml::node& e = *arr->get(i);
+      if (auto w = e.as_string(); w && w->get() == "auto") {
+        p.dts.push_back(0.0);
+        continue;
+      }
+      double v = std::nan("");
+      if (auto f = e.as_floating_point()) v = f->get();
+      if (auto iv = e.as_integer()) v = static_cast<double>(iv->get());
+      if (!(v > 0) || !std::isfinite(v))
+        sec.fail("dt", "positive time steps (s) or \"auto\"", "an invalid entry at index " + std::to_string(i));
+      if (v > tc / 10)
+        sec.fail("dt", "time steps <= t_c,min/10 = " + std::to_string(tc / 10) + " s", std::to_string(v) + " s");
+      p.dts.push_back(v);
+    }
+  }
+  p.reference_dt = sec.number("reference_dt", 0.0, Range::nonnegative());
+  p.t_end = sec.number("t_end", 0.0, Range::nonnegative());
+  sec.finish();
+  return p;
+}
+
+// One axis: a list of values, or {from, to, steps[, log]} (inclusive ends).
+SweepAxis parse_axis(Section& values, const std::string& key) {
+  SweepAxis axis;
+  axis.key = key;
+  const toml::node* n = values.raw(key);
+  auto add = [&](const toml::node& v) {
+    if (v.is_table() || v.is_array())
+      values.fail(key, "a list of numbers, strings or booleans", "a nested table or array");
+    if (auto f = v.as_floating_point(); f && !std::isfinite(f->get()))
+      values.fail(key, "finite values", "NaN or Inf");
+    toml::table t;
+    t.insert("v", v);
+    axis.values.push_back(std::move(t));
+    axis.labels.push_back(value_text(v));
+  };
+  if (auto arr = n->as_array()) {
+    for (std::size_t i = 0; i < arr->size(); ++i) add(*arr->get(i));
+  } else if (auto tab = n->as_table()) {
+    Section r(tab, values.key_path(key), std::make_shared<const std::string>(values.file()));
+    const double from = r.number("from", 0.0);
+    const double to = r.number("to", 0.0);
+    const auto steps = r.integer("steps", 2, 1, 100000);
+    const bool log = r.boolean("log", false);
+    const bool integer = r.boolean("integer", false);
+    if (!r.has("from") || !r.has("to")) values.fail(key, "{from = .., to = .., steps = ..}", "a range without from/to");
+    if (log && !(from > 0 && to > 0)) values.fail(key, "positive from and to for a log range", "non-positive ends");
+    r.finish();
+    for (std::int64_t i = 0; i < steps; ++i) {
+      const double f = steps == 1 ? 0.0 : static_cast<double>(i) / static_cast<double>(steps - 1);
+      const double v = log ? from * std::pow(to / from, f) : from + (to - from) * f;
+      if (integer) add(toml::value<std::int64_t>(static_cast<std::int64_t>(std::llround(v))));
+      else add(toml::value<double>(v));
+    }
+  } else {
+    add(*n);
+  }
+  if (axis.values.empty()) values.fail(key, "at least one value", "an empty list");
+  return axis;
+}
+
+SweepSpec parse_sweep(Section& root) {
+  Section sec = root.table("sweep");
+  SweepSpec s;
+  s.combine = sec.choice("combine", "grid", {"grid", "zip"});
+  s.parallel = static_cast<int>(sec.integer("parallel", 0, 0, 1024));
+  s.plot = sec.choice("plot", "none", {"none", "phase_diagram", "lambda"});
+  s.plot_x = sec.string("plot_x", "");
+  Section values = sec.table("values");
+  if (!values.present() || values.keys().empty())
+    sec.fail("values", "a table [sweep.values] of \"dotted.key\" = [values] or {from, to, steps}", "nothing");
+  for (const auto& key : values.keys()) {
+    if (key.find('.') == std::string::npos && key != "seed" && key != "name")
+      values.fail(key, "a dotted case key such as \"tray.nu\" (quote it)", "\"" + key + "\"");
+    if (key.rfind("sweep.", 0) == 0) values.fail(key, "a key outside [sweep]", "a sweep key");
+    s.axes.push_back(parse_axis(values, key));
+  }
+  if (s.combine == "zip")
+    for (const auto& a : s.axes)
+      if (a.values.size() != s.axes.front().values.size())
+        sec.fail("combine", "lists of equal length for combine = \"zip\"", "lists of different lengths");
+  double total = s.combine == "zip" ? static_cast<double>(s.axes.front().values.size()) : 1.0;
+  if (s.combine == "grid")
+    for (const auto& a : s.axes) total *= static_cast<double>(a.values.size());
+  if (total > 10000)  // a typo like steps = 1e5 on two axes would otherwise plan 1e10 runs
+    sec.fail("values", "at most 10000 points", std::to_string(static_cast<long long>(total)) + " points");
+  if (s.plot == "lambda" && s.plot_x.empty()) s.plot_x = s.axes.front().key;
+  values.finish();
+  sec.finish();
+  return s;
+}
+
+}  // namespace
+
+std::vector<std::vector<std::string>> sweep_points(const SweepSpec& sweep) {
+  std::vector<std::vector<std::string>> points;
+  auto assignment = [](const SweepAxis& a, std::size_t i) { return a.key + "=" + a.labels[i]; };
+  if (sweep.combine == "zip") {
+    for (std::size_t i = 0; i < sweep.axes.front().values.size(); ++i) {
+      std::vector<std::string> p;
+      for (const auto& a : sweep.axes) p.push_back(assignment(a, i));
+      points.push_back(p);
+    }
+    return points;
+  }
+  // Grid: the last axis varies fastest (like nested loops written in file order).
+  std::vector<std::size_t> idx(sweep.axes.size(), 0);
+  while (true) {
+    std::vector<std::string> p;
+    for (std::size_t a = 0; a < sweep.axes.size(); ++a) p.push_back(assignment(sweep.axes[a], idx[a]));
+    points.push_back(p);
+    std::size_t a = sweep.axes.size();
+    while (a > 0) {
+      --a;
+      if (++idx[a] < sweep.axes[a].values.size()) break;
+      idx[a] = 0;
+      if (a == 0) return points;
+    }
+    if (sweep.axes.empty()) return points;
+  }
+}
+
+std::pair<int, int> parse_shard(const std::string& spec) {
+  const auto slash = spec.find('/');
+  auto bad = [&](const std::string& why) {
+    throw InputError("--shard " + spec + ": expected i/n with 0 <= i < n (e.g. 0/4), " + why);
+  };
+  if (slash == std::string::npos) bad("found no '/'");
+  int i = 0, n = 0;
+  try {
+    std::size_t pos_i = 0, pos_n = 0;
+    i = std::stoi(spec.substr(0, slash), &pos_i);
+    n = std::stoi(spec.substr(slash + 1), &pos_n);
+    if (pos_i != slash || pos_n != spec.size() - slash - 1) bad("found extra characters");
+  } catch (const std::logic_error&) {
+    bad("found non-numbers");
+  }
+  if (n < 1) bad("found n < 1");
+  if (i < 0 || i >= n) bad("found i outside [0, n)");
+  return {i, n};
+}
+
+namespace {
+CaseSpec load_case_document(toml::table doc, const std::string& path, const std::string& dir,
+                            const std::vector<std::string>& overrides, bool ignore_sweep);
+}
+
+CaseSpec load_case(const std::string& path, const std::vector<std::string>& overrides, bool ignore_sweep) {
+  std::string dir = fs::path(path).parent_path().string();
+  return load_case_document(schema::parse_toml_file(path), path, dir.empty() ? "." : dir, overrides, ignore_sweep);
+}
+
+CaseSpec load_case_text(const std::string& text, const std::string& name, const std::string& dir,
+                        const std::vector<std::string>& overrides, bool ignore_sweep) {
+  return load_case_document(schema::parse_toml_string(text, name), name, dir, overrides, ignore_sweep);
+}
+
+namespace {
+CaseSpec load_case_document(toml::table doc, const std::string& path, const std::string& dir,
+                            const std::vector<std::string>& overrides, bool ignore_sweep) {
+  CaseSpec spec;
+  spec.file = path;
+  spec.dir = dir;
+  spec.doc = std::move(doc);
+  for (const auto& o : overrides) schema::apply_override(spec.doc, o);
+  if (ignore_sweep) spec.doc.erase("sweep");
+  spec.resolved_text = toml_text(spec.doc);
+  spec.hash = fnv1a64(spec.resolved_text);
+
+  Section root(&spec.doc, "", std::make_shared<const std::string>(path));
+  spec.name = root.string("name", fs::path(path).stem().string());
+  if (spec.name.empty() || spec.name.find_first_of("/\\") != std::string::npos)
+    root.fail("name", "a non-empty name without slashes", "\"" + spec.name + "\"");
+  spec.seed = static_cast<std::uint64_t>(root.integer("seed", 1, 0));
+  root.string("description", "");  // free text shown in the report
+
+  Section species = root.table("species");
+  spec.species_names = species.table_keys();
+
+  const bool has_dem = root.has("dem");
+  const bool has_model = root.has("model");
+  const bool has_analysis = root.has("analysis");
+  const bool has_compare = root.has("compare");
+  const bool has_sweep = root.has("sweep");
+  if (root.has("dem_work_precision") && !has_dem)
+    throw InputError(path + ": [dem_work_precision] needs a [dem] section");
+  if (!has_dem && !has_model && !has_analysis && !has_compare && !has_sweep)
+    throw InputError(path + ": the case has none of [dem], [model], [analysis], [compare], [sweep]: nothing to run");
+
+  const bool needs_particles = has_dem;
+  if (needs_particles) {
+    spec.dem = parse_dem(root);
+    spec.dem->seed = spec.seed;
+  } else {
+    root.table("species");   // species/contact belong to the DEM: allowed (shared scenes) but unused
+    root.table("contact");
+  }
+  // [tray] is shared by the DEM and the model (which takes the drive U = 2 pi A nu from it): read
+  // and validated by one function, also in model-only cases.
+  Section tray = root.table("tray");
+  const TrayParams tray_params = parse_tray(tray);
+  TrayDefaults tray_defaults;
+  tray_defaults.A = tray_params.A;
+  tray_defaults.nu = tray_params.nu;
+  tray_defaults.angular_nu = tray_params.angular_nu;
+  if (has_model) {
+    spec.model = parse_model(root, tray_defaults);
+  }
+  if (has_analysis) {
+    // The heavy species starts below unless dem.band_order puts it above the others (the
+    // analysis reads the heavy species by name; its default is the first species).
+    bool heavy_below = true;
+    double Lx = 0.0;
+    if (spec.dem) {
+      Lx = spec.dem->tray.Lx;
+      const auto& order = spec.dem->band_order;
+      if (!order.empty() && !spec.dem->species.empty()) {
+        const std::string heavy = spec.dem->species.front().name;
+        const auto pos = std::find(order.begin(), order.end(), heavy);
+        heavy_below = pos == order.begin();
+      }
+    }
+    spec.analysis = parse_analysis(root, spec.species_names, heavy_below, Lx);
+    Section a = root.table("analysis");
+    (void)a;
+  }
+  if (has_compare) spec.compare = parse_compare(root);
+  if (root.has("dem_work_precision")) {
+    if (!spec.dem) throw InputError(path + ": [dem_work_precision] needs a [dem] section");
+    spec.dem_work_precision = parse_dem_work_precision(root, *spec.dem);
+  }
+  if (has_sweep && !ignore_sweep) spec.sweep = parse_sweep(root);
+  tray.finish();
+  root.finish();
+  return spec;
+}
+}  // namespace
+
+}  // namespace granmix
+
+namespace granmix {
+
+std::string describe_plan(const CaseSpec& spec) {
+  std::ostringstream s;
+  s.precision(6);
+  s << "case " << spec.name << " (" << spec.file << "), seed " << spec.seed << "\n";
+  std::vector<std::string> modules;
+  if (spec.sweep) modules.push_back("sweep");
+  if (spec.dem) modules.push_back("dem");
+  if (spec.analysis) modules.push_back("analysis");
+  if (spec.model) modules.push_back("model");
+  if (spec.compare) modules.push_back("compare");
+  s << "modules:";
+  for (const auto& m : modules) s << " " << m;
+  s << "\n";
+  std::vector<std::string> files = {"case.toml", "report.md", "summary.json"};
+  if (spec.sweep) {
+    const auto points = sweep_points(*spec.sweep);
+    s << "\n[sweep] " << points.size() << " points (" << spec.sweep->combine << ") over:";
+    for (const auto& a : spec.sweep->axes) s << " " << a.key << " (" << a.values.size() << " values)";
+    s << "\n  each point runs as: granmix run " << spec.file << " --sweep-point --set ... in points/NNNN/\n";
+    files.insert(files.end(), {"sweep.csv", "sweep.json", "sweep_statistics.csv", "points/NNNN/..."});
+    if (spec.sweep->plot == "phase_diagram") files.push_back("phase_diagram.png");
+    if (spec.sweep->plot == "lambda") files.push_back("lambda.png");
+  }
+  if (spec.dem) {
+    const DemParams& p = *spec.dem;
+    s << "\n[dem] particles\n";
+    s << "  tray: Lx = " << p.tray.Lx << " cm, Ly = " << p.tray.Ly << " cm (periodic in x, elastic walls at y = 0, Ly)\n";
+    s << "  drive: A = " << p.tray.A << " cm, nu = " << p.tray.nu
+      << (p.tray.angular_nu ? " rad/s (v_tray = 2 pi A nu sin(nu t), period " : " Hz (v_tray = 2 pi A nu sin(2 pi nu t), period ")
+      << (p.tray.nu > 0 ? 1.0 / p.tray.frequency_hz() : 0.0) << " s, peak " << p.tray.peak_speed()
+      << " cm/s, displacement amplitude " << (p.tray.omega() > 0 ? p.tray.peak_speed() / p.tray.omega() : 0.0)
+      << " cm), theta = "
+      << p.tray.theta_deg << " deg, g = " << p.tray.g << " cm/s^2\n";
+    for (std::size_t i = 0; i < p.species.size(); ++i) {
+      const auto& sp = p.species[i];
+      s << "  species " << sp.name << ": mass " << sp.mass << " g, D = " << sp.diameter << " cm, polydispersity "
+        << sp.polydispersity << ", mu = " << sp.mu << " g/s (tau = m/mu = "
+        << (sp.mu > 0 ? sp.mass / sp.mu : INFINITY) << " s), ";
+      if (sp.count > 0) s << "count " << sp.count << "\n";
+      else s << "area fraction " << sp.area_fraction << "\n";
+    }
+    s << "  contact: kn = " << p.contact.kn << " g/s^2, restitution";
+    for (std::size_t a = 0; a < p.species.size(); ++a)
+      for (std::size_t b = a; b < p.species.size(); ++b)
+        s << " " << p.species[a].name << "-" << p.species[b].name << " = " << restitution(p, a, b);
+    s << (p.contact.clip_attractive ? ", attractive dashpot clipped" : ", force law as in the paper (no clipping)") << "\n";
+    const double tc = min_contact_time(p), dt = resolved_dt(p);
+    s << "  time step: dt = " << dt << " s" << (p.dt_auto ? " (auto = t_c,min/50)" : "")
+      << ", t_c,min = " << tc << " s (dt = t_c,min/" << tc / dt << "), Verlet skin " << resolved_skin(p)
+      << " x largest D" << (p.skin > 0 ? "" : " (auto)") << ", outer skin " << resolved_outer_skin(p)
+      << (p.outer_skin > 0 ? "" : " (auto)") << "\n";
+    s << "  run: t_end = " << p.t_end << " s = " << static_cast<long long>(std::llround(p.t_end / dt)) << " steps, init "
+      << p.init << (p.init == "file" ? " (" + p.init_file + ")" : std::string()) << ", noise Gamma = " << p.noise_gamma
+      << " g^2 cm^2 s^-3 (" << p.noise << "), integrator " << p.integrator << "\n";
+    s << "  output: frames every " << p.dump_every << " s";
+    if (p.dump_early_every > 0) s << " (and every " << p.dump_early_every << " s up to t = " << p.dump_early_until << " s)";
+    s << ", series every " << p.series_every << " s, checkpoint "
+      << (p.checkpoint_every > 0 ? "every " + std::to_string(p.checkpoint_every) + " s" : std::string("at the end/signal"))
+      << ", snapshots at";
+    for (double t : p.snapshots) s << " " << t;
+    s << " s\n";
+    files.insert(files.end(), {"dem/frames.xyz", "dem/series.csv", "dem/checkpoint.bin", "dem/snapshot_t*.png",
+                               "dem/velocities.png"});
+  }
+  if (spec.analysis) {
+    const AnalysisParams& a = *spec.analysis;
+    s << "\n[analysis] of " << (spec.analysis_dem_run.empty() ? std::string("this case's DEM frames") : spec.analysis_dem_run)
+      << "\n  heavy species " << (a.heavy_species < static_cast<int>(spec.species_names.size())
+                                       ? spec.species_names[static_cast<std::size_t>(a.heavy_species)]
+                                       : std::to_string(a.heavy_species))
+      << ", kernel width " << a.kernel_width << " cm, grid cell " << a.cell << " cm, modes 1.." << a.modes
+      << ", fit window " << a.window << ", g(r) to " << a.gr_r_max << " cm in bins of " << a.gr_bin << " cm\n";
+    files.insert(files.end(), {"analysis/modes.csv", "analysis/growth.csv", "analysis/stripes.csv",
+                               "analysis/spectrum_final.csv", "analysis/gr.csv", "analysis/*.png"});
+  }
+  if (spec.model) {
+    const ModelParams& m = *spec.model;
+    s << "\n[model] interface: v_X = dv(t) tanh(Y/delta), v_Y = c sin(k X)\n";
+    s << "  c = " << m.c << " cm/s, k = " << m.k << " 1/cm, delta = " << m.delta << " cm, L = " << m.box_length()
+      << " cm, markers " << m.markers << " (h in [" << m.resolved_h_min() << ", " << m.resolved_h_max() << "] cm, cap "
+      << m.max_markers << ")\n";
+    s << "  shear: " << (m.shear_from_dem ? "measured from the DEM (series.csv, " + m.shear_column + ")"
+                                          : std::to_string(m.shear.term_count()) + " term(s), |dv| <= " +
+                                                std::to_string(m.shear.bound()) + " cm/s")
+      << "\n  integrator " << m.method << ", rtol " << m.rtol << ", atol " << m.atol << " cm, t_end " << m.t_end
+      << " s, init " << m.init << "\n";
+    files.insert(files.end(), {"model/amplitude.csv", "model/interface_t*.csv", "model/amplitude.png",
+                               "model/interface.png"});
+  }
+  if (spec.dem_work_precision) {
+    s << "\n[dem_work_precision] the DEM at dt =";
+    for (double dt : spec.dem_work_precision->dts) {
+      if (dt > 0) s << " " << dt;
+      else s << " auto";
+    }
+    s << " s against a small-dt reference\n";
+    files.insert(files.end(), {"dem/work_precision.csv", "dem/work_precision.png"});
+  }
+  if (spec.compare) {
+    const CompareParams& c = *spec.compare;
+    s << "\n[compare] DEM against model, shear " << c.shear << ", fit:" << (c.fit_c ? " c" : "")
+      << (c.fit_delta ? " delta" : "") << (c.fit_k ? " k" : "") << "\n";
+    files.insert(files.end(), {"compare/amplitudes.csv", "compare/fit.csv", "compare/amplitudes.png",
+                               "compare/overlay.png"});
+  }
+  s << "\noutputs (in the report folder):\n";
+  for (const auto& f : files) s << "  " << f << "\n";
+  return s.str();
+}
+
+}  // namespace granmix

@@ -1,0 +1,170 @@
+// [tray], [species.<name>], [contact], [dem] -> DemParams, with every range checked through
+// schema::Section so errors carry file:line:col. Physical checks: φ_total ≤ 0.85 (packable),
+// dt ≤ t_c,min/10 with t_c = π/√(ω0² − γ_n²/4) of the stiffest pair, ν > 0 when A > 0.
+#include "app/schema/section_dem.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+namespace granmix {
+namespace {
+using schema::InputError;
+using schema::Range;
+using schema::Section;
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+}  // namespace
+
+TrayParams parse_tray(Section& tray) {
+  TrayParams t;
+  t.Lx = tray.number("Lx", 320, Range::positive());
+  t.Ly = tray.number("Ly", 16, Range::positive());
+  t.A = tray.number("A", 0, Range::nonnegative());
+  t.nu = tray.number("nu", 0, Range::nonnegative());
+  t.angular_nu = tray.choice("sine_argument", "2 pi nu t", {"2 pi nu t", "nu t"}) == "nu t";
+  t.theta_deg = tray.number("theta", 0, Range::closed_open(0, 90));
+  t.g = tray.number("g", 981, Range::positive());
+  return t;
+}
+
+DemParams parse_dem(Section& root) {
+  DemParams p;
+  p.seed = static_cast<std::uint64_t>(root.integer("seed", 1, 0));
+
+  Section tray = root.table("tray");
+  p.tray = parse_tray(tray);
+  // (The DEM's drive needs ν here; a model-only case may give its frequency in [model.shear].)
+  if (p.tray.A > 0 && !(p.tray.nu > 0)) tray.fail("nu", "must be > 0 when A > 0 (the tray oscillates with frequency ν)");
+
+  Section species = root.table("species");
+  const auto names = species.table_keys();
+  if (names.empty())
+    throw InputError(root.file() + ": species: at least one [species.<name>] table is needed");
+  double phi_total = 0, max_d = 0;
+  for (const auto& name : names) {
+    Section s = species.table(name);
+    SpeciesParams sp;
+    sp.name = name;
+    sp.mass = s.number("mass", 1.0, Range::positive());
+    sp.diameter = s.number("diameter", 1.0, Range::positive());
+    sp.polydispersity = s.number("polydispersity", 0.0, Range::closed_open(0, 0.3));
+    sp.mu = s.number("mu", 0.28, Range::nonnegative());
+    const bool has_phi = s.has("area_fraction"), has_count = s.has("count");
+    if (has_phi == has_count)
+      s.fail(has_phi ? "count" : "area_fraction", "give exactly one of area_fraction and count");
+    if (has_phi) {
+      sp.area_fraction = s.number("area_fraction", 0, Range::open_closed(0, 0.85));
+      phi_total += sp.area_fraction;
+    } else {
+      sp.count = s.integer("count", 0, 1, 100000000);
+      phi_total += sp.count * M_PI * 0.25 * sp.diameter * sp.diameter *
+                   (1 + sp.polydispersity * sp.polydispersity) / (p.tray.Lx * p.tray.Ly);
+    }
+    if (max_relative_diameter(sp.polydispersity) * sp.diameter > p.tray.Ly)
+      s.fail("diameter", "largest grain (" + fmt(max_relative_diameter(sp.polydispersity) * sp.diameter) +
+                             " cm) does not fit between the walls (Ly = " + fmt(p.tray.Ly) + " cm)");
+    max_d = std::max(max_d, max_relative_diameter(sp.polydispersity) * sp.diameter);
+    s.finish();
+    p.species.push_back(sp);
+  }
+  if (phi_total > 0.85 + 1e-12)
+    throw InputError(species.file() + ": species: total area fraction " + fmt(phi_total) +
+                     " is above 0.85 and cannot be packed without overlaps");
+
+  Section contact = root.table("contact");
+  p.contact.kn = contact.number("kn", 2e5, Range::positive());
+  const double e_all = contact.number("restitution", 0.8, Range::open_closed(0, 1));
+  const std::size_t ns = p.species.size();
+  p.contact.restitution.assign(ns * ns, e_all);
+  p.contact.clip_attractive = contact.boolean("clip_attractive", false);
+  Section pairs = contact.table("restitution_pairs");
+  if (pairs.present()) {
+    for (const auto& key : pairs.keys()) {
+      const auto dash = key.find('-');
+      const std::string a = key.substr(0, dash), b = dash == std::string::npos ? "" : key.substr(dash + 1);
+      const auto ia = std::find(names.begin(), names.end(), a), ib = std::find(names.begin(), names.end(), b);
+      if (dash == std::string::npos || ia == names.end() || ib == names.end())
+        pairs.fail(key, "expected a pair of species names like \"" + names.front() + "-" + names.back() + "\"");
+      const double e = pairs.number(key, e_all, Range::open_closed(0, 1));
+      const std::size_t i = ia - names.begin(), j = ib - names.begin();
+      p.contact.restitution[i * ns + j] = p.contact.restitution[j * ns + i] = e;
+    }
+    pairs.finish();
+  }
+  contact.finish();
+
+  Section dem = root.table("dem");
+  p.t_end = dem.number("t_end", 1.0, Range::positive());
+  double dt = 6e-6;
+  const auto word = dem.number_or_word("dt", &dt, Range::positive(), {"auto"});
+  p.dt_auto = word.has_value();
+  p.dt = p.dt_auto ? 6e-6 : dt;
+  p.init = dem.choice("init", "segregated", {"segregated", "mixed", "file"});
+  p.init_file = dem.string("init_file", "");
+  if (p.init == "file") {
+    if (p.init_file.empty()) dem.fail("init_file", "is required when init = \"file\"");
+    std::filesystem::path f(p.init_file);
+    if (f.is_relative()) f = std::filesystem::path(dem.file()).parent_path() / f;
+    // Non-throwing overloads: a path the OS rejects (too long, ...) is bad input, not a crash.
+    std::error_code ec;
+    const auto st = std::filesystem::status(f, ec);
+    if (ec && ec != std::errc::no_such_file_or_directory)
+      dem.fail("init_file", "cannot use " + f.string() + ": " + ec.message());
+    if (!std::filesystem::exists(st)) dem.fail("init_file", "file " + f.string() + " does not exist");
+    if (!std::filesystem::is_regular_file(st)) dem.fail("init_file", f.string() + " is not a regular file");  // e.g. /dev/zero
+    p.init_file = f.string();
+  }
+  p.band_order = dem.strings("band_order", names);
+  // Above 0.1 D the first contact kicks (½ kn δ² per pair) would dominate the dynamics.
+  p.init_max_overlap = dem.number("init_max_overlap", 0.01, Range::open_closed(0, 0.1));
+  {
+    auto sorted = p.band_order, want = names;
+    std::sort(sorted.begin(), sorted.end());
+    std::sort(want.begin(), want.end());
+    if (sorted != want) dem.fail("band_order", "must list every species exactly once");
+  }
+  p.noise_gamma = dem.number("noise", 0.2, Range::nonnegative());
+  p.noise = dem.choice("noise_distribution", "uniform", {"uniform", "gaussian"});
+  p.integrator = dem.choice("integrator", "ou_split", {"ou_split", "verlet"});
+  p.dump_every = dem.number("dump_every", 1.0, Range::nonnegative());
+  p.dump_early_every = dem.number("dump_early_every", 0.0, Range::nonnegative());
+  p.dump_early_until = dem.number("dump_early_until", 0.0, Range::nonnegative());
+  if (p.dump_early_every > 0 && !(p.dump_early_until > 0))
+    dem.fail("dump_early_until", "must be > 0 when dump_early_every is set (the end of the dense early frames, s)");
+  p.series_every = dem.number("series_every", 0.01, Range::nonnegative());
+  p.snapshots = dem.numbers("snapshots", {}, Range::nonnegative());
+  for (double t : p.snapshots)
+    if (t > p.t_end) dem.fail("snapshots", "snapshot time " + fmt(t) + " s is after t_end = " + fmt(p.t_end) + " s");
+  p.checkpoint_every = dem.number("checkpoint_every", 0.0, Range::nonnegative());
+  double skin = 0;
+  const auto skin_word = dem.number_or_word("skin", &skin, Range::open_closed(0, 1), {"auto"});
+  p.skin = skin_word ? 0.0 : skin;  // 0 = auto (resolved_skin)
+  double outer_skin = 0;
+  const auto outer_word = dem.number_or_word("outer_skin", &outer_skin, Range::open_closed(0, 2), {"auto"});
+  p.outer_skin = outer_word ? 0.0 : outer_skin;  // 0 = auto (resolved_outer_skin)
+  if (p.outer_skin > 0 && p.outer_skin < resolved_skin(p))
+    dem.fail("outer_skin",
+             "must be at least the skin (" + fmt(resolved_skin(p)) + " × largest D), or \"auto\"");
+  p.mass_scales_with_area = dem.boolean("mass_scales_with_area", false);
+  p.threads = static_cast<int>(dem.integer("threads", 0, 0, 1024));
+
+  const double tc = min_contact_time(p);
+  if (!p.dt_auto && p.dt > tc / 10)
+    dem.fail("dt", "dt = " + fmt(p.dt) + " s is above the limit t_c,min/10 = " + fmt(tc / 10) +
+                       " s (stiffest pair contact time " + fmt(tc) + " s); use a smaller dt or dt = \"auto\"");
+  const double skin_used = resolved_skin(p);
+  if (p.tray.Lx < 3 * max_d * (1 + skin_used))
+    tray.fail("Lx", "must be at least three cells (3 × (largest diameter + skin) = " +
+                        fmt(3 * max_d * (1 + skin_used)) + " cm)");
+  dem.finish();
+  return p;
+}
+
+}  // namespace granmix

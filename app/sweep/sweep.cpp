@@ -1,0 +1,368 @@
+#include "app/sweep/sweep.hpp"
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "app/report/plot.hpp"
+#include "app/report/report.hpp"
+#include "app/run/progress.hpp"
+#include "common/atomic_file.hpp"
+
+namespace granmix {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::atomic<bool> g_sweep_stop{false};
+extern "C" void sweep_signal_handler(int) { g_sweep_stop.store(true); }
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+bool finished(const fs::path& point) { return fs::exists(point / "summary.json"); }
+
+// A headline number of a point's summary: results.<module>.<key>, or null.
+json lookup(const json& j, const std::string& dotted) {
+  const json* cur = &j;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = dotted.find('.', start);
+    const std::string part = dotted.substr(start, dot - start);
+    if (!cur->is_object() || !cur->contains(part)) return json();
+    cur = &(*cur)[part];
+    if (dot == std::string::npos) return *cur;
+    start = dot + 1;
+  }
+}
+
+std::string csv_cell(const json& v) {
+  if (v.is_null()) return "";
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_number_float()) {
+    std::ostringstream s;
+    s.precision(10);
+    s << v.get<double>();
+    return s.str();
+  }
+  return v.dump();
+}
+
+// The dotted names of every number, string or bool under j (nested objects included, arrays
+// left out), e.g. "compare.fit.c", appended to keys in first-seen order without repeats.
+// Timings differ between machines and runs; sweep.csv holds only reproducible numbers.
+void collect_result_keys(const json& j, const std::string& prefix, std::vector<std::string>& keys) {
+  for (auto k = j.begin(); k != j.end(); ++k) {
+    const std::string name = prefix.empty() ? k.key() : prefix + "." + k.key();
+    if (k->is_object()) {
+      collect_result_keys(*k, name, keys);
+    } else if (k->is_primitive() && !k->is_null()) {
+      if (k.key().find("wall_s") != std::string::npos || k.key().find("per_s") != std::string::npos) continue;
+      if (std::find(keys.begin(), keys.end(), name) == keys.end()) keys.push_back(name);
+    }
+  }
+}
+
+// Per result key over the points that report it as a number: count, mean, sample standard
+// deviation (null below two points), min and max. For a sweep over seeds these are the spread
+// of a result over realisations of one scene. A flag (true/false, e.g. compare.mode_at_cap): the
+// points reporting it and how many say true.
+json result_statistics(const json& rows, const std::vector<std::string>& keys) {
+  json out = json::object();
+  for (const auto& k : keys) {
+    std::vector<double> v;
+    std::size_t flags = 0, flags_true = 0;
+    for (const auto& row : rows) {
+      if (!row.contains("results")) continue;
+      const json x = row["results"].value(k, json());
+      if (x.is_number()) v.push_back(x.get<double>());
+      if (x.is_boolean()) {
+        ++flags;
+        flags_true += x.get<bool>() ? 1 : 0;
+      }
+    }
+    if (v.empty() && flags > 0) {
+      out[k] = json{{"n", flags}, {"true", flags_true}};
+      continue;
+    }
+    if (v.empty()) continue;
+    double mean = 0;
+    for (double a : v) mean += a;
+    mean /= static_cast<double>(v.size());
+    json st;
+    st["n"] = v.size();
+    st["mean"] = finite_or_null(mean);  // (a sum of huge values may overflow)
+    if (v.size() >= 2) {
+      double ss = 0;
+      for (double a : v) ss += (a - mean) * (a - mean);
+      st["std"] = finite_or_null(std::sqrt(ss / static_cast<double>(v.size() - 1)));
+    } else {
+      st["std"] = nullptr;
+    }
+    st["min"] = *std::min_element(v.begin(), v.end());
+    st["max"] = *std::max_element(v.begin(), v.end());
+    out[k] = st;
+  }
+  return out;
+}
+
+}  // namespace
+
+json sweep_headline_spread(const std::string& folder) {
+  const fs::path file = fs::path(folder) / "sweep.json";
+  json out = json::object();
+  if (!fs::exists(file)) return out;
+  const json all = json::parse(read_text(file));
+  if (!all.contains("statistics")) return out;
+  const json& stats = all["statistics"];
+  for (auto it = stats.begin(); it != stats.end(); ++it) {
+    const std::string& k = it.key();
+    const bool headline = k == "analysis.growth_rate" || k == "analysis.lambda_peak" ||
+                          k == "analysis.lambda_mean" || k == "analysis.stripe_contrast" ||
+                          k == "analysis.dominant_mode" || k.rfind("compare.fit.", 0) == 0 ||
+                          k.find(".rms_total") != std::string::npos || k == "compare.mode_at_cap";
+    if (headline && k.find("_err") == std::string::npos) out[k] = *it;
+  }
+  return out;
+}
+
+std::string point_folder_name(std::size_t index) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%04zu", index);
+  return std::string("points/") + buf;
+}
+
+void validate_sweep_points(const CaseSpec& spec, const std::vector<std::string>& overrides) {
+  // Every point is validated before any runs: a typo in the sweep fails now, not hours later.
+  for (const auto& p : sweep_points(*spec.sweep)) {
+    std::vector<std::string> o = overrides;
+    o.insert(o.end(), p.begin(), p.end());
+    load_case(spec.file, o, true);
+  }
+}
+
+int run_sweep(const CaseSpec& spec, const RunOptions& options, const std::string& folder) {
+  const auto points = sweep_points(*spec.sweep);
+  int shard_i = 0, shard_n = 1;
+  if (!options.shard.empty()) std::tie(shard_i, shard_n) = parse_shard(options.shard);
+  std::vector<std::size_t> todo;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (static_cast<int>(i % shard_n) == shard_i && !finished(fs::path(folder) / point_folder_name(i)))
+      todo.push_back(i);
+  fs::create_directories(fs::path(folder) / "points");
+
+  int parallel = spec.sweep->parallel;
+  if (parallel <= 0) parallel = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  struct sigaction sa {};
+  sa.sa_handler = sweep_signal_handler;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  Progress progress("sweep " + spec.name, options.quiet);
+  std::map<pid_t, std::size_t> running;
+  std::size_t next = 0, done = 0, failed = 0;
+  const std::size_t total = todo.size();
+  while ((next < todo.size() && !g_sweep_stop.load()) || !running.empty()) {
+    while (next < todo.size() && static_cast<int>(running.size()) < parallel && !g_sweep_stop.load()) {
+      const std::size_t idx = todo[next++];
+      const fs::path pdir = fs::path(folder) / point_folder_name(idx);
+      std::vector<std::string> args = {options.self_exe, "run", spec.file, "--sweep-point", "--quiet",
+                                       "--threads", "1", "-o", pdir.string()};
+      if (fs::exists(pdir / ".granmix-run")) args.push_back("--resume");
+      for (const auto& o : options.overrides) args.insert(args.end(), {"--set", o});
+      for (const auto& o : points[idx]) args.insert(args.end(), {"--set", o});
+      const std::string log = pdir.string() + ".log";
+      const pid_t pid = fork();
+      if (pid == 0) {
+        FILE* f = std::fopen(log.c_str(), "a");
+        if (f) {
+          dup2(fileno(f), STDOUT_FILENO);
+          dup2(fileno(f), STDERR_FILENO);
+        }
+        std::vector<char*> argv;
+        for (auto& a : args) argv.push_back(a.data());
+        argv.push_back(nullptr);
+        execv(argv[0], argv.data());
+        _exit(127);
+      }
+      if (pid < 0) throw std::runtime_error("fork failed for sweep point " + std::to_string(idx));
+      running[pid] = idx;
+    }
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, 0);
+    if (pid < 0) {
+      if (errno == EINTR) {
+        if (g_sweep_stop.load())
+          for (auto& [p, i] : running) kill(p, SIGTERM);  // children checkpoint and stop
+        continue;
+      }
+      break;
+    }
+    auto it = running.find(pid);
+    if (it == running.end()) continue;
+    const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    if (!ok) {
+      ++failed;
+      if (!options.quiet)
+        std::fprintf(stderr, "sweep point %zu failed (see %s.log)\n", it->second,
+                     (fs::path(folder) / point_folder_name(it->second)).string().c_str());
+    }
+    running.erase(it);
+    ++done;
+    progress.update(static_cast<double>(done), static_cast<double>(total), 0.0, "");
+  }
+  progress.done();
+  summarise_sweep({folder}, folder);
+  if (g_sweep_stop.load()) {
+    std::fprintf(stderr, "granmix: sweep interrupted; rerun with --resume to finish it\n");
+    return 1;
+  }
+  return failed == 0 ? 0 : 1;
+}
+
+int summarise_sweep(const std::vector<std::string>& folders, const std::string& out_dir) {
+  std::string case_text;
+  std::string case_file;
+  std::map<std::size_t, json> results;  // index → summary
+  for (const auto& f : folders) {
+    const fs::path dir(f);
+    if (!fs::exists(dir / "case.toml"))
+      throw schema::InputError(f + ": not a sweep folder (no case.toml)");
+    const std::string text = read_text(dir / "case.toml");
+    if (case_text.empty()) {
+      case_text = text;
+      case_file = (dir / "case.toml").string();
+    } else if (text != case_text) {
+      throw schema::InputError(f + ": holds a sweep of another case than " + folders.front() + "; not merged");
+    }
+    if (!fs::exists(dir / "points")) continue;
+    for (const auto& e : fs::directory_iterator(dir / "points")) {
+      if (!e.is_directory() || !fs::exists(e.path() / "summary.json")) continue;
+      std::size_t idx = 0;
+      try {
+        idx = std::stoul(e.path().filename().string());
+      } catch (const std::exception&) {
+        continue;
+      }
+      results[idx] = json::parse(read_text(e.path() / "summary.json"));
+    }
+  }
+  if (case_text.empty()) throw schema::InputError("gather: no sweep folders given");
+  const CaseSpec spec = load_case(case_file, {});
+  if (!spec.sweep) throw schema::InputError(case_file + ": the case has no [sweep]");
+  const auto points = sweep_points(*spec.sweep);
+
+  // Columns: the swept keys, then every headline result any point reported, nested ones by
+  // their dotted path (sorted, stable).
+  std::vector<std::string> result_keys;
+  for (const auto& [i, s] : results)
+    if (s.contains("results") && s["results"].is_object()) collect_result_keys(s["results"], "", result_keys);
+  std::sort(result_keys.begin(), result_keys.end());
+  std::ostringstream csv;
+  csv << "point";
+  for (const auto& a : spec.sweep->axes) csv << "," << a.key;
+  for (const auto& k : result_keys) csv << "," << k;
+  csv << "\n";
+  json all = json::array();
+  for (const auto& [i, s] : results) {
+    if (i >= points.size()) continue;
+    csv << i;
+    json row;
+    row["point"] = i;
+    for (std::size_t a = 0; a < spec.sweep->axes.size(); ++a) {
+      const std::string& assignment = points[i][a];
+      const std::string value = assignment.substr(assignment.find('=') + 1);
+      csv << "," << value;
+      row["keys"][spec.sweep->axes[a].key] = value;
+    }
+    for (const auto& k : result_keys) {
+      const json v = lookup(s["results"], k);
+      csv << "," << csv_cell(v);
+      row["results"][k] = v;
+    }
+    csv << "\n";
+    all.push_back(row);
+  }
+  fs::create_directories(out_dir);
+  write_file_atomic((fs::path(out_dir) / "sweep.csv").string(), csv.str());
+  json summary;
+  summary["case"] = spec.name;
+  summary["points_total"] = points.size();
+  summary["points_finished"] = results.size();
+  summary["points"] = all;
+  const json stats = result_statistics(all, result_keys);
+  summary["statistics"] = stats;
+  write_file_atomic((fs::path(out_dir) / "sweep.json").string(), summary.dump(2) + "\n");
+  std::ostringstream st_csv;
+  st_csv << "result,n,mean,std,min,max,true\n";  // true: how many say true, for a flag (then no mean)
+  for (auto it = stats.begin(); it != stats.end(); ++it) {
+    const json& q = *it;
+    st_csv << it.key() << "," << q["n"].get<std::size_t>() << ",";
+    if (q.contains("true"))
+      st_csv << ",,,," << q["true"].get<std::size_t>() << "\n";
+    else
+      st_csv << csv_cell(q["mean"]) << "," << csv_cell(q["std"]) << "," << csv_cell(q["min"]) << ","
+             << csv_cell(q["max"]) << ",\n";
+  }
+  write_file_atomic((fs::path(out_dir) / "sweep_statistics.csv").string(), st_csv.str());
+
+  // Plots of the paper's Fig. 3.
+  if (spec.sweep->plot == "phase_diagram") {
+    std::vector<PhasePoint> pp;
+    for (const auto& row : all) {
+      PhasePoint p{};
+      bool have_b = false, have_s = false;
+      for (auto it = row["keys"].begin(); it != row["keys"].end(); ++it) {
+        const std::string& key = it.key();
+        if (key.find("area_fraction") == std::string::npos) continue;
+        const double v = std::stod(it->get<std::string>());
+        if (!have_b) { p.phi_b = v; have_b = true; } else { p.phi_s = v; have_s = true; }
+      }
+      const json phase = row["results"].value("analysis.phase", json());
+      if (have_b && have_s && phase.is_string()) {
+        p.phase = phase.get<std::string>();
+        pp.push_back(p);
+      }
+    }
+    write_phase_diagram(pp, (fs::path(out_dir) / "phase_diagram.png").string());
+  } else if (spec.sweep->plot == "lambda") {
+    PlotSpec plot;
+    plot.title = "stripe wavelength at late times";
+    plot.xlabel = spec.sweep->plot_x;
+    plot.ylabel = "lambda (cm)";
+    Series s;
+    s.label = "DEM, lambda_peak";
+    s.style = Series::LinePoints;
+    for (const auto& row : all) {
+      const json x = row["keys"].value(spec.sweep->plot_x, json());
+      const json y = row["results"].value("analysis.lambda_peak", json());
+      if (x.is_string() && y.is_number()) {
+        s.x.push_back(std::stod(x.get<std::string>()));
+        s.y.push_back(y.get<double>());
+      }
+    }
+    plot.series.push_back(s);
+    write_line_plot(plot, (fs::path(out_dir) / "lambda.png").string());
+  }
+  return static_cast<int>(results.size());
+}
+
+}  // namespace granmix

@@ -1,0 +1,39 @@
+// Sweeps: a case with [sweep] runs each point as a child `granmix run --sweep-point` in
+// points/<index>/ (one per core), skips points that already finished (resume), runs only its
+// shard with --shard i/n, and summarises all finished points into sweep.csv / sweep.json (with
+// each result's spread over the points, also in sweep_statistics.csv) and a plot (the paper's
+// Fig. 3a phase diagram, or λ against a swept key as in Fig. 3b, c).
+#pragma once
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "app/run/runner.hpp"
+#include "app/schema/case_spec.hpp"
+
+namespace granmix {
+
+// Loads every point of the sweep (the case with its overrides); throws InputError for the first
+// point that is not a valid case.
+void validate_sweep_points(const CaseSpec& spec, const std::vector<std::string>& overrides);
+
+// Runs the sweep of `spec` in the prepared report folder. Returns 0 when every point of this
+// shard finished, 1 otherwise.
+int run_sweep(const CaseSpec& spec, const RunOptions& options, const std::string& folder);
+
+// Writes sweep.csv, sweep.json, sweep_statistics.csv (and the plot) for the finished points found
+// under `folders` (each a sweep folder or a shard of one, all of the same case) into out_dir.
+// Returns the number of points found. Throws schema::InputError for folders of other cases.
+int summarise_sweep(const std::vector<std::string>& folders, const std::string& out_dir);
+
+// The spread over the finished points (n, mean, std, min, max, from sweep.json as
+// summarise_sweep wrote it into `folder`) of the headline results they report: growth rate,
+// wavelengths, stripe contrast, the fitted model parameters, the DEM-model differences. Empty
+// when there are none. For report.md and summary.json.
+nlohmann::json sweep_headline_spread(const std::string& folder);
+
+// Point folder name: points/0007.
+std::string point_folder_name(std::size_t index);
+
+}  // namespace granmix
