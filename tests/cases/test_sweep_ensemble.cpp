@@ -4,7 +4,7 @@
 #include <cmath>
 #include <random>
 
-#include "cases/sweep_ensemble.hpp"
+#include "app/sweep/sweep_ensemble.hpp"
 
 using namespace granmix;
 using nlohmann::json;
