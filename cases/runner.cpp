@@ -445,6 +445,11 @@ json model_summary(const ModelResult& r) {
     j["steps"] = r.rows.back().steps;
     j["rhs_evals"] = r.rows.back().rhs_evals;
   }
+  // The model's own error: ψ drift (constant shear, relative to c/k) and the remeshing estimate.
+  j["psi_error"] = r.max_psi_error >= 0 ? finite_or_null(r.max_psi_error) : json();
+  j["remesh_error_cm"] = finite_or_null(r.remesh_error);
+  j["placed_markers"] = r.placement.placed;
+  j["advected_marker_s"] = finite_or_null(r.placement.marker_seconds);
   j["wall_s"] = r.wall_s;
   return j;
 }
@@ -768,24 +773,26 @@ json run_compare(const CaseSpec& spec, const DemOutcome& dem, const AnalysisResu
 
 void work_precision_plot(const std::vector<WorkPrecisionRow>& rows, Report& report) {
   PlotSpec plot;
-  plot.title = "model work-precision: error against run time";
+  plot.title = "model work-precision: interface error (remeshed, vs rtol 1e-12) against run time";
   plot.xlabel = "wall time (s)";
-  plot.ylabel = rows.empty() || rows.front().error_kind == "psi" ? "max psi drift / (c/k)" : "error (cm)";
+  plot.ylabel = "interface error (cm); dashed: mode amplitude error (cm)";
   plot.log_x = plot.log_y = true;
   std::vector<std::string> methods;
   for (const auto& r : rows)
     if (std::find(methods.begin(), methods.end(), r.method) == methods.end()) methods.push_back(r.method);
   for (const auto& m : methods) {
-    Series s{m, {}, {}, Series::LinePoints};
+    Series s{m, {}, {}, Series::LinePoints}, d{m + " mode", {}, {}, Series::LinePoints};
+    d.dashed = true;
     for (const auto& r : rows)
-      if (r.method == m && r.error > 0 && r.wall_s > 0) {
-        s.x.push_back(r.wall_s);
-        s.y.push_back(r.error);
+      if (r.method == m && r.interface_wall_s > 0) {
+        if (r.interface_error > 0) s.x.push_back(r.interface_wall_s), s.y.push_back(r.interface_error);
+        if (r.mode_error > 0) d.x.push_back(r.interface_wall_s), d.y.push_back(r.mode_error);
       }
     plot.series.push_back(s);
+    plot.series.push_back(d);
   }
   write_line_plot(plot, report.path("model/work_precision.png"));
-  report.add("model/work_precision.png", "Work-precision of the marker integrators (one point per rtol)");
+  report.add("model/work_precision.png", "Work-precision of the model: error of the remeshed interface against a run at rtol 1e-12 (one point per rtol; the ODE-only error is in work_precision.csv)");
 }
 
 }  // namespace
@@ -985,7 +992,9 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
         for (const auto& row : rows)
           wp.push_back({{"method", row.method}, {"rtol", row.rtol}, {"steps", row.steps}, {"rhs_evals", row.rhs_evals},
                         {"wall_s", row.wall_s}, {"error", row.error >= 0 ? json(row.error) : json()},
-                        {"error_kind", row.error_kind}});
+                        {"error_kind", row.error_kind},
+                        {"interface_error", row.interface_error >= 0 ? json(row.interface_error) : json()},
+                        {"mode_error", row.mode_error >= 0 ? json(row.mode_error) : json()}});
         results["model_work_precision"]["runs"] = rows.size();
         summary["work_precision"] = wp;
       }

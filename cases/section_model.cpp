@@ -112,6 +112,7 @@ ModelParams parse_model(schema::Section& root, const TrayDefaults& tray) {
   if (p.max_markers < p.markers)
     m.fail("max_markers", "max_markers must be at least markers (" + std::to_string(p.markers) + ")");
   p.remesh = m.boolean("remesh", true);
+  p.insert = m.choice("insert", p.insert, {"spline", "label"});
   p.remesh_every = m.number("remesh_every", 0.0, Range::nonnegative());
   p.max_steps = m.integer("max_steps", p.max_steps, 100, std::int64_t(1) << 40);
 

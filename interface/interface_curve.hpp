@@ -11,14 +11,18 @@ struct InterfaceCurve {
   double L = 0;     // cm, period in X
   double time = 0;  // s
   std::vector<double> X, Y;
+  // Lagrangian labels (material_curve.hpp), increasing along the chain, or empty: label[i] is
+  // the parameter on the initial curve of the material point marker i stands for; label[0] +
+  // label_span continues the chain one period on (X + L).
+  std::vector<double> label;
+  double label_span = 0;
 
   std::size_t size() const { return X.size(); }
 
   // N markers equally spaced on [0, L) at height Y = y0.
   static InterfaceCurve flat(double L, int markers, double y0 = 0.0);
   // Y = amplitude sin(wavenumber X) (+ y0). wavenumber in 1/cm (should be 2πn/L to be periodic).
-  static InterfaceCurve sine(double L, int markers, double amplitude, double wavenumber,
-                             double y0 = 0.0);
+  static InterfaceCurve sine(double L, int markers, double amplitude, double wavenumber, double y0 = 0.0);
   // A CSV of X,Y (cm), one marker a line, an optional header; markers in chain order over one
   // period. Throws std::invalid_argument naming file and line.
   static InterfaceCurve from_file(const std::string& path, double L);

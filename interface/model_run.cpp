@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <stdexcept>
 
 #include "interface/cvode_advector.hpp"
@@ -46,9 +47,7 @@ bool finite_row(const AmplitudeRow& r) {
 }  // namespace
 
 double ModelParams::box_length() const { return L > 0 ? L : two_pi * periods / k; }
-double ModelParams::resolved_h_max() const {
-  return h_max > 0 ? h_max : 2.0 * box_length() / markers;
-}
+double ModelParams::resolved_h_max() const { return h_max > 0 ? h_max : 2.0 * box_length() / markers; }
 double ModelParams::resolved_h_min() const { return h_min > 0 ? h_min : resolved_h_max() / 8.0; }
 
 InterfaceCurve initial_curve(const ModelParams& p) {
@@ -80,24 +79,63 @@ void write_curve_csv(const InterfaceCurve& c, const std::string& path) {
 
 void write_amplitude_csv(const std::vector<AmplitudeRow>& rows, const std::string& path) {
   AtomicFile f(path);
-  f << "t,amplitude,mode_amplitude,length,markers,steps,rhs_evals\n";
+  f << "t,amplitude,mode_amplitude,length,markers,steps,rhs_evals,psi_error,remesh_error\n";
   for (const AmplitudeRow& r : rows)
-    f << r.t << ',' << r.amplitude << ',' << r.mode_amplitude << ',' << r.length << ','
-      << r.markers << ',' << r.steps << ',' << r.rhs_evals << '\n';
+    f << r.t << ',' << r.amplitude << ',' << r.mode_amplitude << ',' << r.length << ',' << r.markers << ','
+      << r.steps << ',' << r.rhs_evals << ',' << r.psi_error << ',' << r.remesh_error << '\n';
   f.commit();
 }
 
+namespace {
+ModelResult run_labelled(const ModelParams& params, InterfaceCurve curve, const MaterialLine& line,
+                         const ModelRunOptions& options);
+}  // namespace
+
 ModelResult run_model(const ModelParams& params, const ModelRunOptions& options) {
-  return run_model_from_curve(params, initial_curve(params), options);
+  if (params.init == "file") return run_model_from_curve(params, initial_curve(params), options);
+  InterfaceCurve c = initial_curve(params);
+  const bool sine = params.init == "sine";
+  const MaterialLine line =
+      MaterialLine::sine(c.L, sine ? params.init_amplitude : 0.0,
+                         sine ? (params.init_wavenumber > 0 ? params.init_wavenumber : params.k) : 0.0);
+  c.label = c.X;
+  c.label_span = c.L;
+  return run_labelled(params, std::move(c), line, options);
 }
 
 ModelResult run_model_from_curve(const ModelParams& params, InterfaceCurve curve,
                                  const ModelRunOptions& options) {
-  const auto wall0 = std::chrono::steady_clock::now();
   if (!(params.t_end > 0) || !(params.output_every > 0))
     throw std::invalid_argument("model: t_end and output_every must be > 0");
   if (!(curve.L > 0)) curve.L = params.box_length();
   validate(curve);
+  // Repeated points (a measured interface may have them) give the spline no parameter step.
+  InterfaceCurve c;
+  c.L = curve.L;
+  c.time = curve.time;
+  for (std::size_t i = 0; i < curve.size(); ++i)
+    if (i == 0 || curve.X[i] != c.X.back() || curve.Y[i] != c.Y.back()) {
+      c.X.push_back(curve.X[i]);
+      c.Y.push_back(curve.Y[i]);
+    }
+  while (c.size() > 3 && c.X.back() == c.X[0] + c.L && c.Y.back() == c.Y[0]) {
+    c.X.pop_back();
+    c.Y.pop_back();
+  }
+  validate(c);
+  const MaterialLine line = MaterialLine::through(c, &c.label);
+  c.label_span = line.span();
+  return run_labelled(params, std::move(c), line, options);
+}
+
+namespace {
+ModelResult run_labelled(const ModelParams& params, InterfaceCurve curve, const MaterialLine& line,
+                         const ModelRunOptions& options) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  if (!(params.t_end > 0) || !(params.output_every > 0))
+    throw std::invalid_argument("model: t_end and output_every must be > 0");
+  if (params.insert != "label" && params.insert != "spline")
+    throw std::invalid_argument("model: unknown insert '" + params.insert + "' (label or spline)");
 
   KinematicField field{params.shear, params.c, params.k, params.delta};
   RemeshOptions ro{params.resolved_h_max(), params.resolved_h_min(), params.max_markers};
@@ -128,15 +166,51 @@ ModelResult run_model_from_curve(const ModelParams& params, InterfaceCurve curve
   std::sort(snaps.begin(), snaps.end());
   snaps.erase(std::unique(snaps.begin(), snaps.end()), snaps.end());
 
+  std::unique_ptr<MarkerPlacer> placer;
+  if (params.insert == "label")
+    placer = std::make_unique<MarkerPlacer>(line, field, params.method, io, t0, check_dt);
+  // ψ of a marker's material point, from its label on the initial curve (constant shear only).
+  const bool constant = field.shear.is_constant();
+  const double dv = constant ? field.shear(t0) : 0.0;
+  const double psi_scale = field.c > 0 ? field.c / field.k : 1.0;
+  auto psi_error = [&](const InterfaceCurve& c) {
+    if (!constant || c.label.size() != c.size()) return -1.0;
+    double e = 0;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      double x0, y0;
+      line.at(c.label[i], &x0, &y0);
+      e = std::max(e, std::fabs(field.psi(c.X[i], c.Y[i], dv) - field.psi(x0, y0, dv)));
+    }
+    return std::isfinite(e) ? e / psi_scale : -1.0;
+  };
+  double remesh_error = 0;
+  auto do_remesh = [&](const InterfaceCurve& c) {
+    RemeshStats st;
+    InterfaceCurve r = remesh(c, ro, &st, placer.get());
+    if (std::isfinite(st.max_estimate)) remesh_error = std::max(remesh_error, st.max_estimate);
+    if (placer) placer->checkpoint(r);
+    return r;
+  };
+
   ModelResult res;
   if (!options.out_dir.empty()) std::filesystem::create_directories(options.out_dir);
   // The mode at the forcing wavenumber k (n = kL/2π, = periods for the default box).
   const int mode = std::max(1, static_cast<int>(std::lround(params.k * curve.L / two_pi)));
   auto add_row = [&](const InterfaceCurve& c) {
     const IntegratorStats st = integrator->stats();
-    AmplitudeRow r{c.time, amplitude(c), mode_amplitude(c, mode), length(c),
-                   static_cast<long>(c.size()), st.steps, st.rhs_evals};
-    if (finite_row(r)) res.rows.push_back(r);
+    AmplitudeRow r{c.time,
+                   amplitude(c),
+                   mode_amplitude(c, mode),
+                   length(c),
+                   static_cast<long>(c.size()),
+                   st.steps,
+                   st.rhs_evals,
+                   psi_error(c),
+                   remesh_error};
+    if (finite_row(r)) {
+      res.rows.push_back(r);
+      res.max_psi_error = std::max(res.max_psi_error, r.psi_error);
+    }
   };
   auto add_snapshot = [&](const InterfaceCurve& c, bool write = true) {
     res.snapshots.push_back(c);
@@ -149,7 +223,7 @@ ModelResult run_model_from_curve(const ModelParams& params, InterfaceCurve curve
   bool requested = false;  // should_stop said so
   std::vector<double> y;
   try {
-    if (params.remesh && needs_remesh(curve, ro)) curve = remesh(curve, ro);
+    if (params.remesh && needs_remesh(curve, ro)) curve = do_remesh(curve);
     y = to_state(curve);
     integrator->reset(t0, y);
     add_row(curve);
@@ -168,13 +242,12 @@ ModelResult run_model_from_curve(const ModelParams& params, InterfaceCurve curve
       double next_event = outputs[next_out];
       if (next_snap < snaps.size()) next_event = std::min(next_event, snaps[next_snap]);
       // Step by check_dt, but never leave a sliver of less than check_dt/4 before an event.
-      const double target = t + check_dt >= next_event - 0.25 * check_dt ? next_event
-                                                                          : t + check_dt;
+      const double target = t + check_dt >= next_event - 0.25 * check_dt ? next_event : t + check_dt;
       integrator->advance(target, y);
       t = target;
       from_state(y, t, &curve);
       if (params.remesh && needs_remesh(curve, ro)) {
-        curve = remesh(curve, ro);
+        curve = do_remesh(curve);
         y = to_state(curve);
         integrator->reset(t, y);  // new marker set: CVODE starts afresh (order 1, new history)
       }
@@ -199,16 +272,19 @@ ModelResult run_model_from_curve(const ModelParams& params, InterfaceCurve curve
       for (double v : y) finite = finite && std::isfinite(v);
       if (finite) from_state(y, integrator->time(), &curve);
     }
-    res.stop_reason += " — stopped at t = " + std::to_string(curve.time) + " s of " +
-                       std::to_string(t1) + " s; output up to there is kept";
+    res.stop_reason += " — stopped at t = " + std::to_string(curve.time) + " s of " + std::to_string(t1) +
+                       " s; output up to there is kept";
     if (res.rows.empty() || res.rows.back().t < curve.time) add_row(curve);
     // A stop on request (the caller is ending) writes no extra snapshot file that a rerun into
     // the same folder would leave behind.
     add_snapshot(curve, !requested);
   }
   if (!options.out_dir.empty()) write_amplitude_csv(res.rows, options.out_dir + "/amplitude.csv");
+  res.remesh_error = remesh_error;
+  if (placer) res.placement = placer->stats();
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;
 }
+}  // namespace
 
 }  // namespace granmix

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "interface/interface_curve.hpp"
+#include "interface/material_curve.hpp"
 #include "interface/model_params.hpp"
 
 namespace granmix {
@@ -17,8 +18,12 @@ struct AmplitudeRow {
   double mode_amplitude = 0;  // cm, fundamental mode k = 2π/L
   double length = 0;          // cm
   long markers = 0;
-  long steps = 0;             // integrator steps so far
-  long rhs_evals = 0;         // right-hand-side evaluations so far
+  long steps = 0;      // integrator steps so far
+  long rhs_evals = 0;  // right-hand-side evaluations so far
+  // Constant shear: max_i |ψ(X_i, Y_i) − ψ(P0(a_i))|/(c/k), each marker against the initial point
+  // of its label a_i (so a misplaced inserted marker counts); −1 for a time-dependent shear.
+  double psi_error = -1;
+  double remesh_error = 0;  // cm, largest estimated position error of an inserted marker so far
 };
 
 struct ModelRunOptions {
@@ -37,6 +42,9 @@ struct ModelResult {
   std::string stop_reason;                // "" or why the run stopped early
   bool completed = false;
   double wall_s = 0;
+  double max_psi_error = -1;  // over the rows; −1 for a time-dependent shear
+  double remesh_error = 0;    // cm, as in the rows, at the end
+  PlacementStats placement;   // insert = "label": how the new markers were placed
 };
 
 // The initial chain described by params (flat, sine or file).
@@ -45,6 +53,8 @@ InterfaceCurve initial_curve(const ModelParams& params);
 ModelResult run_model(const ModelParams& params, const ModelRunOptions& options = {});
 // Starts from `initial` (e.g. the interface measured from a DEM frame); time runs from
 // initial.time to initial.time + t_end and the snapshot times are relative to initial.time.
+// The material curve is the periodic spline through `initial` (labels: its chord length);
+// run_model uses the exact flat or sine line instead (labels: X).
 ModelResult run_model_from_curve(const ModelParams& params, InterfaceCurve initial,
                                  const ModelRunOptions& options = {});
 

@@ -91,7 +91,7 @@ TEST_CASE("model run writes amplitude.csv and snapshots, finite and with the hea
   CHECK(r.rows.size() == 5);  // t = 0, 0.25, 0.5, 0.75, 1
   CHECK(r.rows.back().t == Approx(1.0));
   const std::string amp = slurp(dir + "/amplitude.csv");
-  CHECK(amp.rfind("t,amplitude,mode_amplitude,length,markers,steps,rhs_evals\n", 0) == 0);
+  CHECK(amp.rfind("t,amplitude,mode_amplitude,length,markers,steps,rhs_evals,psi_error,remesh_error\n", 0) == 0);
   CHECK_FALSE(has_nonfinite_text(amp));
   CHECK(std::filesystem::exists(dir + "/interface_t0.csv"));
   CHECK(std::filesystem::exists(dir + "/interface_t0.5.csv"));
