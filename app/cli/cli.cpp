@@ -15,6 +15,7 @@
 #include "particles/simulation.hpp"
 #if __has_include("app/run/runner.hpp")
 #define GRANMIX_HAVE_RUNNER 1
+#include "app/run/reanalysis.hpp"
 #include "app/run/runner.hpp"
 #endif
 #if __has_include("app/cli/bench_dem.hpp")
@@ -44,7 +45,8 @@ int cli_main(int argc, char** argv) {
   std::string case_file;
   auto* run = app.add_subcommand("run", "Run a case (TOML scene) and write its report folder");
   run->add_option("case", case_file, "Case file (TOML)")->required();
-  run->add_option("-o,--output", run_opts.out_dir, "Report folder (default runs/<case name>, numbered if taken)");
+  run->add_option("-o,--output", run_opts.out_dir,
+                  "Report folder (default runs/<case name>, numbered if taken)");
   run->add_option("--set", run_opts.overrides, "Override a case key: section.key=value (repeatable)");
   run->add_option("--threads", run_opts.threads,
                   "Threads for the DEM; with two or more the model runs beside the comparison "
@@ -62,6 +64,17 @@ int cli_main(int argc, char** argv) {
   check->add_option("case", check_file, "Case file (TOML)")->required();
   check->add_option("--set", check_overrides, "Override a case key: section.key=value (repeatable)");
 
+  std::string analyze_dir;
+  std::vector<std::string> analyze_overrides;
+  bool analyze_quiet = false;
+  auto* analyze = app.add_subcommand("analyze",
+                                     "Analyse a finished run or sweep again from its stored frames (no DEM), "
+                                     "optionally with new [analysis] keys");
+  analyze->add_option("dir", analyze_dir, "Run or sweep folder")->required();
+  analyze->add_option("--set", analyze_overrides,
+                      "Override an [analysis] key: analysis.key=value (repeatable)");
+  analyze->add_flag("--quiet", analyze_quiet, "No progress output");
+
   std::vector<std::string> gather_dirs;
   std::string gather_out;
   bool gather_quiet = false;
@@ -74,15 +87,22 @@ int cli_main(int argc, char** argv) {
 #ifdef GRANMIX_HAVE_BENCH
   BenchOptions bench_opts;
   auto* bench = app.add_subcommand("bench", "Measure DEM throughput on the paper's Fig. 1a system");
-  bench->add_option("--particles", bench_opts.particles, "Disks (default: the paper's 5085; more = a longer tray)")
+  bench
+      ->add_option("--particles", bench_opts.particles,
+                   "Disks (default: the paper's 5085; more = a longer tray)")
       ->check(CLI::Range(std::int64_t{100}, std::int64_t{100000000}));
-  bench->add_option("--steps", bench_opts.steps, "Timed steps per run")->check(CLI::Range(std::int64_t{1}, std::int64_t{1000000000}));
-  bench->add_option("--threads", bench_opts.threads, "Threads (default: 1 and 2)")->check(CLI::Range(1, 1024));
-  bench->add_option("--repeats", bench_opts.repeats, "Runs per thread count (median reported)")->check(CLI::Range(1, 100));
+  bench->add_option("--steps", bench_opts.steps, "Timed steps per run")
+      ->check(CLI::Range(std::int64_t{1}, std::int64_t{1000000000}));
+  bench->add_option("--threads", bench_opts.threads, "Threads (default: 1 and 2)")
+      ->check(CLI::Range(1, 1024));
+  bench->add_option("--repeats", bench_opts.repeats, "Runs per thread count (median reported)")
+      ->check(CLI::Range(1, 100));
   bench->add_flag("--json", bench_opts.json, "JSON on stdout");
-  bench->add_option("--case", bench_opts.case_file, "Take the DEM parameters from this case file instead of Fig. 1a's");
-  bench->add_option("--state", bench_opts.state_file,
-                    "Start from this configuration (CSV, or extended XYZ: its last frame), e.g. a run's dem/frames.xyz");
+  bench->add_option("--case", bench_opts.case_file,
+                    "Take the DEM parameters from this case file instead of Fig. 1a's");
+  bench->add_option(
+      "--state", bench_opts.state_file,
+      "Start from this configuration (CSV, or extended XYZ: its last frame), e.g. a run's dem/frames.xyz");
 #endif
 
   try {
@@ -123,6 +143,7 @@ int cli_main(int argc, char** argv) {
       return 0;
     }
     if (*gather) return gather_sweeps(gather_dirs, gather_out, gather_quiet);
+    if (*analyze) return analyze_stored(analyze_dir, analyze_overrides, analyze_quiet);
 #endif
 #ifdef GRANMIX_HAVE_BENCH
     if (*bench) return run_bench_command(bench_opts);

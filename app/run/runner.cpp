@@ -26,17 +26,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using namespace run_detail;
 
-namespace {
-
-extern "C" void stop_signal_handler(int) { request_stop(); }
-
-void install_stop_handlers() {
-  struct sigaction sa {};
-  sa.sa_handler = stop_signal_handler;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
-
+namespace run_detail {
 json toml_to_json(const toml::node& n) {
   if (auto t = n.as_table()) {
     json j = json::object();
@@ -53,6 +43,18 @@ json toml_to_json(const toml::node& n) {
   if (auto f = n.as_floating_point()) return finite_or_null(f->get());
   if (auto b = n.as_boolean()) return b->get();
   return "?";  // dates and times do not occur in case files
+}
+}  // namespace run_detail
+
+namespace {
+
+extern "C" void stop_signal_handler(int) { request_stop(); }
+
+void install_stop_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = stop_signal_handler;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
 }
 
 RunRecord start_record(const CaseSpec& spec, const std::string& folder) {
@@ -217,6 +219,9 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
   rec.summary["modules"] = rec.modules;
   rec.summary["wall_s"] = rec.wall;
   rec.summary["results"] = rec.results;
+  json figures = json::array();  // kept for a re-analysis, which replaces the analysis figures
+  for (const auto& f : rec.report.figures) figures.push_back({{"file", f.file}, {"caption", f.caption}});
+  rec.summary["figures"] = figures;
   write_report_md(folder.path, "granmix report: " + spec.name, rec.summary, rec.report.figures);
   write_summary(folder.path, rec.summary);  // last: its presence means the run finished
   std::cout << "report: " << folder.path << "/report.md\n";

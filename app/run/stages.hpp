@@ -14,6 +14,7 @@
 #include "app/report/report.hpp"
 #include "app/run/progress.hpp"
 #include "app/run/runner.hpp"
+#include "app/schema/case_spec.hpp"
 #include "interface/model_run.hpp"
 #include "particles/configuration.hpp"
 
@@ -22,6 +23,9 @@ namespace granmix::run_detail {
 inline double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
+
+// A TOML node as JSON (summary.json's `parameters`); non-finite numbers become null.
+nlohmann::json toml_to_json(const toml::node& n);
 
 // What a run records as its modules run: summary.json's parts and report.md's figures.
 struct RunRecord {
