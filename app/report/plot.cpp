@@ -400,6 +400,27 @@ void apply_series_stroke(cairo_t* cr, const Series& s, Rgb c) {
 
 Rgb darker(Rgb c) { return {0.6 * c.r, 0.6 * c.g, 0.6 * c.b}; }
 
+// y +- y_err as a vertical bar with 4 px caps; on a log axis the lower end stops at the axis.
+void draw_error_bars(cairo_t* cr, const Series& s, const PlotFrame& f, Rgb c) {
+  if (s.y_err.empty()) return;
+  set_color(cr, darker(c));
+  cairo_set_dash(cr, nullptr, 0, 0);
+  cairo_set_line_width(cr, 1.2);
+  for (std::size_t i = 0; i < s.y.size(); ++i) {
+    const double e = s.y_err[i];
+    if (!(std::isfinite(e) && e > 0.0) || !usable(s.x[i], f.log_x) || !usable(s.y[i], f.log_y)) continue;
+    const double x = f.px(s.x[i]), hi = f.py(s.y[i] + e);
+    const double lo = usable(s.y[i] - e, f.log_y) ? f.py(s.y[i] - e) : f.bottom;
+    cairo_move_to(cr, x, lo);
+    cairo_line_to(cr, x, hi);
+    for (double y : {lo, hi}) {
+      cairo_move_to(cr, x - 4, y);
+      cairo_line_to(cr, x + 4, y);
+    }
+    cairo_stroke(cr);
+  }
+}
+
 }  // namespace
 
 PlotFrame plot_frame(const PlotSpec& spec) {
@@ -411,10 +432,17 @@ PlotFrame plot_frame(const PlotSpec& spec) {
     if (s.x.size() != s.y.size())
       throw PlotError("series '" + s.label + "': " + std::to_string(s.x.size()) + " x values but " +
                       std::to_string(s.y.size()) + " y values");
+    if (!s.y_err.empty() && s.y_err.size() != s.y.size())
+      throw PlotError("series '" + s.label + "': " + std::to_string(s.y_err.size()) + " error bars for " +
+                      std::to_string(s.y.size()) + " points");
     for (std::size_t i = 0; i < s.x.size(); ++i)
       if (usable(s.x[i], spec.log_x) && usable(s.y[i], spec.log_y)) {
         xs.push_back(s.x[i]);
         ys.push_back(s.y[i]);
+        const double e = s.y_err.empty() ? 0.0 : s.y_err[i];
+        if (std::isfinite(e) && e > 0.0)
+          for (double y : {s.y[i] - e, s.y[i] + e})
+            if (usable(y, spec.log_y)) ys.push_back(y);
       }
   }
   // Points outside a given limit of the other axis still set this axis' range; that keeps the
@@ -473,6 +501,7 @@ void write_line_plot(const PlotSpec& spec, const std::string& png_path) {
       apply_series_stroke(cr, s, c);
       stroke_runs(cr, runs[k], f);
     }
+    draw_error_bars(cr, s, f, c);
     if (s.style != Series::Line)
       for (const auto& r : runs[k])
         for (const auto& p : r)
@@ -649,6 +678,11 @@ void write_phase_diagram(const std::vector<PhasePoint>& points, const std::strin
     const PhaseStyle st = phase_style(p->phase);
     if (st.kind == PhaseKind::Other) ++others[p->phase];
     phase_marker(cr, st.kind, f.px(p->phi_b), f.py(p->phi_s), r);
+    if (p->seeds > 1) {
+      set_color(cr, hex_rgb(0x333333));
+      draw_text(cr, std::to_string(p->agree) + "/" + std::to_string(p->seeds), f.px(p->phi_b) + r + 2,
+                f.py(p->phi_s) + r, 10, 0, 0.5);
+    }
   }
   if (pts.empty()) draw_no_data(cr, f);
 

@@ -27,6 +27,9 @@ struct Series {
   enum Style { Line, Points, LinePoints } style = Line;
   int color = -1;  // palette index; -1: the series' index in PlotSpec::series
   bool dashed = false;
+  // Error bars: y +- y_err[i] drawn as a vertical bar with caps (empty: none; else one per point,
+  // a non-finite or non-positive one draws no bar). They widen the y range like the points.
+  std::vector<double> y_err{};
 };
 
 // Titles, axis labels and legend labels may use "_b" / "_{ab}" for subscripts and "^2" / "^{-1}"
@@ -49,12 +52,14 @@ void write_line_plot(const PlotSpec& spec, const std::string& png_path);
 struct PhasePoint {
   double phi_b, phi_s;  // area fractions of the big (heavy) and small (light) grains
   std::string phase;    // "mixed-fluid", "stripes-fluid", "stripes-crystal", "glassy"
+  int agree = 0, seeds = 0;  // of an ensemble: seeds that give `phase`, of how many (drawn when > 1)
 };
 
 // Fig. 3a of the paper: phi_b on x, phi_s on y; circles where the big grains are fluid, squares
 // where they are crystalline, stars for the glassy (blocked) state; the stripes region (both
 // stripes phases) is shaded light grey, one sweep-grid cell per stripes point. An unknown phase
-// name is drawn as a cross labelled with its name. Throws PlotError, IoError.
+// name is drawn as a cross labelled with its name. A point of several seeds carries "agree/seeds"
+// beside its marker. Throws PlotError, IoError.
 void write_phase_diagram(const std::vector<PhasePoint>& points, const std::string& png_path);
 
 // ---- Exposed for tests and for pictures.cpp ----

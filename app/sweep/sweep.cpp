@@ -135,6 +135,72 @@ json result_statistics(const json& rows, const std::vector<std::string>& keys) {
   return out;
 }
 
+// The axis label of a swept key, with its unit.
+std::string axis_label(const CaseSpec& spec, const std::string& key) {
+  if (key == "tray.nu")
+    return spec.dem && spec.dem->tray.angular_nu ? "\u03bd (rad/s, drive sin(\u03bd t))" : "\u03bd (Hz)";
+  if (key == "tray.A") return "A (cm)";
+  if (key.find("area_fraction") != std::string::npos) return key + " (area fraction)";
+  return key;
+}
+
+double number_of(const std::string& text) {
+  try {
+    return std::stod(text);
+  } catch (const std::exception&) {
+    return std::nan("");
+  }
+}
+
+// The paper's Fig. 3 from the seed ensembles: the phase diagram (the most common label of each
+// point and the share of seeds that give it), or lambda against the swept key (each seed, and
+// the seeds' mean with its standard error).
+void write_sweep_plot(const CaseSpec& spec, const std::vector<Ensemble>& ensembles, const std::string& out_dir) {
+  if (spec.sweep->plot == "phase_diagram") {
+    std::vector<PhasePoint> pp;
+    for (const auto& e : ensembles) {
+      PhasePoint p{};
+      int found = 0;
+      for (const auto& [key, value] : e.keys) {
+        if (key.find("area_fraction") == std::string::npos) continue;
+        (found++ == 0 ? p.phi_b : p.phi_s) = number_of(value);
+      }
+      const auto label = e.labels.find("analysis.phase");
+      if (found < 2 || label == e.labels.end()) continue;
+      p.phase = label->second.value;
+      p.agree = label->second.agree;
+      p.seeds = label->second.n;
+      pp.push_back(p);
+    }
+    write_phase_diagram(pp, (fs::path(out_dir) / "phase_diagram.png").string());
+  } else if (spec.sweep->plot == "lambda") {
+    PlotSpec plot;
+    plot.title = "stripe wavelength of the late stage";
+    plot.xlabel = axis_label(spec, spec.sweep->plot_x);
+    plot.ylabel = "\u03bb (cm)";
+    Series mean{"mean over seeds \u00b1 standard error", {}, {}, Series::LinePoints, 0};
+    Series each{"each seed", {}, {}, Series::Points, 7};
+    for (const auto& e : ensembles) {
+      double x = std::nan("");
+      for (const auto& [key, value] : e.keys)
+        if (key == spec.sweep->plot_x) x = number_of(value);
+      const auto l = e.numbers.find("analysis.lambda");
+      if (!std::isfinite(x) || l == e.numbers.end()) continue;
+      mean.x.push_back(x);
+      mean.y.push_back(l->second.mean);
+      mean.y_err.push_back(l->second.has_spread ? l->second.sem : 0.0);
+      if (l->second.n < 2) continue;
+      for (double v : l->second.values) {
+        each.x.push_back(x);
+        each.y.push_back(v);
+      }
+    }
+    plot.series = {mean};
+    if (!each.x.empty()) plot.series.push_back(each);
+    write_line_plot(plot, (fs::path(out_dir) / "lambda.png").string());
+  }
+}
+
 }  // namespace
 
 json sweep_headline_spread(const std::string& folder) {
@@ -339,44 +405,7 @@ int summarise_sweep(const std::vector<std::string>& folders, const std::string& 
   const std::vector<Ensemble> ensembles = seed_ensembles(all, axes);
   write_file_atomic((fs::path(out_dir) / "ensembles.csv").string(), ensembles_csv(ensembles));
 
-  // Plots of the paper's Fig. 3.
-  if (spec.sweep->plot == "phase_diagram") {
-    std::vector<PhasePoint> pp;
-    for (const auto& row : all) {
-      PhasePoint p{};
-      bool have_b = false, have_s = false;
-      for (auto it = row["keys"].begin(); it != row["keys"].end(); ++it) {
-        const std::string& key = it.key();
-        if (key.find("area_fraction") == std::string::npos) continue;
-        const double v = std::stod(it->get<std::string>());
-        if (!have_b) { p.phi_b = v; have_b = true; } else { p.phi_s = v; have_s = true; }
-      }
-      const json phase = row["results"].value("analysis.phase", json());
-      if (have_b && have_s && phase.is_string()) {
-        p.phase = phase.get<std::string>();
-        pp.push_back(p);
-      }
-    }
-    write_phase_diagram(pp, (fs::path(out_dir) / "phase_diagram.png").string());
-  } else if (spec.sweep->plot == "lambda") {
-    PlotSpec plot;
-    plot.title = "stripe wavelength at late times";
-    plot.xlabel = spec.sweep->plot_x;
-    plot.ylabel = "lambda (cm)";
-    Series s;
-    s.label = "DEM, lambda of the late window";
-    s.style = Series::LinePoints;
-    for (const auto& row : all) {
-      const json x = row["keys"].value(spec.sweep->plot_x, json());
-      const json y = row["results"].value("analysis.lambda", json());
-      if (x.is_string() && y.is_number()) {
-        s.x.push_back(std::stod(x.get<std::string>()));
-        s.y.push_back(y.get<double>());
-      }
-    }
-    plot.series.push_back(s);
-    write_line_plot(plot, (fs::path(out_dir) / "lambda.png").string());
-  }
+  write_sweep_plot(spec, ensembles, out_dir);
   return static_cast<int>(results.size());
 }
 

@@ -29,6 +29,7 @@ std::string csv_text(const std::string& v) {
 void finish_numbers(Ensemble& e, const std::map<std::string, std::vector<double>>& values) {
   for (const auto& [k, v] : values) {
     EnsembleNumber s;
+    s.values = v;
     s.n = static_cast<int>(v.size());
     for (double x : v) s.mean += x / v.size();
     if (v.size() >= 2) {

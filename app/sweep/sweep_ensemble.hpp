@@ -16,6 +16,7 @@ struct EnsembleNumber {
   double mean = 0.0;
   double std = 0.0, sem = 0.0;  // 0 below two seeds (then has_spread is false)
   bool has_spread = false;
+  std::vector<double> values;  // one per seed that reports it
 };
 
 struct EnsembleLabel {
