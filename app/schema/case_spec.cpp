@@ -3,7 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 
 #include "app/report/report.hpp"
@@ -37,6 +39,76 @@ std::string value_text(const toml::node& n) {
   if (auto i = n.as_integer()) return std::to_string(i->get());
   if (auto b = n.as_boolean()) return b->get() ? "true" : "false";
   return "?";
+}
+
+// The DEM writes a frame at its first step and then at the steps next_frame_step (particles/
+// dem_run.cpp) gives: multiples of dump_every, and of dump_early_every up to dump_early_until.
+// The frames with t0 <= t <= t1, counted up to `need` (so dense frames cost nothing).
+int dem_frames_in(const DemParams& p, double t0, double t1, int need) {
+  const double dt = resolved_dt(p);
+  auto steps = [dt](double t) { return static_cast<std::int64_t>(std::llround(t / dt)); };
+  const std::int64_t every = p.dump_every > 0 ? std::max<std::int64_t>(1, steps(p.dump_every)) : 0;
+  const std::int64_t early = p.dump_early_every > 0 ? std::max<std::int64_t>(1, steps(p.dump_early_every)) : 0;
+  if (every == 0 && early == 0) return 0;
+  const std::int64_t early_until = early > 0 ? steps(p.dump_early_until) : -1;
+  const std::int64_t end = steps(p.t_end);
+  auto next_multiple = [](std::int64_t step, std::int64_t e) {
+    return e <= 0 ? std::numeric_limits<std::int64_t>::max() : (step / e + 1) * e;
+  };
+  // Frame times are compared with the window as the analysis compares them (slack for rounding).
+  const double slack = 1e-9 * std::max(1.0, t1);
+  auto inside = [&](std::int64_t st) {
+    const double t = static_cast<double>(st) * dt;
+    return t >= t0 - slack && t <= t1 + slack;
+  };
+  int n = inside(0) ? 1 : 0;
+  std::int64_t st = std::max<std::int64_t>(0, steps(t0) - 2);
+  while (n < need) {
+    std::int64_t next = next_multiple(st, every);
+    const std::int64_t e = next_multiple(st, early);
+    if (e <= early_until) next = std::min(next, e);
+    if (next > end || static_cast<double>(next) * dt > t1 + slack) break;
+    if (inside(next)) ++n;
+    st = next;
+  }
+  return n;
+}
+
+// Everything the case fixes about the frames is checked before the DEM starts: the given
+// [analysis] window and the [compare] window must each hold at least 3 frames.
+void check_frame_windows(const CaseSpec& spec) {
+  if (!spec.dem) return;
+  const DemParams& p = *spec.dem;
+  std::ostringstream sched;
+  sched.precision(6);
+  sched << "the frames (dem.dump_every = " << p.dump_every << " s";
+  if (p.dump_early_every > 0)
+    sched << ", dem.dump_early_every = " << p.dump_early_every << " s until dem.dump_early_until = "
+          << p.dump_early_until << " s";
+  sched << ", dem.t_end = " << p.t_end << " s)";
+  auto window_text = [](double a, double b) {
+    std::ostringstream w;
+    w.precision(6);
+    w << "[" << a << ", " << b << "] s";
+    return w.str();
+  };
+  if (spec.analysis && spec.analysis->window == "given") {
+    const AnalysisParams& a = *spec.analysis;
+    const int n = dem_frames_in(p, a.t0, a.t1, 3);
+    if (n < 3)
+      throw InputError(spec.file + ": analysis.window = " + window_text(a.t0, a.t1) + " holds " +
+                       std::to_string(n) + " of " + sched.str() + "; it needs at least 3 (more frames: " +
+                       "lower dem.dump_every or set dem.dump_early_every)");
+  }
+  if (spec.compare && spec.compare->dem_run.empty()) {
+    const CompareParams& c = *spec.compare;
+    const double t1 = c.t1 > 0 ? std::min(c.t1, p.t_end) : p.t_end;
+    const int n = dem_frames_in(p, c.t0, t1, 3);
+    if (n < 3)
+      throw InputError(spec.file + ": compare.window = " + window_text(c.t0, t1) + " holds " +
+                       std::to_string(n) + " of " + sched.str() + "; it needs at least 3 (more frames: " +
+                       "lower dem.dump_every or set dem.dump_early_every)");
+  }
 }
 
 CompareParams parse_compare(Section& root) {
@@ -314,6 +386,7 @@ CaseSpec load_case_document(toml::table doc, const std::string& path, const std:
   if (has_sweep && !ignore_sweep) spec.sweep = parse_sweep(root);
   tray.finish();
   root.finish();
+  check_frame_windows(spec);
   return spec;
 }
 }  // namespace

@@ -12,6 +12,7 @@
 #include <algorithm>
 
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -155,4 +156,27 @@ TEST_CASE("bench --state times a saved configuration, bad --case/--state input e
   CHECK(run(exe + small + " --state " + (d / "state.csv").string() + " --particles 500").code == 2);
   CHECK(run(exe + " --case " + (d / "nocase.toml").string()).code == 2);
   fs::remove_all(d);
+}
+
+TEST_CASE("a compare window with too few frames is refused before the DEM starts") {
+  // The Fig. 1a scene with frames every 20 s: compare.window [0, 20] s holds 2 frames (t = 0, 20).
+  // Refused at load time, so nothing is written and it takes far less than the 7 min of DEM
+  // it would otherwise run first (10 s allows a loaded machine; the DEM alone takes minutes).
+  const std::string exe = GRANMIX_BINARY;
+  granmix::test::ScratchDir scratch("compare-window");
+  const fs::path out = scratch.path / "run";
+  const auto t0 = std::chrono::steady_clock::now();
+  const Result r = run(exe + " run " + GRANMIX_SOURCE_DIR +
+                       "/cases/fig1a_segregated.toml --quiet -o " + out.string() +
+                       " --set 'dem.dt=\"auto\"' --set dem.t_end=640 --set dem.dump_every=20.0"
+                       " --set dem.dump_early_every=0 --set 'analysis.window="auto"'"
+                       " --set 'compare.window=[0.0, 20.0]'");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  INFO(r.output);
+  CHECK(r.code == 2);
+  CHECK(r.output.find("compare.window") != std::string::npos);
+  CHECK(r.output.find("dem.dump_every") != std::string::npos);
+  CHECK(r.output.find("fig1a_segregated.toml") != std::string::npos);
+  CHECK_FALSE(fs::exists(out));
+  CHECK(seconds < 10.0);
 }
