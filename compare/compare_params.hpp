@@ -11,8 +11,8 @@ struct CompareParams {
   std::string shear = "both";  // measured | prescribed | both
   double t0 = 0, t1 = 0;       // s, comparison window; t1 = 0 → to the end of the DEM run
   bool fit_c = true, fit_k = false, fit_delta = false;
-  double fit_t1 = 0;  // s, end of the "early growth" window for the fit; 0 → t1 / 3
-  int mode = 0;       // mode to compare; 0 → the DEM's dominant mode
+  double fit_t1 = 0;  // s, end of the fit window (which starts one drive period in); 0 → t1
+  int mode = 0;       // mode to compare; 0 → the largest mean |h_m| over the window
 };
 
 }  // namespace granmix

@@ -22,12 +22,30 @@ MeasuredInterface interface_of(const Configuration& c, const AnalysisParams& a) 
   return extract_interface(field, a.heavy_below);
 }
 
-// The compared mode: compare.mode, else the DEM's dominant mode, else its largest final one.
-int compared_mode(const CompareParams& cp, const AnalysisResult& dem_analysis) {
-  int m = cp.mode > 0 ? cp.mode : dem_analysis.dominant_mode;
-  if (m <= 0) m = dem_analysis.final_largest_mode;
-  if (m <= 0) m = 1;
-  return std::min(m, dem_analysis.modes);
+// The compared mode: compare.mode, else the mode with the largest mean |h_m| over the window's
+// frames from one drive period in (all of them when that leaves fewer than 3).
+int compared_mode(const CompareParams& cp, const AnalysisResult& dem_analysis, std::size_t first,
+                  std::size_t last, double t_from, std::string& rule) {
+  if (cp.mode > 0) {
+    rule = "compare.mode";
+    return std::min(cp.mode, dem_analysis.modes);
+  }
+  std::size_t from = first;
+  while (from < last && dem_analysis.times[from] < t_from - 1e-9) ++from;
+  if (last - from < 3) from = first;
+  int best = 1;
+  double best_mean = -1;
+  for (int m = 1; m <= dem_analysis.modes; ++m) {
+    double s = 0;
+    for (std::size_t f = from; f < last; ++f)
+      s += dem_analysis.amplitudes[f][static_cast<std::size_t>(m - 1)];
+    if (s > best_mean) {
+      best_mean = s;
+      best = m;
+    }
+  }
+  rule = "largest mean |h_m| over the window";
+  return best;
 }
 
 // The model started from the measured interface of the first frame, Y relative to its mean, in
@@ -48,6 +66,30 @@ ModelParams comparison_model(const ModelParams& base_model, const DemAmplitudes&
   // here, so the comparison uses the default mesh for L = Lx and the measured markers.
   mp.h_max = mp.h_min = 0;
   return mp;
+}
+
+// The initial interface translated in X so that its mode m, a cos(kX + θ), becomes
+// a cos(kX − π/2) = a sin(kX): v_Y = c sin(kX) then raises it at the rate c (a translation of the
+// periodic box changes no amplitude).
+InterfaceCurve aligned_initial(const InterfaceCurve& in, int m) {
+  const std::complex<double> H = velocity_mode(in.X, in.Y, in.L, m).V;
+  const double k = 2 * M_PI * m / in.L;
+  const double shift = std::abs(H) > 0 ? (std::arg(H) + M_PI / 2) / k : 0.0;
+  std::vector<std::pair<double, double>> pts;
+  for (std::size_t i = 0; i < in.X.size(); ++i) {
+    double X = std::fmod(in.X[i] + shift, in.L);
+    if (X < 0) X += in.L;
+    pts.emplace_back(X, in.Y[i]);
+  }
+  std::sort(pts.begin(), pts.end());
+  InterfaceCurve out;
+  out.L = in.L;
+  out.time = in.time;
+  for (const auto& [X, Y] : pts) {
+    out.X.push_back(X);
+    out.Y.push_back(Y);
+  }
+  return out;
 }
 
 // k = 2 pi m' / Lx over the modes m - 3 ... m + 3 around the DEM's compared mode m, with c
@@ -87,20 +129,24 @@ ParameterFit fit_mode_scan(const ModelParams& fp, const DemAmplitudes& dem,
 
 // Fits c (and delta, and k) to the DEM's early growth of the total amplitude, in cm; the fitted
 // values go into mp; writes fit.csv.
-CompareFit fit_to_dem(const DemAmplitudes& dem, const CompareVariant& first_variant, const CompareParams& cp,
+CompareFit fit_to_dem(const DemAmplitudes& dem, const InterfaceCurve& initial,
+                      const CompareVariant& first_variant, const CompareParams& cp,
                       const AnalysisParams& aparams, const std::string& out_dir, ModelParams& mp) {
   CompareFit out;
   out.fit_c = cp.fit_c;
   out.fit_delta = cp.fit_delta;
   out.fit_k = cp.fit_k;
   const std::vector<double>& times = dem.times;
-  const double fit_end = cp.fit_t1 > 0 ? cp.fit_t1 : times.front() + (times.back() - times.front()) / 3.0;
+  const double fit_end = cp.fit_t1 > 0 ? cp.fit_t1 : times.back();
+  // The first drive period is the jump from rest, which the model does not describe. The k scan
+  // compares the total amplitude (one DEM curve for every scanned mode); c and δ fit |h_m|.
+  const double fit_begin = times.front() + dem.period - 1e-9;
   std::vector<double> fit_times;
   std::vector<double> fit_data;
   for (std::size_t i = 0; i < times.size(); ++i)
-    if (times[i] <= fit_end + 1e-12) {
+    if (times[i] >= fit_begin && times[i] <= fit_end + 1e-12) {
       fit_times.push_back(times[i]);
-      fit_data.push_back(dem.total.a[i]);
+      fit_data.push_back(cp.fit_k ? dem.total.a[i] : dem.mode_amplitude.a[i]);
     }
   if (!((cp.fit_c || cp.fit_delta || cp.fit_k) && fit_times.size() >= 3)) {
     out.message = "no fit asked, or fewer than 3 frames in the fit window";
@@ -116,7 +162,7 @@ CompareFit fit_to_dem(const DemAmplitudes& dem, const CompareVariant& first_vari
   fp.atol = std::max(fp.atol, 1e-6);
   const ParameterFit fit =
       cp.fit_k ? fit_mode_scan(fp, dem, fit_times, fit_data, cp, aparams, out_dir, mp, out)
-               : fit_model(fp, dem.initial, fit_times, fit_data, cp.fit_c, cp.fit_delta, dem.mode, aparams);
+               : fit_model(fp, initial, fit_times, fit_data, cp.fit_c, cp.fit_delta, dem.mode, aparams, true);
   out.ok = fit.ok;
   out.shear = first_variant.name;
   out.t_begin = fit_times.front();
@@ -145,54 +191,64 @@ CompareFit fit_to_dem(const DemAmplitudes& dem, const CompareVariant& first_vari
   return out;
 }
 
-// Every curve at the DEM frame times, raw (cm) and normalised.
+// Every curve at the DEM frame times, in cm.
 void write_amplitudes_csv(const DemAmplitudes& dem, const DemModelComparison& c, const std::string& path) {
   const std::vector<double>& times = dem.times;
   std::ostringstream csv;
-  csv.precision(10);
-  csv << "t,dem_amplitude,dem_mode_amplitude,dem_amplitude_norm,dem_mode_norm";
+  csv.precision(6);
+  csv << "t,dem_amplitude,dem_mode_amplitude";
   for (const auto& v : c.variants)
-    csv << ",model_" << v.name << "_amplitude,model_" << v.name << "_mode_amplitude,model_" << v.name
-        << "_amplitude_norm,model_" << v.name << "_mode_norm";
+    csv << ",model_" << v.name << "_amplitude,model_" << v.name << "_mode_amplitude";
   csv << "\n";
-  auto cell = [](double x) { return std::isfinite(x) ? std::to_string(x) : std::string(); };
+  auto cell = [](double x) {
+    std::ostringstream o;
+    o.precision(6);
+    if (std::isfinite(x)) o << x;
+    return o.str();
+  };
   for (std::size_t i = 0; i < times.size(); ++i) {
-    csv << times[i] << "," << cell(dem.total.a[i]) << "," << cell(dem.mode_amplitude.a[i]) << ","
-        << cell(c.dem_total_norm.a[i]) << "," << cell(c.dem_mode_norm.a[i]);
+    csv << times[i] << "," << cell(dem.total.a[i]) << "," << cell(dem.mode_amplitude.a[i]);
     for (const auto& v : c.variants) {
       if (!v.curves.ok) {
-        csv << ",,,,";
+        csv << ",,";
         continue;
       }
-      const Curve tn = normalise(v.curves.total, times.front(), times.back());
-      const Curve mn = normalise(v.curves.mode, times.front(), times.back());
       csv << "," << cell(interpolate(v.curves.total, times[i])) << ","
-          << cell(interpolate(v.curves.mode, times[i])) << "," << cell(interpolate(tn, times[i])) << ","
-          << cell(interpolate(mn, times[i]));
+          << cell(interpolate(v.curves.mode, times[i]));
     }
     csv << "\n";
   }
   write_file_atomic(path, csv.str());
 }
 
+// |h_m| of a model run against the DEM's, in cm and relative to the DEM's mean |h_m|.
+void score(CompareVariant& v, const DemAmplitudes& dem, double dem_mean) {
+  const double t0 = dem.times.front(), t1 = dem.times.back();
+  v.rms_cm = rms_difference(dem.mode_amplitude, v.curves.mode, t0, t1);
+  v.rms_rel = dem_mean > 0 ? v.rms_cm / dem_mean : NAN;
+}
+
 }  // namespace
 
 DemAmplitudes measure_dem_amplitudes(const std::vector<Configuration>& frames,
                                      const AnalysisResult& dem_analysis, const AnalysisParams& aparams,
-                                     const CompareParams& cp) {
+                                     const CompareParams& cp, double period) {
   DemAmplitudes out;
   const double t_last = frames.back().time;
   const double t0 = cp.t0, t1 = cp.t1 > 0 ? std::min(cp.t1, t_last) : t_last;
   std::size_t first = 0;
   while (first < frames.size() && frames[first].time < t0) ++first;
   out.first = first;
-  const int m = compared_mode(cp, dem_analysis);
+  out.period = period;
+  std::size_t last = first;
+  while (last < frames.size() && frames[last].time <= t1 + 1e-12) ++last;
+  const int m = compared_mode(cp, dem_analysis, first, last, t0 + period, out.mode_rule);
   out.mode = m;
   // The DEM's dominant mode may be the last one analysed because the instability selects a
   // shorter wavelength than the analysis resolves; the model then runs, and c is fitted, at the
   // wrong k (the 8-seed Fig. 1a sweep: seed 4's m = 32 = analysis.modes gave c = 1.74 ± 0.88, the
   // others 0.12–1.33). Flagged, not refused: the user may have chosen the modes on purpose.
-  out.mode_at_cap = cp.mode <= 0 && m == dem_analysis.modes;
+  out.mode_at_cap = cp.mode <= 0 && m == dem_analysis.modes && m > 1;
   std::vector<MeasuredInterface> interfaces;
   for (std::size_t f = first; f < frames.size() && frames[f].time <= t1 + 1e-12; ++f) {
     MeasuredInterface mi = interface_of(frames[f], aparams);
@@ -228,7 +284,17 @@ DemAmplitudes measure_dem_amplitudes(const std::vector<Configuration>& frames,
       out.initial.X.push_back(mi0.x[i]);
       out.initial.Y.push_back(mi0.h[i] - mean_h);
     }
+  out.interfaces = std::move(interfaces);
   return out;
+}
+
+MeasuredParameters measure_dem_parameters(const std::vector<Configuration>& frames, const DemAmplitudes& dem,
+                                          const AnalysisParams& aparams) {
+  std::vector<const Configuration*> window;
+  for (std::size_t i = 0; i < dem.times.size(); ++i) window.push_back(&frames[dem.first + i]);
+  const double Ly = frames.front().Ly;
+  return measure_model_parameters(window, dem.interfaces, dem.mode, dem.period, 2 * aparams.kernel_width,
+                                  0.4 * Ly);
 }
 
 ShearProtocol prescribed_shear(const DemParams& p) {
@@ -245,31 +311,56 @@ ShearProtocol prescribed_shear(const DemParams& p) {
   return s;
 }
 
-DemModelComparison compare_dem_model(const DemAmplitudes& dem, const ModelParams& base_model,
-                                     const ShearProtocol& prescribed, const ShearProtocol& measured,
-                                     const CompareParams& cp, const AnalysisParams& aparams,
-                                     const std::string& out_dir) {
+DemModelComparison compare_dem_model(const DemAmplitudes& dem, const MeasuredParameters& params,
+                                     const ModelParams& base_model, const ShearProtocol& prescribed,
+                                     const ShearProtocol& measured, const CompareParams& cp,
+                                     const AnalysisParams& aparams, const std::string& out_dir) {
   const std::vector<double>& times = dem.times;
   ModelParams mp = comparison_model(base_model, dem);
+  const InterfaceCurve initial = aligned_initial(dem.initial, dem.mode);
   DemModelComparison out;
   out.k = mp.k;
-  out.dem_total_norm = normalise(dem.total, times.front(), times.back());
-  out.dem_mode_norm = normalise(dem.mode_amplitude, times.front(), times.back());
-  if (cp.shear != "prescribed") out.variants.push_back({"measured", measured, {}});
-  if (cp.shear != "measured") out.variants.push_back({"prescribed", prescribed, {}});
+  out.measured = params;
+  double sum = 0;
+  for (double a : dem.mode_amplitude.a) sum += a;
+  out.dem_mean_mode = sum / static_cast<double>(times.size());
+  write_parameters_csv(params, out_dir);
+  if (params.delta_ok) mp.delta = params.delta;
 
-  out.fit = fit_to_dem(dem, out.variants.front(), cp, aparams, out_dir, mp);
-
-  // The comparison runs with the fitted parameters.
-  for (auto& v : out.variants) {
+  // The prediction: every parameter measured on the DEM.
+  if (params.c_ok) {
+    CompareVariant v{"predicted", measured, {}, params.c, mp.delta, 0, 0};
     ModelParams q = mp;
-    q.shear = v.shear;
-    v.curves = model_curves(q, dem.initial, times, dem.mode, aparams);
-    if (!v.curves.ok) continue;
-    v.rms_total = rms_difference(out.dem_total_norm, normalise(v.curves.total, times.front(), times.back()),
-                                 times.front(), times.back());
-    v.rms_mode = rms_difference(out.dem_mode_norm, normalise(v.curves.mode, times.front(), times.back()),
-                                times.front(), times.back());
+    q.shear = measured;
+    q.c = params.c;
+    v.curves = model_curves(q, initial, times, dem.mode, aparams);
+    if (v.curves.ok) score(v, dem, out.dem_mean_mode);
+    out.predicted = v.curves.ok;
+    if (!params.delta_ok) out.prediction_note = "delta from [model] (" + params.delta_message + ")";
+    if (!v.curves.ok) out.prediction_note = "the model run failed: " + v.curves.stop_reason;
+    out.variants.push_back(std::move(v));
+  } else {
+    out.prediction_note = "no prediction: c not measured (" + params.c_message + ")";
+  }
+
+  std::vector<CompareVariant> fitted;
+  if (cp.shear != "prescribed") fitted.push_back({"measured", measured, {}, 0, 0, 0, 0});
+  if (cp.shear != "measured") fitted.push_back({"prescribed", prescribed, {}, 0, 0, 0, 0});
+  if (cp.fit_c || cp.fit_delta || cp.fit_k) {
+    out.fit = fit_to_dem(dem, initial, fitted.front(), cp, aparams, out_dir, mp);
+    if (out.fit.ok)
+      for (auto& v : fitted) {
+        ModelParams q = mp;
+        q.shear = v.shear;
+        v.c = q.c;
+        v.delta = q.delta;
+        v.name = "fitted_" + v.name;
+        v.curves = model_curves(q, initial, times, dem.mode, aparams);
+        if (v.curves.ok) score(v, dem, out.dem_mean_mode);
+        out.variants.push_back(std::move(v));
+      }
+  } else {
+    out.fit.message = "no fit asked (compare.fit = [])";
   }
   write_amplitudes_csv(dem, out, (fs::path(out_dir) / "amplitudes.csv").string());
   return out;

@@ -13,6 +13,8 @@
 #include "compare/compare_params.hpp"
 #include "compare/curves.hpp"
 #include "compare/model_fit.hpp"
+#include "compare/model_parameters.hpp"
+#include "continuum/extract.hpp"
 #include "continuum/shear_protocol.hpp"
 #include "interface/interface_curve.hpp"
 #include "interface/model_params.hpp"
@@ -28,20 +30,32 @@ struct CompareWindowError : std::invalid_argument {
 
 // The DEM's side of the comparison, measured on its frames inside compare.window.
 struct DemAmplitudes {
-  std::size_t first = 0;        // index of the window's first frame
-  int mode = 1;                 // the compared mode m
-  bool mode_at_cap = false;     // m is the DEM's dominant mode and the last one analysed
-  std::vector<double> times;    // s, the frame times in the window
-  Curve total, mode_amplitude;  // cm: (max h - min h)/2 and |h_m| at those times
-  InterfaceCurve initial;       // the first frame's interface, Y relative to mean_h
-  double mean_h = 0;            // cm, mean height of that interface
+  std::size_t first = 0;                      // index of the window's first frame
+  int mode = 1;                               // the compared mode m
+  std::string mode_rule;                      // how m was chosen (compare.mode, or the largest mean |h_m|)
+  bool mode_at_cap = false;                   // m was chosen automatically and is the last one analysed
+  std::vector<double> times;                  // s, the frame times in the window
+  Curve total, mode_amplitude;                // cm: (max h - min h)/2 and |h_m| at those times
+  InterfaceCurve initial;                     // the first frame's interface, Y relative to mean_h
+  double mean_h = 0;                          // cm, mean height of that interface
+  std::vector<MeasuredInterface> interfaces;  // of the frames in the window
+  double period = 0;                          // s, the drive period (0: no drive)
 };
 
 // Measures the DEM's amplitudes in the window; throws CompareWindowError when it holds fewer
-// than 3 frames. dem_analysis is the analysis of all `frames` (its amplitudes per frame).
+// than 3 frames. dem_analysis is the analysis of all `frames` (its amplitudes per frame);
+// period the drive period (s, 0: none). The compared mode is compare.mode, else the mode with
+// the largest mean |h_m| over the window's frames after its first drive period (a mean over
+// frames, stabler than the extreme of fitted growth rates).
 DemAmplitudes measure_dem_amplitudes(const std::vector<Configuration>& frames,
                                      const AnalysisResult& dem_analysis, const AnalysisParams& aparams,
-                                     const CompareParams& cp);
+                                     const CompareParams& cp, double period = 0);
+
+// The model's δ, c (and the frames' U) measured on the window's frames (model_parameters.hpp):
+// the normal velocity in a band of 2 kernel widths around the interface, the profile over
+// ±0.4 Ly (the walls excluded).
+MeasuredParameters measure_dem_parameters(const std::vector<Configuration>& frames, const DemAmplitudes& dem,
+                                          const AnalysisParams& aparams);
 
 // The prescribed drive when [model.shear] does not give one: the paper's choices, from the tray.
 ShearProtocol prescribed_shear(const DemParams& p);
@@ -62,27 +76,38 @@ struct CompareFit {
   double k = 0, k_err = 0;
 };
 
-// The model with the fitted parameters under one shear.
+// The model under one shear: "predicted" (every parameter measured, nothing fitted), or the
+// fitted c under the "measured" or "prescribed" shear.
 struct CompareVariant {
-  std::string name;  // "measured" or "prescribed"
+  std::string name;
   ShearProtocol shear;
   ModelCurves curves;
-  double rms_total = 0, rms_mode = 0;  // normalised curves against the DEM's; NaN: no overlap
+  double c = 0, delta = 0;  // cm/s, cm: the parameters it ran with
+  // |h_m| of the model against the DEM's over the window: RMS difference (cm) and that divided
+  // by the DEM's mean |h_m| there; NaN: no overlap (reported as such, never printed).
+  double rms_cm = 0, rms_rel = 0;
 };
 
 struct DemModelComparison {
-  double k = 0;                         // 1/cm, k = 2 pi m / Lx of the compared mode (before any fit of k)
-  Curve dem_total_norm, dem_mode_norm;  // the DEM's curves normalised over the window
+  double k = 0;              // 1/cm, k = 2 pi m / Lx of the compared mode (before any fit of k)
+  double dem_mean_mode = 0;  // cm, the DEM's mean |h_m| over the window
+  MeasuredParameters measured;
+  bool predicted = false;       // the prediction ran (c and δ measured)
+  std::string prediction_note;  // why not, or what was taken from the case instead
   CompareFit fit;
-  std::vector<CompareVariant> variants;
+  std::vector<CompareVariant> variants;  // the prediction first, when it ran
 };
 
-// Runs the comparison: the model from dem.initial in its periodic box (the tray's length),
-// base_model's other parameters, the fit and the variants that cp.shear asks for. Writes
-// amplitudes.csv, fit.csv and (fitting k) k_scan.csv into out_dir.
-DemModelComparison compare_dem_model(const DemAmplitudes& dem, const ModelParams& base_model,
-                                     const ShearProtocol& prescribed, const ShearProtocol& measured,
-                                     const CompareParams& cp, const AnalysisParams& aparams,
-                                     const std::string& out_dir);
+// Runs the comparison: the model from dem.initial (shifted in X so that its mode m is in phase
+// with v_Y = c sin(kX), the configuration that the in-phase rate c measures) in its periodic box
+// (the tray's length), base_model's other parameters. First the prediction: Δv(t) = `measured`
+// (the DEM's half-jump), δ and c from `params`, k = 2 pi m / Lx. Then, when cp asks, the fit of
+// c (and δ, k) on |h_m| after the window's first drive period, run under the shears cp.shear
+// asks for. Writes amplitudes.csv, fit.csv, (fitting k) k_scan.csv and parameters.csv into
+// out_dir.
+DemModelComparison compare_dem_model(const DemAmplitudes& dem, const MeasuredParameters& params,
+                                     const ModelParams& base_model, const ShearProtocol& prescribed,
+                                     const ShearProtocol& measured, const CompareParams& cp,
+                                     const AnalysisParams& aparams, const std::string& out_dir);
 
 }  // namespace granmix

@@ -53,8 +53,8 @@ ModelCurves model_curves(ModelParams mp, const InterfaceCurve& initial, const st
 }
 
 ParameterFit fit_model(const ModelParams& mp, const InterfaceCurve& initial, const std::vector<double>& times,
-                       const std::vector<double>& total_amplitude, bool fit_c, bool fit_delta, int m,
-                       const AnalysisParams& aparams) {
+                       const std::vector<double>& amplitude, bool fit_c, bool fit_delta, int m,
+                       const AnalysisParams& aparams, bool on_mode) {
   std::vector<double> initial_p;
   if (fit_c) initial_p.push_back(mp.c);
   if (fit_delta) initial_p.push_back(mp.delta);
@@ -64,8 +64,9 @@ ParameterFit fit_model(const ModelParams& mp, const InterfaceCurve& initial, con
     if (fit_c) q.c = p[i++];
     if (fit_delta) q.delta = p[i++];
     const ModelCurves mc = model_curves(q, initial, times, m, aparams);
-    if (mc.total.a.size() != times.size()) return false;
-    for (std::size_t j = 0; j < times.size(); ++j) r[j] = mc.total.a[j] - total_amplitude[j];
+    const Curve& model = on_mode ? mc.mode : mc.total;
+    if (model.a.size() != times.size()) return false;
+    for (std::size_t j = 0; j < times.size(); ++j) r[j] = model.a[j] - amplitude[j];
     return true;
   };
   return fit_positive_parameters(residuals, initial_p, times.size(), 40);

@@ -23,11 +23,11 @@ struct ModelCurves {
 ModelCurves model_curves(ModelParams mp, const InterfaceCurve& initial, const std::vector<double>& times,
                          int m, const AnalysisParams& aparams);
 
-// Least-squares fit of the model's c and/or delta so that its total amplitude matches
-// total_amplitude at `times` (cm).
+// Least-squares fit of the model's c and/or delta so that its amplitude matches `amplitude` at
+// `times` (cm): the total amplitude (max − min)/2, or with on_mode the amplitude |h_m| of mode m.
 ParameterFit fit_model(const ModelParams& mp, const InterfaceCurve& initial, const std::vector<double>& times,
-                       const std::vector<double>& total_amplitude, bool fit_c, bool fit_delta, int m,
-                       const AnalysisParams& aparams);
+                       const std::vector<double>& amplitude, bool fit_c, bool fit_delta, int m,
+                       const AnalysisParams& aparams, bool on_mode = false);
 
 // "Fit" of k = 2πm/L: k is a mode of the periodic box, so it is scanned over the modes
 // m_lo … m_hi (c and/or delta fitted at each), and the mode with the smallest residual RMS wins.

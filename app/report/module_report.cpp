@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 
 #include "app/report/pictures.hpp"
 #include "app/report/plot.hpp"
@@ -258,9 +259,10 @@ json model_work_precision_report(const std::vector<WorkPrecisionRow>& rows, Repo
     plot.series.push_back(d);
   }
   write_line_plot(plot, report.path("model/work_precision.png"));
-  report.add("model/work_precision.png",
-             "Work-precision of the model: error of the remeshed interface against a run at rtol 1e-12 (one point "
-             "per rtol; the ODE-only error is in work_precision.csv)");
+  report.add(
+      "model/work_precision.png",
+      "Work-precision of the model: error of the remeshed interface against a run at rtol 1e-12 (one point "
+      "per rtol; the ODE-only error is in work_precision.csv)");
   json wp = json::array();
   for (const auto& row : rows)
     wp.push_back({{"method", row.method},
@@ -322,15 +324,36 @@ json compare_summary(const DemAmplitudes& dem, const DemModelComparison& c, int 
   json out;
   const int m = dem.mode;
   out["mode"] = m;
+  out["mode_rule"] = dem.mode_rule;
   out["mode_at_cap"] = dem.mode_at_cap;
   if (dem.mode_at_cap)
     out["note"] =
         "the compared mode m = " + std::to_string(m) +
-        " is the DEM's dominant one and the last analysed (analysis.modes = " +
-        std::to_string(analysis_modes) +
+        " is the last analysed (analysis.modes = " + std::to_string(analysis_modes) +
         "): the selected wavelength may be shorter than analysed; raise analysis.modes or set compare.mode";
   out["k"] = c.k;
   out["window"] = {dem.times.front(), dem.times.back()};
+  out["dem_mean_mode_cm"] = c.dem_mean_mode;
+  const MeasuredParameters& p = c.measured;
+  json& mj = out["measured"];
+  mj["delta_ok"] = p.delta_ok;
+  if (p.delta_ok) {
+    mj["delta"] = p.delta;
+    mj["delta_err"] = p.delta_err;
+    mj["U_rms"] = p.U_rms;
+  } else {
+    mj["delta_message"] = p.delta_message;
+  }
+  mj["delta_frames"] = p.delta_frames;
+  mj["c_ok"] = p.c_ok;
+  mj["c"] = p.c;  // also when below 2 errors: the value and its error say how far
+  mj["c_err"] = p.c_err;
+  if (!p.c_ok) mj["c_message"] = p.c_message;
+  mj["c_abs"] = p.c_abs;
+  mj["c_floor"] = p.c_floor;
+  mj["c_frames"] = p.c_frames;
+  out["prediction_ok"] = c.predicted;
+  if (!c.prediction_note.empty()) out["prediction_note"] = c.prediction_note;
   out["fit"] = compare_fit_summary(c.fit);
   for (const auto& v : c.variants) {
     json& j = out[v.name];
@@ -340,37 +363,43 @@ json compare_summary(const DemAmplitudes& dem, const DemModelComparison& c, int 
       continue;
     }
     j["ok"] = true;
+    j["c"] = v.c;
+    j["delta"] = v.delta;
     if (!v.curves.stop_reason.empty()) j["stop_reason"] = v.curves.stop_reason;
-    j["rms_total"] = finite_or_null(v.rms_total);
-    j["rms_mode"] = finite_or_null(v.rms_mode);
+    j["rms_cm"] = finite_or_null(v.rms_cm);
+    j["rms_rel"] = finite_or_null(v.rms_rel);
   }
   return out;
 }
 
 void compare_figures(const std::vector<Configuration>& frames, const DemAmplitudes& dem,
                      const DemModelComparison& c, const AnalysisParams& aparams, Report& report) {
-  const std::vector<double>& times = dem.times;
   PlotSpec plot;
-  plot.title = "interface growth: DEM and model (each normalised to 1 in the window)";
+  std::ostringstream title;
+  title.precision(3);
+  title << "interface mode m = " << dem.mode << " (k = " << c.k << " 1/cm): DEM and model";
+  plot.title = title.str();
   plot.xlabel = "t (s)";
-  plot.ylabel = "normalised amplitude";
-  plot.series.push_back(Series{"DEM total", c.dem_total_norm.t, c.dem_total_norm.a, Series::LinePoints, 0});
-  plot.series.push_back(Series{"DEM mode m = " + std::to_string(dem.mode), c.dem_mode_norm.t,
-                               c.dem_mode_norm.a, Series::LinePoints, 1});
-  int color = 2;
+  plot.ylabel = "|h_m| (cm)";
+  plot.series.push_back(
+      Series{"DEM |h_m|", dem.mode_amplitude.t, dem.mode_amplitude.a, Series::LinePoints, 0});
+  int color = 1;
+  bool any_fit = false;
   for (const auto& v : c.variants) {
     if (!v.curves.ok) continue;
-    const Curve tn = normalise(v.curves.total, times.front(), times.back());
-    const Curve mn = normalise(v.curves.mode, times.front(), times.back());
-    Series a{"model (" + v.name + " shear) total", tn.t, tn.a, Series::Line, color};
-    Series b{"model (" + v.name + " shear) mode", mn.t, mn.a, Series::Line, color++};
-    b.dashed = true;
-    plot.series.push_back(a);
-    plot.series.push_back(b);
+    const bool fitted = v.name != "predicted";
+    Series s{
+        fitted ? "model, c fitted (" + v.name.substr(7) + " shear)" : "model predicted (c, delta measured)",
+        v.curves.mode.t, v.curves.mode.a, Series::Line, color++};
+    s.dashed = fitted;
+    any_fit = any_fit || fitted;
+    plot.series.push_back(s);
   }
   write_line_plot(plot, report.path("compare/amplitudes.png"));
   report.add("compare/amplitudes.png",
-             "Growth of the interface modulation: DEM against the model (normalised)");
+             std::string("Amplitude of the compared interface mode in cm: DEM (points), the model predicted "
+                         "from the measured parameters (solid)") +
+                 (any_fit ? ", the model with c fitted (dashed)" : ""));
 
   // The last DEM frame with the model interface (first variant) drawn over it.
   for (const auto& v : c.variants) {

@@ -121,22 +121,25 @@ Report run_compare_stage(const CaseSpec& spec, const DemOutcome& dem, const Anal
   const CompareParams& cp = *spec.compare;
   const auto t0 = std::chrono::steady_clock::now();
   Report figures{rec.report.folder, {}};
-  DemAmplitudes amplitudes;
-  try {
-    amplitudes = measure_dem_amplitudes(dem.frames, dem_analysis, aparams, cp);
-  } catch (const CompareWindowError& e) {
-    throw schema::InputError(spec.file + ": " + e.what());
-  }
   // The DEM's parameters: this case's, or those of the stored run (its resolved case.toml).
   const DemParams dp =
       spec.dem ? *spec.dem : *load_case((fs::path(cp.dem_run) / "case.toml").string(), {}, true).dem;
+  const double period = dp.tray.A > 0 && dp.tray.nu > 0 ? 1.0 / dp.tray.frequency_hz() : 0.0;
+  DemAmplitudes amplitudes;
+  try {
+    amplitudes = measure_dem_amplitudes(dem.frames, dem_analysis, aparams, cp, period);
+  } catch (const CompareWindowError& e) {
+    throw schema::InputError(spec.file + ": " + e.what());
+  }
   const ShearProtocol prescribed = (spec.model && !base_model.shear_from_dem && !base_model.shear.empty())
                                        ? base_model.shear
                                        : prescribed_shear(dp);
-  const ShearProtocol measured = ShearProtocol::from_csv(dem.dir + "/series.csv", "delta_v");
+  // The model's Δv is half the DEM's jump delta_v (compare/model_parameters.hpp).
+  const ShearProtocol measured = measured_half_jump(dem.dir + "/series.csv");
+  const MeasuredParameters params = measure_dem_parameters(dem.frames, amplitudes, aparams);
   const std::string dir = module_folder(rec.report.folder, "compare");
   const DemModelComparison c =
-      compare_dem_model(amplitudes, base_model, prescribed, measured, cp, aparams, dir);
+      compare_dem_model(amplitudes, params, base_model, prescribed, measured, cp, aparams, dir);
   compare_figures(dem.frames, amplitudes, c, aparams, figures);
   const json& out = rec.results["compare"] = compare_summary(amplitudes, c, dem_analysis.modes);
   if (out.value("mode_at_cap", false))

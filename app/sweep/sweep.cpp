@@ -12,10 +12,9 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
-
-#include <nlohmann/json.hpp>
 
 #include "app/report/plot.hpp"
 #include "app/report/report.hpp"
@@ -146,10 +145,11 @@ json sweep_headline_spread(const std::string& folder) {
   const json& stats = all["statistics"];
   for (auto it = stats.begin(); it != stats.end(); ++it) {
     const std::string& k = it.key();
-    const bool headline = k == "analysis.growth_rate" || k == "analysis.lambda" || k == "analysis.lambda_peak" ||
-                          k == "analysis.lambda_mean" || k == "analysis.stripe_contrast" ||
-                          k == "analysis.dominant_mode" || k.rfind("compare.fit.", 0) == 0 ||
-                          k.find(".rms_total") != std::string::npos || k == "compare.mode_at_cap";
+    const bool headline = k == "analysis.growth_rate" || k == "analysis.lambda" ||
+                          k == "analysis.lambda_peak" || k == "analysis.lambda_mean" ||
+                          k == "analysis.stripe_contrast" || k == "analysis.dominant_mode" ||
+                          k.rfind("compare.fit.", 0) == 0 || k.find(".rms_cm") != std::string::npos ||
+                          k.rfind("compare.measured.", 0) == 0 || k == "compare.mode_at_cap";
     if (headline && k.find("_err") == std::string::npos) out[k] = *it;
   }
   return out;
@@ -196,7 +196,7 @@ int run_sweep(const CaseSpec& spec, const RunOptions& options, const std::string
       const std::size_t idx = todo[next++];
       const fs::path pdir = fs::path(folder) / point_folder_name(idx);
       std::vector<std::string> args = {options.self_exe, "run", spec.file, "--sweep-point", "--quiet",
-                                       "--threads", "1", "-o", pdir.string()};
+                                       "--threads",      "1",   "-o",      pdir.string()};
       if (fs::exists(pdir / ".granmix-run")) args.push_back("--resume");
       for (const auto& o : options.overrides) args.insert(args.end(), {"--set", o});
       for (const auto& o : points[idx]) args.insert(args.end(), {"--set", o});
@@ -255,14 +255,14 @@ int summarise_sweep(const std::vector<std::string>& folders, const std::string& 
   std::map<std::size_t, json> results;  // index → summary
   for (const auto& f : folders) {
     const fs::path dir(f);
-    if (!fs::exists(dir / "case.toml"))
-      throw schema::InputError(f + ": not a sweep folder (no case.toml)");
+    if (!fs::exists(dir / "case.toml")) throw schema::InputError(f + ": not a sweep folder (no case.toml)");
     const std::string text = read_text(dir / "case.toml");
     if (case_text.empty()) {
       case_text = text;
       case_file = (dir / "case.toml").string();
     } else if (text != case_text) {
-      throw schema::InputError(f + ": holds a sweep of another case than " + folders.front() + "; not merged");
+      throw schema::InputError(f + ": holds a sweep of another case than " + folders.front() +
+                               "; not merged");
     }
     if (!fs::exists(dir / "points")) continue;
     for (const auto& e : fs::directory_iterator(dir / "points")) {
@@ -349,7 +349,13 @@ int summarise_sweep(const std::vector<std::string>& folders, const std::string& 
         const std::string& key = it.key();
         if (key.find("area_fraction") == std::string::npos) continue;
         const double v = std::stod(it->get<std::string>());
-        if (!have_b) { p.phi_b = v; have_b = true; } else { p.phi_s = v; have_s = true; }
+        if (!have_b) {
+          p.phi_b = v;
+          have_b = true;
+        } else {
+          p.phi_s = v;
+          have_s = true;
+        }
       }
       const json phase = row["results"].value("analysis.phase", json());
       if (have_b && have_s && phase.is_string()) {

@@ -2,22 +2,20 @@
 // a message that contains the case's "# expect:" text and names the file, and no change to an
 // existing report folder (each is run with -o <finished run> --force, so a case that slipped
 // through validation would visibly replace that run).
-#include <catch2/catch.hpp>
-
-#include "program.hpp"
-
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
-
 #include <array>
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
+
+#include "program.hpp"
 
 namespace fs = std::filesystem;
 using granmix::test::Result;
@@ -26,7 +24,6 @@ using granmix::test::slurp;
 using granmix::test::snapshot;
 
 namespace {
-
 
 std::string header_value(const std::string& text, const std::string& tag) {
   std::istringstream in(text);
@@ -37,7 +34,8 @@ std::string header_value(const std::string& text, const std::string& tag) {
 }
 
 void replace_all(std::string& s, const std::string& from, const std::string& to) {
-  for (std::size_t pos = 0; (pos = s.find(from, pos)) != std::string::npos; pos += to.size()) s.replace(pos, from.size(), to);
+  for (std::size_t pos = 0; (pos = s.find(from, pos)) != std::string::npos; pos += to.size())
+    s.replace(pos, from.size(), to);
 }
 
 }  // namespace
@@ -103,15 +101,17 @@ TEST_CASE("granmix check accepts every shipped case") {
 }
 
 TEST_CASE("command-line errors exit 2, --help exits 0") {
-  CHECK(run(std::string(GRANMIX_BINARY) + " run").code == 2);              // missing case
-  CHECK(run(std::string(GRANMIX_BINARY) + " frobnicate").code == 2);       // unknown command
+  CHECK(run(std::string(GRANMIX_BINARY) + " run").code == 2);         // missing case
+  CHECK(run(std::string(GRANMIX_BINARY) + " frobnicate").code == 2);  // unknown command
   CHECK(run(std::string(GRANMIX_BINARY) + " run x.toml --threads 0").code == 2);
   CHECK(run(std::string(GRANMIX_BINARY) + " --help").code == 0);
   // The distance-kernel switch of the environment: an unknown name is refused before any work.
-  const Result bad = run("GRANMIX_PAIR_KERNEL=avx3 " + std::string(GRANMIX_BINARY) + " bench --steps 10 --threads 1");
+  const Result bad =
+      run("GRANMIX_PAIR_KERNEL=avx3 " + std::string(GRANMIX_BINARY) + " bench --steps 10 --threads 1");
   CHECK(bad.code == 2);
   CHECK(bad.output.find("GRANMIX_PAIR_KERNEL") != std::string::npos);
-  CHECK(run("GRANMIX_PAIR_KERNEL=portable " + std::string(GRANMIX_BINARY) + " bench --steps 10 --threads 1").code == 0);
+  CHECK(run("GRANMIX_PAIR_KERNEL=portable " + std::string(GRANMIX_BINARY) + " bench --steps 10 --threads 1")
+            .code == 0);
 }
 
 // granmix bench --case/--state: the grains come from the state file (10 here, whatever the case's
@@ -166,11 +166,11 @@ TEST_CASE("a compare window with too few frames is refused before the DEM starts
   granmix::test::ScratchDir scratch("compare-window");
   const fs::path out = scratch.path / "run";
   const auto t0 = std::chrono::steady_clock::now();
-  const Result r = run(exe + " run " + GRANMIX_SOURCE_DIR +
-                       "/cases/fig1a_segregated.toml --quiet -o " + out.string() +
-                       " --set 'dem.dt=\"auto\"' --set dem.t_end=640 --set dem.dump_every=20.0"
-                       " --set dem.dump_early_every=0 --set 'analysis.window="auto"'"
-                       " --set 'compare.window=[0.0, 20.0]'");
+  const Result r =
+      run(exe + " run " + GRANMIX_SOURCE_DIR + "/cases/fig1a_segregated.toml --quiet -o " + out.string() +
+          " --set 'dem.dt=\"auto\"' --set dem.t_end=640 --set dem.dump_every=20.0"
+          " --set dem.dump_early_every=0 --set 'analysis.window=\"auto\"'"
+          " --set 'compare.window=[0.0, 20.0]'");
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   INFO(r.output);
   CHECK(r.code == 2);
