@@ -104,7 +104,7 @@ void set_dominant(AnalysisResult& r) {
 
 std::vector<GrowthFit> fit_modes(const std::vector<double>& t,
                                  const std::vector<std::vector<double>>& amplitudes, double L,
-                                 const AnalysisParams& p) {
+                                 const AnalysisParams& p, double noise_floor) {
   std::vector<GrowthFit> fits;
   const std::size_t M = amplitudes.empty() ? 0 : amplitudes.front().size();
   WindowCriteria crit;
@@ -114,7 +114,12 @@ std::vector<GrowthFit> fit_modes(const std::vector<double>& t,
   for (std::size_t m = 1; m <= M; ++m) {
     std::vector<double> A(t.size());
     for (std::size_t i = 0; i < t.size(); ++i) A[i] = amplitudes[i][m - 1];
-    GrowthFit g = p.window == "given" ? fit_exponential(t, A, p.t0, p.t1) : fit_exponential_auto(t, A, crit);
+    GrowthFit g;
+    if (noise_floor > 0)
+      g = fit_exponential_above_floor(t, A, noise_floor, p.window == "given" ? p.t0 : 0.0,
+                                      p.window == "given" ? p.t1 : 0.0, crit);
+    else
+      g = p.window == "given" ? fit_exponential(t, A, p.t0, p.t1) : fit_exponential_auto(t, A, crit);
     g.mode = static_cast<int>(m);
     g.k = 2.0 * kPi * static_cast<double>(m) / L;
     fits.push_back(g);
@@ -136,6 +141,7 @@ AnalysisResult analyze_frames(const std::vector<Configuration>& frames, const An
       throw std::invalid_argument("analyze_frames: frames are not in time order");
     const ConcentrationField field = coarse_grain(c, p.heavy_species, p.kernel_width, p.cell);
     const MeasuredInterface mi = extract_interface(field, p.heavy_below);
+    if (f == 0) r.noise_floor = shuffled_mode_floor(mi.h);
     if (!fft) {
       if (p.modes > field.nx / 2)
         throw std::invalid_argument("analysis: modes = " + std::to_string(p.modes) +
@@ -162,7 +168,7 @@ AnalysisResult analyze_frames(const std::vector<Configuration>& frames, const An
     }
     r.stripes.push_back(row);
   }
-  r.fits = fit_modes(r.times, r.amplitudes, r.L, p);
+  r.fits = fit_modes(r.times, r.amplitudes, r.L, p, r.noise_floor);
   set_dominant(r);
   fit_growth_models(r);
 

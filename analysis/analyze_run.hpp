@@ -53,8 +53,9 @@ struct AnalysisResult {
   int dominant_mode = 0;  // fastest-growing fitted mode, 0 if none fitted
   bool dominant_ok = false;
   double dominant_k = 0.0, dominant_wavelength = 0.0, dominant_sigma = 0.0, dominant_sigma_err = 0.0;
-  int final_largest_mode = 0;                                // largest |h_m| in the last frame
-  std::vector<StripeRow> stripes;                            // per frame
+  int final_largest_mode = 0;      // largest |h_m| in the last frame
+  double noise_floor = 0.0;        // cm, shuffled_mode_floor of the first frame's interface heights
+  std::vector<StripeRow> stripes;  // per frame
   std::vector<double> spectrum_k, spectrum_S;                // final stripe spectrum
   std::vector<double> gr_r, gr_g;                            // over the final frames
   std::vector<double> final_x, final_h, final_mixing_width;  // last interface (cm)
@@ -85,8 +86,10 @@ AnalysisResult analyze_curves(const std::vector<double>& t, const std::vector<st
                               const std::string& prefix = "model_");
 
 // Growth fits of amplitudes[frame][m - 1] per mode with the window rule of params.
+// With noise_floor > 0 (cm) a mode's window starts above 3 × the floor and a mode that never
+// gets there reports "no growth measured" (fit_exponential_above_floor).
 std::vector<GrowthFit> fit_modes(const std::vector<double>& t,
                                  const std::vector<std::vector<double>>& amplitudes, double L,
-                                 const AnalysisParams& params);
+                                 const AnalysisParams& params, double noise_floor = 0.0);
 
 }  // namespace granmix

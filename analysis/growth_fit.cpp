@@ -16,6 +16,7 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <sstream>
 #include <stdexcept>
 
 namespace granmix {
@@ -362,6 +363,61 @@ int dominant_mode_final(const std::vector<std::vector<double>>& amplitudes) {
   if (amplitudes.empty() || amplitudes.back().empty()) return 0;
   const auto& last = amplitudes.back();
   return static_cast<int>(std::max_element(last.begin(), last.end()) - last.begin()) + 1;
+}
+
+double shuffled_mode_floor(const std::vector<double>& h) {
+  if (h.size() < 2) return 0.0;
+  double mean = 0;
+  for (double x : h) mean += x;
+  mean /= static_cast<double>(h.size());
+  double var = 0;
+  for (double x : h) var += (x - mean) * (x - mean);
+  var /= static_cast<double>(h.size());
+  return 2.0 * std::sqrt(var / static_cast<double>(h.size()));
+}
+
+GrowthFit fit_exponential_above_floor(const std::vector<double>& t, const std::vector<double>& A,
+                                      double floor, double t0, double t1, const WindowCriteria& criteria,
+                                      double floor_factor) {
+  const bool given = t1 > t0;
+  std::size_t i0 = 0;
+  while (i0 < t.size() && (given && t[i0] < t0 - 1e-12)) ++i0;
+  // A Rayleigh-distributed noise amplitude exceeds 3 times its rms with probability e^-9.
+  const double level = floor_factor * floor;
+  while (i0 < t.size() && !(A[i0] > level) && (!given || t[i0] <= t1 + 1e-12)) ++i0;
+  if (i0 >= t.size() || (given && t[i0] > t1 + 1e-12)) {
+    GrowthFit g;
+    std::ostringstream msg;
+    msg.precision(3);
+    msg << "no growth measured: |h_m| never rises above " << floor_factor << " x the noise floor (" << floor
+        << " cm)";
+    g.message = msg.str();
+    return g;
+  }
+  const std::vector<double> ts(t.begin() + static_cast<std::ptrdiff_t>(i0), t.end());
+  const std::vector<double> as(A.begin() + static_cast<std::ptrdiff_t>(i0), A.end());
+  GrowthFit g = given ? fit_exponential(t, A, t[i0], t1) : fit_exponential_auto(ts, as, criteria);
+  if (!g.ok) return g;
+  // Refit the window weighted by A²: additive noise of rms `floor` gives log A a variance
+  // floor²/(2 A²), so the samples just above the floor weigh little (unweighted, they bias σ low).
+  std::vector<double> tw, yw, ww;
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (t[i] >= g.t_begin - 1e-12 && t[i] <= g.t_end + 1e-12 && A[i] > 0) {
+      tw.push_back(t[i]);
+      yw.push_back(std::log(A[i]));
+      ww.push_back(A[i] * A[i]);
+    }
+  if (tw.size() < 3) return g;
+  double c0, c1, cov00, cov01, cov11, chisq;
+  if (gsl_fit_wlinear(tw.data(), 1, ww.data(), 1, yw.data(), 1, tw.size(), &c0, &c1, &cov00, &cov01, &cov11,
+                      &chisq) != GSL_SUCCESS)
+    return g;
+  // The weights are relative: the covariance is scaled by the residual variance chi²/dof.
+  const double scale = chisq / static_cast<double>(tw.size() - 2);
+  g.intercept = c0;
+  g.sigma = c1;
+  g.sigma_err = std::sqrt(cov11 * scale);
+  return g;
 }
 
 }  // namespace granmix

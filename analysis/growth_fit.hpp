@@ -61,6 +61,18 @@ struct LinearGrowthFit {
 };
 LinearGrowthFit fit_linear_growth(const std::vector<double>& t, const std::vector<double>& A);
 
+// The noise floor of mode amplitudes of heights h_j on N columns with no interface signal: the
+// rms amplitude sqrt(E|h_m|²) = 2 sqrt(var(h) / N) of the same heights shuffled among the
+// columns (white: every mode gets the same share of the variance).
+double shuffled_mode_floor(const std::vector<double>& h);
+
+// The exponential fit of a mode that must first leave its noise floor: the window ([t0, t1], or
+// found automatically when t1 <= t0) starts at the first sample above floor_factor × floor, and a
+// mode that never gets there reports ok = false, "no growth measured", not a rate.
+GrowthFit fit_exponential_above_floor(const std::vector<double>& t, const std::vector<double>& A,
+                                      double floor, double t0, double t1, const WindowCriteria& criteria = {},
+                                      double floor_factor = 3.0);
+
 // The dominant mode: among successful fits, the one with the largest fitted amplitude at the end
 // of its window, exp(intercept + sigma t_end) -- the mode the instability selects (harmonics and
 // interpolation artefacts may grow as fast but stay smaller). 0 if no fit succeeded.

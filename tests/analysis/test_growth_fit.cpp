@@ -2,6 +2,7 @@
 // interfaces h = a e^{sigma t} sin(2 pi m x / L) + noise, logistic and linear growth.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <complex>
 #include <random>
 
 #include "analysis/growth_fit.hpp"
@@ -149,4 +150,33 @@ TEST_CASE("long series are searched decimated and fitted in full", "[growth]") {
   CHECK(g.sigma == Approx(0.9).epsilon(1e-3));  // exact exponential up to the kink
   CHECK(g.t_end <= 6.0 + 0.035);                // one decimated step (7 samples) past the kink
   CHECK(g.points > 1000);                       // the final fit uses every sample
+}
+
+TEST_CASE("growth above the noise floor: sigma within 2 %, a mode at the floor reports no rate",
+          "[analysis][growth][floor]") {
+  // |h_m| of a growing mode plus complex Gaussian noise of rms `floor` (the amplitude of noise
+  // heights on 640 columns), sampled every 0.5 s for 10 s.
+  std::mt19937 rng(21);
+  const double sigma = 0.35, A0 = 0.01;  // 1/s, cm
+  std::vector<double> h0(640);
+  std::normal_distribution<double> hn(0.0, 0.1);  // cm, the first frame's roughness
+  for (double& h : h0) h = hn(rng);
+  const double floor = shuffled_mode_floor(h0);
+  CHECK(floor == Approx(2 * 0.1 / std::sqrt(640.0)).epsilon(0.1));  // 2 sqrt(var/N); var to ±6 %
+  std::normal_distribution<double> comp(0.0, floor / std::sqrt(2.0));
+  std::vector<double> t, grow, flat;
+  for (int i = 0; i <= 20; ++i) {
+    t.push_back(0.5 * i);
+    grow.push_back(std::abs(std::complex<double>(A0 * std::exp(sigma * t.back()) + comp(rng), comp(rng))));
+    flat.push_back(std::abs(std::complex<double>(comp(rng), comp(rng))));
+  }
+  const GrowthFit g = fit_exponential_above_floor(t, grow, floor, 0.0, 10.0);
+  REQUIRE(g.ok);
+  CHECK(g.t_begin > 0.0);  // the first samples sit at the floor (A0 = 1.3 floors)
+  CHECK(g.sigma == Approx(sigma).epsilon(0.02));
+  const GrowthFit n = fit_exponential_above_floor(t, flat, floor, 0.0, 10.0);
+  CHECK_FALSE(n.ok);
+  CHECK(n.message.find("no growth measured") != std::string::npos);
+  // Without the floor the flat mode gets a "rate" from noise: what the floor prevents.
+  CHECK(fit_exponential(t, flat, 0.0, 10.0).ok);
 }
