@@ -248,7 +248,7 @@ DemAmplitudes measure_dem_amplitudes(const std::vector<Configuration>& frames,
   // shorter wavelength than the analysis resolves; the model then runs, and c is fitted, at the
   // wrong k (the 8-seed Fig. 1a sweep: seed 4's m = 32 = analysis.modes gave c = 1.74 ± 0.88, the
   // others 0.12–1.33). Flagged, not refused: the user may have chosen the modes on purpose.
-  out.mode_at_cap = cp.mode <= 0 && m == dem_analysis.modes && m > 1;
+  out.mode_at_cap = cp.mode <= 0 && m == dem_analysis.modes;
   std::vector<MeasuredInterface> interfaces;
   for (std::size_t f = first; f < frames.size() && frames[f].time <= t1 + 1e-12; ++f) {
     MeasuredInterface mi = interface_of(frames[f], aparams);
@@ -361,6 +361,17 @@ DemModelComparison compare_dem_model(const DemAmplitudes& dem, const MeasuredPar
       }
   } else {
     out.fit.message = "no fit asked (compare.fit = [])";
+  }
+  // Neither a prediction nor a fit: the model with the case's c (and the measured δ), so that
+  // the comparison still shows what the case's parameters give.
+  if (std::none_of(out.variants.begin(), out.variants.end(),
+                   [](const CompareVariant& v) { return v.curves.ok; })) {
+    CompareVariant v{"case_c", measured, {}, mp.c, mp.delta, 0, 0};
+    ModelParams q = mp;
+    q.shear = measured;
+    v.curves = model_curves(q, initial, times, dem.mode, aparams);
+    if (v.curves.ok) score(v, dem, out.dem_mean_mode);
+    out.variants.push_back(std::move(v));
   }
   write_amplitudes_csv(dem, out, (fs::path(out_dir) / "amplitudes.csv").string());
   return out;

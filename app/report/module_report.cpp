@@ -387,10 +387,11 @@ void compare_figures(const std::vector<Configuration>& frames, const DemAmplitud
   bool any_fit = false;
   for (const auto& v : c.variants) {
     if (!v.curves.ok) continue;
-    const bool fitted = v.name != "predicted";
-    Series s{
-        fitted ? "model, c fitted (" + v.name.substr(7) + " shear)" : "model predicted (c, delta measured)",
-        v.curves.mode.t, v.curves.mode.a, Series::Line, color++};
+    const bool fitted = v.name.rfind("fitted_", 0) == 0;
+    const std::string label = fitted               ? "model, c fitted (" + v.name.substr(7) + " shear)"
+                              : v.name == "case_c" ? "model, the case's c (not measured)"
+                                                   : "model predicted (c, delta measured)";
+    Series s{label, v.curves.mode.t, v.curves.mode.a, Series::Line, color++};
     s.dashed = fitted;
     any_fit = any_fit || fitted;
     plot.series.push_back(s);

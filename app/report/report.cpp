@@ -17,7 +17,9 @@ namespace {
 
 const char* kMarker = ".granmix-run";  // holds the case hash of the run in this folder
 
-bool folder_is_empty(const fs::path& p) { return fs::is_directory(p) && fs::directory_iterator(p) == fs::directory_iterator(); }
+bool folder_is_empty(const fs::path& p) {
+  return fs::is_directory(p) && fs::directory_iterator(p) == fs::directory_iterator();
+}
 
 std::string read_marker(const fs::path& dir) {
   std::ifstream in(dir / kMarker);
@@ -44,7 +46,7 @@ void check_writable(const fs::path& dir) {
 
 namespace {
 ReportFolder prepare_report_folder_unchecked(const std::string& case_name, const FolderOptions& options,
-                                            const std::string& resolved_case_text, std::uint64_t case_hash);
+                                             const std::string& resolved_case_text, std::uint64_t case_hash);
 }
 
 ReportFolder prepare_report_folder(const std::string& case_name, const FolderOptions& options,
@@ -58,7 +60,7 @@ ReportFolder prepare_report_folder(const std::string& case_name, const FolderOpt
 
 namespace {
 ReportFolder prepare_report_folder_unchecked(const std::string& case_name, const FolderOptions& options,
-                                            const std::string& resolved_case_text, std::uint64_t case_hash) {
+                                             const std::string& resolved_case_text, std::uint64_t case_hash) {
   ReportFolder result;
   fs::path dir;
   std::error_code ec;
@@ -87,17 +89,20 @@ ReportFolder prepare_report_folder_unchecked(const std::string& case_name, const
       if (marker.empty())
         throw schema::InputError(dir.string() + ": --resume: the folder holds no granmix run to resume");
       if (marker != hash_text(case_hash))
-        throw schema::InputError(dir.string() + ": --resume: the folder holds a run of another case "
+        throw schema::InputError(dir.string() +
+                                 ": --resume: the folder holds a run of another case "
                                  "(or of this case with other parameters); refusing to mix them");
       if (fs::exists(dir / "summary.json"))
-        throw schema::InputError(dir.string() + ": --resume: that run already finished (summary.json exists)");
+        throw schema::InputError(dir.string() +
+                                 ": --resume: that run already finished (summary.json exists)");
       result.resuming = true;
     } else if (options.force) {
       if (marker.empty())
-        throw schema::InputError(dir.string() + ": --force: the folder holds files that are not a granmix run; "
+        throw schema::InputError(dir.string() +
+                                 ": --force: the folder holds files that are not a granmix run; "
                                  "refusing to delete them");
-      for (const char* name : {"summary.json", "report.md", "case.toml", "dem", "model", "analysis", "compare",
-                               "points", "sweep"})
+      for (const char* name : {"summary.json", "report.md", "case.toml", "dem", "model", "analysis",
+                               "compare", "points", "sweep"})
         fs::remove_all(dir / name, ec);
     } else {
       throw schema::InputError(dir.string() + ": output folder already holds " +
@@ -141,8 +146,10 @@ bool spread_line(std::ostringstream& md, const std::string& key, const nlohmann:
        << " points |\n";
     return true;
   }
-  if (!v.is_object() || !v.contains("n") || !v.contains("mean") || !v.contains("min") || !v.contains("max")) return false;
-  if (!v["n"].is_number() || !v["mean"].is_number() || !v["min"].is_number() || !v["max"].is_number()) return false;
+  if (!v.is_object() || !v.contains("n") || !v.contains("mean") || !v.contains("min") || !v.contains("max"))
+    return false;
+  if (!v["n"].is_number() || !v["mean"].is_number() || !v["min"].is_number() || !v["max"].is_number())
+    return false;
   char buf[160];
   const double std_dev = v.contains("std") && v["std"].is_number() ? v["std"].get<double>() : -1;
   if (std_dev >= 0)
@@ -154,14 +161,61 @@ bool spread_line(std::ostringstream& md, const std::string& key, const nlohmann:
   return true;
 }
 
+// The unit of a result, from the last part of its key (cgs, as everywhere in granmix).
+std::string unit_of(const std::string& key) {
+  const std::string last = key.substr(key.rfind('.') == std::string::npos ? 0 : key.rfind('.') + 1);
+  auto ends = [&](const std::string& suffix) {
+    return last.size() >= suffix.size() &&
+           last.compare(last.size() - suffix.size(), suffix.size(), suffix) == 0;
+  };
+  auto is = [&](std::initializer_list<const char*> names) {
+    for (const char* n : names)
+      if (last == n) return true;
+    return false;
+  };
+  if (ends("_cm") || is({"delta", "delta_err", "noise_floor", "dominant_wavelength", "lambda", "lambda_peak",
+                         "lambda_mean", "lambda_err"}))
+    return "cm";
+  if (is({"c", "c_err", "c_abs", "c_floor", "U_rms"})) return "cm/s";
+  if (is({"k", "k_err", "dominant_k"})) return "1/cm";
+  if (is({"growth_rate", "growth_rate_err", "sigma", "sigma_err", "dominant_sigma", "dominant_sigma_err"}))
+    return "1/s";
+  if (is({"window", "t_begin", "t_end", "t0", "t1"})) return "s";
+  return "";
+}
+
+// A value for a person: numbers to 4 significant digits with the key's unit, null as "not
+// measured", arrays of numbers element-wise.
+std::string value_text(const std::string& key, const nlohmann::json& v) {
+  const std::string unit = unit_of(key);
+  auto number = [](double x) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.4g", x);
+    return std::string(buf);
+  };
+  if (v.is_null()) return "not measured";
+  if (v.is_number_float()) return number(v.get<double>()) + (unit.empty() ? "" : " " + unit);
+  if (v.is_number()) return v.dump() + (unit.empty() ? "" : " " + unit);
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_array() && !v.empty() && v.size() <= 8) {
+    std::string out = "[";
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (!v[i].is_number()) return v.dump();
+      out += (i ? ", " : "") + number(v[i].get<double>());
+    }
+    return out + "]" + (unit.empty() ? "" : " " + unit);
+  }
+  return v.dump();
+}
+
 void headline_lines(std::ostringstream& md, const nlohmann::json& j, const std::string& prefix, int depth) {
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
     if (spread_line(md, key, *it)) continue;
     if (it->is_object() && depth < 3) {
       headline_lines(md, *it, key, depth + 1);
-    } else if (it->is_primitive()) {
-      md << "| " << key << " | " << it->dump() << " |\n";
+    } else if (it->is_primitive() || (it->is_array() && it->size() <= 8)) {
+      md << "| " << key << " | " << value_text(key, *it) << " |\n";
     }
   }
 }
@@ -181,13 +235,21 @@ void write_report_md(const std::string& folder, const std::string& title, const 
     md << ".\n\n";
   }
   if (summary.contains("results") && summary["results"].is_object()) {
-    md << "## Results\n\n| quantity | value |\n|---|---|\n";
-    headline_lines(md, summary["results"], "", 0);
-    md << "\n";
+    md << "## Results\n\n";
+    // One table per module, numbers to 4 significant digits with their units.
+    for (auto it = summary["results"].begin(); it != summary["results"].end(); ++it) {
+      md << "### " << it.key() << "\n\n| quantity | value |\n|---|---|\n";
+      if (it->is_object())
+        headline_lines(md, *it, it.key(), 1);
+      else
+        md << "| " << it.key() << " | " << value_text(it.key(), *it) << " |\n";
+      md << "\n";
+    }
   }
   if (!figures.empty()) {
     md << "## Figures\n\n";
-    for (const auto& f : figures) md << "![" << f.caption << "](" << f.file << ")\n\n*" << f.caption << "*\n\n";
+    for (const auto& f : figures)
+      md << "![" << f.caption << "](" << f.file << ")\n\n*" << f.caption << "*\n\n";
   }
   md << "Parameters: `case.toml` (resolved). Data: the CSV files in each module folder; "
         "`summary.json` for machine reading.\n";
