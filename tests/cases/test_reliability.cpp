@@ -4,21 +4,19 @@
 // refused (exit 2) without being loaded; 1 and 2 threads and repeated runs give identical files;
 // a run that blows up stops with a message naming step, time, particle and likely cause and leaves
 // no NaN/Inf in any file; every fuzzer-found input in tests/bad_cases/fuzz/ exits 0 or 2.
-#include <catch2/catch.hpp>
-
-#include "program.hpp"
-
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <regex>
 #include <sstream>
@@ -26,7 +24,7 @@
 #include <thread>
 #include <vector>
 
-#include <nlohmann/json.hpp>
+#include "program.hpp"
 
 namespace fs = std::filesystem;
 using granmix::test::Result;
@@ -37,9 +35,9 @@ using namespace std::chrono_literals;
 
 namespace {
 
-
 fs::path work_dir(const std::string& tag) {
-  const fs::path w = fs::temp_directory_path() / ("granmix-reliability-" + tag + "-" + std::to_string(::getpid()));
+  const fs::path w =
+      fs::temp_directory_path() / ("granmix-reliability-" + tag + "-" + std::to_string(::getpid()));
   fs::remove_all(w);
   fs::create_directories(w);
   return w;
@@ -70,9 +68,10 @@ fs::path write_case(const fs::path& dir, const std::string& name, const std::str
 
 // granmix run CASE -o OUT --threads T --quiet [--resume] as a child process we can signal; its
 // stdout and stderr go to log.
-pid_t spawn_run(const fs::path& case_file, const fs::path& out, bool resume, const fs::path& log, int threads = 1) {
-  std::vector<std::string> args = {GRANMIX_BINARY, "run", case_file.string(), "-o", out.string(), "--threads",
-                                   std::to_string(threads), "--quiet"};
+pid_t spawn_run(const fs::path& case_file, const fs::path& out, bool resume, const fs::path& log,
+                int threads = 1) {
+  std::vector<std::string> args = {GRANMIX_BINARY, "run",       case_file.string(),      "-o",
+                                   out.string(),   "--threads", std::to_string(threads), "--quiet"};
   if (resume) args.push_back("--resume");
   const pid_t pid = ::fork();
   REQUIRE(pid >= 0);
@@ -180,8 +179,9 @@ bool has_nan_or_inf(const std::string& text) {
 
 }  // namespace
 
-TEST_CASE("a DEM run killed with SIGKILL at random moments and resumed equals the uninterrupted run byte for byte",
-          "[reliability][checkpoint]") {
+TEST_CASE(
+    "a DEM run killed with SIGKILL at random moments and resumed equals the uninterrupted run byte for byte",
+    "[reliability][checkpoint]") {
   const fs::path w = work_dir("kill");
   const Reference ref = reference_run(w);
   std::mt19937 rng(20050513);  // seeded: a failure is reproducible
@@ -194,12 +194,15 @@ TEST_CASE("a DEM run killed with SIGKILL at random moments and resumed equals th
   // multi-threaded run resume on any thread count (a bug until checkpoint format 3).
   const double p1 = where(rng);
   const double p2 = p1 + (1.0 - p1) * where(rng) * 0.8;
-  int status = interrupt_run(ref, out, false, SIGKILL, p1, std::chrono::milliseconds(jitter_ms(rng)), w / "run1.log", 2);
+  int status = interrupt_run(ref, out, false, SIGKILL, p1, std::chrono::milliseconds(jitter_ms(rng)),
+                             w / "run1.log", 2);
   REQUIRE(WIFSIGNALED(status));
   CHECK(WTERMSIG(status) == SIGKILL);
   CHECK_FALSE(fs::exists(out / "summary.json"));
-  CHECK_FALSE(fs::exists(out / "dem" / "frames.xyz"));  // only the .part: never a truncated file that looks whole
-  status = interrupt_run(ref, out, true, SIGKILL, p2, std::chrono::milliseconds(jitter_ms(rng)), w / "run2.log", 2);
+  CHECK_FALSE(
+      fs::exists(out / "dem" / "frames.xyz"));  // only the .part: never a truncated file that looks whole
+  status = interrupt_run(ref, out, true, SIGKILL, p2, std::chrono::milliseconds(jitter_ms(rng)),
+                         w / "run2.log", 2);
   REQUIRE(WIFSIGNALED(status));
 
   Result res;
@@ -213,8 +216,9 @@ TEST_CASE("a DEM run killed with SIGKILL at random moments and resumed equals th
   fs::remove_all(w);
 }
 
-TEST_CASE("SIGTERM and SIGINT write a checkpoint, exit 1 with a resume hint, and --resume completes identically",
-          "[reliability][checkpoint]") {
+TEST_CASE(
+    "SIGTERM and SIGINT write a checkpoint, exit 1 with a resume hint, and --resume completes identically",
+    "[reliability][checkpoint]") {
   const fs::path w = work_dir("signal");
   const Reference ref = reference_run(w);
   for (const int sig : {SIGTERM, SIGINT}) {
@@ -258,8 +262,9 @@ TEST_CASE("a run stopped before its first checkpoint resumes from t = 0 and equa
   fs::remove_all(w);
 }
 
-TEST_CASE("corrupt, truncated, wrong-version and foreign checkpoints are refused with exit 2 and never loaded",
-          "[reliability][checkpoint]") {
+TEST_CASE(
+    "corrupt, truncated, wrong-version and foreign checkpoints are refused with exit 2 and never loaded",
+    "[reliability][checkpoint]") {
   const fs::path w = work_dir("corrupt");
   // A short run stopped by SIGTERM (its checkpoint is the good one to spoil). No reference run
   // needed: frames.xyz of the 2 s case is ~1.6 MB, and 30 % of it is well inside the run.
@@ -283,7 +288,8 @@ TEST_CASE("corrupt, truncated, wrong-version and foreign checkpoints are refused
   std::string flipped = good;
   flipped[flipped.size() / 2] = static_cast<char>(flipped[flipped.size() / 2] ^ 0x5a);
   std::string version = good;
-  version[32 + 8] = static_cast<char>(version[32 + 8] + 1);  // 32-byte run header, 8-byte magic, then the version
+  version[32 + 8] =
+      static_cast<char>(version[32 + 8] + 1);  // 32-byte run header, 8-byte magic, then the version
   const std::vector<std::pair<std::string, std::string>> spoilt = {
       {"flipped byte", flipped},
       {"truncated", good.substr(0, good.size() / 2)},
@@ -312,9 +318,10 @@ TEST_CASE("corrupt, truncated, wrong-version and foreign checkpoints are refused
   fs::remove_all(w);
 }
 
-TEST_CASE("the same case and seed give identical DEM, analysis, model and comparison files "
-          "for 1 and 2 threads and on a rerun",
-          "[reliability][determinism]") {
+TEST_CASE(
+    "the same case and seed give identical DEM, analysis, model and comparison files "
+    "for 1 and 2 threads and on a rerun",
+    "[reliability][determinism]") {
   const fs::path w = work_dir("determinism");
   // 0.3 s: 50000 steps, 16 frames for the analysis. Two OpenMP threads on a loaded 2-core machine
   // spend much of each step in barriers, so this case is kept short. With 2 threads the model
@@ -328,7 +335,8 @@ TEST_CASE("the same case and seed give identical DEM, analysis, model and compar
   // oversubscribed CI machine is much faster; results do not depend on it.
   const std::vector<std::pair<std::string, std::string>> runs = {
       {"t1", exe + " run " + case_file.string() + " --threads 1 --quiet -o " + (w / "t1").string()},
-      {"t1-again", exe + " run " + case_file.string() + " --threads 1 --quiet -o " + (w / "t1-again").string()},
+      {"t1-again",
+       exe + " run " + case_file.string() + " --threads 1 --quiet -o " + (w / "t1-again").string()},
       {"t2", "OMP_WAIT_POLICY=passive " + exe + " run " + case_file.string() + " --threads 2 --quiet -o " +
                  (w / "t2").string()},
   };
@@ -400,8 +408,10 @@ TEST_CASE("a compared dominant mode at the analysis's last one is flagged, a cho
   fs::remove_all(w);
 }
 
-TEST_CASE("a DEM run that blows up stops with step, time, particle and cause, exit 1, and no NaN or Inf in any file",
-          "[reliability][numerical]") {
+TEST_CASE(
+    "a DEM run that blows up stops with step, time, particle and cause, exit 1, and no NaN or Inf in any "
+    "file",
+    "[reliability][numerical]") {
   const fs::path w = work_dir("blowup");
   // Four grains; in "collision" a b and an s grain fly at each other at 5000 cm/s (0.03 cm per
   // step), so they overlap by more than D/2 within a few steps of touching (after ~70 steps and
@@ -413,7 +423,8 @@ TEST_CASE("a DEM run that blows up stops with step, time, particle and cause, ex
   };
   for (const auto& [name, grains] : setups) {
     DYNAMIC_SECTION(name) {
-      std::ofstream(w / (name + ".csv")) << "species,x,y,vx,vy,radius\n" << grains << "b,20.0,2.0,0.0,0.0,0.5\ns,30.0,6.0,0.0,0.0,0.5\n";
+      std::ofstream(w / (name + ".csv")) << "species,x,y,vx,vy,radius\n"
+                                         << grains << "b,20.0,2.0,0.0,0.0,0.5\ns,30.0,6.0,0.0,0.0,0.5\n";
       std::ostringstream c;
       c << "name = \"blowup\"\nseed = 3\n[tray]\nLx = 40.0\nLy = 8.0\n"
         << "[species.b]\nmass = 1.0\ndiameter = 1.0\nmu = 0.28\ncount = 2\n"
@@ -427,13 +438,16 @@ TEST_CASE("a DEM run that blows up stops with step, time, particle and cause, ex
       const Result r = run_granmix(case_file, out, false);
       INFO(r.output);
       CHECK(r.code == 1);
-      CHECK(std::regex_search(r.output, std::regex(R"(step \d+ \(t = [0-9.e+-]+ s\): particle \d+ \(species [bs])")));
+      CHECK(std::regex_search(r.output,
+                              std::regex(R"(step \d+ \(t = [0-9.e+-]+ s\): particle \d+ \(species [bs])")));
       CHECK(r.output.find("likely cause") != std::string::npos);
       CHECK_FALSE(fs::exists(out / "summary.json"));
-      if (name == "collision") CHECK(fs::exists(out / "dem" / "checkpoint.bin"));  // the last good one is kept
+      if (name == "collision")
+        CHECK(fs::exists(out / "dem" / "checkpoint.bin"));  // the last good one is kept
       // Every text file (the binary checkpoint and PNGs could hold the bytes "nan" by chance).
       for (const auto& e : fs::recursive_directory_iterator(out)) {
-        if (!e.is_regular_file() || e.path().extension() == ".bin" || e.path().extension() == ".png") continue;
+        if (!e.is_regular_file() || e.path().extension() == ".bin" || e.path().extension() == ".png")
+          continue;
         INFO(e.path());
         CHECK_FALSE(has_nan_or_inf(slurp(e.path())));
       }
@@ -447,9 +461,8 @@ TEST_CASE("a run that fails stops the model running beside the DEM", "[reliabili
   // With 2 threads the model (its shear is given, not the DEM's) runs beside the DEM from the
   // start. Its 1000 s of oscillating shear would take tens of minutes (Fig. 1a's 10 s take 15 s)
   // or stop at the marker cap after tens of seconds of model time; stopped with the run, it ends
-  // within its first output intervals (0.1 s). Two ways to fail: the blow-up test's "overflow"
-  // start (the DEM throws at its first series row), and a [compare] that finds fewer than 3
-  // frames after a good DEM (an input error once the DEM is done).
+  // within its first output intervals (0.1 s). The failure: the blow-up test's "overflow"
+  // start (the DEM throws at its first series row).
   std::ofstream(w / "overflow.csv")
       << "species,x,y,vx,vy,radius\nb,10.0,4.0,1e300,1e300,0.5\n"
       << "s,15.0,4.0,0.0,0.0,0.5\nb,20.0,2.0,0.0,0.0,0.5\ns,30.0,6.0,0.0,0.0,0.5\n";
@@ -468,10 +481,9 @@ TEST_CASE("a run that fails stops the model running beside the DEM", "[reliabili
        "series_every = 0.00003\n" +
            model,
        "not finite", 1},
-      // 0.02 s with a frame every 0.02 s: frames at 0 and 0.02 s only.
-      {"compare-refused", small_case(3, 0.02, false) + model + "[compare]\nfit = []\n", "at least 3 frames",
-       2},
   };
+  // (A [compare] window with fewer than 3 frames is refused when the case loads, before the DEM
+  // and the model start: tests/cases/test_bad_cases.cpp.)
   for (const auto& [name, text, said, code] : setups) {
     INFO(name);
     const fs::path case_file = write_case(w, name + ".toml", text);
@@ -492,7 +504,8 @@ TEST_CASE("a run that fails stops the model running beside the DEM", "[reliabili
   fs::remove_all(w);
 }
 
-TEST_CASE("every fuzzer-found case in tests/bad_cases/fuzz is checked or refused, never a crash", "[reliability][fuzz]") {
+TEST_CASE("every fuzzer-found case in tests/bad_cases/fuzz is checked or refused, never a crash",
+          "[reliability][fuzz]") {
   const fs::path dir = fs::path(GRANMIX_SOURCE_DIR) / "tests" / "bad_cases" / "fuzz";
   REQUIRE(fs::is_directory(dir));
   int n = 0;
