@@ -174,13 +174,15 @@ std::string unit_of(const std::string& key) {
     return false;
   };
   if (ends("_cm") || is({"delta", "delta_err", "noise_floor", "dominant_wavelength", "lambda", "lambda_peak",
-                         "lambda_mean", "lambda_err"}))
+                         "lambda_mean", "lambda_err", "lambda_frames_err", "lambda_moment", "displacement_rms"}))
     return "cm";
   if (is({"c", "c_err", "c_abs", "c_floor", "U_rms"})) return "cm/s";
   if (is({"k", "k_err", "dominant_k"})) return "1/cm";
   if (is({"growth_rate", "growth_rate_err", "sigma", "sigma_err", "dominant_sigma", "dominant_sigma_err"}))
     return "1/s";
   if (is({"window", "t_begin", "t_end", "t0", "t1"})) return "s";
+  if (is({"drift_slope", "drift_slope_err"})) return "1/s";
+  if (is({"displacement_in_diameters", "blocked_displacement"})) return "D";
   return "";
 }
 
