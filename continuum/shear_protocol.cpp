@@ -2,14 +2,14 @@
 // U sin(2πνt + φ) and GSL-interpolated tables, summed term by term.
 #include "continuum/shear_protocol.hpp"
 
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_interp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
-
-#include <gsl/gsl_errno.h>
-#include <gsl/gsl_interp.h>
 
 namespace granmix {
 
@@ -74,39 +74,33 @@ ShearProtocol ShearProtocol::oscillating(double U, double nu, double phase) {
   return p;
 }
 
-ShearProtocol ShearProtocol::table(std::vector<double> t, std::vector<double> dv,
-                                   TableInterp interp) {
+ShearProtocol ShearProtocol::table(std::vector<double> t, std::vector<double> dv, TableInterp interp) {
   if (t.size() != dv.size())
     throw std::invalid_argument("shear table: " + std::to_string(t.size()) + " times but " +
                                 std::to_string(dv.size()) + " values");
   const std::size_t need = interp == TableInterp::steffen ? 3 : 2;
   if (t.size() < need)
-    throw std::invalid_argument("shear table: needs at least " + std::to_string(need) +
-                                " rows for " +
+    throw std::invalid_argument("shear table: needs at least " + std::to_string(need) + " rows for " +
                                 (interp == TableInterp::steffen ? "steffen" : "linear") +
                                 " interpolation, got " + std::to_string(t.size()));
   for (std::size_t i = 0; i < t.size(); ++i) {
     if (!std::isfinite(t[i]) || !std::isfinite(dv[i]))
-      throw std::invalid_argument("shear table: row " + std::to_string(i + 1) +
-                                  " is not finite");
+      throw std::invalid_argument("shear table: row " + std::to_string(i + 1) + " is not finite");
     if (i > 0 && !(t[i] > t[i - 1]))
-      throw std::invalid_argument("shear table: row " + std::to_string(i + 1) + ": time " +
-                                  std::to_string(t[i]) +
-                                  (t[i] == t[i - 1] ? " repeats" : " is smaller than") +
-                                  " the previous time " + std::to_string(t[i - 1]) +
-                                  " (times must be strictly increasing)");
+      throw std::invalid_argument(
+          "shear table: row " + std::to_string(i + 1) + ": time " + std::to_string(t[i]) +
+          (t[i] == t[i - 1] ? " repeats" : " is smaller than") + " the previous time " +
+          std::to_string(t[i - 1]) + " (times must be strictly increasing)");
   }
   auto tab = std::make_shared<Table>();
   tab->t = std::move(t);
   tab->dv = std::move(dv);
-  const gsl_interp_type* type = interp == TableInterp::steffen ? gsl_interp_steffen
-                                                               : gsl_interp_linear;
+  const gsl_interp_type* type = interp == TableInterp::steffen ? gsl_interp_steffen : gsl_interp_linear;
   tab->interp.reset(gsl_interp_alloc(type, tab->t.size()));
   if (!tab->interp) throw std::runtime_error("shear table: gsl_interp_alloc failed");
   const int rc = gsl_interp_init(tab->interp.get(), tab->t.data(), tab->dv.data(), tab->t.size());
   if (rc != GSL_SUCCESS)
-    throw std::invalid_argument(std::string("shear table: gsl_interp_init failed: ") +
-                                gsl_strerror(rc));
+    throw std::invalid_argument(std::string("shear table: gsl_interp_init failed: ") + gsl_strerror(rc));
   ShearProtocol p;
   p.terms_.push_back({Kind::table, 0, 0, 0, std::move(tab)});
   return p;
@@ -137,8 +131,7 @@ ShearProtocol ShearProtocol::from_csv(const std::string& path, const std::string
   if (vcol < 0) {
     std::string names;
     for (const auto& h : header) names += (names.empty() ? "" : ", ") + h;
-    throw std::invalid_argument(where_header + ": no column '" + column + "' in header (" +
-                                names + ")");
+    throw std::invalid_argument(where_header + ": no column '" + column + "' in header (" + names + ")");
   }
   if (vcol == tcol)
     throw std::invalid_argument(where_header + ": column '" + column + "' is the time column");
@@ -151,19 +144,18 @@ ShearProtocol ShearProtocol::from_csv(const std::string& path, const std::string
     const auto cells = split_csv(line);
     const std::string where = path + ":" + std::to_string(lineno);
     if (cells.size() <= static_cast<std::size_t>(std::max(tcol, vcol)))
-      throw std::invalid_argument(where + ": expected " + std::to_string(header.size()) +
-                                  " columns, found " + std::to_string(cells.size()));
+      throw std::invalid_argument(where + ": expected " + std::to_string(header.size()) + " columns, found " +
+                                  std::to_string(cells.size()));
     double tv = 0, v = 0;
     if (!parse_double(cells[tcol], &tv) || !std::isfinite(tv))
       throw std::invalid_argument(where + ": time '" + cells[tcol] + "' is not a finite number");
     if (!parse_double(cells[vcol], &v) || !std::isfinite(v))
-      throw std::invalid_argument(where + ": " + column + " '" + cells[vcol] +
-                                  "' is not a finite number");
+      throw std::invalid_argument(where + ": " + column + " '" + cells[vcol] + "' is not a finite number");
     if (!t.empty() && !(tv > t.back()))
       throw std::invalid_argument(where + ": time " + cells[tcol] +
-                                  (tv == t.back() ? " repeats the previous row"
-                                                  : " is smaller than the previous row's " +
-                                                        std::to_string(t.back())) +
+                                  (tv == t.back()
+                                       ? " repeats the previous row"
+                                       : " is smaller than the previous row's " + std::to_string(t.back())) +
                                   " (times must be strictly increasing)");
     t.push_back(tv);
     dv.push_back(v);
@@ -185,9 +177,15 @@ double ShearProtocol::operator()(double t) const {
   double v = 0;
   for (const Term& term : terms_) {
     switch (term.kind) {
-      case Kind::constant: v += term.a; break;
-      case Kind::oscillating: v += term.a * std::sin(two_pi * term.nu * t + term.phase); break;
-      case Kind::table: v += term.table->eval(t); break;
+      case Kind::constant:
+        v += term.a;
+        break;
+      case Kind::oscillating:
+        v += term.a * std::sin(two_pi * term.nu * t + term.phase);
+        break;
+      case Kind::table:
+        v += term.table->eval(t);
+        break;
     }
   }
   return v;
@@ -195,8 +193,7 @@ double ShearProtocol::operator()(double t) const {
 
 double ShearProtocol::bound() const {
   double b = 0;
-  for (const Term& term : terms_)
-    b += term.kind == Kind::table ? term.table->max_abs() : std::fabs(term.a);
+  for (const Term& term : terms_) b += term.kind == Kind::table ? term.table->max_abs() : std::fabs(term.a);
   return b;
 }
 

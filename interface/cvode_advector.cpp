@@ -41,19 +41,13 @@ const std::vector<std::string> kMethods = {"bdf", "adams", "rk8pd", "msbdf"};
 
 const std::vector<std::string>& integrator_methods() { return kMethods; }
 
-std::unique_ptr<MarkerIntegrator> make_integrator(const std::string& method,
-                                                  const KinematicField& field,
+std::unique_ptr<MarkerIntegrator> make_integrator(const std::string& method, const KinematicField& field,
                                                   const IntegratorOptions& options) {
-  if (method == "bdf")
-    return std::make_unique<CvodeAdvector>(field, CvodeAdvector::Method::bdf, options);
-  if (method == "adams")
-    return std::make_unique<CvodeAdvector>(field, CvodeAdvector::Method::adams, options);
-  if (method == "rk8pd")
-    return std::make_unique<GslAdvector>(field, GslAdvector::Method::rk8pd, options);
-  if (method == "msbdf")
-    return std::make_unique<GslAdvector>(field, GslAdvector::Method::msbdf, options);
-  throw std::invalid_argument("unknown integrator '" + method +
-                              "' (expected bdf, adams, rk8pd or msbdf)");
+  if (method == "bdf") return std::make_unique<CvodeAdvector>(field, CvodeAdvector::Method::bdf, options);
+  if (method == "adams") return std::make_unique<CvodeAdvector>(field, CvodeAdvector::Method::adams, options);
+  if (method == "rk8pd") return std::make_unique<GslAdvector>(field, GslAdvector::Method::rk8pd, options);
+  if (method == "msbdf") return std::make_unique<GslAdvector>(field, GslAdvector::Method::msbdf, options);
+  throw std::invalid_argument("unknown integrator '" + method + "' (expected bdf, adams, rk8pd or msbdf)");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -206,7 +200,8 @@ realtype wsqrsum(N_Vector x, N_Vector w) {
   double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
   std::size_t i = 0;
   for (; i + 4 <= n; i += 4) {
-    const double p0 = a[i] * b[i], p1 = a[i + 1] * b[i + 1], p2 = a[i + 2] * b[i + 2], p3 = a[i + 3] * b[i + 3];
+    const double p0 = a[i] * b[i], p1 = a[i + 1] * b[i + 1], p2 = a[i + 2] * b[i + 2],
+                 p3 = a[i + 3] * b[i + 3];
     s0 += p0 * p0;
     s1 += p1 * p1;
     s2 += p2 * p2;
@@ -263,17 +258,13 @@ struct CvodeAdvector::Impl {
   static int rhs(realtype t, N_Vector y, N_Vector ydot, void* user) {
     try {
       auto* self = static_cast<Impl*>(user);
-      return marker_rhs(*self->field, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot),
-                        self->n)
-                 ? 0
-                 : 1;
+      return marker_rhs(*self->field, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), self->n) ? 0 : 1;
     } catch (...) {
       return -1;
     }
   }
   // The Jacobian's 2×2 blocks: only ∂f_X/∂Y = J(2i, 2i+1) and ∂f_Y/∂X = J(2i+1, 2i) are non-zero.
-  static int jac(realtype t, N_Vector y, N_Vector, SUNMatrix J, void* user, N_Vector, N_Vector,
-                 N_Vector) {
+  static int jac(realtype t, N_Vector y, N_Vector, SUNMatrix J, void* user, N_Vector, N_Vector, N_Vector) {
     try {
       auto* self = static_cast<Impl*>(user);
       const KinematicField& f = *self->field;
@@ -314,16 +305,14 @@ struct CvodeAdvector::Impl {
     }
     return positive ? 0 : -1;  // as CVODE's own: a weight must be positive
   }
-  static void error_handler(int, const char* module, const char* function, char* msg,
-                            void* data) {
+  static void error_handler(int, const char* module, const char* function, char* msg, void* data) {
     auto* self = static_cast<Impl*>(data);
-    self->last_message = std::string(module ? module : "") + "/" + (function ? function : "") +
-                         ": " + (msg ? msg : "");
+    self->last_message =
+        std::string(module ? module : "") + "/" + (function ? function : "") + ": " + (msg ? msg : "");
   }
 };
 
-CvodeAdvector::CvodeAdvector(const KinematicField& field, Method method,
-                             const IntegratorOptions& options)
+CvodeAdvector::CvodeAdvector(const KinematicField& field, Method method, const IntegratorOptions& options)
     : field_(field), method_(method), options_(options) {}
 
 CvodeAdvector::~CvodeAdvector() = default;
@@ -343,8 +332,7 @@ IntegratorStats CvodeAdvector::stats() const {
 }
 
 void CvodeAdvector::reset(double t0, const std::vector<double>& y) {
-  if (y.empty() || y.size() % 2 != 0)
-    throw std::invalid_argument("CvodeAdvector: state must hold X,Y pairs");
+  if (y.empty() || y.size() % 2 != 0) throw std::invalid_argument("CvodeAdvector: state must hold X,Y pairs");
   t_ = t0;
   if (impl_ && impl_->n == y.size()) {
     std::copy(y.begin(), y.end(), N_VGetArrayPointer(impl_->y.get()));
@@ -366,8 +354,7 @@ void CvodeAdvector::reset(double t0, const std::vector<double>& y) {
   im->y->ops->nvwsqrsumlocal = wsqrsum;
   im->y->ops->nvwrmsnorm = wrmsnorm;
   std::copy(y.begin(), y.end(), N_VGetArrayPointer(im->y.get()));
-  im->mem.reset(Impl::created(CVodeCreate(method_ == Method::bdf ? CV_BDF : CV_ADAMS, ctx),
-                              "CVodeCreate"));
+  im->mem.reset(Impl::created(CVodeCreate(method_ == Method::bdf ? CV_BDF : CV_ADAMS, ctx), "CVodeCreate"));
   void* mem = im->mem.get();
   im->check(CVodeSetErrHandlerFn(mem, &Impl::error_handler, im.get()), "CVodeSetErrHandlerFn");
   im->check(CVodeInit(mem, &Impl::rhs, t0, im->y.get()), "CVodeInit");
@@ -376,16 +363,14 @@ void CvodeAdvector::reset(double t0, const std::vector<double>& y) {
   im->atol = options_.atol;
   im->check(CVodeWFtolerances(mem, &Impl::error_weights), "CVodeWFtolerances");
   im->check(CVodeSetMaxNumSteps(mem, options_.max_steps), "CVodeSetMaxNumSteps");
-  if (options_.max_step > 0)
-    im->check(CVodeSetMaxStep(mem, options_.max_step), "CVodeSetMaxStep");
+  if (options_.max_step > 0) im->check(CVodeSetMaxStep(mem, options_.max_step), "CVodeSetMaxStep");
   if (method_ == Method::bdf) {
     im->A.reset(Impl::created(block_matrix(y.size() / 2, ctx), "block_matrix"));
     im->LS.reset(Impl::created(block_diagonal_solver(ctx), "block_diagonal_solver"));
     im->check(CVodeSetLinearSolver(mem, im->LS.get(), im->A.get()), "CVodeSetLinearSolver");
     im->check(CVodeSetJacFn(mem, &Impl::jac), "CVodeSetJacFn");
   } else {
-    im->NLS.reset(Impl::created(SUNNonlinSol_FixedPoint(im->y.get(), 0, ctx),
-                                "SUNNonlinSol_FixedPoint"));
+    im->NLS.reset(Impl::created(SUNNonlinSol_FixedPoint(im->y.get(), 0, ctx), "SUNNonlinSol_FixedPoint"));
     im->check(CVodeSetNonlinearSolver(mem, im->NLS.get()), "CVodeSetNonlinearSolver");
   }
   impl_ = std::move(im);
@@ -470,15 +455,13 @@ struct GslAdvector::Impl {
   }
 };
 
-GslAdvector::GslAdvector(const KinematicField& field, Method method,
-                         const IntegratorOptions& options)
+GslAdvector::GslAdvector(const KinematicField& field, Method method, const IntegratorOptions& options)
     : field_(field), method_(method), options_(options) {}
 
 GslAdvector::~GslAdvector() = default;
 
 void GslAdvector::reset(double t0, const std::vector<double>& y) {
-  if (y.empty() || y.size() % 2 != 0)
-    throw std::invalid_argument("GslAdvector: state must hold X,Y pairs");
+  if (y.empty() || y.size() % 2 != 0) throw std::invalid_argument("GslAdvector: state must hold X,Y pairs");
   if (impl_) {
     stats_.steps += impl_->steps;
     stats_.rhs_evals += impl_->rhs_evals;
@@ -488,15 +471,13 @@ void GslAdvector::reset(double t0, const std::vector<double>& y) {
   impl_->n = y.size();
   impl_->y = y;
   impl_->sys = {&Impl::func, &Impl::jacobian, y.size(), impl_.get()};
-  const gsl_odeiv2_step_type* type =
-      method_ == Method::rk8pd ? gsl_odeiv2_step_rk8pd : gsl_odeiv2_step_msbdf;
+  const gsl_odeiv2_step_type* type = method_ == Method::rk8pd ? gsl_odeiv2_step_rk8pd : gsl_odeiv2_step_msbdf;
   // Initial step guess: small against the field's fastest rate; the controller adapts it.
   const double rate = field_.shear.bound() / field_.delta + field_.c * field_.k +
                       6.283185307179586 * field_.shear.max_frequency();
   const double h0 = rate > 0 ? 1e-3 / rate : 1e-3;
   GslHandlerOff guard;
-  impl_->driver.reset(gsl_odeiv2_driver_alloc_y_new(&impl_->sys, type, h0, options_.atol,
-                                                    options_.rtol));
+  impl_->driver.reset(gsl_odeiv2_driver_alloc_y_new(&impl_->sys, type, h0, options_.atol, options_.rtol));
   if (!impl_->driver) throw IntegrationError("GSL: gsl_odeiv2_driver_alloc_y_new failed");
   if (options_.max_step > 0) gsl_odeiv2_driver_set_hmax(impl_->driver.get(), options_.max_step);
   t_ = t0;
@@ -514,8 +495,7 @@ void GslAdvector::advance(double tout, std::vector<double>& y) {
   std::string why;
   // One accepted step per successful evolve_apply (it retries rejected steps internally).
   while (t < tout) {
-    rc = gsl_odeiv2_evolve_apply(d->e, d->c, d->s, &impl_->sys, &t, tout, &d->h,
-                                 impl_->y.data());
+    rc = gsl_odeiv2_evolve_apply(d->e, d->c, d->s, &impl_->sys, &t, tout, &d->h, impl_->y.data());
     if (rc != GSL_SUCCESS) {
       why = gsl_strerror(rc);
       break;
@@ -538,8 +518,7 @@ void GslAdvector::advance(double tout, std::vector<double>& y) {
     impl_->y = last;
     y = last;
     t_ = t_last;
-    throw IntegrationError("GSL " + name() + " failed at t = " + std::to_string(t_last) +
-                           " s: " + why);
+    throw IntegrationError("GSL " + name() + " failed at t = " + std::to_string(t_last) + " s: " + why);
   }
   y = impl_->y;
   t_ = t;

@@ -38,14 +38,13 @@ class MarkerIntegrator {
 
 struct IntegratorOptions {
   double rtol = 1e-8;
-  double atol = 1e-10;         // cm
-  long max_steps = 1000000;    // per advance() call
-  double max_step = 0;         // s; 0 → no limit
+  double atol = 1e-10;       // cm
+  long max_steps = 1000000;  // per advance() call
+  double max_step = 0;       // s; 0 → no limit
 };
 
 // "bdf" | "adams" (CVODE) | "rk8pd" | "msbdf" (GSL). Throws std::invalid_argument for others.
-std::unique_ptr<MarkerIntegrator> make_integrator(const std::string& method,
-                                                  const KinematicField& field,
+std::unique_ptr<MarkerIntegrator> make_integrator(const std::string& method, const KinematicField& field,
                                                   const IntegratorOptions& options);
 const std::vector<std::string>& integrator_methods();
 

@@ -36,8 +36,7 @@ InterfaceCurve InterfaceCurve::flat(double L, int markers, double y0) {
   return sine(L, markers, 0.0, 0.0, y0);
 }
 
-InterfaceCurve InterfaceCurve::sine(double L, int markers, double amplitude, double wavenumber,
-                                    double y0) {
+InterfaceCurve InterfaceCurve::sine(double L, int markers, double amplitude, double wavenumber, double y0) {
   check_size(markers, L);
   InterfaceCurve c;
   c.L = L;
@@ -66,8 +65,7 @@ InterfaceCurve InterfaceCurve::from_file(const std::string& path, double L) {
     double x, y;
     if (!(s >> x >> y)) {
       if (c.X.empty() && lineno == 1) continue;  // header
-      throw std::invalid_argument(path + ":" + std::to_string(lineno) +
-                                  ": expected two numbers X,Y");
+      throw std::invalid_argument(path + ":" + std::to_string(lineno) + ": expected two numbers X,Y");
     }
     if (!std::isfinite(x) || !std::isfinite(y))
       throw std::invalid_argument(path + ":" + std::to_string(lineno) + ": non-finite X or Y");

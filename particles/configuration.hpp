@@ -9,9 +9,9 @@
 namespace granmix {
 
 struct Configuration {
-  double time = 0.0;  // s
-  double Lx = 0.0;    // cm, periodic direction
-  double Ly = 0.0;    // cm, between the walls
+  double time = 0.0;                       // s
+  double Lx = 0.0;                         // cm, periodic direction
+  double Ly = 0.0;                         // cm, between the walls
   std::vector<std::string> species_names;  // index = species id
   std::vector<int> species;                // per grain, index into species_names
   std::vector<double> x, y;                // cm

@@ -3,7 +3,6 @@
 // (2000 while the caller limits the threads, so that they come back soon).
 // Output times are converted to steps once (round(t/dt)) so a resumed run hits the same steps.
 #include "particles/dem_run.hpp"
-#include "particles/hash.hpp"
 
 #include <atomic>
 #include <chrono>
@@ -16,6 +15,7 @@
 
 #include "common/atomic_file.hpp"
 #include "particles/frames_io.hpp"
+#include "particles/hash.hpp"
 #include "particles/simulation.hpp"
 
 namespace granmix {
@@ -33,7 +33,8 @@ Configuration placeholder_configuration(const DemParams& p) {
   c.Lx = p.tray.Lx;
   c.Ly = p.tray.Ly;
   for (const auto& s : p.species) c.species_names.push_back(s.name);
-  c.add_grain(0, 0.5 * c.Lx, 0.5 * c.Ly, 0.5 * std::min(p.species.at(0).diameter, c.Ly), p.species.at(0).mass);
+  c.add_grain(0, 0.5 * c.Lx, 0.5 * c.Ly, 0.5 * std::min(p.species.at(0).diameter, c.Ly),
+              p.species.at(0).mass);
   return c;
 }
 
@@ -48,7 +49,8 @@ std::int64_t next_multiple(std::int64_t step, std::int64_t every) {
 // Frames: multiples of `every`, plus multiples of `early` up to step `early_until` (dense early
 // frames resolve the growth, sparse late ones the stripes). A function of the step only, so a
 // resumed run writes the same frames.
-std::int64_t next_frame_step(std::int64_t step, std::int64_t every, std::int64_t early, std::int64_t early_until) {
+std::int64_t next_frame_step(std::int64_t step, std::int64_t every, std::int64_t early,
+                             std::int64_t early_until) {
   std::int64_t next = next_multiple(step, every);
   const std::int64_t e = next_multiple(step, early);
   if (e <= early_until) next = std::min(next, e);
@@ -80,7 +82,8 @@ void check_finite_stats(const Simulation& sim, const Simulation::SpeciesStats& s
   os.precision(6);
   os << "step " << sim.step() << " (t = " << sim.time() << " s): particle " << k << " (species "
      << (c.size() ? c.species_names.at(c.species[k]) : "?") << ", |v| = " << vmax
-     << " cm/s): the per-species velocity or kinetic energy is not finite; likely cause: initial velocities far too"
+     << " cm/s): the per-species velocity or kinetic energy is not finite; likely cause: initial velocities "
+        "far too"
      << " large, or dt = " << sim.dt() << " s too large / kn = " << p.contact.kn << " g/s² too stiff";
   throw NumericalError(os.str());
 }
@@ -101,7 +104,6 @@ void write_series_row(std::ostream& out, const Simulation& sim, const DemParams&
   }
   out << '\n';
 }
-
 
 void write_checkpoint(const std::string& path, const Simulation& sim, std::uint64_t hash,
                       std::uint64_t frames_len, std::uint64_t series_len) {
@@ -134,11 +136,15 @@ DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
   Simulation sim = opt.resume ? Simulation(p, placeholder_configuration(p)) : Simulation(p);
   const double dt = sim.dt();
   const std::int64_t end_step = to_steps(p.t_end, dt);
-  const std::int64_t frame_every = p.dump_every > 0 ? std::max<std::int64_t>(1, to_steps(p.dump_every, dt)) : 0;
-  const std::int64_t frame_early = p.dump_early_every > 0 ? std::max<std::int64_t>(1, to_steps(p.dump_early_every, dt)) : 0;
+  const std::int64_t frame_every =
+      p.dump_every > 0 ? std::max<std::int64_t>(1, to_steps(p.dump_every, dt)) : 0;
+  const std::int64_t frame_early =
+      p.dump_early_every > 0 ? std::max<std::int64_t>(1, to_steps(p.dump_early_every, dt)) : 0;
   const std::int64_t frame_early_until = frame_early > 0 ? to_steps(p.dump_early_until, dt) : -1;
-  const std::int64_t series_every = p.series_every > 0 ? std::max<std::int64_t>(1, to_steps(p.series_every, dt)) : 0;
-  const std::int64_t ckpt_every = p.checkpoint_every > 0 ? std::max<std::int64_t>(1, to_steps(p.checkpoint_every, dt)) : 0;
+  const std::int64_t series_every =
+      p.series_every > 0 ? std::max<std::int64_t>(1, to_steps(p.series_every, dt)) : 0;
+  const std::int64_t ckpt_every =
+      p.checkpoint_every > 0 ? std::max<std::int64_t>(1, to_steps(p.checkpoint_every, dt)) : 0;
   std::vector<std::int64_t> snaps;
   for (double t : p.snapshots) snaps.push_back(to_steps(t, dt));
   std::sort(snaps.begin(), snaps.end());
@@ -155,7 +161,8 @@ DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
     std::memcpy(&frames_len, head + 8, 8);
     std::memcpy(&series_len, head + 16, 8);
     std::memcpy(&sum, head + 24, 8);
-    if (fnv1a64(std::string(head, 24)) != sum) throw CheckpointError(ckpt_path + ": checksum mismatch (corrupt file)");
+    if (fnv1a64(std::string(head, 24)) != sum)
+      throw CheckpointError(ckpt_path + ": checksum mismatch (corrupt file)");
     try {
       sim.load_checkpoint(in, opt.case_hash);
     } catch (const CheckpointError& e) {  // name the file
@@ -168,7 +175,8 @@ DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
       done.particles = sim.size();
       return done;  // the run had completed
     }
-    for (const auto& [part, len] : {std::pair{frames_path + ".part", frames_len}, std::pair{series_path + ".part", series_len}}) {
+    for (const auto& [part, len] :
+         {std::pair{frames_path + ".part", frames_len}, std::pair{series_path + ".part", series_len}}) {
       if (!fs::exists(part) || fs::file_size(part) < len)
         throw CheckpointError("cannot resume: " + part + " is missing or shorter than the checkpoint says");
       fs::resize_file(part, len);

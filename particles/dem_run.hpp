@@ -30,9 +30,9 @@ struct DemRunResult {
   bool interrupted = false;
   std::size_t particles = 0;
   double particle_steps_per_s = 0;
-  double final_time = 0;      // s
-  double final_delta_v = 0;   // cm/s
-  std::int64_t rebuilds = 0;  // cell rebuilds (and outer list) in this call
+  double final_time = 0;       // s
+  double final_delta_v = 0;    // cm/s
+  std::int64_t rebuilds = 0;   // cell rebuilds (and outer list) in this call
   std::int64_t refilters = 0;  // list updates from the outer list in this call
   double lent_s = 0;           // wall seconds run on fewer threads than p.threads (threads_now)
 };

@@ -87,9 +87,9 @@ void write_xyz_frame(std::ostream& out, const Configuration& c, int precision) {
                 c.Lx, c.Ly, c.time);
   out << buf;
   for (std::size_t i = 0; i < c.size(); ++i) {
-    std::snprintf(buf, sizeof buf, "%s %.*g %.*g 0 %.*g %.*g 0 %.*g\n",
-                  c.species_names[c.species[i]].c_str(), precision, c.x[i], precision, c.y[i],
-                  precision, c.vx[i], precision, c.vy[i], precision, c.radius[i]);
+    std::snprintf(buf, sizeof buf, "%s %.*g %.*g 0 %.*g %.*g 0 %.*g\n", c.species_names[c.species[i]].c_str(),
+                  precision, c.x[i], precision, c.y[i], precision, c.vx[i], precision, c.vy[i], precision,
+                  c.radius[i]);
     out << buf;
   }
 }
@@ -100,8 +100,8 @@ void write_configuration_csv(std::ostream& out, const Configuration& c) {
   out << buf << "species,x,y,vx,vy,radius,mass\n";
   for (std::size_t i = 0; i < c.size(); ++i) {
     std::snprintf(buf, sizeof buf, "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
-                  c.species_names[c.species[i]].c_str(), c.x[i], c.y[i], c.vx[i], c.vy[i],
-                  c.radius[i], c.mass.empty() ? 0.0 : c.mass[i]);
+                  c.species_names[c.species[i]].c_str(), c.x[i], c.y[i], c.vx[i], c.vy[i], c.radius[i],
+                  c.mass.empty() ? 0.0 : c.mass[i]);
     out << buf;
   }
 }
@@ -179,8 +179,8 @@ Configuration read_configuration_file(const std::string& path) {
     }
     const auto w = split(line, ',');
     if (!header) {
-      if (w.size() < 6 || w[0] != "species" || w[1] != "x" || w[2] != "y" || w[3] != "vx" ||
-          w[4] != "vy" || w[5] != "radius")
+      if (w.size() < 6 || w[0] != "species" || w[1] != "x" || w[2] != "y" || w[3] != "vx" || w[4] != "vy" ||
+          w[5] != "radius")
         fail(path, lineno, "expected header species,x,y,vx,vy,radius[,mass]");
       has_mass = w.size() >= 7 && w[6] == "mass";
       header = true;

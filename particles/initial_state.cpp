@@ -355,7 +355,8 @@ int swap_diameters(Configuration& c, std::uint64_t seed, int partners) {
   std::vector<std::size_t> rank(n);
   for (std::size_t i = 0; i < n; ++i) by_size[static_cast<std::size_t>(c.species[i])].push_back(i);
   for (auto& list : by_size) {
-    std::stable_sort(list.begin(), list.end(), [&](std::size_t a, std::size_t b) { return c.radius[a] < c.radius[b]; });
+    std::stable_sort(list.begin(), list.end(),
+                     [&](std::size_t a, std::size_t b) { return c.radius[a] < c.radius[b]; });
     for (std::size_t k = 0; k < list.size(); ++k) rank[list[k]] = k;
   }
   std::vector<std::pair<double, std::size_t>> order;  // (−U_i, i): most squeezed first
@@ -377,8 +378,8 @@ int swap_diameters(Configuration& c, std::uint64_t seed, int partners) {
     std::size_t best_j = n;
     for (int t = 0; t < partners; ++t) {
       const std::size_t j = list[pick(rng)];
-      const double du = energy(i, c.radius[j], j) + energy(j, c.radius[i], i) -
-                        energy(i, c.radius[i], j) - energy(j, c.radius[j], i);
+      const double du = energy(i, c.radius[j], j) + energy(j, c.radius[i], i) - energy(i, c.radius[i], j) -
+                        energy(j, c.radius[j], i);
       if (du < best) {
         best = du;
         best_j = j;
@@ -485,8 +486,8 @@ Configuration make_initial_configuration(const DemParams& p) {
   }
   if (reached > p.init_max_overlap)
     throw std::invalid_argument(
-        "initial state: overlaps of " + std::to_string(100 * reached) + " % of the smaller diameter remain (limit " +
-        std::to_string(100 * p.init_max_overlap) +
+        "initial state: overlaps of " + std::to_string(100 * reached) +
+        " % of the smaller diameter remain (limit " + std::to_string(100 * p.init_max_overlap) +
         " %): this packing is above jamming; lower the area fraction, or raise dem.init_max_overlap to start "
         "from the jammed packing");
   return c;

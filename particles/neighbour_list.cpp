@@ -48,7 +48,8 @@ void NeighbourList::cell_order(const double* x, const double* y, std::size_t n,
   cell_order_assigned(n, order);
 }
 
-GRANMIX_KERNEL void NeighbourList::assign_cells(const double* x, const double* y, std::size_t a, std::size_t e) {
+GRANMIX_KERNEL void NeighbourList::assign_cells(const double* x, const double* y, std::size_t a,
+                                                std::size_t e) {
   std::int32_t* __restrict cell = cell_index_.data();
   const double cx = cell_x_, cy = cell_y_;
   const int nx = nx_, ny = ny_;
@@ -235,7 +236,8 @@ void NeighbourList::append_pairs(int cx0, int cx1, const double* x, const double
       const int up = std::min(cy + 1, ny_ - 1), down = std::max(cy - 1, 0);
       const int endA = cell_start_[cx * ny_ + up + 1];
       const int b0 = cell_start_[ncx * ny_ + down], b1 = cell_start_[ncx * ny_ + up + 1];
-      const std::size_t tests = static_cast<std::size_t>(a1 - a0) * static_cast<std::size_t>(endA - a0 + b1 - b0);
+      const std::size_t tests =
+          static_cast<std::size_t>(a1 - a0) * static_cast<std::size_t>(endA - a0 + b1 - b0);
       if (nt + tests > out.i.size()) {  // an outer list grows only here and in append: inner2 too
         out.n = nt;
         out.reserve(2 * (nt + tests) + 64, true);
@@ -274,7 +276,8 @@ std::size_t NeighbourList::memory_bytes() const {
   std::size_t b = pairs.memory_bytes();
   for (const auto& q : part_) b += q.memory_bytes();
   for (const auto& q : outer_) b += q.memory_bytes();
-  return b + (cell_start_.capacity() + cell_fill_.capacity() + cell_index_.capacity() + sorted_.capacity()) * 4;
+  return b +
+         (cell_start_.capacity() + cell_fill_.capacity() + cell_index_.capacity() + sorted_.capacity()) * 4;
 }
 
 }  // namespace granmix

@@ -77,7 +77,7 @@ class NeighbourList {
   const PairList& part(int p) const { return p == 0 ? pairs : part_[static_cast<std::size_t>(p)]; }
   // The outer list part p's list was filtered from (its pairs, in the same order, and more).
   const PairList& outer_part(int p) const { return outer_[static_cast<std::size_t>(p)]; }
-  std::size_t size() const;              // pairs over all parts
+  std::size_t size() const;  // pairs over all parts
   std::size_t largest_part() const;
   double skin() const { return skin_; }
   double outer_skin() const { return outer_skin_; }
@@ -88,7 +88,8 @@ class NeighbourList {
   // Appends the pairs of cell columns [cx0, cx1) to out (after its first out.n); Sorted: slot k
   // holds grain k (after prepare_sorted), else sorted_ maps slots to grains.
   template <bool Sorted>
-  void append_pairs(int cx0, int cx1, const double* x, const double* y, const double* radius, PairList& out) const;
+  void append_pairs(int cx0, int cx1, const double* x, const double* y, const double* radius,
+                    PairList& out) const;
   PairList& inner(int p) { return p == 0 ? pairs : part_[static_cast<std::size_t>(p)]; }
   std::vector<PairList> part_;   // pairs of parts 1 … P−1 (part 0 writes pairs directly)
   std::vector<PairList> outer_;  // the outer list of each part (0 … P−1)

@@ -10,8 +10,8 @@ struct Philox2x32 {
   static constexpr std::uint32_t kM = 0xD256D193u;
   static constexpr std::uint32_t kW = 0x9E3779B9u;
   // Returns the two 32-bit outputs of Philox2x32 with 10 rounds.
-  static inline void generate(std::uint32_t c0, std::uint32_t c1, std::uint32_t key,
-                              std::uint32_t& o0, std::uint32_t& o1) {
+  static inline void generate(std::uint32_t c0, std::uint32_t c1, std::uint32_t key, std::uint32_t& o0,
+                              std::uint32_t& o1) {
     for (int r = 0; r < 10; ++r) {
       const std::uint64_t p = static_cast<std::uint64_t>(kM) * c0;
       const std::uint32_t hi = static_cast<std::uint32_t>(p >> 32);
@@ -38,8 +38,6 @@ inline double centred_uniform(std::uint32_t u) {
   return (static_cast<double>(static_cast<std::int32_t>(u)) + 0.5) * (1.0 / 4294967296.0);
 }
 // A 32-bit random word as a uniform number in (0, 1].
-inline double open_uniform(std::uint32_t u) {
-  return (static_cast<double>(u) + 1.0) * (1.0 / 4294967296.0);
-}
+inline double open_uniform(std::uint32_t u) { return (static_cast<double>(u) + 1.0) * (1.0 / 4294967296.0); }
 
 }  // namespace granmix

@@ -23,7 +23,8 @@ namespace {
 
 void block_scalar(const std::int32_t* id, std::size_t n, std::uint32_t c1, std::uint32_t key,
                   std::uint32_t* w0, std::uint32_t* w1) {
-  for (std::size_t i = 0; i < n; ++i) Philox2x32::generate(static_cast<std::uint32_t>(id[i]), c1, key, w0[i], w1[i]);
+  for (std::size_t i = 0; i < n; ++i)
+    Philox2x32::generate(static_cast<std::uint32_t>(id[i]), c1, key, w0[i], w1[i]);
 }
 
 #ifdef GRANMIX_X86
@@ -32,11 +33,12 @@ constexpr int kRounds = 10;
 // round, so several grains' chains are interleaved to fill the pipeline (measured best at 4).
 constexpr int kLanes = 4;
 
-void block_sse2(const std::int32_t* id, std::size_t n, std::uint32_t c1, std::uint32_t key,
-                std::uint32_t* w0, std::uint32_t* w1) {
+void block_sse2(const std::int32_t* id, std::size_t n, std::uint32_t c1, std::uint32_t key, std::uint32_t* w0,
+                std::uint32_t* w1) {
   const __m128i M = _mm_set1_epi64x(Philox2x32::kM), zero = _mm_setzero_si128();
   __m128i K[kRounds];
-  for (int r = 0; r < kRounds; ++r) K[r] = _mm_set1_epi64x(static_cast<std::uint32_t>(key + r * Philox2x32::kW));
+  for (int r = 0; r < kRounds; ++r)
+    K[r] = _mm_set1_epi64x(static_cast<std::uint32_t>(key + r * Philox2x32::kW));
   const __m128i C1 = _mm_set1_epi64x(c1);
   constexpr std::size_t kStep = 2 * kLanes;
   std::size_t i = 0;
@@ -65,7 +67,8 @@ __attribute__((target("avx2"))) void block_avx2(const std::int32_t* id, std::siz
   const __m256i M = _mm256_set1_epi64x(Philox2x32::kM);
   const __m256i low_words = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
   __m256i K[kRounds];
-  for (int r = 0; r < kRounds; ++r) K[r] = _mm256_set1_epi64x(static_cast<std::uint32_t>(key + r * Philox2x32::kW));
+  for (int r = 0; r < kRounds; ++r)
+    K[r] = _mm256_set1_epi64x(static_cast<std::uint32_t>(key + r * Philox2x32::kW));
   const __m256i C1 = _mm256_set1_epi64x(c1);
   constexpr std::size_t kStep = 4 * kLanes;
   std::size_t i = 0;
@@ -97,10 +100,12 @@ __attribute__((target("avx2"))) void block_avx2(const std::int32_t* id, std::siz
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 __attribute__((target("avx512f"))) void block_avx512(const std::int32_t* id, std::size_t n, std::uint32_t c1,
-                                                     std::uint32_t key, std::uint32_t* w0, std::uint32_t* w1) {
+                                                     std::uint32_t key, std::uint32_t* w0,
+                                                     std::uint32_t* w1) {
   const __m512i M = _mm512_set1_epi64(Philox2x32::kM);
   __m512i K[kRounds];
-  for (int r = 0; r < kRounds; ++r) K[r] = _mm512_set1_epi64(static_cast<std::uint32_t>(key + r * Philox2x32::kW));
+  for (int r = 0; r < kRounds; ++r)
+    K[r] = _mm512_set1_epi64(static_cast<std::uint32_t>(key + r * Philox2x32::kW));
   const __m512i C1 = _mm512_set1_epi64(c1);
   constexpr std::size_t kStep = 8 * kLanes;
   std::size_t i = 0;

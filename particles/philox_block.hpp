@@ -16,8 +16,8 @@ void philox_block(const std::int32_t* id, std::size_t n, std::uint32_t c1, std::
 const char* philox_block_variant();
 
 // One named variant, for the tests; nullptr where this CPU or build cannot run it.
-using PhiloxBlockFn = void (*)(const std::int32_t*, std::size_t, std::uint32_t, std::uint32_t,
-                               std::uint32_t*, std::uint32_t*);
+using PhiloxBlockFn = void (*)(const std::int32_t*, std::size_t, std::uint32_t, std::uint32_t, std::uint32_t*,
+                               std::uint32_t*);
 PhiloxBlockFn philox_block_named(const char* variant);
 
 }  // namespace granmix

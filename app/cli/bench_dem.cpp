@@ -2,14 +2,13 @@
 #include "app/cli/bench_dem.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
 #include <string>
-#include <cstdio>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "app/schema/case_spec.hpp"
 #include "app/schema/schema.hpp"
@@ -28,19 +27,22 @@ struct Workload {
 
 Workload bench_workload(const BenchOptions& opt) {
   if (opt.particles > 0 && !opt.state_file.empty())
-    throw schema::InputError("bench: --particles and --state exclude each other (the state fixes the grains)");
+    throw schema::InputError(
+        "bench: --particles and --state exclude each other (the state fixes the grains)");
   Workload w;
   DemParams& p = w.params;
   if (opt.case_file.empty()) {
     p = reference_workload(opt.particles);
   } else {
     const CaseSpec spec = load_case(opt.case_file, {}, true);
-    if (!spec.dem) throw schema::InputError(opt.case_file + ": bench needs a [dem] section (the DEM's parameters)");
+    if (!spec.dem)
+      throw schema::InputError(opt.case_file + ": bench needs a [dem] section (the DEM's parameters)");
     p = *spec.dem;
     if (opt.particles > 0) {  // a longer (or shorter) tray at the case's density
       for (const auto& s : p.species)
         if (s.count > 0)
-          throw schema::InputError(opt.case_file + ": --particles needs every species given by area_fraction (species " +
+          throw schema::InputError(opt.case_file +
+                                   ": --particles needs every species given by area_fraction (species " +
                                    s.name + " has a count)");
       p.tray.Lx = tray_length_for(p, opt.particles);
     }
@@ -58,7 +60,8 @@ Workload bench_workload(const BenchOptions& opt) {
     if ((c.Lx > 0 && c.Lx != p.tray.Lx) || (c.Ly > 0 && c.Ly != p.tray.Ly))
       throw schema::InputError(what + "tray " + std::to_string(c.Lx) + " x " + std::to_string(c.Ly) +
                                " cm differs from the workload's " + std::to_string(p.tray.Lx) + " x " +
-                               std::to_string(p.tray.Ly) + " cm (give the case it was written by with --case)");
+                               std::to_string(p.tray.Ly) +
+                               " cm (give the case it was written by with --case)");
     // Unknown species, grains outside the walls, …: refused by the Simulation (below, exit 2).
     c.Lx = p.tray.Lx;
     c.Ly = p.tray.Ly;
@@ -79,13 +82,13 @@ int run_bench_command(const BenchOptions& opt) {
       try {
         runs.push_back(bench_dem(p, opt.steps, t, 2000, w.start ? &*w.start : nullptr));
       } catch (const std::invalid_argument& e) {  // parameters or state the step loop refuses
-        throw schema::InputError(std::string("bench") + (opt.state_file.empty() ? "" : " --state " + opt.state_file) +
-                                 ": " + e.what());
+        throw schema::InputError(std::string("bench") +
+                                 (opt.state_file.empty() ? "" : " --state " + opt.state_file) + ": " +
+                                 e.what());
       }
     }
-    std::sort(runs.begin(), runs.end(), [](const auto& a, const auto& b) {
-      return a.particle_steps_per_s < b.particle_steps_per_s;
-    });
+    std::sort(runs.begin(), runs.end(),
+              [](const auto& a, const auto& b) { return a.particle_steps_per_s < b.particle_steps_per_s; });
     const DemBenchResult& m = runs[runs.size() / 2];
     const double total = m.neighbour_s + m.forces_s + m.integrate_s + m.skewed_s;
     if (opt.json) {
@@ -115,16 +118,19 @@ int run_bench_command(const BenchOptions& opt) {
                      {"contacts_per_particle", m.contacts_per_particle},
                      {"grain_share_per_thread", m.grain_share}});
     } else {
-      std::printf("threads %d: %.3e particle-steps/s (median of %zu; min %.3e, max %.3e), %.2f ns per particle-step\n",
-                  m.threads, m.particle_steps_per_s, runs.size(), runs.front().particle_steps_per_s,
-                  runs.back().particle_steps_per_s, 1e9 / m.particle_steps_per_s);
+      std::printf(
+          "threads %d: %.3e particle-steps/s (median of %zu; min %.3e, max %.3e), %.2f ns per "
+          "particle-step\n",
+          m.threads, m.particle_steps_per_s, runs.size(), runs.front().particle_steps_per_s,
+          runs.back().particle_steps_per_s, 1e9 / m.particle_steps_per_s);
       if (m.team != m.threads)  // a large tray: one thread in time-skewed blocks beats two in the plain loop
         std::printf("  ran on %d thread (time-skewed blocks; GRANMIX_SKEW=off keeps %d)\n", m.team,
                     m.threads);
-      std::printf("  N = %lld, %lld steps; split: neighbour %.1f %%, contact forces %.1f %%, "
-                  "drive/drag/noise/integration %.1f %%, output 0 %%\n",
-                  static_cast<long long>(m.particles), static_cast<long long>(m.steps),
-                  100 * m.neighbour_s / total, 100 * m.forces_s / total, 100 * m.integrate_s / total);
+      std::printf(
+          "  N = %lld, %lld steps; split: neighbour %.1f %%, contact forces %.1f %%, "
+          "drive/drag/noise/integration %.1f %%, output 0 %%\n",
+          static_cast<long long>(m.particles), static_cast<long long>(m.steps), 100 * m.neighbour_s / total,
+          100 * m.forces_s / total, 100 * m.integrate_s / total);
       if (m.skewed_blocks > 0)  // one thread on a large tray: forces and integration not separable
         std::printf(
             "  time-skewed blocks (forces and integration of several steps per pass): %.1f %% of the time, "

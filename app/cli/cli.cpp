@@ -44,7 +44,8 @@ int cli_main(int argc, char** argv) {
   std::string case_file;
   auto* run = app.add_subcommand("run", "Run a case (TOML scene) and write its report folder");
   run->add_option("case", case_file, "Case file (TOML)")->required();
-  run->add_option("-o,--output", run_opts.out_dir, "Report folder (default runs/<case name>, numbered if taken)");
+  run->add_option("-o,--output", run_opts.out_dir,
+                  "Report folder (default runs/<case name>, numbered if taken)");
   run->add_option("--set", run_opts.overrides, "Override a case key: section.key=value (repeatable)");
   run->add_option("--threads", run_opts.threads,
                   "Threads for the DEM; with two or more the model runs beside the comparison "
@@ -74,15 +75,22 @@ int cli_main(int argc, char** argv) {
 #ifdef GRANMIX_HAVE_BENCH
   BenchOptions bench_opts;
   auto* bench = app.add_subcommand("bench", "Measure DEM throughput on the paper's Fig. 1a system");
-  bench->add_option("--particles", bench_opts.particles, "Disks (default: the paper's 5085; more = a longer tray)")
+  bench
+      ->add_option("--particles", bench_opts.particles,
+                   "Disks (default: the paper's 5085; more = a longer tray)")
       ->check(CLI::Range(std::int64_t{100}, std::int64_t{100000000}));
-  bench->add_option("--steps", bench_opts.steps, "Timed steps per run")->check(CLI::Range(std::int64_t{1}, std::int64_t{1000000000}));
-  bench->add_option("--threads", bench_opts.threads, "Threads (default: 1 and 2)")->check(CLI::Range(1, 1024));
-  bench->add_option("--repeats", bench_opts.repeats, "Runs per thread count (median reported)")->check(CLI::Range(1, 100));
+  bench->add_option("--steps", bench_opts.steps, "Timed steps per run")
+      ->check(CLI::Range(std::int64_t{1}, std::int64_t{1000000000}));
+  bench->add_option("--threads", bench_opts.threads, "Threads (default: 1 and 2)")
+      ->check(CLI::Range(1, 1024));
+  bench->add_option("--repeats", bench_opts.repeats, "Runs per thread count (median reported)")
+      ->check(CLI::Range(1, 100));
   bench->add_flag("--json", bench_opts.json, "JSON on stdout");
-  bench->add_option("--case", bench_opts.case_file, "Take the DEM parameters from this case file instead of Fig. 1a's");
-  bench->add_option("--state", bench_opts.state_file,
-                    "Start from this configuration (CSV, or extended XYZ: its last frame), e.g. a run's dem/frames.xyz");
+  bench->add_option("--case", bench_opts.case_file,
+                    "Take the DEM parameters from this case file instead of Fig. 1a's");
+  bench->add_option(
+      "--state", bench_opts.state_file,
+      "Start from this configuration (CSV, or extended XYZ: its last frame), e.g. a run's dem/frames.xyz");
 #endif
 
   try {

@@ -54,9 +54,12 @@ CompareParams parse_compare(Section& root) {
   const std::vector<std::string> fit = sec.strings("fit", {"c"});
   p.fit_c = p.fit_k = p.fit_delta = false;
   for (const auto& f : fit) {
-    if (f == "c") p.fit_c = true;
-    else if (f == "k") p.fit_k = true;
-    else if (f == "delta") p.fit_delta = true;
+    if (f == "c")
+      p.fit_c = true;
+    else if (f == "k")
+      p.fit_k = true;
+    else if (f == "delta")
+      p.fit_delta = true;
     else {
       const std::string near = schema::nearest(f, {"c", "k", "delta"});
       sec.fail("fit", "a list of \"c\", \"k\", \"delta\"",
@@ -89,9 +92,11 @@ DemWorkPrecisionParams parse_dem_work_precision(Section& root, const DemParams& 
       if (auto f = e.as_floating_point()) v = f->get();
       if (auto iv = e.as_integer()) v = static_cast<double>(iv->get());
       if (!(v > 0) || !std::isfinite(v))
-        sec.fail("dt", "positive time steps (s) or \"auto\"", "an invalid entry at index " + std::to_string(i));
+        sec.fail("dt", "positive time steps (s) or \"auto\"",
+                 "an invalid entry at index " + std::to_string(i));
       if (v > tc / 10)
-        sec.fail("dt", "time steps <= t_c,min/10 = " + std::to_string(tc / 10) + " s", std::to_string(v) + " s");
+        sec.fail("dt", "time steps <= t_c,min/10 = " + std::to_string(tc / 10) + " s",
+                 std::to_string(v) + " s");
       p.dts.push_back(v);
     }
   }
@@ -125,14 +130,18 @@ SweepAxis parse_axis(Section& values, const std::string& key) {
     const auto steps = r.integer("steps", 2, 1, 100000);
     const bool log = r.boolean("log", false);
     const bool integer = r.boolean("integer", false);
-    if (!r.has("from") || !r.has("to")) values.fail(key, "{from = .., to = .., steps = ..}", "a range without from/to");
-    if (log && !(from > 0 && to > 0)) values.fail(key, "positive from and to for a log range", "non-positive ends");
+    if (!r.has("from") || !r.has("to"))
+      values.fail(key, "{from = .., to = .., steps = ..}", "a range without from/to");
+    if (log && !(from > 0 && to > 0))
+      values.fail(key, "positive from and to for a log range", "non-positive ends");
     r.finish();
     for (std::int64_t i = 0; i < steps; ++i) {
       const double f = steps == 1 ? 0.0 : static_cast<double>(i) / static_cast<double>(steps - 1);
       const double v = log ? from * std::pow(to / from, f) : from + (to - from) * f;
-      if (integer) add(toml::value<std::int64_t>(static_cast<std::int64_t>(std::llround(v))));
-      else add(toml::value<double>(v));
+      if (integer)
+        add(toml::value<std::int64_t>(static_cast<std::int64_t>(std::llround(v))));
+      else
+        add(toml::value<double>(v));
     }
   } else {
     add(*n);
@@ -229,7 +238,8 @@ CaseSpec load_case_document(toml::table doc, const std::string& path, const std:
 
 CaseSpec load_case(const std::string& path, const std::vector<std::string>& overrides, bool ignore_sweep) {
   std::string dir = fs::path(path).parent_path().string();
-  return load_case_document(schema::parse_toml_file(path), path, dir.empty() ? "." : dir, overrides, ignore_sweep);
+  return load_case_document(schema::parse_toml_file(path), path, dir.empty() ? "." : dir, overrides,
+                            ignore_sweep);
 }
 
 CaseSpec load_case_text(const std::string& text, const std::string& name, const std::string& dir,
@@ -267,14 +277,15 @@ CaseSpec load_case_document(toml::table doc, const std::string& path, const std:
   if (root.has("dem_work_precision") && !has_dem)
     throw InputError(path + ": [dem_work_precision] needs a [dem] section");
   if (!has_dem && !has_model && !has_analysis && !has_compare && !has_sweep)
-    throw InputError(path + ": the case has none of [dem], [model], [analysis], [compare], [sweep]: nothing to run");
+    throw InputError(path +
+                     ": the case has none of [dem], [model], [analysis], [compare], [sweep]: nothing to run");
 
   const bool needs_particles = has_dem;
   if (needs_particles) {
     spec.dem = parse_dem(root);
     spec.dem->seed = spec.seed;
   } else {
-    root.table("species");   // species/contact belong to the DEM: allowed (shared scenes) but unused
+    root.table("species");  // species/contact belong to the DEM: allowed (shared scenes) but unused
     root.table("contact");
   }
   // [tray] is shared by the DEM and the model (which takes the drive U = 2 pi A nu from it): read
@@ -348,74 +359,88 @@ std::string describe_plan(const CaseSpec& spec) {
   if (spec.dem) {
     const DemParams& p = *spec.dem;
     s << "\n[dem] particles\n";
-    s << "  tray: Lx = " << p.tray.Lx << " cm, Ly = " << p.tray.Ly << " cm (periodic in x, elastic walls at y = 0, Ly)\n";
+    s << "  tray: Lx = " << p.tray.Lx << " cm, Ly = " << p.tray.Ly
+      << " cm (periodic in x, elastic walls at y = 0, Ly)\n";
     s << "  drive: A = " << p.tray.A << " cm, nu = " << p.tray.nu
-      << (p.tray.angular_nu ? " rad/s (v_tray = 2 pi A nu sin(nu t), period " : " Hz (v_tray = 2 pi A nu sin(2 pi nu t), period ")
+      << (p.tray.angular_nu ? " rad/s (v_tray = 2 pi A nu sin(nu t), period "
+                            : " Hz (v_tray = 2 pi A nu sin(2 pi nu t), period ")
       << (p.tray.nu > 0 ? 1.0 / p.tray.frequency_hz() : 0.0) << " s, peak " << p.tray.peak_speed()
       << " cm/s, displacement amplitude " << (p.tray.omega() > 0 ? p.tray.peak_speed() / p.tray.omega() : 0.0)
-      << " cm), theta = "
-      << p.tray.theta_deg << " deg, g = " << p.tray.g << " cm/s^2\n";
+      << " cm), theta = " << p.tray.theta_deg << " deg, g = " << p.tray.g << " cm/s^2\n";
     for (std::size_t i = 0; i < p.species.size(); ++i) {
       const auto& sp = p.species[i];
-      s << "  species " << sp.name << ": mass " << sp.mass << " g, D = " << sp.diameter << " cm, polydispersity "
-        << sp.polydispersity << ", mu = " << sp.mu << " g/s (tau = m/mu = "
-        << (sp.mu > 0 ? sp.mass / sp.mu : INFINITY) << " s), ";
-      if (sp.count > 0) s << "count " << sp.count << "\n";
-      else s << "area fraction " << sp.area_fraction << "\n";
+      s << "  species " << sp.name << ": mass " << sp.mass << " g, D = " << sp.diameter
+        << " cm, polydispersity " << sp.polydispersity << ", mu = " << sp.mu
+        << " g/s (tau = m/mu = " << (sp.mu > 0 ? sp.mass / sp.mu : INFINITY) << " s), ";
+      if (sp.count > 0)
+        s << "count " << sp.count << "\n";
+      else
+        s << "area fraction " << sp.area_fraction << "\n";
     }
     s << "  contact: kn = " << p.contact.kn << " g/s^2, restitution";
     for (std::size_t a = 0; a < p.species.size(); ++a)
       for (std::size_t b = a; b < p.species.size(); ++b)
         s << " " << p.species[a].name << "-" << p.species[b].name << " = " << restitution(p, a, b);
-    s << (p.contact.clip_attractive ? ", attractive dashpot clipped" : ", force law as in the paper (no clipping)") << "\n";
+    s << (p.contact.clip_attractive ? ", attractive dashpot clipped"
+                                    : ", force law as in the paper (no clipping)")
+      << "\n";
     const double tc = min_contact_time(p), dt = resolved_dt(p);
     s << "  time step: dt = " << dt << " s" << (p.dt_auto ? " (auto = t_c,min/50)" : "")
       << ", t_c,min = " << tc << " s (dt = t_c,min/" << tc / dt << "), Verlet skin " << resolved_skin(p)
       << " x largest D" << (p.skin > 0 ? "" : " (auto)") << ", outer skin " << resolved_outer_skin(p)
       << (p.outer_skin > 0 ? "" : " (auto)") << "\n";
-    s << "  run: t_end = " << p.t_end << " s = " << static_cast<long long>(std::llround(p.t_end / dt)) << " steps, init "
-      << p.init << (p.init == "file" ? " (" + p.init_file + ")" : std::string()) << ", noise Gamma = " << p.noise_gamma
-      << " g^2 cm^2 s^-3 (" << p.noise << "), integrator " << p.integrator << "\n";
+    s << "  run: t_end = " << p.t_end << " s = " << static_cast<long long>(std::llround(p.t_end / dt))
+      << " steps, init " << p.init << (p.init == "file" ? " (" + p.init_file + ")" : std::string())
+      << ", noise Gamma = " << p.noise_gamma << " g^2 cm^2 s^-3 (" << p.noise << "), integrator "
+      << p.integrator << "\n";
     s << "  output: frames every " << p.dump_every << " s";
-    if (p.dump_early_every > 0) s << " (and every " << p.dump_early_every << " s up to t = " << p.dump_early_until << " s)";
+    if (p.dump_early_every > 0)
+      s << " (and every " << p.dump_early_every << " s up to t = " << p.dump_early_until << " s)";
     s << ", series every " << p.series_every << " s, checkpoint "
-      << (p.checkpoint_every > 0 ? "every " + std::to_string(p.checkpoint_every) + " s" : std::string("at the end/signal"))
+      << (p.checkpoint_every > 0 ? "every " + std::to_string(p.checkpoint_every) + " s"
+                                 : std::string("at the end/signal"))
       << ", snapshots at";
     for (double t : p.snapshots) s << " " << t;
     s << " s\n";
-    files.insert(files.end(), {"dem/frames.xyz", "dem/series.csv", "dem/checkpoint.bin", "dem/snapshot_t*.png",
-                               "dem/velocities.png"});
+    files.insert(files.end(), {"dem/frames.xyz", "dem/series.csv", "dem/checkpoint.bin",
+                               "dem/snapshot_t*.png", "dem/velocities.png"});
   }
   if (spec.analysis) {
     const AnalysisParams& a = *spec.analysis;
-    s << "\n[analysis] of " << (spec.analysis_dem_run.empty() ? std::string("this case's DEM frames") : spec.analysis_dem_run)
-      << "\n  heavy species " << (a.heavy_species < static_cast<int>(spec.species_names.size())
-                                       ? spec.species_names[static_cast<std::size_t>(a.heavy_species)]
-                                       : std::to_string(a.heavy_species))
+    s << "\n[analysis] of "
+      << (spec.analysis_dem_run.empty() ? std::string("this case's DEM frames") : spec.analysis_dem_run)
+      << "\n  heavy species "
+      << (a.heavy_species < static_cast<int>(spec.species_names.size())
+              ? spec.species_names[static_cast<std::size_t>(a.heavy_species)]
+              : std::to_string(a.heavy_species))
       << ", kernel width " << a.kernel_width << " cm, grid cell " << a.cell << " cm, modes 1.." << a.modes
-      << ", fit window " << a.window << ", g(r) to " << a.gr_r_max << " cm in bins of " << a.gr_bin << " cm\n";
+      << ", fit window " << a.window << ", g(r) to " << a.gr_r_max << " cm in bins of " << a.gr_bin
+      << " cm\n";
     files.insert(files.end(), {"analysis/modes.csv", "analysis/growth.csv", "analysis/stripes.csv",
                                "analysis/spectrum_final.csv", "analysis/gr.csv", "analysis/*.png"});
   }
   if (spec.model) {
     const ModelParams& m = *spec.model;
     s << "\n[model] interface: v_X = dv(t) tanh(Y/delta), v_Y = c sin(k X)\n";
-    s << "  c = " << m.c << " cm/s, k = " << m.k << " 1/cm, delta = " << m.delta << " cm, L = " << m.box_length()
-      << " cm, markers " << m.markers << " (h in [" << m.resolved_h_min() << ", " << m.resolved_h_max() << "] cm, cap "
-      << m.max_markers << ")\n";
-    s << "  shear: " << (m.shear_from_dem ? "measured from the DEM (series.csv, " + m.shear_column + ")"
-                                          : std::to_string(m.shear.term_count()) + " term(s), |dv| <= " +
-                                                std::to_string(m.shear.bound()) + " cm/s")
-      << "\n  integrator " << m.method << ", rtol " << m.rtol << ", atol " << m.atol << " cm, t_end " << m.t_end
-      << " s, init " << m.init << "\n";
+    s << "  c = " << m.c << " cm/s, k = " << m.k << " 1/cm, delta = " << m.delta
+      << " cm, L = " << m.box_length() << " cm, markers " << m.markers << " (h in [" << m.resolved_h_min()
+      << ", " << m.resolved_h_max() << "] cm, cap " << m.max_markers << ")\n";
+    s << "  shear: "
+      << (m.shear_from_dem ? "measured from the DEM (series.csv, " + m.shear_column + ")"
+                           : std::to_string(m.shear.term_count()) +
+                                 " term(s), |dv| <= " + std::to_string(m.shear.bound()) + " cm/s")
+      << "\n  integrator " << m.method << ", rtol " << m.rtol << ", atol " << m.atol << " cm, t_end "
+      << m.t_end << " s, init " << m.init << "\n";
     files.insert(files.end(), {"model/amplitude.csv", "model/interface_t*.csv", "model/amplitude.png",
                                "model/interface.png"});
   }
   if (spec.dem_work_precision) {
     s << "\n[dem_work_precision] the DEM at dt =";
     for (double dt : spec.dem_work_precision->dts) {
-      if (dt > 0) s << " " << dt;
-      else s << " auto";
+      if (dt > 0)
+        s << " " << dt;
+      else
+        s << " auto";
     }
     s << " s against a small-dt reference\n";
     files.insert(files.end(), {"dem/work_precision.csv", "dem/work_precision.png"});

@@ -3,12 +3,12 @@
 //   DEM frames, [compare] DEM against model, [sweep] many points of this case.
 // Each module's section is read by that module's app/schema/section_<module>.cpp.
 #pragma once
+#include <toml++/toml.h>
+
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <toml++/toml.h>
 
 #include "app/run/dem_work_precision.hpp"
 #include "app/schema/schema.hpp"
@@ -21,26 +21,26 @@ namespace granmix {
 
 // [sweep]: a list of points, each a set of overrides of this case's keys.
 struct SweepAxis {
-  std::string key;              // dotted case key, e.g. "species.b.area_fraction"
+  std::string key;                  // dotted case key, e.g. "species.b.area_fraction"
   std::vector<toml::table> values;  // each: { v = <value> }
   std::vector<std::string> labels;  // printable values
 };
 struct SweepSpec {
   std::string combine = "grid";  // grid (product) | zip (parallel lists)
   std::vector<SweepAxis> axes;
-  int parallel = 0;              // concurrent points; 0 → number of cores
-  std::string plot = "none";     // none | phase_diagram | lambda
-  std::string plot_x;            // key on the plot's x axis (lambda plot)
+  int parallel = 0;           // concurrent points; 0 → number of cores
+  std::string plot = "none";  // none | phase_diagram | lambda
+  std::string plot_x;         // key on the plot's x axis (lambda plot)
 };
 
 struct CaseSpec {
-  std::string file;             // the case file as given
-  std::string dir;              // its folder (relative paths in the case are relative to it)
+  std::string file;  // the case file as given
+  std::string dir;   // its folder (relative paths in the case are relative to it)
   std::string name;
   std::uint64_t seed = 1;
-  toml::table doc;              // after --set overrides
-  std::string resolved_text;    // doc as TOML text (case.toml in the report)
-  std::uint64_t hash = 0;       // identifies the case and its parameters
+  toml::table doc;            // after --set overrides
+  std::string resolved_text;  // doc as TOML text (case.toml in the report)
+  std::uint64_t hash = 0;     // identifies the case and its parameters
   std::vector<std::string> species_names;
   std::optional<DemParams> dem;
   std::optional<ModelParams> model;
@@ -54,7 +54,8 @@ struct CaseSpec {
 
 // Reads, overrides, validates. Throws schema::InputError (exit code 2) for any bad input.
 // ignore_sweep: parse a sweep point (the [sweep] section is skipped, not validated again).
-CaseSpec load_case(const std::string& path, const std::vector<std::string>& overrides, bool ignore_sweep = false);
+CaseSpec load_case(const std::string& path, const std::vector<std::string>& overrides,
+                   bool ignore_sweep = false);
 
 // The same from TOML text (`name` stands for the file in messages; relative paths resolve against
 // `dir`). Used by the fuzzer and by tests.

@@ -21,16 +21,26 @@ std::string format_number(double v) {
 
 std::string type_name(const toml::node& n) {
   switch (n.type()) {
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a number";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::date: return "a date";
-    case toml::node_type::time: return "a time";
-    case toml::node_type::date_time: return "a date-time";
-    default: return "nothing";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::date:
+      return "a date";
+    case toml::node_type::time:
+      return "a time";
+    case toml::node_type::date_time:
+      return "a date-time";
+    default:
+      return "nothing";
   }
 }
 
@@ -185,9 +195,13 @@ std::vector<double> Section::numbers(const std::string& key, const std::vector<d
   for (std::size_t i = 0; i < arr->size(); ++i) {
     const toml::node& e = *arr->get(i);
     double v;
-    if (auto iv = e.as_integer()) v = static_cast<double>(iv->get());
-    else if (auto fv = e.as_floating_point()) v = fv->get();
-    else fail(key, "an array of numbers", type_name(e) + " " + describe_value(e) + " at index " + std::to_string(i));
+    if (auto iv = e.as_integer())
+      v = static_cast<double>(iv->get());
+    else if (auto fv = e.as_floating_point())
+      v = fv->get();
+    else
+      fail(key, "an array of numbers",
+           type_name(e) + " " + describe_value(e) + " at index " + std::to_string(i));
     if (!range.contains(v))
       fail(key, "an array of " + range.describe() + "s", format_number(v) + " at index " + std::to_string(i));
     out.push_back(v);
@@ -260,7 +274,8 @@ void Section::finish() const {
     if (used_.count(key)) continue;
     const std::string near = nearest(key, known);
     std::string msg = "unknown key";
-    if (!near.empty()) msg += " (did you mean \"" + key_path(near) + "\"?)";
+    if (!near.empty())
+      msg += " (did you mean \"" + key_path(near) + "\"?)";
     else if (!known.empty()) {
       msg += "; valid keys here:";
       for (const auto& kk : known) msg += " " + kk;
@@ -286,7 +301,8 @@ std::string nearest(const std::string& word, const std::vector<std::string>& can
     for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
     for (std::size_t i = 1; i <= n; ++i)
       for (std::size_t j = 1; j <= m; ++j) {
-        d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (w[i - 1] == c[j - 1] ? 0 : 1)});
+        d[i][j] =
+            std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (w[i - 1] == c[j - 1] ? 0 : 1)});
         if (i > 1 && j > 1 && w[i - 1] == c[j - 2] && w[i - 2] == c[j - 1])
           d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
       }

@@ -2,6 +2,8 @@
 // never read into an error that names the nearest valid key. Every error carries the file, line
 // and column of the offending value and is thrown as InputError (the program exits with 2).
 #pragma once
+#include <toml++/toml.h>
+
 #include <limits>
 #include <memory>
 #include <optional>
@@ -9,8 +11,6 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <toml++/toml.h>
 
 namespace granmix::schema {
 
@@ -77,8 +77,7 @@ class Section {
   void finish() const;
 
   // Throws InputError "file:line:col: path.key: expected <expected>, found <found>".
-  [[noreturn]] void fail(const std::string& key, const std::string& expected,
-                         const std::string& found) const;
+  [[noreturn]] void fail(const std::string& key, const std::string& expected, const std::string& found) const;
   // Same, with a free-form message.
   [[noreturn]] void fail(const std::string& key, const std::string& message) const;
 

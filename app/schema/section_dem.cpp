@@ -41,7 +41,8 @@ DemParams parse_dem(Section& root) {
   Section tray = root.table("tray");
   p.tray = parse_tray(tray);
   // (The DEM's drive needs ν here; a model-only case may give its frequency in [model.shear].)
-  if (p.tray.A > 0 && !(p.tray.nu > 0)) tray.fail("nu", "must be > 0 when A > 0 (the tray oscillates with frequency ν)");
+  if (p.tray.A > 0 && !(p.tray.nu > 0))
+    tray.fail("nu", "must be > 0 when A > 0 (the tray oscillates with frequency ν)");
 
   Section species = root.table("species");
   const auto names = species.table_keys();
@@ -80,7 +81,8 @@ DemParams parse_dem(Section& root) {
 
   Section contact = root.table("contact");
   p.contact.kn = contact.number("kn", 2e5, Range::positive());
-  const double e_all = contact.number("restitution", ContactParams::kDefaultRestitution, Range::open_closed(0, 1));
+  const double e_all =
+      contact.number("restitution", ContactParams::kDefaultRestitution, Range::open_closed(0, 1));
   const std::size_t ns = p.species.size();
   p.contact.restitution.assign(ns * ns, e_all);
   p.contact.clip_attractive = contact.boolean("clip_attractive", false);
@@ -91,7 +93,8 @@ DemParams parse_dem(Section& root) {
       const std::string a = key.substr(0, dash), b = dash == std::string::npos ? "" : key.substr(dash + 1);
       const auto ia = std::find(names.begin(), names.end(), a), ib = std::find(names.begin(), names.end(), b);
       if (dash == std::string::npos || ia == names.end() || ib == names.end())
-        pairs.fail(key, "expected a pair of species names like \"" + names.front() + "-" + names.back() + "\"");
+        pairs.fail(key,
+                   "expected a pair of species names like \"" + names.front() + "-" + names.back() + "\"");
       const double e = pairs.number(key, e_all, Range::open_closed(0, 1));
       const std::size_t i = ia - names.begin(), j = ib - names.begin();
       p.contact.restitution[i * ns + j] = p.contact.restitution[j * ns + i] = e;
@@ -118,7 +121,8 @@ DemParams parse_dem(Section& root) {
     if (ec && ec != std::errc::no_such_file_or_directory)
       dem.fail("init_file", "cannot use " + f.string() + ": " + ec.message());
     if (!std::filesystem::exists(st)) dem.fail("init_file", "file " + f.string() + " does not exist");
-    if (!std::filesystem::is_regular_file(st)) dem.fail("init_file", f.string() + " is not a regular file");  // e.g. /dev/zero
+    if (!std::filesystem::is_regular_file(st))
+      dem.fail("init_file", f.string() + " is not a regular file");  // e.g. /dev/zero
     p.init_file = f.string();
   }
   p.band_order = dem.strings("band_order", names);
@@ -137,11 +141,13 @@ DemParams parse_dem(Section& root) {
   p.dump_early_every = dem.number("dump_early_every", 0.0, Range::nonnegative());
   p.dump_early_until = dem.number("dump_early_until", 0.0, Range::nonnegative());
   if (p.dump_early_every > 0 && !(p.dump_early_until > 0))
-    dem.fail("dump_early_until", "must be > 0 when dump_early_every is set (the end of the dense early frames, s)");
+    dem.fail("dump_early_until",
+             "must be > 0 when dump_early_every is set (the end of the dense early frames, s)");
   p.series_every = dem.number("series_every", 0.01, Range::nonnegative());
   p.snapshots = dem.numbers("snapshots", {}, Range::nonnegative());
   for (double t : p.snapshots)
-    if (t > p.t_end) dem.fail("snapshots", "snapshot time " + fmt(t) + " s is after t_end = " + fmt(p.t_end) + " s");
+    if (t > p.t_end)
+      dem.fail("snapshots", "snapshot time " + fmt(t) + " s is after t_end = " + fmt(p.t_end) + " s");
   p.checkpoint_every = dem.number("checkpoint_every", 0.0, Range::nonnegative());
   double skin = 0;
   const auto skin_word = dem.number_or_word("skin", &skin, Range::open_closed(0, 1), {"auto"});
@@ -174,7 +180,8 @@ DemParams parse_dem(Section& root) {
   const double tc = min_contact_time(p);
   if (!p.dt_auto && p.dt > tc / 10)
     dem.fail("dt", "dt = " + fmt(p.dt) + " s is above the limit t_c,min/10 = " + fmt(tc / 10) +
-                       " s (stiffest pair contact time " + fmt(tc) + " s); use a smaller dt or dt = \"auto\"");
+                       " s (stiffest pair contact time " + fmt(tc) +
+                       " s); use a smaller dt or dt = \"auto\"");
   const double skin_used = resolved_skin(p);
   if (p.tray.Lx < 3 * max_d * (1 + skin_used))
     tray.fail("Lx", "must be at least three cells (3 × (largest diameter + skin) = " +

@@ -36,8 +36,7 @@ ShearProtocol parse_term(Section& s, const std::string& protocol, const TrayDefa
     // sine_argument, while the default U = 2πAν uses the tray's number as written.
     double nu = tray.angular_nu ? tray.nu / (2 * M_PI) : tray.nu;
     if (s.has("nu") || !(tray.nu > 0))
-      nu = required(s, "nu", Range::positive(),
-                    "protocol = \"oscillating\" needs nu (Hz) here or in [tray]");
+      nu = required(s, "nu", Range::positive(), "protocol = \"oscillating\" needs nu (Hz) here or in [tray]");
     double U = 2 * M_PI * tray.A * (s.has("nu") ? nu : tray.nu);
     if (s.has("U") || !(tray.A > 0))
       U = required(s, "U", Range::any(),
@@ -60,14 +59,13 @@ ShearProtocol parse_term(Section& s, const std::string& protocol, const TrayDefa
       s.fail("table", path + " is not a regular file");
     try {
       return ShearProtocol::from_csv(path, column,
-                                     interp == "steffen" ? TableInterp::steffen
-                                                         : TableInterp::linear);
+                                     interp == "steffen" ? TableInterp::steffen : TableInterp::linear);
     } catch (const std::invalid_argument& e) {
       throw InputError(s.location("table") + ": " + s.key_path("table") + ": " + e.what());
     }
   }
-  throw InputError(s.location("protocol") + ": " + s.key_path("protocol") +
-                   ": protocol \"" + protocol + "\" is not allowed here");
+  throw InputError(s.location("protocol") + ": " + s.key_path("protocol") + ": protocol \"" + protocol +
+                   "\" is not allowed here");
 }
 }  // namespace
 
@@ -106,8 +104,7 @@ ModelParams parse_model(schema::Section& root, const TrayDefaults& tray) {
   p.h_max = m.number("h_max", 0.0, Range::nonnegative());
   p.h_min = m.number("h_min", 0.0, Range::nonnegative());
   if (p.h_min > 0 && p.resolved_h_min() > p.resolved_h_max() / 3)
-    m.fail("h_min", "h_min must be at most h_max/3 (h_max = " +
-                        std::to_string(p.resolved_h_max()) + " cm)");
+    m.fail("h_min", "h_min must be at most h_max/3 (h_max = " + std::to_string(p.resolved_h_max()) + " cm)");
   p.max_markers = static_cast<int>(m.integer("max_markers", p.max_markers, 8, 100000000));
   if (p.max_markers < p.markers)
     m.fail("max_markers", "max_markers must be at least markers (" + std::to_string(p.markers) + ")");
@@ -138,8 +135,7 @@ ModelParams parse_model(schema::Section& root, const TrayDefaults& tray) {
   } else if (protocol == "sum") {
     Section terms = s.table("terms");
     const auto names = terms.table_keys();
-    if (names.empty())
-      s.fail("terms", "protocol = \"sum\" needs terms: [model.shear.terms.<name>] tables");
+    if (names.empty()) s.fail("terms", "protocol = \"sum\" needs terms: [model.shear.terms.<name>] tables");
     for (const auto& name : names) {
       Section t = terms.table(name);
       const std::string kind = t.choice("protocol", "constant", {"constant", "oscillating", "table"});

@@ -1,7 +1,6 @@
 // KinematicField (paper Eq. 1): the Jacobian against finite differences, the stream function ψ
 // against the velocity, and zero divergence.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "continuum/kinematic_field.hpp"

@@ -1,7 +1,6 @@
 // ShearProtocol: constant, oscillating U sin(2πνt + φ), GSL-interpolated tables and sums; CSV
 // reading with errors that name file and line.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <fstream>
 #include <string>
@@ -37,10 +36,10 @@ TEST_CASE("oscillating shear is U sin(2 pi nu t + phi) and sums add term by term
 
 TEST_CASE("linear table interpolates exactly and holds the end values", "[shear]") {
   const auto p = ShearProtocol::table({0, 1, 3}, {0, 2, -2});
-  CHECK(p(0.5) == Approx(1.0));   // linear data: exact up to rounding
+  CHECK(p(0.5) == Approx(1.0));  // linear data: exact up to rounding
   CHECK(p(2.0) == Approx(0.0).margin(1e-15));
-  CHECK(p(-1.0) == 0.0);  // held before the table
-  CHECK(p(10.0) == -2.0); // held after
+  CHECK(p(-1.0) == 0.0);   // held before the table
+  CHECK(p(10.0) == -2.0);  // held after
   CHECK(p.bound() == 2.0);
 }
 
@@ -58,8 +57,7 @@ TEST_CASE("steffen table is monotone between monotone samples", "[shear]") {
 TEST_CASE("shear tables reject bad data with clear messages", "[shear]") {
   using Catch::Matchers::Contains;
   CHECK_THROWS_WITH(ShearProtocol::table({0}, {1}), Contains("at least 2 rows"));
-  CHECK_THROWS_WITH(ShearProtocol::table({0, 1}, {1, 2}, TableInterp::steffen),
-                    Contains("at least 3 rows"));
+  CHECK_THROWS_WITH(ShearProtocol::table({0, 1}, {1, 2}, TableInterp::steffen), Contains("at least 3 rows"));
   CHECK_THROWS_WITH(ShearProtocol::table({0, 2, 1}, {1, 2, 3}), Contains("strictly increasing"));
   CHECK_THROWS_WITH(ShearProtocol::table({0, 1, 1}, {1, 2, 3}), Contains("repeats"));
   CHECK_THROWS_WITH(ShearProtocol::table({0, 1, 2}, {1, NAN, 3}), Contains("not finite"));

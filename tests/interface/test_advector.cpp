@@ -1,9 +1,8 @@
 // Marker integrators against the analytic structure of the kinematic flow (paper Eq. 1):
 // ψ conservation, the turning height at X = π/k, small-time expansion, hyperbolic growth
 // e^{σt}, σ = √(Δv c k/δ), and agreement of CVODE BDF, CVODE Adams and GSL.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 
 #include "interface/cvode_advector.hpp"
@@ -13,9 +12,7 @@ using namespace granmix;
 namespace {
 const double kDv = 1.0, kC = 0.1, kK = 5.0, kDelta = 1.0;
 
-KinematicField constant_field(double dv = kDv) {
-  return {ShearProtocol::constant(dv), kC, kK, kDelta};
-}
+KinematicField constant_field(double dv = kDv) { return {ShearProtocol::constant(dv), kC, kK, kDelta}; }
 
 std::vector<double> flat_chain(int n, double L) {
   std::vector<double> y(2 * n);
@@ -38,8 +35,7 @@ double max_psi_drift(const std::string& method, double rtol) {
 }
 }  // namespace
 
-TEST_CASE("constant shear: every marker conserves psi within a tolerance scaling with rtol",
-          "[advector]") {
+TEST_CASE("constant shear: every marker conserves psi within a tolerance scaling with rtol", "[advector]") {
   const double scale = kC / kK;  // ψ varies by 2c/k over the cat's eye
   for (const std::string m : {"bdf", "adams", "rk8pd"}) {
     const double loose = max_psi_drift(m, 1e-6), tight = max_psi_drift(m, 1e-10);
@@ -53,8 +49,7 @@ TEST_CASE("constant shear: every marker conserves psi within a tolerance scaling
   }
 }
 
-TEST_CASE("a marker started flat at X0 crosses X = pi/k at the height psi predicts",
-          "[advector]") {
+TEST_CASE("a marker started flat at X0 crosses X = pi/k at the height psi predicts", "[advector]") {
   const auto f = constant_field();
   const double xstar = M_PI / kK;
   for (double X0 : {0.05, 0.3, 0.55}) {
@@ -82,8 +77,7 @@ TEST_CASE("a marker started flat at X0 crosses X = pi/k at the height psi predic
       in->advance(ta + mid, ym);
       (ym[0] < xstar ? lo : hi) = mid;
     }
-    const double expect =
-        kDelta * std::acosh(std::exp((kC / kK) * (1 + std::cos(kK * X0)) / (kDv * kDelta)));
+    const double expect = kDelta * std::acosh(std::exp((kC / kK) * (1 + std::cos(kK * X0)) / (kDv * kDelta)));
     INFO("X0 = " << X0);
     CHECK(ym[0] == Approx(xstar).epsilon(1e-9));
     CHECK(ym[1] == Approx(expect).epsilon(1e-6));  // the required 1e-6 relative

@@ -1,6 +1,5 @@
 // InterfaceCurve geometry: amplitude, fundamental-mode amplitude, length, signed area ∮ Y dX.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <fstream>
 

@@ -27,8 +27,7 @@ bool has_nonfinite_text(const std::string& s) {
 }
 }  // namespace
 
-TEST_CASE("constant shear: the interface stays under the separatrix and keeps its area",
-          "[model]") {
+TEST_CASE("constant shear: the interface stays under the separatrix and keeps its area", "[model]") {
   double rel_err[2];
   for (int level = 0; level < 2; ++level) {
     ModelParams p;
@@ -70,8 +69,7 @@ TEST_CASE("constant shear: the interface stays under the separatrix and keeps it
   CHECK(rel_err[1] <= 3e-3);
 }
 
-TEST_CASE("model run writes amplitude.csv and snapshots, finite and with the header",
-          "[model]") {
+TEST_CASE("model run writes amplitude.csv and snapshots, finite and with the header", "[model]") {
   const std::string dir = "/tmp/granmix_test_model_out";
   std::filesystem::remove_all(dir);
   ModelParams p;
@@ -91,7 +89,8 @@ TEST_CASE("model run writes amplitude.csv and snapshots, finite and with the hea
   CHECK(r.rows.size() == 5);  // t = 0, 0.25, 0.5, 0.75, 1
   CHECK(r.rows.back().t == Approx(1.0));
   const std::string amp = slurp(dir + "/amplitude.csv");
-  CHECK(amp.rfind("t,amplitude,mode_amplitude,length,markers,steps,rhs_evals,psi_error,remesh_error\n", 0) == 0);
+  CHECK(amp.rfind("t,amplitude,mode_amplitude,length,markers,steps,rhs_evals,psi_error,remesh_error\n", 0) ==
+        0);
   CHECK_FALSE(has_nonfinite_text(amp));
   CHECK(std::filesystem::exists(dir + "/interface_t0.csv"));
   CHECK(std::filesystem::exists(dir + "/interface_t0.5.csv"));
@@ -190,8 +189,7 @@ TEST_CASE("stiff and extreme cases complete or stop cleanly, never NaN", "[model
         CHECK(std::isfinite(row.length));
       }
       for (const auto& c : r.snapshots)
-        for (std::size_t i = 0; i < c.size(); ++i)
-          CHECK((std::isfinite(c.X[i]) && std::isfinite(c.Y[i])));
+        for (std::size_t i = 0; i < c.size(); ++i) CHECK((std::isfinite(c.X[i]) && std::isfinite(c.Y[i])));
       // Constant shear: the separatrix bound holds in every regime.
       // (where the mesh resolves the separatrix height; coarser meshes cut across the curls).
       const double ysep_k = std::acosh(std::exp(2 * p.c / (p.k * cs.shear(0))));

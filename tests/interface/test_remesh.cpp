@@ -1,7 +1,6 @@
 // Remeshing on a periodic spline: segments end within [h_min, h_max], the chain stays closed with
 // period L, new markers lie on the smooth curve, and the signed area ∮ Y dX is kept.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "interface/remesh.hpp"
@@ -23,8 +22,7 @@ InterfaceCurve uneven(double L, int n, double eps, double k) {
 }
 }  // namespace
 
-TEST_CASE("remeshing keeps every segment within [h_min, h_max] and the chain periodic",
-          "[remesh]") {
+TEST_CASE("remeshing keeps every segment within [h_min, h_max] and the chain periodic", "[remesh]") {
   const double k = 5, L = 2 * M_PI / k, eps = 0.05;
   const auto c = uneven(L, 40, eps, k);
   const RemeshOptions o{L / 60, L / 200, 100000};

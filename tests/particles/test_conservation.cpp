@@ -2,7 +2,6 @@
 // total energy (kinetic + ½ kn δ²) to < 1e-4 over 1e5 steps, and x-momentum (periodic x, walls
 // reflect only v_y) to rounding.
 #include <catch2/catch.hpp>
-
 #include <random>
 
 #include "dem_test_util.hpp"

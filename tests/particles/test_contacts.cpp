@@ -30,7 +30,8 @@ Collision collide(int si, int sj, double e) {
     const double g = gap(c);
     // Linear interpolation of the gap between steps gives the crossing times to O(dt²).
     if (prev_gap > 0 && g <= 0) t_start = prev_t + (c.time - prev_t) * prev_gap / (prev_gap - g);
-    if (prev_gap < 0 && g >= 0 && t_start > 0) t_end = prev_t + (c.time - prev_t) * (-prev_gap) / (g - prev_gap);
+    if (prev_gap < 0 && g >= 0 && t_start > 0)
+      t_end = prev_t + (c.time - prev_t) * (-prev_gap) / (g - prev_gap);
     prev_gap = g;
     prev_t = c.time;
   }

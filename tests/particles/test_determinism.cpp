@@ -1,15 +1,14 @@
 // Reproducibility: the same seed gives identical frames.xyz for 1 and 2 threads; a checkpoint
 // reproduces the uninterrupted trajectory bit for bit (in memory and through run_dem --resume);
 // corrupt or foreign checkpoints are refused. Also: no grain ever leaves the tray.
-#include <catch2/catch.hpp>
+#include <omp.h>
+#include <unistd.h>
 
+#include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
-
-#include <omp.h>
-#include <unistd.h>
 
 #include "dem_test_util.hpp"
 #include "particles/dem_run.hpp"
@@ -384,7 +383,8 @@ TEST_CASE("run_dem: dump_early_every writes dense early frames, also across a re
   const auto frames = read_xyz_frames((d1 / "frames.xyz").string());
   std::vector<long> steps;
   for (const auto& f : frames) steps.push_back(std::lround(f.time / 6e-6));
-  const std::vector<long> want = {0, 200, 400, 600, 800, 1000, 1200, 1400, 1600, 1800, 2000, 3000, 4000, 5000};
+  const std::vector<long> want = {0,    200,  400,  600,  800,  1000, 1200,
+                                  1400, 1600, 1800, 2000, 3000, 4000, 5000};
   CHECK(steps == want);
 
   p.snapshots = {0.0066};  // step 1100, between two early frames

@@ -1,6 +1,5 @@
 // Extended XYZ and CSV round trips; malformed files give errors that name file and line.
 #include <catch2/catch.hpp>
-
 #include <filesystem>
 #include <fstream>
 
@@ -16,7 +15,8 @@ TEST_CASE("XYZ and CSV round trips", "[io]") {
   c.time = 1.5;
   c.mass = {1, 0.03};
   const auto dir = std::filesystem::temp_directory_path();
-  const std::string xyz = (dir / "granmix_io_test.xyz").string(), csv = (dir / "granmix_io_test.csv").string();
+  const std::string xyz = (dir / "granmix_io_test.xyz").string(),
+                    csv = (dir / "granmix_io_test.csv").string();
   {
     std::ofstream out(xyz);
     write_xyz_frame(out, c, 17);

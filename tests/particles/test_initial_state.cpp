@@ -1,8 +1,7 @@
-// Initial states reach φ = 0.85, monodisperse and with 17 % polydispersity, with no overlap above 1 % of D, keep the
-// bands ordered, and give equal packing in each band (band height ∝ species area).
-#include <catch2/catch.hpp>
-
+// Initial states reach φ = 0.85, monodisperse and with 17 % polydispersity, with no overlap above 1 % of D,
+// keep the bands ordered, and give equal packing in each band (band height ∝ species area).
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <numeric>
 
 #include "dem_test_util.hpp"
@@ -64,7 +63,8 @@ TEST_CASE("segregated state at φ = 0.85, monodisperse", "[initial]") {
   const double yi = p.tray.Ly * 0.40 / 0.85;
   double max_b = 0, min_s = p.tray.Ly;
   for (std::size_t i = 0; i < c.size(); ++i)
-    (c.species[i] == 0 ? max_b : min_s) = c.species[i] == 0 ? std::max(max_b, c.y[i]) : std::min(min_s, c.y[i]);
+    (c.species[i] == 0 ? max_b : min_s) =
+        c.species[i] == 0 ? std::max(max_b, c.y[i]) : std::min(min_s, c.y[i]);
   CHECK(max_b < yi + 0.6);  // relaxation moves grains by a fraction of D only
   CHECK(min_s > yi - 0.6);
   // Equal packing: away from the interface each band is within 0.04 of the total (lattice rows).
@@ -184,7 +184,8 @@ TEST_CASE("FIRE minimisation reaches the equal-overlap state of a compressed row
 // naming the key; with init_max_overlap = 0.05 the jammed packing is accepted, its overlaps are
 // above 1 % (so the refusal was not the relaxation giving up early) and below 5 %, and the DEM
 // starts from it without a blow-up.
-TEST_CASE("mixed bidisperse state at φ = 0.85 is jammed: refused by default, accepted with init_max_overlap", "[initial]") {
+TEST_CASE("mixed bidisperse state at φ = 0.85 is jammed: refused by default, accepted with init_max_overlap",
+          "[initial]") {
   DemParams p = paper_species_params(40, 16);
   p.species[1].diameter = 0.7;
   p.species[0].area_fraction = 0.40;

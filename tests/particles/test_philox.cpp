@@ -3,11 +3,10 @@
 #include <Random123/philox.h>
 
 #include <catch2/catch.hpp>
+#include <vector>
 
 #include "particles/philox.hpp"
 #include "particles/philox_block.hpp"
-
-#include <vector>
 
 using namespace granmix;
 

@@ -2,7 +2,6 @@
 // v(t) = U[sin ωt − ωτ cos ωt]/(1 + ω²τ²); on the inclined tray it reaches g τ sinθ; under noise a
 // dilute gas has ⟨v_x²⟩ = Γ/(μ m) per species with a Gaussian velocity distribution.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "dem_test_util.hpp"
@@ -113,7 +112,8 @@ void dilute_gas_check(const std::string& noise) {
 }
 }  // namespace
 
-TEST_CASE("dilute gas under noise: equipartition Γ/(μm) and Gaussian velocities (uniform kicks)", "[tray][noise]") {
+TEST_CASE("dilute gas under noise: equipartition Γ/(μm) and Gaussian velocities (uniform kicks)",
+          "[tray][noise]") {
   dilute_gas_check("uniform");
 }
 
