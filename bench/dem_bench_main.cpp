@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <string>
 
 #include "particles/dem_bench.hpp"
 
@@ -15,14 +16,16 @@ int main(int argc, char** argv) {
     const long long steps = argc > 2 ? std::atoll(argv[2]) : 20000;
     const int threads = argc > 3 ? std::atoi(argv[3]) : 1;
     auto p = granmix::reference_workload(n);
-    if (argc > 4) p.noise = argv[4];  // uniform | gaussian | none
+    if (argc > 4) {  // uniform | gaussian | none
+      const std::string noise = argv[4];
+      if (noise == "none")
+        p.noise_gamma = 0;
+      else
+        p.noise = granmix::parse_word(granmix::kNoiseDistributionWords, noise, "noise");
+    }
     if (const char* outer = std::getenv("GRANMIX_OUTER_SKIN")) p.outer_skin = std::atof(outer);
     granmix::apply_environment(p.execution,
                                [](const char* name) -> const char* { return std::getenv(name); });
-    if (p.noise == "none") {
-      p.noise = "uniform";
-      p.noise_gamma = 0;
-    }
     const long long warmup = argc > 5 ? std::atoll(argv[5]) : 2000;
     const auto r = granmix::bench_dem(p, steps, threads, warmup);
     std::printf(

@@ -22,7 +22,7 @@ DemParams reference_workload(std::int64_t n_particles) {
   p.species = {b, s};
   p.dt = 6e-6;
   p.noise_gamma = 0.2;
-  p.init = "segregated";
+  p.init = InitialState::segregated;
   if (n_particles > 0) p.tray.Lx = tray_length_for(p, n_particles);
   return p;
 }

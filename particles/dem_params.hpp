@@ -7,9 +7,31 @@
 #include <string>
 #include <vector>
 
+#include "common/word_table.hpp"
 #include "particles/execution_options.hpp"
 
 namespace granmix {
+
+// The initial state (case key dem.init): species in horizontal bands (bottom to top in
+// band_order), all species mixed at random, or read from init_file.
+enum class InitialState { segregated, mixed, file };
+// The noise kicks (dem.noise_distribution): uniform with the Gaussian's variance, or exact normals.
+enum class NoiseDistribution { uniform, gaussian };
+// The step (dem.integrator): a symmetric split with an exact Ornstein–Uhlenbeck step for drag,
+// drive, tilt and noise, or plain leapfrog with explicit drag (unstable for dt > 2τ).
+enum class Integrator { ou_split, verlet };
+
+// The case words of these choices, one row each.
+inline constexpr WordTable<InitialState, 3> kInitialStateWords{
+    {{"segregated", InitialState::segregated}, {"mixed", InitialState::mixed}, {"file", InitialState::file}}};
+inline constexpr WordTable<NoiseDistribution, 2> kNoiseDistributionWords{
+    {{"uniform", NoiseDistribution::uniform}, {"gaussian", NoiseDistribution::gaussian}}};
+inline constexpr WordTable<Integrator, 2> kIntegratorWords{
+    {{"ou_split", Integrator::ou_split}, {"verlet", Integrator::verlet}}};
+
+inline std::string to_string(InitialState v) { return word_of(kInitialStateWords, v); }
+inline std::string to_string(NoiseDistribution v) { return word_of(kNoiseDistributionWords, v); }
+inline std::string to_string(Integrator v) { return word_of(kIntegratorWords, v); }
 
 struct SpeciesParams {
   std::string name;
@@ -52,21 +74,21 @@ struct DemParams {
   double t_end = 1;                    // s
   double dt = 6e-6;                    // s
   bool dt_auto = false;                // dt = t_c,min / 50
-  std::string init = "segregated";     // segregated | mixed | file
+  InitialState init = InitialState::segregated;
   std::string init_file;
   std::vector<std::string> band_order;  // bottom → top; empty = species order
   double init_max_overlap = 0.01;       // largest initial overlap accepted, δ / D_min of the pair
   double noise_gamma = 0.2;             // Γ, g² cm² s⁻³
-  std::string noise = "uniform";        // uniform (variance-matched kicks) | gaussian
-  std::string integrator = "ou_split";  // ou_split | verlet
-  double dump_every = 1;                // s, frames.xyz
-  double dump_early_every = 0;          // s, extra frames up to dump_early_until (0 = none)
-  double dump_early_until = 0;          // s
-  double series_every = 0.01;           // s, series.csv
-  std::vector<double> snapshots;        // s
-  double checkpoint_every = 0;          // s, 0 = only at the end or on a signal
-  double skin = 0;                      // Verlet skin in units of the largest diameter; 0 = auto
-  double outer_skin = 0;                // the outer list's skin, same units; 0 = auto
+  NoiseDistribution noise = NoiseDistribution::uniform;
+  Integrator integrator = Integrator::ou_split;
+  double dump_every = 1;          // s, frames.xyz
+  double dump_early_every = 0;    // s, extra frames up to dump_early_until (0 = none)
+  double dump_early_until = 0;    // s
+  double series_every = 0.01;     // s, series.csv
+  std::vector<double> snapshots;  // s
+  double checkpoint_every = 0;    // s, 0 = only at the end or on a signal
+  double skin = 0;                // Verlet skin in units of the largest diameter; 0 = auto
+  double outer_skin = 0;          // the outer list's skin, same units; 0 = auto
   std::uint64_t seed = 1;
   int threads = 0;             // 0 = OpenMP default
   ExecutionOptions execution;  // how the step loop runs (no trajectory depends on it)

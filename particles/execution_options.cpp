@@ -7,18 +7,11 @@
 namespace granmix {
 
 PairKernel parse_pair_kernel(const std::string& word) {
-  if (word.empty() || word == "fastest") return PairKernel::fastest;
-  if (word == "portable") return PairKernel::portable;
-  if (word == "avx2") return PairKernel::avx2;
-  if (word == "avx512") return PairKernel::avx512;
-  throw std::invalid_argument("pair kernel '" + word + "': expected fastest, portable, avx2 or avx512");
+  return word.empty() ? PairKernel::fastest : parse_word(kPairKernelWords, word, "pair kernel");
 }
 
 SkewMode parse_skew_mode(const std::string& word) {
-  if (word.empty() || word == "auto") return SkewMode::automatic;
-  if (word == "on") return SkewMode::on;
-  if (word == "off") return SkewMode::off;
-  throw std::invalid_argument("time-skewed blocks '" + word + "': expected on, off or auto");
+  return word.empty() ? SkewMode::automatic : parse_word(kSkewModeWords, word, "time-skewed blocks");
 }
 
 namespace {
@@ -43,29 +36,9 @@ int parse_extra_refilters(const std::string& text) {
   return every;
 }
 
-std::string to_string(PairKernel k) {
-  switch (k) {
-    case PairKernel::portable:
-      return "portable";
-    case PairKernel::avx2:
-      return "avx2";
-    case PairKernel::avx512:
-      return "avx512";
-    default:
-      return "fastest";
-  }
-}
+std::string to_string(PairKernel k) { return word_of(kPairKernelWords, k); }
 
-std::string to_string(SkewMode m) {
-  switch (m) {
-    case SkewMode::on:
-      return "on";
-    case SkewMode::off:
-      return "off";
-    default:
-      return "auto";
-  }
-}
+std::string to_string(SkewMode m) { return word_of(kSkewModeWords, m); }
 
 std::string to_string(const SkewShape& s) {
   return std::to_string(s.columns) + "," + std::to_string(s.width) + "," + std::to_string(s.steps);

@@ -6,6 +6,8 @@
 #include <functional>
 #include <string>
 
+#include "common/word_table.hpp"
+
 namespace granmix {
 
 // The distance test of the listed pairs: the fastest this CPU runs, or a forced one (a kernel the
@@ -15,6 +17,15 @@ enum class PairKernel { fastest, portable, avx2, avx512 };
 // Time-skewed blocks (one thread, several steps per pass over cache-sized tiles; see
 // particles/skew_blocks.cpp): from 5·10⁴ grains (automatic), always, or never.
 enum class SkewMode { automatic, on, off };
+
+// The words of these choices ([dem.execution] pair_kernel and time_skewed_blocks, GRANMIX_PAIR_KERNEL
+// and GRANMIX_SKEW), one row each.
+inline constexpr WordTable<PairKernel, 4> kPairKernelWords{{{"fastest", PairKernel::fastest},
+                                                            {"portable", PairKernel::portable},
+                                                            {"avx2", PairKernel::avx2},
+                                                            {"avx512", PairKernel::avx512}}};
+inline constexpr WordTable<SkewMode, 3> kSkewModeWords{
+    {{"auto", SkewMode::automatic}, {"on", SkewMode::on}, {"off", SkewMode::off}}};
 
 // The blocks' shape: cell columns per slab (G ≥ 1), slabs per tile (W ≥ 1), steps per block
 // (2 ≤ L ≤ 256).
@@ -34,8 +45,8 @@ struct ExecutionOptions {
   int extra_refilters = 0;
 };
 
-// Parsers of the settings' text forms ("portable" | "avx2" | "avx512" | "fastest"; "auto" | "on" |
-// "off"; "G,W,L"; a whole number ≥ 1). They throw std::invalid_argument naming what is expected.
+// Parsers of the settings' text forms (a word of the tables above, "" meaning the default;
+// "G,W,L"; a whole number ≥ 1). They throw std::invalid_argument naming what is expected.
 PairKernel parse_pair_kernel(const std::string& word);
 SkewMode parse_skew_mode(const std::string& word);
 SkewShape parse_skew_shape(const std::string& text);

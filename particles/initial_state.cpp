@@ -396,7 +396,7 @@ int swap_diameters(Configuration& c, std::uint64_t seed, int partners) {
 }
 
 Configuration make_initial_configuration(const DemParams& p) {
-  if (p.init == "file") return read_configuration_file(p.init_file);
+  if (p.init == InitialState::file) return read_configuration_file(p.init_file);
   Configuration c;
   c.Lx = p.tray.Lx;
   c.Ly = p.tray.Ly;
@@ -415,7 +415,7 @@ Configuration make_initial_configuration(const DemParams& p) {
     throw std::invalid_argument("initial state: total area fraction " +
                                 std::to_string(total_area / (p.tray.Lx * p.tray.Ly)) +
                                 " above 0.85 cannot be packed without overlaps");
-  if (p.init == "segregated") {
+  if (p.init == InitialState::segregated) {
     std::vector<int> order;
     if (p.band_order.empty()) {
       for (std::size_t s = 0; s < p.species.size(); ++s) order.push_back(static_cast<int>(s));
@@ -432,12 +432,10 @@ Configuration make_initial_configuration(const DemParams& p) {
       place_band(grains[s], p.tray.Lx, y0, H, rng, c);
       y0 += H;
     }
-  } else if (p.init == "mixed") {
+  } else {  // mixed
     std::vector<Grain> all;
     for (auto& g : grains) all.insert(all.end(), g.begin(), g.end());
     place_band(all, p.tray.Lx, 0, p.tray.Ly, rng, c);
-  } else {
-    throw std::invalid_argument("unknown init '" + p.init + "' (segregated, mixed, file)");
   }
   // Gentle push-apart first (keeps a lattice start ordered); where it stalls, FIRE finds the
   // nearest force-balanced packing. Above jamming (random polydisperse or mixed packings jam near

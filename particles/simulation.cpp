@@ -35,7 +35,7 @@ namespace granmix {
 // steps the variance deviates from G/(μm) by at most 1 − c⁶ ≈ 6 dt/τ (4·10⁻⁴ for the light grains).
 // Quality: Philox2x32-10 passes TestU01 BigCrush (Salmon et al. 2011); distinct (id, step/4)
 // counters give independent outputs. Tested by the equipartition (3 %) and kurtosis checks of
-// tests/particles/test_tray.cpp; noise = "gaussian" draws exact normals every step.
+// tests/particles/test_tray.cpp; noise_distribution = "gaussian" draws exact normals every step.
 // One vectorised loop over the grains (its length: the wall reflection written branch-free).
 template <int N, bool Verlet, bool Split, bool Table>
 void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy,

@@ -51,12 +51,8 @@ void Simulation::Impl::init(const DemParams& params, const Configuration& cfg) {
   tray_speed = p.tray.peak_speed();
   omega = p.tray.omega();
   tilt_accel = p.tray.g * std::sin(p.tray.theta_deg * M_PI / 180.0);
-  noise = p.noise_gamma <= 0 ? kNoNoise : (p.noise == "gaussian" ? kGaussian : kUniform);
-  if (p.noise != "uniform" && p.noise != "gaussian")
-    throw std::invalid_argument("DEM: noise must be uniform or gaussian");
-  if (p.integrator != "ou_split" && p.integrator != "verlet")
-    throw std::invalid_argument("DEM: integrator must be ou_split or verlet");
-  verlet = p.integrator == "verlet";
+  noise = p.noise_gamma <= 0 ? kNoNoise : (p.noise == NoiseDistribution::gaussian ? kGaussian : kUniform);
+  verlet = p.integrator == Integrator::verlet;
   nthreads = resolved_threads(p);
   active_threads = nthreads;
   validate(p.execution);

@@ -390,9 +390,10 @@ std::string describe_plan(const CaseSpec& spec) {
       << " x largest D" << (p.skin > 0 ? "" : " (auto)") << ", outer skin " << resolved_outer_skin(p)
       << (p.outer_skin > 0 ? "" : " (auto)") << "\n";
     s << "  run: t_end = " << p.t_end << " s = " << static_cast<long long>(std::llround(p.t_end / dt))
-      << " steps, init " << p.init << (p.init == "file" ? " (" + p.init_file + ")" : std::string())
-      << ", noise Gamma = " << p.noise_gamma << " g^2 cm^2 s^-3 (" << p.noise << "), integrator "
-      << p.integrator << "\n";
+      << " steps, init " << to_string(p.init)
+      << (p.init == InitialState::file ? " (" + p.init_file + ")" : std::string())
+      << ", noise Gamma = " << p.noise_gamma << " g^2 cm^2 s^-3 (" << to_string(p.noise) << "), integrator "
+      << to_string(p.integrator) << "\n";
     s << "  output: frames every " << p.dump_every << " s";
     if (p.dump_early_every > 0)
       s << " (and every " << p.dump_early_every << " s up to t = " << p.dump_early_until << " s)";

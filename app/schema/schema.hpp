@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "common/word_table.hpp"
+
 namespace granmix::schema {
 
 // Bad input: the program prints what() and exits with code 2.
@@ -55,6 +57,12 @@ class Section {
   // One of `allowed`; an error lists them and suggests the nearest.
   std::string choice(const std::string& key, const std::string& fallback,
                      const std::vector<std::string>& allowed);
+  // The same over a choice's word table: returns the value the word names. The error names the
+  // key and every word of the table.
+  template <class E, std::size_t N>
+  E choice(const std::string& key, E fallback, const WordTable<E, N>& table) {
+    return *find_word(table, choice(key, word_of(table, fallback), words_of(table)));
+  }
   std::vector<double> numbers(const std::string& key, const std::vector<double>& fallback,
                               Range range = Range::any());
   std::vector<std::string> strings(const std::string& key, const std::vector<std::string>& fallback);

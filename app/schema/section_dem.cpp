@@ -109,9 +109,9 @@ DemParams parse_dem(Section& root) {
   const auto word = dem.number_or_word("dt", &dt, Range::positive(), {"auto"});
   p.dt_auto = word.has_value();
   p.dt = p.dt_auto ? 6e-6 : dt;
-  p.init = dem.choice("init", "segregated", {"segregated", "mixed", "file"});
+  p.init = dem.choice("init", InitialState::segregated, kInitialStateWords);
   p.init_file = dem.string("init_file", "");
-  if (p.init == "file") {
+  if (p.init == InitialState::file) {
     if (p.init_file.empty()) dem.fail("init_file", "is required when init = \"file\"");
     std::filesystem::path f(p.init_file);
     if (f.is_relative()) f = std::filesystem::path(dem.file()).parent_path() / f;
@@ -135,8 +135,8 @@ DemParams parse_dem(Section& root) {
     if (sorted != want) dem.fail("band_order", "must list every species exactly once");
   }
   p.noise_gamma = dem.number("noise", 0.2, Range::nonnegative());
-  p.noise = dem.choice("noise_distribution", "uniform", {"uniform", "gaussian"});
-  p.integrator = dem.choice("integrator", "ou_split", {"ou_split", "verlet"});
+  p.noise = dem.choice("noise_distribution", NoiseDistribution::uniform, kNoiseDistributionWords);
+  p.integrator = dem.choice("integrator", Integrator::ou_split, kIntegratorWords);
   p.dump_every = dem.number("dump_every", 1.0, Range::nonnegative());
   p.dump_early_every = dem.number("dump_early_every", 0.0, Range::nonnegative());
   p.dump_early_until = dem.number("dump_early_until", 0.0, Range::nonnegative());
@@ -163,10 +163,8 @@ DemParams parse_dem(Section& root) {
   Section execution = dem.table("execution");
   if (execution.present()) {
     ExecutionOptions& o = p.execution;
-    const std::string kernel =
-        execution.choice("pair_kernel", "fastest", {"fastest", "portable", "avx2", "avx512"});
-    o.pair_kernel = parse_pair_kernel(kernel);
-    o.skew = parse_skew_mode(execution.choice("time_skewed_blocks", "auto", {"auto", "on", "off"}));
+    o.pair_kernel = execution.choice("pair_kernel", PairKernel::fastest, kPairKernelWords);
+    o.skew = execution.choice("time_skewed_blocks", SkewMode::automatic, kSkewModeWords);
     const std::string shape = execution.string("skew_shape", to_string(o.skew_shape));
     try {
       o.skew_shape = parse_skew_shape(shape);

@@ -46,7 +46,7 @@ TEST_CASE("parse_dem reads the Fig. 1a case", "[section_dem]") {
   CHECK_FALSE(p.dt_auto);
   CHECK(p.band_order == std::vector<std::string>{"s", "b"});
   CHECK(p.noise_gamma == 0.2);
-  CHECK(p.noise == "uniform");
+  CHECK(p.noise == NoiseDistribution::uniform);
   CHECK(p.contact.restitution == std::vector<double>(4, 0.8));
 }
 

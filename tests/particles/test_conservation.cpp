@@ -17,7 +17,7 @@ TEST_CASE("elastic dense gas conserves energy and x-momentum", "[conservation]")
   p.species[0].area_fraction = 0.3;
   p.species[1].area_fraction = 0.3;
   p.contact.restitution = {1.0};
-  p.init = "mixed";
+  p.init = InitialState::mixed;
   Configuration c = make_initial_configuration(p);
   std::mt19937_64 rng(7);
   std::normal_distribution<double> g(0.0, 1.0);

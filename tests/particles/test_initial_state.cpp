@@ -76,7 +76,7 @@ TEST_CASE("mixed state at φ = 0.85, monodisperse", "[initial]") {
   DemParams p = paper_species_params(40, 16);
   p.species[0].area_fraction = 0.40;
   p.species[1].area_fraction = 0.45;
-  p.init = "mixed";
+  p.init = InitialState::mixed;
   check_state(p);
 }
 
@@ -89,10 +89,10 @@ TEST_CASE("segregated and mixed states at φ = 0.85, polydisperse (17 %)", "[ini
   p.species[0].area_fraction = 0.40;
   p.species[1].area_fraction = 0.45;
   check_state(p);
-  p.init = "mixed";
+  p.init = InitialState::mixed;
   check_state(p);
   p.band_order = {"s", "b"};
-  p.init = "segregated";
+  p.init = InitialState::segregated;
   check_state(p);
 }
 
@@ -103,7 +103,7 @@ TEST_CASE("swaps keep positions, species and each species' sizes", "[initial]") 
   with_paper_small_grains(p);
   p.species[0].area_fraction = 0.38;
   p.species[1].area_fraction = 0.42;
-  p.init = "mixed";
+  p.init = InitialState::mixed;
   // Any dense, overlapping configuration will do: a relaxed φ = 0.80 state (no swaps needed to
   // reach it) with all grains grown by 3 % (φ ≈ 0.85).
   Configuration c = make_initial_configuration(p);
@@ -190,7 +190,7 @@ TEST_CASE("mixed bidisperse state at φ = 0.85 is jammed: refused by default, ac
   p.species[1].diameter = 0.7;
   p.species[0].area_fraction = 0.40;
   p.species[1].area_fraction = 0.45;
-  p.init = "mixed";
+  p.init = InitialState::mixed;
   try {
     make_initial_configuration(p);
     FAIL("expected a refusal");

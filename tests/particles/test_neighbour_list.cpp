@@ -60,7 +60,7 @@ Run run(Drift drift, int threads, bool polydisperse = false) {
   p.species[0].mu = p.species[1].mu = 0;
   p.species[0].area_fraction = p.species[1].area_fraction = 0.3;
   p.contact.restitution = {1.0};
-  p.init = "mixed";
+  p.init = InitialState::mixed;
   p.threads = threads;
   Configuration c = make_initial_configuration(p);
   std::mt19937_64 rng(11);
@@ -144,7 +144,7 @@ TEST_CASE("the list holds exactly the pairs closer than R_i + R_j + skin", "[nei
   p.species[1].diameter = 0.7;
   p.species[1].polydispersity = 0.17;
   p.species[0].area_fraction = p.species[1].area_fraction = 0.4;
-  p.init = "mixed";
+  p.init = InitialState::mixed;
   const Configuration c = make_initial_configuration(p);
   const std::size_t n = c.size();
   const double skin = 0.06;

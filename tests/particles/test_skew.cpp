@@ -46,8 +46,8 @@ TEST_CASE("time-skewed blocks give the plain loop's trajectory bit for bit", "[s
   std::string variant = "paper system, uniform kicks";
   SECTION("paper system") {}
   SECTION("verlet, gaussian noise, polydisperse small grains with mass ∝ D², clipped dashpot") {
-    p.integrator = "verlet";
-    p.noise = "gaussian";
+    p.integrator = Integrator::verlet;
+    p.noise = NoiseDistribution::gaussian;
     with_paper_small_grains(p);
     p.mass_scales_with_area = true;
     p.contact.clip_attractive = true;
@@ -82,7 +82,7 @@ TEST_CASE("a checkpoint between time-skewed blocks resumes bit for bit", "[skew]
 
 TEST_CASE("the time-skewed blocks' settings refuse what they cannot use", "[skew]") {
   const DemParams p = strip();
-  CHECK_THROWS_WITH(parse_skew_mode("yes"), Catch::Contains("on, off or auto"));
+  CHECK_THROWS_WITH(parse_skew_mode("yes"), Catch::Contains("auto, on or off"));
   for (const char* bad : {"2,8", "2,0,4", "0,8,4", "2,8,4x", "2,200,300", "2,8,1"}) {
     INFO(bad);
     CHECK_THROWS_WITH(parse_skew_shape(bad), Catch::Contains("G,W,L"));

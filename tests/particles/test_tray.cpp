@@ -70,7 +70,7 @@ TEST_CASE("inclined tray: terminal velocity g τ sin θ", "[tray]") {
 }
 
 namespace {
-void dilute_gas_check(const std::string& noise) {
+void dilute_gas_check(NoiseDistribution noise) {
   // Dilute (φ = 0.01 per species) so collisions are rarer than 1/τ by ≫ 10; soft kn and dt = 1 ms
   // (the OU step is exact for any dt; contacts are resolved at t_c/dt ≈ 27).
   DemParams p = paper_species_params(2000, 16);
@@ -80,7 +80,7 @@ void dilute_gas_check(const std::string& noise) {
   p.noise = noise;
   p.species[0].area_fraction = 0.01;
   p.species[1].area_fraction = 0.01;
-  p.init = "mixed";
+  p.init = InitialState::mixed;
   p.skin = 0.5;  // grains move 0.4 % of D per step here: a wide skin keeps rebuilds rare
   Simulation sim(p);
   const double tau_b = 1.0 / 0.28;
@@ -102,7 +102,8 @@ void dilute_gas_check(const std::string& noise) {
     const double want = p.noise_gamma / (p.species[s].mu * p.species[s].mass);  // 0.714, 19.6
     const double var = m2[s] / cnt[s];
     const double kurt = (m4[s] / cnt[s]) / (var * var);
-    INFO(noise << " species " << s << ": <vx²> = " << var << " want " << want << ", kurtosis " << kurt);
+    INFO(to_string(noise) << " species " << s << ": <vx²> = " << var << " want " << want << ", kurtosis "
+                          << kurt);
     // ≈ 400 grains × 45 τ_b / (τ/2) ≥ 3.6e4 independent samples: σ_var ≈ 0.75 %, so 3 % is 4σ.
     CHECK(rel_err(var, want) < 0.03);
     // Kurtosis σ ≈ √(24/3.6e4) ≈ 0.03; the uniform kicks' own excess −1.2(1−c²)/(1+c²) is
@@ -114,16 +115,16 @@ void dilute_gas_check(const std::string& noise) {
 
 TEST_CASE("dilute gas under noise: equipartition Γ/(μm) and Gaussian velocities (uniform kicks)",
           "[tray][noise]") {
-  dilute_gas_check("uniform");
+  dilute_gas_check(NoiseDistribution::uniform);
 }
 
 TEST_CASE("dilute gas under noise: equipartition with Gaussian kicks", "[tray][noise]") {
-  dilute_gas_check("gaussian");
+  dilute_gas_check(NoiseDistribution::gaussian);
 }
 
 TEST_CASE("leapfrog integrator option: same terminal velocity, stable for dt < 2τ", "[tray]") {
   DemParams p = paper_species_params(20, 4);
-  p.integrator = "verlet";
+  p.integrator = Integrator::verlet;
   p.tray.theta_deg = 12;
   p.dt = 5e-5;
   Simulation sim(p, make_config(p, {{1, 15, 3, 0, 0, 0.5}}));
@@ -139,7 +140,7 @@ TEST_CASE("mass_scales_with_area gives m ∝ D²", "[tray]") {
   p.species[1].area_fraction = 0.2;
   p.species[0].count = 5;
   p.mass_scales_with_area = true;
-  p.init = "mixed";
+  p.init = InitialState::mixed;
   Simulation sim(p);
   const Configuration c = sim.configuration();
   for (std::size_t i = 0; i < c.size(); ++i) {
