@@ -4,6 +4,7 @@
 // Output times are converted to steps once (round(t/dt)) so a resumed run hits the same steps.
 #include "particles/dem_run.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -12,6 +13,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "common/atomic_file.hpp"
 #include "particles/frames_io.hpp"
@@ -117,6 +120,129 @@ void write_checkpoint(const std::string& path, const Simulation& sim, std::uint6
   sim.save_checkpoint(f.stream(), hash);
   f.commit();
 }
+// The run's output schedule in steps (round(t/dt) once, so a resumed run hits the same steps).
+struct OutputSteps {
+  std::int64_t end = 0;
+  std::int64_t frame_every = 0, frame_early = 0, frame_early_until = -1;
+  std::int64_t series_every = 0, ckpt_every = 0;
+  std::vector<std::int64_t> snapshots;  // sorted
+};
+
+OutputSteps output_steps(const DemParams& p, double dt) {
+  const auto period = [dt](double every) -> std::int64_t {
+    return every > 0 ? std::max<std::int64_t>(1, to_steps(every, dt)) : 0;
+  };
+  OutputSteps o;
+  o.end = to_steps(p.t_end, dt);
+  o.frame_every = period(p.dump_every);
+  o.frame_early = period(p.dump_early_every);
+  o.frame_early_until = o.frame_early > 0 ? to_steps(p.dump_early_until, dt) : -1;
+  o.series_every = period(p.series_every);
+  o.ckpt_every = period(p.checkpoint_every);
+  for (double t : p.snapshots) o.snapshots.push_back(to_steps(t, dt));
+  std::sort(o.snapshots.begin(), o.snapshots.end());
+  return o;
+}
+
+// Reads the run checkpoint (its header: the lengths of frames.xyz and series.csv it covers, then
+// the Simulation's state) into `sim`; returns the two lengths.
+std::pair<std::uint64_t, std::uint64_t> load_run_checkpoint(const std::string& ckpt_path, Simulation& sim,
+                                                            std::uint64_t case_hash) {
+  std::ifstream in(ckpt_path, std::ios::binary);
+  if (!in) throw CheckpointError("cannot resume: " + ckpt_path + " is missing");
+  char head[32];
+  if (!in.read(head, 32) || std::memcmp(head, kRunMagic, 8) != 0)
+    throw CheckpointError(ckpt_path + ": not a granmix DEM run checkpoint");
+  std::uint64_t frames_len, series_len, sum;
+  std::memcpy(&frames_len, head + 8, 8);
+  std::memcpy(&series_len, head + 16, 8);
+  std::memcpy(&sum, head + 24, 8);
+  if (fnv1a64(std::string(head, 24)) != sum)
+    throw CheckpointError(ckpt_path + ": checksum mismatch (corrupt file)");
+  try {
+    sim.load_checkpoint(in, case_hash);
+  } catch (const CheckpointError& e) {  // name the file
+    throw CheckpointError(ckpt_path + ": " + e.what());
+  }
+  return {frames_len, series_len};
+}
+
+// Cuts each output's .part back to the length the checkpoint covers.
+void truncate_parts(const std::string& frames_path, std::uint64_t frames_len, const std::string& series_path,
+                    std::uint64_t series_len) {
+  namespace fs = std::filesystem;
+  for (const auto& [part, len] :
+       {std::pair{frames_path + ".part", frames_len}, std::pair{series_path + ".part", series_len}}) {
+    if (!fs::exists(part) || fs::file_size(part) < len)
+      throw CheckpointError("cannot resume: " + part + " is missing or shorter than the checkpoint says");
+    fs::resize_file(part, len);
+  }
+}
+
+// The open outputs of a run.
+struct RunFiles {
+  AtomicFile& frames;
+  AtomicFile& series;
+  const std::string& ckpt_path;
+};
+
+void checkpoint_now(const RunFiles& f, const Simulation& sim, std::uint64_t case_hash) {
+  f.frames.stream().flush();
+  f.series.stream().flush();
+  const auto fl = static_cast<std::uint64_t>(f.frames.stream().tellp());
+  const auto sl = static_cast<std::uint64_t>(f.series.stream().tellp());
+  write_checkpoint(f.ckpt_path, sim, case_hash, fl, sl);
+}
+
+// Advances `sim` to the end step, writing every output at its step and reporting progress;
+// returns true when a stop request ended it early. Adds the time run on fewer threads (lent to
+// the caller) to *lent_s.
+bool advance_to_end(Simulation& sim, const DemParams& p, const DemRunOptions& opt, const OutputSteps& o,
+                    const RunFiles& files, double* lent_s) {
+  std::int64_t next_frame = next_frame_step(sim.step(), o.frame_every, o.frame_early, o.frame_early_until);
+  std::int64_t next_series = next_multiple(sim.step(), o.series_every);
+  std::int64_t next_ckpt = next_multiple(sim.step(), o.ckpt_every);
+  auto snap_it = std::upper_bound(o.snapshots.begin(), o.snapshots.end(), sim.step());
+  auto last_report = std::chrono::steady_clock::now();
+  std::int64_t last_report_step = sim.step();
+  while (sim.step() < o.end) {
+    if (g_stop.load(std::memory_order_relaxed)) return true;
+    const int allowed = opt.threads_now ? opt.threads_now() : 0;
+    sim.limit_threads(allowed);
+    const bool limited = allowed > 0 && allowed < sim.threads();
+    std::int64_t target =
+        std::min({o.end, next_frame, next_series, next_ckpt, sim.step() + (limited ? 2000 : 20000)});
+    if (snap_it != o.snapshots.end()) target = std::min(target, *snap_it);
+    const auto before = std::chrono::steady_clock::now();
+    sim.advance(target - sim.step());
+    if (limited) *lent_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - before).count();
+    const std::int64_t st = sim.step();
+    if (st == next_frame) {
+      write_xyz_frame(files.frames.stream(), sim.configuration());
+      next_frame = next_frame_step(st, o.frame_every, o.frame_early, o.frame_early_until);
+    }
+    if (st == next_series) {
+      write_series_row(files.series.stream(), sim, p);
+      next_series = next_multiple(st, o.series_every);
+    }
+    while (snap_it != o.snapshots.end() && *snap_it <= st) {
+      if (*snap_it == st && opt.on_snapshot) opt.on_snapshot(sim.configuration());
+      ++snap_it;
+    }
+    if (st == next_ckpt && st < o.end) {
+      checkpoint_now(files, sim, opt.case_hash);
+      next_ckpt = next_multiple(st, o.ckpt_every);
+    }
+    const auto now = std::chrono::steady_clock::now();
+    const double since = std::chrono::duration<double>(now - last_report).count();
+    if (opt.on_progress && (since > 1.0 || st == o.end)) {
+      opt.on_progress(sim.time(), p.t_end, since > 0 ? (st - last_report_step) / since : 0.0);
+      last_report = now;
+      last_report_step = st;
+    }
+  }
+  return false;
+}
 }  // namespace
 
 void request_stop() { g_stop.store(true, std::memory_order_relaxed); }
@@ -134,127 +260,35 @@ DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
   // A resume loads every grain from the checkpoint: start from a one-grain placeholder rather than
   // generating the initial state again (a dense polydisperse start takes a minute to pack).
   Simulation sim = opt.resume ? Simulation(p, placeholder_configuration(p)) : Simulation(p);
-  const double dt = sim.dt();
-  const std::int64_t end_step = to_steps(p.t_end, dt);
-  const std::int64_t frame_every =
-      p.dump_every > 0 ? std::max<std::int64_t>(1, to_steps(p.dump_every, dt)) : 0;
-  const std::int64_t frame_early =
-      p.dump_early_every > 0 ? std::max<std::int64_t>(1, to_steps(p.dump_early_every, dt)) : 0;
-  const std::int64_t frame_early_until = frame_early > 0 ? to_steps(p.dump_early_until, dt) : -1;
-  const std::int64_t series_every =
-      p.series_every > 0 ? std::max<std::int64_t>(1, to_steps(p.series_every, dt)) : 0;
-  const std::int64_t ckpt_every =
-      p.checkpoint_every > 0 ? std::max<std::int64_t>(1, to_steps(p.checkpoint_every, dt)) : 0;
-  std::vector<std::int64_t> snaps;
-  for (double t : p.snapshots) snaps.push_back(to_steps(t, dt));
-  std::sort(snaps.begin(), snaps.end());
-
-  std::uint64_t frames_len = 0, series_len = 0;
-  bool resumed = false;
+  const OutputSteps o = output_steps(p, sim.dt());
   if (opt.resume) {
-    std::ifstream in(ckpt_path, std::ios::binary);
-    if (!in) throw CheckpointError("cannot resume: " + ckpt_path + " is missing");
-    char head[32];
-    if (!in.read(head, 32) || std::memcmp(head, kRunMagic, 8) != 0)
-      throw CheckpointError(ckpt_path + ": not a granmix DEM run checkpoint");
-    std::uint64_t sum;
-    std::memcpy(&frames_len, head + 8, 8);
-    std::memcpy(&series_len, head + 16, 8);
-    std::memcpy(&sum, head + 24, 8);
-    if (fnv1a64(std::string(head, 24)) != sum)
-      throw CheckpointError(ckpt_path + ": checksum mismatch (corrupt file)");
-    try {
-      sim.load_checkpoint(in, opt.case_hash);
-    } catch (const CheckpointError& e) {  // name the file
-      throw CheckpointError(ckpt_path + ": " + e.what());
-    }
-    if (sim.step() >= end_step && fs::exists(frames_path) && fs::exists(series_path)) {
+    const auto [frames_len, series_len] = load_run_checkpoint(ckpt_path, sim, opt.case_hash);
+    if (sim.step() >= o.end && fs::exists(frames_path) && fs::exists(series_path)) {
       DemRunResult done;
       done.final_time = sim.time();
       done.final_delta_v = sim.stats().delta_v;
       done.particles = sim.size();
       return done;  // the run had completed
     }
-    for (const auto& [part, len] :
-         {std::pair{frames_path + ".part", frames_len}, std::pair{series_path + ".part", series_len}}) {
-      if (!fs::exists(part) || fs::file_size(part) < len)
-        throw CheckpointError("cannot resume: " + part + " is missing or shorter than the checkpoint says");
-      fs::resize_file(part, len);
-    }
-    resumed = true;
+    truncate_parts(frames_path, frames_len, series_path, series_len);
   }
-  const auto mode = resumed ? (std::ios::out | std::ios::app) : (std::ios::out | std::ios::trunc);
+  const auto mode = opt.resume ? (std::ios::out | std::ios::app) : (std::ios::out | std::ios::trunc);
   AtomicFile frames(frames_path, mode), series(series_path, mode);
+  const RunFiles files{frames, series, ckpt_path};
   const std::int64_t start_step = sim.step();
   const auto rebuilds0 = sim.timings().rebuilds, refilters0 = sim.timings().refilters;
-  if (!resumed) {
+  if (!opt.resume) {
     write_series_header(series.stream(), p);
-    if (frame_every > 0 || frame_early > 0) write_xyz_frame(frames.stream(), sim.configuration());
-    if (series_every > 0) write_series_row(series.stream(), sim, p);
-    for (auto s : snaps)
+    if (o.frame_every > 0 || o.frame_early > 0) write_xyz_frame(frames.stream(), sim.configuration());
+    if (o.series_every > 0) write_series_row(series.stream(), sim, p);
+    for (auto s : o.snapshots)
       if (s == 0 && opt.on_snapshot) opt.on_snapshot(sim.configuration());
   }
 
-  std::int64_t next_frame = next_frame_step(sim.step(), frame_every, frame_early, frame_early_until);
-  std::int64_t next_series = next_multiple(sim.step(), series_every);
-  std::int64_t next_ckpt = next_multiple(sim.step(), ckpt_every);
-  auto snap_it = std::upper_bound(snaps.begin(), snaps.end(), sim.step());
-  auto last_report = std::chrono::steady_clock::now();
-  std::int64_t last_report_step = sim.step();
-  bool interrupted = false;
-  double lent_s = 0;
-
-  auto checkpoint_now = [&] {
-    frames.stream().flush();
-    series.stream().flush();
-    const auto fl = static_cast<std::uint64_t>(frames.stream().tellp());
-    const auto sl = static_cast<std::uint64_t>(series.stream().tellp());
-    write_checkpoint(ckpt_path, sim, opt.case_hash, fl, sl);
-  };
-
-  while (sim.step() < end_step) {
-    if (g_stop.load(std::memory_order_relaxed)) {
-      interrupted = true;
-      break;
-    }
-    const int allowed = opt.threads_now ? opt.threads_now() : 0;
-    sim.limit_threads(allowed);
-    const bool limited = allowed > 0 && allowed < sim.threads();
-    std::int64_t target =
-        std::min({end_step, next_frame, next_series, next_ckpt, sim.step() + (limited ? 2000 : 20000)});
-    if (snap_it != snaps.end()) target = std::min(target, *snap_it);
-    const auto before = std::chrono::steady_clock::now();
-    sim.advance(target - sim.step());
-    if (limited) lent_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - before).count();
-    const std::int64_t st = sim.step();
-    if (st == next_frame) {
-      write_xyz_frame(frames.stream(), sim.configuration());
-      next_frame = next_frame_step(st, frame_every, frame_early, frame_early_until);
-    }
-    if (st == next_series) {
-      write_series_row(series.stream(), sim, p);
-      next_series = next_multiple(st, series_every);
-    }
-    while (snap_it != snaps.end() && *snap_it <= st) {
-      if (*snap_it == st && opt.on_snapshot) opt.on_snapshot(sim.configuration());
-      ++snap_it;
-    }
-    if (st == next_ckpt && st < end_step) {
-      checkpoint_now();
-      next_ckpt = next_multiple(st, ckpt_every);
-    }
-    const auto now = std::chrono::steady_clock::now();
-    const double since = std::chrono::duration<double>(now - last_report).count();
-    if (opt.on_progress && (since > 1.0 || st == end_step)) {
-      opt.on_progress(sim.time(), p.t_end, since > 0 ? (st - last_report_step) / since : 0.0);
-      last_report = now;
-      last_report_step = st;
-    }
-  }
-  checkpoint_now();
   DemRunResult res;
-  res.interrupted = interrupted;
-  if (interrupted) {
+  res.interrupted = advance_to_end(sim, p, opt, o, files, &res.lent_s);
+  checkpoint_now(files, sim, opt.case_hash);
+  if (res.interrupted) {
     frames.release();
     series.release();
   } else {
@@ -270,7 +304,6 @@ DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
   res.final_delta_v = sim.stats().delta_v;
   res.rebuilds = sim.timings().rebuilds - rebuilds0;
   res.refilters = sim.timings().refilters - refilters0;
-  res.lent_s = lent_s;
   return res;
 }
 
