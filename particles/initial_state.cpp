@@ -190,6 +190,40 @@ double relax_overlaps(Configuration& c, double tol, int max_iterations) {
   return max_relative_overlap(c);
 }
 
+namespace {
+// The forces −∇U of minimise_overlaps' soft-disk energy into fx, fy; returns the largest relative
+// overlap (walls and pairs).
+double soft_disk_forces(const Configuration& c, const NeighbourList& nl, std::vector<double>& fx,
+                        std::vector<double>& fy) {
+  double worst = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const double diameter = 2 * c.radius[i];
+    const double lo = c.radius[i] - c.y[i], hi = c.y[i] + c.radius[i] - c.Ly;
+    fx[i] = 0;
+    fy[i] = 0;
+    if (lo > 0) fy[i] += kWall * lo;
+    if (hi > 0) fy[i] -= kWall * hi;
+    worst = std::max(worst, std::max(lo, hi) / diameter);
+  }
+  for (std::size_t k = 0; k < nl.size(); ++k) {
+    const int i = nl.pairs.i[k], j = nl.pairs.j[k];
+    const double dx = c.x[i] - c.x[j] + nl.pairs.shift[k], dy = c.y[i] - c.y[j];
+    const double dist = std::sqrt(dx * dx + dy * dy);
+    const double delta = c.radius[i] + c.radius[j] - dist;
+    if (delta <= 0) continue;
+    const double dm = 2 * std::min(c.radius[i], c.radius[j]);
+    worst = std::max(worst, delta / dm);
+    const double ux = dist > 0 ? dx / dist : 1.0, uy = dist > 0 ? dy / dist : 0.0;
+    const double f = delta;  // unit stiffness
+    fx[i] += f * ux;
+    fy[i] += f * uy;
+    fx[j] -= f * ux;
+    fy[j] -= f * uy;
+  }
+  return worst;
+}
+}  // namespace
+
 double minimise_overlaps(Configuration& c, double tol, int max_steps) {
   // FIRE (Bitzek et al., PRL 97, 170201, 2006) on the soft-disk energy
   //   U = ½ Σ_pairs δ_ij² + ½ W Σ_walls δ_i²,  W = 100
@@ -211,35 +245,7 @@ double minimise_overlaps(Configuration& c, double tol, int max_steps) {
     xr = c.x;
     yr = c.y;
   };
-  // Forces −∇U; returns the largest relative overlap.
-  auto forces = [&] {
-    double worst = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double d = 2 * c.radius[i];
-      const double lo = c.radius[i] - c.y[i], hi = c.y[i] + c.radius[i] - c.Ly;
-      fx[i] = 0;
-      fy[i] = 0;
-      if (lo > 0) fy[i] += kWall * lo;
-      if (hi > 0) fy[i] -= kWall * hi;
-      worst = std::max(worst, std::max(lo, hi) / d);
-    }
-    for (std::size_t k = 0; k < nl.size(); ++k) {
-      const int i = nl.pairs.i[k], j = nl.pairs.j[k];
-      const double dx = c.x[i] - c.x[j] + nl.pairs.shift[k], dy = c.y[i] - c.y[j];
-      const double r = std::sqrt(dx * dx + dy * dy);
-      const double delta = c.radius[i] + c.radius[j] - r;
-      if (delta <= 0) continue;
-      const double dm = 2 * std::min(c.radius[i], c.radius[j]);
-      worst = std::max(worst, delta / dm);
-      const double ux = r > 0 ? dx / r : 1.0, uy = r > 0 ? dy / r : 0.0;
-      const double f = delta;
-      fx[i] += f * ux;
-      fy[i] += f * uy;
-      fx[j] -= f * ux;
-      fy[j] -= f * uy;
-    }
-    return worst;
-  };
+  auto forces = [&] { return soft_disk_forces(c, nl, fx, fy); };
   // FIRE constants of the paper; unit stiffness and masses: the stiffest mode (a grain on a wall)
   // has ω² ≈ W + z ≈ 106, so dt_max = 0.1 gives ω dt ≈ 1 < 2.
   double dmin = dmax;
@@ -293,6 +299,55 @@ double minimise_overlaps(Configuration& c, double tol, int max_steps) {
   return max_relative_overlap(c);
 }
 
+namespace {
+// Full adjacency (CSR) from a half list: grain i's neighbours are neighbour[start[i] .. start[i+1]),
+// with the x shift seen from i.
+struct Adjacency {
+  std::vector<std::int32_t> start, neighbour;
+  std::vector<double> shift;
+};
+
+Adjacency full_adjacency(const NeighbourList& nl, std::size_t n) {
+  Adjacency a;
+  a.start.assign(n + 1, 0);
+  a.neighbour.resize(2 * nl.size());
+  a.shift.resize(2 * nl.size());
+  for (std::size_t k = 0; k < nl.size(); ++k) {
+    ++a.start[nl.pairs.i[k] + 1];
+    ++a.start[nl.pairs.j[k] + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) a.start[i + 1] += a.start[i];
+  std::vector<std::int32_t> fill(a.start.begin(), a.start.end() - 1);
+  for (std::size_t k = 0; k < nl.size(); ++k) {
+    const int i = nl.pairs.i[k], j = nl.pairs.j[k];
+    a.neighbour[fill[i]] = j;
+    a.shift[fill[i]++] = nl.pairs.shift[k];
+    a.neighbour[fill[j]] = i;
+    a.shift[fill[j]++] = -nl.pairs.shift[k];
+  }
+  return a;
+}
+
+// Each species' grains sorted by radius (by_size[s]) and every grain's place in its list (rank).
+struct SizeRanks {
+  std::vector<std::vector<std::size_t>> by_size;
+  std::vector<std::size_t> rank;
+};
+
+SizeRanks size_ranks(const Configuration& c) {
+  SizeRanks out;
+  out.by_size.resize(c.species_names.size());
+  out.rank.resize(c.size());
+  for (std::size_t i = 0; i < c.size(); ++i) out.by_size[static_cast<std::size_t>(c.species[i])].push_back(i);
+  for (auto& list : out.by_size) {
+    std::stable_sort(list.begin(), list.end(),
+                     [&](std::size_t a, std::size_t b) { return c.radius[a] < c.radius[b]; });
+    for (std::size_t k = 0; k < list.size(); ++k) out.rank[list[k]] = k;
+  }
+  return out;
+}
+}  // namespace
+
 int swap_diameters(Configuration& c, std::uint64_t seed, int partners) {
   // Zero-temperature swap moves: exchanging the sizes of two grains of one species keeps every
   // grain's species and position and the species' size distribution exactly, and lowers the overlap
@@ -314,24 +369,9 @@ int swap_diameters(Configuration& c, std::uint64_t seed, int partners) {
     yw[i] = std::min(std::max(yw[i], 0.0), c.Ly);
   }
   nl.build(xw.data(), yw.data(), c.radius.data(), n);
-  // Full adjacency (CSR) from the half list: neighbour index and x shift seen from the grain.
-  std::vector<std::int32_t> start(n + 1, 0), nb(2 * nl.size());
-  std::vector<double> nb_shift(2 * nl.size());
-  for (std::size_t k = 0; k < nl.size(); ++k) {
-    ++start[nl.pairs.i[k] + 1];
-    ++start[nl.pairs.j[k] + 1];
-  }
-  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
-  {
-    std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t k = 0; k < nl.size(); ++k) {
-      const int i = nl.pairs.i[k], j = nl.pairs.j[k];
-      nb[fill[i]] = j;
-      nb_shift[fill[i]++] = nl.pairs.shift[k];
-      nb[fill[j]] = i;
-      nb_shift[fill[j]++] = -nl.pairs.shift[k];
-    }
-  }
+  const Adjacency adj = full_adjacency(nl, n);
+  const std::vector<std::int32_t>&start = adj.start, &nb = adj.neighbour;
+  const std::vector<double>& nb_shift = adj.shift;
   // U of grain i if its radius were R, without the pair with `skip` (a swap leaves the i–j pair's
   // R_i + R_j, hence its energy, unchanged).
   auto energy = [&](std::size_t i, double R, std::size_t skip) {
@@ -350,15 +390,9 @@ int swap_diameters(Configuration& c, std::uint64_t seed, int partners) {
   // more). Across species, e.g. D = 1 with D = 0.7, no swap lowers U in a jammed packing: the
   // grown grain would overlap all its contacts by ~0.15 cm. by_size[s] lists species s by radius;
   // a swap exchanges two grains' radii, so exchanging their ranks keeps the list sorted.
-  const std::size_t ns = c.species_names.size();
-  std::vector<std::vector<std::size_t>> by_size(ns);
-  std::vector<std::size_t> rank(n);
-  for (std::size_t i = 0; i < n; ++i) by_size[static_cast<std::size_t>(c.species[i])].push_back(i);
-  for (auto& list : by_size) {
-    std::stable_sort(list.begin(), list.end(),
-                     [&](std::size_t a, std::size_t b) { return c.radius[a] < c.radius[b]; });
-    for (std::size_t k = 0; k < list.size(); ++k) rank[list[k]] = k;
-  }
+  SizeRanks ranks = size_ranks(c);
+  std::vector<std::vector<std::size_t>>& by_size = ranks.by_size;
+  std::vector<std::size_t>& rank = ranks.rank;
   std::vector<std::pair<double, std::size_t>> order;  // (−U_i, i): most squeezed first
   for (std::size_t i = 0; i < n; ++i) {
     const double u = energy(i, c.radius[i], n);
@@ -395,8 +429,10 @@ int swap_diameters(Configuration& c, std::uint64_t seed, int partners) {
   return swaps;
 }
 
-Configuration make_initial_configuration(const DemParams& p) {
-  if (p.init == InitialState::file) return read_configuration_file(p.init_file);
+namespace {
+// The drawn grains of every species on lattices: one band per species (bottom to top in
+// band_order) for a segregated start, one band of all of them for a mixed one.
+Configuration place_grains(const DemParams& p) {
   Configuration c;
   c.Lx = p.tray.Lx;
   c.Ly = p.tray.Ly;
@@ -437,6 +473,47 @@ Configuration make_initial_configuration(const DemParams& p) {
     for (auto& g : grains) all.insert(all.end(), g.begin(), g.end());
     place_band(all, p.tray.Lx, 0, p.tray.Ly, rng, c);
   }
+  return c;
+}
+
+// Above random jamming (polydisperse species, φ ≳ 0.835): swap sizes within each species where
+// that lowers the overlap energy, relax briefly, repeat (zero-temperature swap Monte Carlo, which
+// reaches packings far denser than a quench). Measured at φ = 0.85 with the paper's 17 %
+// polydisperse small grains (40 × 16 cm): the largest overlap falls from 2–3 % to 0.75 % in
+// 30–60 rounds. Short FIRE runs (500 steps) between swaps cost less and ended lower than full
+// minimisations (0.6 % against 0.8 % after 60 rounds); 128 partners per grain reach the bound
+// where 8 and 32 stalled above 1 %. Rounds stop at `done` (0.75 %, a quarter below the 1 % bound).
+// `reached` is c's largest relative overlap on entry; returns it after the rounds.
+double swap_rounds(Configuration& c, const DemParams& p, double reached, double done) {
+  Configuration best = c;
+  bool improved = false;
+  int stalled = 0;
+  for (int round = 0; round < 150 && reached > done && stalled < 25; ++round) {
+    const int swaps = swap_diameters(c, p.seed * 1000003ull + static_cast<std::uint64_t>(round), 128);
+    if (swaps == 0) break;
+    const double fire = minimise_overlaps(c, 0.005, 500);
+    if (fire < reached) {
+      best = c;
+      reached = fire;
+      improved = true;
+      stalled = 0;
+    } else {
+      ++stalled;
+    }
+  }
+  c = best;
+  if (improved) {  // the best round's state relaxed fully (the rounds stop FIRE at 500 steps)
+    const double relaxed = minimise_overlaps(c, 0.005);
+    if (relaxed > reached) c = best;
+    reached = std::min(reached, relaxed);
+  }
+  return reached;
+}
+}  // namespace
+
+Configuration make_initial_configuration(const DemParams& p) {
+  if (p.init == InitialState::file) return read_configuration_file(p.init_file);
+  Configuration c = place_grains(p);
   // Gentle push-apart first (keeps a lattice start ordered); where it stalls, FIRE finds the
   // nearest force-balanced packing. Above jamming (random polydisperse or mixed packings jam near
   // φ ≈ 0.835 here) overlaps remain, which the swaps below remove where sizes differ; what is left
@@ -448,40 +525,10 @@ Configuration make_initial_configuration(const DemParams& p) {
     if (fire > reached) c = pushed;  // keep the better of the two
     reached = std::min(reached, fire);
   }
-  // Above random jamming (polydisperse species, φ ≳ 0.835): swap sizes within each species where
-  // that lowers the overlap energy, relax briefly, repeat (zero-temperature swap Monte Carlo, which
-  // reaches packings far denser than a quench). Measured at φ = 0.85 with the paper's 17 %
-  // polydisperse small grains (40 × 16 cm): the largest overlap falls from 2–3 % to 0.75 % in
-  // 30–60 rounds. Short FIRE runs (500 steps) between swaps cost less and ended lower than full
-  // minimisations (0.6 % against 0.8 % after 60 rounds); 128 partners per grain reach the bound
-  // where 8 and 32 stalled above 1 %. Rounds stop at 0.75 %, a quarter below the 1 % bound.
   constexpr double kSwapDone = 0.0075;
   bool sizes_differ = false;  // swaps need a species with polydispersity
   for (const auto& sp : p.species) sizes_differ = sizes_differ || sp.polydispersity > 0;
-  if (reached > kSwapDone && sizes_differ) {
-    Configuration best = c;
-    bool improved = false;
-    int stalled = 0;
-    for (int round = 0; round < 150 && reached > kSwapDone && stalled < 25; ++round) {
-      const int swaps = swap_diameters(c, p.seed * 1000003ull + static_cast<std::uint64_t>(round), 128);
-      if (swaps == 0) break;
-      const double fire = minimise_overlaps(c, 0.005, 500);
-      if (fire < reached) {
-        best = c;
-        reached = fire;
-        improved = true;
-        stalled = 0;
-      } else {
-        ++stalled;
-      }
-    }
-    c = best;
-    if (improved) {  // the best round's state relaxed fully (the rounds stop FIRE at 500 steps)
-      const double relaxed = minimise_overlaps(c, 0.005);
-      if (relaxed > reached) c = best;
-      reached = std::min(reached, relaxed);
-    }
-  }
+  if (reached > kSwapDone && sizes_differ) reached = swap_rounds(c, p, reached, kSwapDone);
   if (reached > p.init_max_overlap)
     throw std::invalid_argument(
         "initial state: overlaps of " + std::to_string(100 * reached) +
