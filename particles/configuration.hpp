@@ -21,14 +21,15 @@ struct Configuration {
 
   std::size_t size() const { return x.size(); }
   // Appends one grain (cm, cm/s, g).
-  void add_grain(int s, double gx, double gy, double r, double m, double gvx = 0, double gvy = 0) {
+  void add_grain(int s, double gx, double gy, double grain_radius, double grain_mass, double gvx = 0,
+                 double gvy = 0) {
     species.push_back(s);
     x.push_back(gx);
     y.push_back(gy);
     vx.push_back(gvx);
     vy.push_back(gvy);
-    radius.push_back(r);
-    mass.push_back(m);
+    radius.push_back(grain_radius);
+    mass.push_back(grain_mass);
   }
   int species_id(const std::string& name) const {
     for (std::size_t s = 0; s < species_names.size(); ++s)

@@ -204,11 +204,11 @@ void Simulation::Impl::permute_grain_properties(std::size_t a, std::size_t e, in
 
 void Simulation::Impl::species_properties(std::size_t a, std::size_t e) {
   if (species_radii)
-    for (std::size_t q = a; q < e; ++q) r[q] = per_species[static_cast<std::size_t>(sp[q])].r;
+    for (std::size_t q = a; q < e; ++q) r[q] = per_species[static_cast<std::size_t>(sp[q])].radius;
   if (species_masses) {
     for (std::size_t q = a; q < e; ++q) {
       const SpeciesConstants& k = per_species[static_cast<std::size_t>(sp[q])];
-      m[q] = k.m;
+      m[q] = k.mass;
       inv_m[q] = k.inv_m;
       decay[q] = k.decay;
       tilt_kick[q] = k.tilt_kick;

@@ -104,7 +104,7 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
       const double decay_i = Table ? (second ? k1.decay : k0.decay) : DECAY[i];
       const double tilt_i = Table ? (second ? k1.tilt_kick : k0.tilt_kick) : TILT[i];
       const double noise_i = Table ? (second ? k1.noise_kick : k0.noise_kick) : NOISE[i];
-      const double ri = Table ? (second ? k1.r : k0.r) : R[i];
+      const double ri = Table ? (second ? k1.radius : k0.radius) : R[i];
       const double vxo = (Split ? VXI[i] : VX[i]) + kx, vyo = (Split ? VYI[i] : VY[i]) + ky;
       const double vxn = vxo * decay_i + (1.0 - decay_i) * vt + tilt_i + noise_i * n0;
       double vyn = vyo * decay_i + noise_i * n1;

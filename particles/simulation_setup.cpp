@@ -139,14 +139,14 @@ void Simulation::Impl::setup_coefficients() {
       seen[static_cast<std::size_t>(sp[i])] = true;
       k = SpeciesConstants{m[i], inv_m[i], decay[i], tilt_kick[i], noise_kick[i], r[i]};
     }
-    species_radii = species_radii && r[i] == k.r;
+    species_radii = species_radii && r[i] == k.radius;
   }
   pair_rsum.assign(tables, 0.0);
   pair_rmin.assign(tables, 0.0);
   for (int a = 0; a < ns; ++a)
     for (int q = 0; q < ns; ++q) {  // R[i] + R[j] and std::min(R[i], R[j]) of the contact loop
-      const double ra = per_species[static_cast<std::size_t>(a)].r,
-                   rq = per_species[static_cast<std::size_t>(q)].r;
+      const double ra = per_species[static_cast<std::size_t>(a)].radius,
+                   rq = per_species[static_cast<std::size_t>(q)].radius;
       pair_rsum[a * ns + q] = ra + rq;
       pair_rmin[a * ns + q] = std::min(ra, rq);
     }

@@ -118,7 +118,7 @@ struct Simulation::Impl {
   // values bit for bit: every grain's were computed from the same mass and species.
   bool species_radii = false;
   struct SpeciesConstants {
-    double m = 0, inv_m = 0, decay = 0, tilt_kick = 0, noise_kick = 0, r = 0;
+    double mass = 0, inv_m = 0, decay = 0, tilt_kick = 0, noise_kick = 0, radius = 0;
   };
   std::vector<SpeciesConstants> per_species;
 
