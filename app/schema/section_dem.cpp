@@ -7,6 +7,8 @@
 #include <cmath>
 #include <filesystem>
 #include <sstream>
+#include <string>
+#include <vector>
 
 namespace granmix {
 namespace {
@@ -34,21 +36,16 @@ TrayParams parse_tray(Section& tray) {
   return t;
 }
 
-DemParams parse_dem(Section& root) {
-  DemParams p;
-  p.seed = static_cast<std::uint64_t>(root.integer("seed", 1, 0));
-
-  Section tray = root.table("tray");
-  p.tray = parse_tray(tray);
-  // (The DEM's drive needs ν here; a model-only case may give its frequency in [model.shear].)
-  if (p.tray.A > 0 && !(p.tray.nu > 0))
-    tray.fail("nu", "must be > 0 when A > 0 (the tray oscillates with frequency ν)");
-
+namespace {
+// [species.<name>] tables, in file order; *max_d is the largest grain diameter (cm).
+std::vector<SpeciesParams> parse_species(Section& root, const TrayParams& tray, double* max_d) {
   Section species = root.table("species");
   const auto names = species.table_keys();
   if (names.empty())
     throw InputError(root.file() + ": species: at least one [species.<name>] table is needed");
-  double phi_total = 0, max_d = 0;
+  std::vector<SpeciesParams> out;
+  double phi_total = 0;
+  *max_d = 0;
   for (const auto& name : names) {
     Section s = species.table(name);
     SpeciesParams sp;
@@ -66,26 +63,32 @@ DemParams parse_dem(Section& root) {
     } else {
       sp.count = s.integer("count", 0, 1, 100000000);
       phi_total += sp.count * M_PI * 0.25 * sp.diameter * sp.diameter *
-                   (1 + sp.polydispersity * sp.polydispersity) / (p.tray.Lx * p.tray.Ly);
+                   (1 + sp.polydispersity * sp.polydispersity) / (tray.Lx * tray.Ly);
     }
-    if (max_relative_diameter(sp.polydispersity) * sp.diameter > p.tray.Ly)
-      s.fail("diameter", "largest grain (" + fmt(max_relative_diameter(sp.polydispersity) * sp.diameter) +
-                             " cm) does not fit between the walls (Ly = " + fmt(p.tray.Ly) + " cm)");
-    max_d = std::max(max_d, max_relative_diameter(sp.polydispersity) * sp.diameter);
+    const double largest = max_relative_diameter(sp.polydispersity) * sp.diameter;
+    if (largest > tray.Ly)
+      s.fail("diameter", "largest grain (" + fmt(largest) +
+                             " cm) does not fit between the walls (Ly = " + fmt(tray.Ly) + " cm)");
+    *max_d = std::max(*max_d, largest);
     s.finish();
-    p.species.push_back(sp);
+    out.push_back(sp);
   }
   if (phi_total > 0.85 + 1e-12)
     throw InputError(species.file() + ": species: total area fraction " + fmt(phi_total) +
                      " is above 0.85 and cannot be packed without overlaps");
+  return out;
+}
 
+// [contact] with its [contact.restitution_pairs] ("a-b" = e) over the species `names`.
+ContactParams parse_contact(Section& root, const std::vector<std::string>& names) {
+  ContactParams c;
   Section contact = root.table("contact");
-  p.contact.kn = contact.number("kn", 2e5, Range::positive());
+  c.kn = contact.number("kn", 2e5, Range::positive());
   const double e_all =
       contact.number("restitution", ContactParams::kDefaultRestitution, Range::open_closed(0, 1));
-  const std::size_t ns = p.species.size();
-  p.contact.restitution.assign(ns * ns, e_all);
-  p.contact.clip_attractive = contact.boolean("clip_attractive", false);
+  const std::size_t ns = names.size();
+  c.restitution.assign(ns * ns, e_all);
+  c.clip_attractive = contact.boolean("clip_attractive", false);
   Section pairs = contact.table("restitution_pairs");
   if (pairs.present()) {
     for (const auto& key : pairs.keys()) {
@@ -97,46 +100,46 @@ DemParams parse_dem(Section& root) {
                    "expected a pair of species names like \"" + names.front() + "-" + names.back() + "\"");
       const double e = pairs.number(key, e_all, Range::open_closed(0, 1));
       const std::size_t i = ia - names.begin(), j = ib - names.begin();
-      p.contact.restitution[i * ns + j] = p.contact.restitution[j * ns + i] = e;
+      c.restitution[i * ns + j] = c.restitution[j * ns + i] = e;
     }
     pairs.finish();
   }
   contact.finish();
+  return c;
+}
 
-  Section dem = root.table("dem");
-  p.t_end = dem.number("t_end", 1.0, Range::positive());
-  double dt = 6e-6;
-  const auto word = dem.number_or_word("dt", &dt, Range::positive(), {"auto"});
-  p.dt_auto = word.has_value();
-  p.dt = p.dt_auto ? 6e-6 : dt;
+// init_file resolved against the case's folder; it must be a regular file.
+std::string resolve_init_file(Section& dem, const std::string& name) {
+  if (name.empty()) dem.fail("init_file", "is required when init = \"file\"");
+  std::filesystem::path f(name);
+  if (f.is_relative()) f = std::filesystem::path(dem.file()).parent_path() / f;
+  // Non-throwing overloads: a path the OS rejects (too long, ...) is bad input, not a crash.
+  std::error_code ec;
+  const auto st = std::filesystem::status(f, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory)
+    dem.fail("init_file", "cannot use " + f.string() + ": " + ec.message());
+  if (!std::filesystem::exists(st)) dem.fail("init_file", "file " + f.string() + " does not exist");
+  if (!std::filesystem::is_regular_file(st))
+    dem.fail("init_file", f.string() + " is not a regular file");  // e.g. /dev/zero
+  return f.string();
+}
+
+// The initial state's keys: init, init_file, band_order, init_max_overlap.
+void parse_initial_state(Section& dem, const std::vector<std::string>& names, DemParams& p) {
   p.init = dem.choice("init", InitialState::segregated, kInitialStateWords);
   p.init_file = dem.string("init_file", "");
-  if (p.init == InitialState::file) {
-    if (p.init_file.empty()) dem.fail("init_file", "is required when init = \"file\"");
-    std::filesystem::path f(p.init_file);
-    if (f.is_relative()) f = std::filesystem::path(dem.file()).parent_path() / f;
-    // Non-throwing overloads: a path the OS rejects (too long, ...) is bad input, not a crash.
-    std::error_code ec;
-    const auto st = std::filesystem::status(f, ec);
-    if (ec && ec != std::errc::no_such_file_or_directory)
-      dem.fail("init_file", "cannot use " + f.string() + ": " + ec.message());
-    if (!std::filesystem::exists(st)) dem.fail("init_file", "file " + f.string() + " does not exist");
-    if (!std::filesystem::is_regular_file(st))
-      dem.fail("init_file", f.string() + " is not a regular file");  // e.g. /dev/zero
-    p.init_file = f.string();
-  }
+  if (p.init == InitialState::file) p.init_file = resolve_init_file(dem, p.init_file);
   p.band_order = dem.strings("band_order", names);
   // Above 0.1 D the first contact kicks (½ kn δ² per pair) would dominate the dynamics.
   p.init_max_overlap = dem.number("init_max_overlap", 0.01, Range::open_closed(0, 0.1));
-  {
-    auto sorted = p.band_order, want = names;
-    std::sort(sorted.begin(), sorted.end());
-    std::sort(want.begin(), want.end());
-    if (sorted != want) dem.fail("band_order", "must list every species exactly once");
-  }
-  p.noise_gamma = dem.number("noise", 0.2, Range::nonnegative());
-  p.noise = dem.choice("noise_distribution", NoiseDistribution::uniform, kNoiseDistributionWords);
-  p.integrator = dem.choice("integrator", Integrator::ou_split, kIntegratorWords);
+  auto sorted = p.band_order, want = names;
+  std::sort(sorted.begin(), sorted.end());
+  std::sort(want.begin(), want.end());
+  if (sorted != want) dem.fail("band_order", "must list every species exactly once");
+}
+
+// The output keys: frames (dump_*), series, snapshots, checkpoints.
+void parse_outputs(Section& dem, DemParams& p) {
   p.dump_every = dem.number("dump_every", 1.0, Range::nonnegative());
   p.dump_early_every = dem.number("dump_early_every", 0.0, Range::nonnegative());
   p.dump_early_until = dem.number("dump_early_until", 0.0, Range::nonnegative());
@@ -149,6 +152,10 @@ DemParams parse_dem(Section& root) {
     if (t > p.t_end)
       dem.fail("snapshots", "snapshot time " + fmt(t) + " s is after t_end = " + fmt(p.t_end) + " s");
   p.checkpoint_every = dem.number("checkpoint_every", 0.0, Range::nonnegative());
+}
+
+// skin and outer_skin (a number or "auto", stored as 0).
+void parse_skins(Section& dem, DemParams& p) {
   double skin = 0;
   const auto skin_word = dem.number_or_word("skin", &skin, Range::open_closed(0, 1), {"auto"});
   p.skin = skin_word ? 0.0 : skin;  // 0 = auto (resolved_skin)
@@ -158,22 +165,58 @@ DemParams parse_dem(Section& root) {
   if (p.outer_skin > 0 && p.outer_skin < resolved_skin(p))
     dem.fail("outer_skin",
              "must be at least the skin (" + fmt(resolved_skin(p)) + " × largest D), or \"auto\"");
+}
+
+// [dem.execution] (defaults when absent).
+ExecutionOptions parse_execution(Section& dem) {
+  ExecutionOptions o;
+  Section execution = dem.table("execution");
+  if (!execution.present()) return o;
+  o.pair_kernel = execution.choice("pair_kernel", PairKernel::fastest, kPairKernelWords);
+  o.skew = execution.choice("time_skewed_blocks", SkewMode::automatic, kSkewModeWords);
+  const std::string shape = execution.string("skew_shape", to_string(o.skew_shape));
+  try {
+    o.skew_shape = parse_skew_shape(shape);
+  } catch (const std::invalid_argument& e) {
+    execution.fail("skew_shape", e.what());
+  }
+  o.extra_refilters = static_cast<int>(execution.integer("extra_refilters", 0, 0, 1000000000));
+  execution.finish();
+  return o;
+}
+}  // namespace
+
+DemParams parse_dem(Section& root) {
+  DemParams p;
+  p.seed = static_cast<std::uint64_t>(root.integer("seed", 1, 0));
+
+  Section tray = root.table("tray");
+  p.tray = parse_tray(tray);
+  // (The DEM's drive needs ν here; a model-only case may give its frequency in [model.shear].)
+  if (p.tray.A > 0 && !(p.tray.nu > 0))
+    tray.fail("nu", "must be > 0 when A > 0 (the tray oscillates with frequency ν)");
+
+  double max_d = 0;
+  p.species = parse_species(root, p.tray, &max_d);
+  std::vector<std::string> names;
+  for (const auto& sp : p.species) names.push_back(sp.name);
+  p.contact = parse_contact(root, names);
+
+  Section dem = root.table("dem");
+  p.t_end = dem.number("t_end", 1.0, Range::positive());
+  double dt = 6e-6;
+  const auto word = dem.number_or_word("dt", &dt, Range::positive(), {"auto"});
+  p.dt_auto = word.has_value();
+  p.dt = p.dt_auto ? 6e-6 : dt;
+  parse_initial_state(dem, names, p);
+  p.noise_gamma = dem.number("noise", 0.2, Range::nonnegative());
+  p.noise = dem.choice("noise_distribution", NoiseDistribution::uniform, kNoiseDistributionWords);
+  p.integrator = dem.choice("integrator", Integrator::ou_split, kIntegratorWords);
+  parse_outputs(dem, p);
+  parse_skins(dem, p);
   p.mass_scales_with_area = dem.boolean("mass_scales_with_area", false);
   p.threads = static_cast<int>(dem.integer("threads", 0, 0, 1024));
-  Section execution = dem.table("execution");
-  if (execution.present()) {
-    ExecutionOptions& o = p.execution;
-    o.pair_kernel = execution.choice("pair_kernel", PairKernel::fastest, kPairKernelWords);
-    o.skew = execution.choice("time_skewed_blocks", SkewMode::automatic, kSkewModeWords);
-    const std::string shape = execution.string("skew_shape", to_string(o.skew_shape));
-    try {
-      o.skew_shape = parse_skew_shape(shape);
-    } catch (const std::invalid_argument& e) {
-      execution.fail("skew_shape", e.what());
-    }
-    o.extra_refilters = static_cast<int>(execution.integer("extra_refilters", 0, 0, 1000000000));
-    execution.finish();
-  }
+  p.execution = parse_execution(dem);
 
   const double tc = min_contact_time(p);
   if (!p.dt_auto && p.dt > tc / 10)
