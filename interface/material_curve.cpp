@@ -191,6 +191,31 @@ void MarkerPlacer::checkpoint(const InterfaceCurve& c) {
   }
 }
 
+namespace {
+// The present segment that label a splits: markers i0, i0 + 1 (periodically), labels
+// a_lo ≤ a < a_hi, chord h_now; `periods` is how many label spans a lies beyond the first marker.
+struct SplitSegment {
+  std::size_t i0;
+  double periods, a_lo, a_hi, h_now;
+};
+
+SplitSegment split_segment(const InterfaceCurve& current, double a) {
+  const long nc = static_cast<long>(current.size());
+  const double m = std::floor((a - current.label[0]) / current.label_span);
+  const double ar = a - m * current.label_span;
+  const long i = static_cast<long>(std::upper_bound(current.label.begin(), current.label.end(), ar) -
+                                   current.label.begin()) -
+                 1;
+  const std::size_t i0 = static_cast<std::size_t>(i), i1 = static_cast<std::size_t>((i + 1) % nc);
+  const double wrap = i + 1 < nc ? 0.0 : 1.0;
+  const double a_lo = current.label[i0] + m * current.label_span;
+  const double a_hi = current.label[i1] + (m + wrap) * current.label_span;
+  const double h_now =
+      std::hypot(current.X[i1] + wrap * current.L - current.X[i0], current.Y[i1] - current.Y[i0]);
+  return {i0, m, a_lo, a_hi, h_now};
+}
+}  // namespace
+
 // A start is usable while the slip along the curve, (e + tol)·S, is ≤ kSlip·h_now.
 constexpr double kSlip = 1e-3;
 void MarkerPlacer::place(const InterfaceCurve& current, const std::vector<double>& labels,
@@ -205,23 +230,13 @@ void MarkerPlacer::place(const InterfaceCurve& current, const std::vector<double
   std::vector<long> source(n, initial);
   std::vector<std::vector<std::size_t>> groups(states_.size() + 1);
   std::vector<double> sx(n), sy(n);
-  const long nc = static_cast<long>(current.size());
   std::unique_ptr<PeriodicSpline> spline;  // built on first need
   std::vector<double> chord;
   for (std::size_t q = 0; q < n; ++q) {
     const double a = labels[q];
-    // The present segment that a splits: labels a_lo ≤ a < a_hi, chord h_now.
-    const double m = std::floor((a - current.label[0]) / current.label_span);
-    const double ar = a - m * current.label_span;
-    const long i = static_cast<long>(std::upper_bound(current.label.begin(), current.label.end(), ar) -
-                                     current.label.begin()) -
-                   1;
-    const std::size_t i0 = static_cast<std::size_t>(i), i1 = static_cast<std::size_t>((i + 1) % nc);
-    const double wrap = i + 1 < nc ? 0.0 : 1.0;
-    const double a_lo = current.label[i0] + m * current.label_span;
-    const double a_hi = current.label[i1] + (m + wrap) * current.label_span;
-    const double h_now =
-        std::hypot(current.X[i1] + wrap * current.L - current.X[i0], current.Y[i1] - current.Y[i0]);
+    const SplitSegment seg = split_segment(current, a);
+    const std::size_t i0 = seg.i0;
+    const double m = seg.periods, a_lo = seg.a_lo, a_hi = seg.a_hi, h_now = seg.h_now;
     const Interpolated now = interpolate_chain(current, current.label, current.label_span, a);
     // Candidates, latest first: the present chain (j = −1), the stored states, the initial
     // curve; the first whose interpolation estimate e is ≤ tol is taken. Advected from time T,
@@ -280,6 +295,15 @@ void MarkerPlacer::place(const InterfaceCurve& current, const std::vector<double
     sy[q] = by;
     groups[static_cast<std::size_t>(best)].push_back(q);
   }
+  advance_groups(groups, sx, sy, t, X, Y);
+  stats_.placed += static_cast<long>(n);
+  for (double e : *estimate) stats_.max_estimate = std::max(stats_.max_estimate, e);
+}
+
+void MarkerPlacer::advance_groups(const std::vector<std::vector<std::size_t>>& groups,
+                                  const std::vector<double>& sx, const std::vector<double>& sy, double t,
+                                  std::vector<double>* X, std::vector<double>* Y) {
+  const std::size_t n = X->size();
   // GSL msbdf builds a dense Jacobian: small batches for it; the others take a group at once.
   const std::size_t batch = method_ == "msbdf" ? 32 : n + 1;
   for (std::size_t j = 0; j < groups.size(); ++j) {
@@ -308,8 +332,6 @@ void MarkerPlacer::place(const InterfaceCurve& current, const std::vector<double
     if (j == states_.size()) stats_.from_start += static_cast<long>(g.size());
     stats_.marker_seconds += static_cast<double>(g.size()) * (t - from);
   }
-  stats_.placed += static_cast<long>(n);
-  for (double e : *estimate) stats_.max_estimate = std::max(stats_.max_estimate, e);
 }
 
 }  // namespace granmix

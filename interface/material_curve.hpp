@@ -93,6 +93,12 @@ class MarkerPlacer {
   static constexpr std::size_t max_checkpoints = 16;
 
  private:
+  // Advances each group of markers (groups[j]: indices into X, Y starting at sx, sy) from its
+  // stored state j (the initial curve for j = states) to time t.
+  void advance_groups(const std::vector<std::vector<std::size_t>>& groups, const std::vector<double>& sx,
+                      const std::vector<double>& sy, double t, std::vector<double>* X,
+                      std::vector<double>* Y);
+
   MaterialLine line_;
   KinematicField field_;
   std::string method_;
