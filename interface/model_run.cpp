@@ -129,6 +129,73 @@ ModelResult run_model_from_curve(const ModelParams& params, InterfaceCurve curve
 }
 
 namespace {
+// Remesh checks often enough that a segment stretches by at most ~e^0.5 in between: the largest
+// velocity gradient is |Δv|/δ (shear) or c k (transverse).
+double remesh_check_interval(const ModelParams& params, const KinematicField& field) {
+  if (params.remesh_every > 0) return params.remesh_every;
+  const double rate = field.shear.bound() / field.delta + field.c * field.k;
+  return std::min(params.output_every, rate > 0 ? 0.5 / rate : 1e300);
+}
+
+// The amplitude rows' times after t0: every output_every, and t0 + t_end.
+std::vector<double> output_times(const ModelParams& params, double t0) {
+  const double t1 = t0 + params.t_end;
+  std::vector<double> outputs;
+  for (long j = 1;; ++j) {
+    const double t = t0 + j * params.output_every;
+    if (t >= t1 * (1 - 1e-12) || j > 100000000) break;
+    outputs.push_back(t);
+  }
+  outputs.push_back(t1);
+  return outputs;
+}
+
+// The snapshots' times (sorted, distinct): the requested ones within the run, or five evenly.
+std::vector<double> snapshot_times(const ModelParams& params, double t0) {
+  std::vector<double> snaps;
+  if (params.snapshots.empty())
+    for (int q = 0; q <= 4; ++q) snaps.push_back(t0 + params.t_end * q / 4.0);
+  else
+    for (double s : params.snapshots)
+      if (s >= 0 && s <= params.t_end) snaps.push_back(t0 + s);
+  std::sort(snaps.begin(), snaps.end());
+  snaps.erase(std::unique(snaps.begin(), snaps.end()), snaps.end());
+  return snaps;
+}
+
+// The largest change of ψ of a marker's material point since the initial curve (from its label),
+// in units of c/k; −1 where it is not defined (time-dependent shear, markers without labels).
+struct PsiCheck {
+  const KinematicField& field;
+  const MaterialLine& line;
+  bool constant;
+  double dv, scale;
+  PsiCheck(const KinematicField& f, const MaterialLine& l, double t0)
+      : field(f),
+        line(l),
+        constant(f.shear.is_constant()),
+        dv(constant ? f.shear(t0) : 0.0),
+        scale(f.c > 0 ? f.c / f.k : 1.0) {}
+  double operator()(const InterfaceCurve& c) const {
+    if (!constant || c.label.size() != c.size()) return -1.0;
+    double e = 0;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      double x0, y0;
+      line.at(c.label[i], &x0, &y0);
+      e = std::max(e, std::fabs(field.psi(c.X[i], c.Y[i], dv) - field.psi(x0, y0, dv)));
+    }
+    return std::isfinite(e) ? e / scale : -1.0;
+  }
+};
+
+bool all_finite(const std::vector<double>& y) {
+  bool finite = true;
+  for (double v : y) finite = finite && std::isfinite(v);
+  return finite;
+}
+
+// Long on purpose: one event loop whose lambdas (remesh, row, snapshot) share the integrator, the
+// curve and the result; the pieces that stand alone are the functions above.
 ModelResult run_labelled(const ModelParams& params, InterfaceCurve curve, const MaterialLine& line,
                          const ModelRunOptions& options) {
   const auto wall0 = std::chrono::steady_clock::now();
@@ -144,45 +211,13 @@ ModelResult run_labelled(const ModelParams& params, InterfaceCurve curve, const 
 
   const double t0 = curve.time;
   const double t1 = t0 + params.t_end;
-  // Remesh checks often enough that a segment stretches by at most ~e^0.5 in between: the
-  // largest velocity gradient is |Δv|/δ (shear) or c k (transverse).
-  const double rate = field.shear.bound() / field.delta + field.c * field.k;
-  const double check_dt = params.remesh_every > 0
-                              ? params.remesh_every
-                              : std::min(params.output_every, rate > 0 ? 0.5 / rate : 1e300);
-
-  std::vector<double> outputs, snaps;
-  for (long j = 1;; ++j) {
-    const double t = t0 + j * params.output_every;
-    if (t >= t1 * (1 - 1e-12) || j > 100000000) break;
-    outputs.push_back(t);
-  }
-  outputs.push_back(t1);
-  if (params.snapshots.empty())
-    for (int q = 0; q <= 4; ++q) snaps.push_back(t0 + params.t_end * q / 4.0);
-  else
-    for (double s : params.snapshots)
-      if (s >= 0 && s <= params.t_end) snaps.push_back(t0 + s);
-  std::sort(snaps.begin(), snaps.end());
-  snaps.erase(std::unique(snaps.begin(), snaps.end()), snaps.end());
+  const double check_dt = remesh_check_interval(params, field);
+  const std::vector<double> outputs = output_times(params, t0), snaps = snapshot_times(params, t0);
 
   std::unique_ptr<MarkerPlacer> placer;
   if (params.insert == "label")
     placer = std::make_unique<MarkerPlacer>(line, field, params.method, io, t0, check_dt);
-  // ψ of a marker's material point, from its label on the initial curve (constant shear only).
-  const bool constant = field.shear.is_constant();
-  const double dv = constant ? field.shear(t0) : 0.0;
-  const double psi_scale = field.c > 0 ? field.c / field.k : 1.0;
-  auto psi_error = [&](const InterfaceCurve& c) {
-    if (!constant || c.label.size() != c.size()) return -1.0;
-    double e = 0;
-    for (std::size_t i = 0; i < c.size(); ++i) {
-      double x0, y0;
-      line.at(c.label[i], &x0, &y0);
-      e = std::max(e, std::fabs(field.psi(c.X[i], c.Y[i], dv) - field.psi(x0, y0, dv)));
-    }
-    return std::isfinite(e) ? e / psi_scale : -1.0;
-  };
+  const PsiCheck psi_error{field, line, t0};
   double remesh_error = 0;
   auto do_remesh = [&](const InterfaceCurve& c) {
     RemeshStats st;
@@ -267,11 +302,8 @@ ModelResult run_labelled(const ModelParams& params, InterfaceCurve curve, const 
   if (!res.completed) {
     // Keep what was computed: the last good state as a final row and snapshot.
     // A failed advance leaves y at the integrator's last good (finite) state.
-    if (y.size() == 2 * curve.size() && integrator->time() > curve.time) {
-      bool finite = true;
-      for (double v : y) finite = finite && std::isfinite(v);
-      if (finite) from_state(y, integrator->time(), &curve);
-    }
+    if (y.size() == 2 * curve.size() && integrator->time() > curve.time && all_finite(y))
+      from_state(y, integrator->time(), &curve);
     res.stop_reason += " — stopped at t = " + std::to_string(curve.time) + " s of " + std::to_string(t1) +
                        " s; output up to there is kept";
     if (res.rows.empty() || res.rows.back().t < curve.time) add_row(curve);
