@@ -333,6 +333,71 @@ CaseSpec load_case_document(toml::table doc, const std::string& path, const std:
 
 namespace granmix {
 
+namespace {
+// The plan of the [dem] section: tray, drive, species, contacts, time step, run and outputs.
+void describe_dem(std::ostream& s, const DemParams& p) {
+  s << "\n[dem] particles\n";
+  s << "  tray: Lx = " << p.tray.Lx << " cm, Ly = " << p.tray.Ly
+    << " cm (periodic in x, elastic walls at y = 0, Ly)\n";
+  s << "  drive: A = " << p.tray.A << " cm, nu = " << p.tray.nu
+    << (p.tray.angular_nu ? " rad/s (v_tray = 2 pi A nu sin(nu t), period "
+                          : " Hz (v_tray = 2 pi A nu sin(2 pi nu t), period ")
+    << (p.tray.nu > 0 ? 1.0 / p.tray.frequency_hz() : 0.0) << " s, peak " << p.tray.peak_speed()
+    << " cm/s, displacement amplitude " << (p.tray.omega() > 0 ? p.tray.peak_speed() / p.tray.omega() : 0.0)
+    << " cm), theta = " << p.tray.theta_deg << " deg, g = " << p.tray.g << " cm/s^2\n";
+  for (std::size_t i = 0; i < p.species.size(); ++i) {
+    const auto& sp = p.species[i];
+    s << "  species " << sp.name << ": mass " << sp.mass << " g, D = " << sp.diameter
+      << " cm, polydispersity " << sp.polydispersity << ", mu = " << sp.mu
+      << " g/s (tau = m/mu = " << (sp.mu > 0 ? sp.mass / sp.mu : INFINITY) << " s), ";
+    if (sp.count > 0)
+      s << "count " << sp.count << "\n";
+    else
+      s << "area fraction " << sp.area_fraction << "\n";
+  }
+  s << "  contact: kn = " << p.contact.kn << " g/s^2, restitution";
+  for (std::size_t a = 0; a < p.species.size(); ++a)
+    for (std::size_t b = a; b < p.species.size(); ++b)
+      s << " " << p.species[a].name << "-" << p.species[b].name << " = " << restitution(p, a, b);
+  s << (p.contact.clip_attractive ? ", attractive dashpot clipped"
+                                  : ", force law as in the paper (no clipping)")
+    << "\n";
+  const double tc = min_contact_time(p), dt = resolved_dt(p);
+  s << "  time step: dt = " << dt << " s" << (p.dt_auto ? " (auto = t_c,min/50)" : "") << ", t_c,min = " << tc
+    << " s (dt = t_c,min/" << tc / dt << "), Verlet skin " << resolved_skin(p) << " x largest D"
+    << (p.skin > 0 ? "" : " (auto)") << ", outer skin " << resolved_outer_skin(p)
+    << (p.outer_skin > 0 ? "" : " (auto)") << "\n";
+  s << "  run: t_end = " << p.t_end << " s = " << static_cast<long long>(std::llround(p.t_end / dt))
+    << " steps, init " << to_string(p.init)
+    << (p.init == InitialState::file ? " (" + p.init_file + ")" : std::string())
+    << ", noise Gamma = " << p.noise_gamma << " g^2 cm^2 s^-3 (" << to_string(p.noise) << "), integrator "
+    << to_string(p.integrator) << "\n";
+  s << "  output: frames every " << p.dump_every << " s";
+  if (p.dump_early_every > 0)
+    s << " (and every " << p.dump_early_every << " s up to t = " << p.dump_early_until << " s)";
+  s << ", series every " << p.series_every << " s, checkpoint "
+    << (p.checkpoint_every > 0 ? "every " + std::to_string(p.checkpoint_every) + " s"
+                               : std::string("at the end/signal"))
+    << ", snapshots at";
+  for (double t : p.snapshots) s << " " << t;
+  s << " s\n";
+}
+
+// The plan of the [model] section: the kinematic field, the markers, shear and integrator.
+void describe_model(std::ostream& s, const ModelParams& m) {
+  s << "\n[model] interface: v_X = dv(t) tanh(Y/delta), v_Y = c sin(k X)\n";
+  s << "  c = " << m.c << " cm/s, k = " << m.k << " 1/cm, delta = " << m.delta
+    << " cm, L = " << m.box_length() << " cm, markers " << m.markers << " (h in [" << m.resolved_h_min()
+    << ", " << m.resolved_h_max() << "] cm, cap " << m.max_markers << ")\n";
+  s << "  shear: "
+    << (m.shear_from_dem ? "measured from the DEM (series.csv, " + m.shear_column + ")"
+                         : std::to_string(m.shear.term_count()) +
+                               " term(s), |dv| <= " + std::to_string(m.shear.bound()) + " cm/s")
+    << "\n  integrator " << m.method << ", rtol " << m.rtol << ", atol " << m.atol << " cm, t_end " << m.t_end
+    << " s, init " << m.init << "\n";
+}
+}  // namespace
+
 std::string describe_plan(const CaseSpec& spec) {
   std::ostringstream s;
   s.precision(6);
@@ -357,52 +422,7 @@ std::string describe_plan(const CaseSpec& spec) {
     if (spec.sweep->plot == "lambda") files.push_back("lambda.png");
   }
   if (spec.dem) {
-    const DemParams& p = *spec.dem;
-    s << "\n[dem] particles\n";
-    s << "  tray: Lx = " << p.tray.Lx << " cm, Ly = " << p.tray.Ly
-      << " cm (periodic in x, elastic walls at y = 0, Ly)\n";
-    s << "  drive: A = " << p.tray.A << " cm, nu = " << p.tray.nu
-      << (p.tray.angular_nu ? " rad/s (v_tray = 2 pi A nu sin(nu t), period "
-                            : " Hz (v_tray = 2 pi A nu sin(2 pi nu t), period ")
-      << (p.tray.nu > 0 ? 1.0 / p.tray.frequency_hz() : 0.0) << " s, peak " << p.tray.peak_speed()
-      << " cm/s, displacement amplitude " << (p.tray.omega() > 0 ? p.tray.peak_speed() / p.tray.omega() : 0.0)
-      << " cm), theta = " << p.tray.theta_deg << " deg, g = " << p.tray.g << " cm/s^2\n";
-    for (std::size_t i = 0; i < p.species.size(); ++i) {
-      const auto& sp = p.species[i];
-      s << "  species " << sp.name << ": mass " << sp.mass << " g, D = " << sp.diameter
-        << " cm, polydispersity " << sp.polydispersity << ", mu = " << sp.mu
-        << " g/s (tau = m/mu = " << (sp.mu > 0 ? sp.mass / sp.mu : INFINITY) << " s), ";
-      if (sp.count > 0)
-        s << "count " << sp.count << "\n";
-      else
-        s << "area fraction " << sp.area_fraction << "\n";
-    }
-    s << "  contact: kn = " << p.contact.kn << " g/s^2, restitution";
-    for (std::size_t a = 0; a < p.species.size(); ++a)
-      for (std::size_t b = a; b < p.species.size(); ++b)
-        s << " " << p.species[a].name << "-" << p.species[b].name << " = " << restitution(p, a, b);
-    s << (p.contact.clip_attractive ? ", attractive dashpot clipped"
-                                    : ", force law as in the paper (no clipping)")
-      << "\n";
-    const double tc = min_contact_time(p), dt = resolved_dt(p);
-    s << "  time step: dt = " << dt << " s" << (p.dt_auto ? " (auto = t_c,min/50)" : "")
-      << ", t_c,min = " << tc << " s (dt = t_c,min/" << tc / dt << "), Verlet skin " << resolved_skin(p)
-      << " x largest D" << (p.skin > 0 ? "" : " (auto)") << ", outer skin " << resolved_outer_skin(p)
-      << (p.outer_skin > 0 ? "" : " (auto)") << "\n";
-    s << "  run: t_end = " << p.t_end << " s = " << static_cast<long long>(std::llround(p.t_end / dt))
-      << " steps, init " << to_string(p.init)
-      << (p.init == InitialState::file ? " (" + p.init_file + ")" : std::string())
-      << ", noise Gamma = " << p.noise_gamma << " g^2 cm^2 s^-3 (" << to_string(p.noise) << "), integrator "
-      << to_string(p.integrator) << "\n";
-    s << "  output: frames every " << p.dump_every << " s";
-    if (p.dump_early_every > 0)
-      s << " (and every " << p.dump_early_every << " s up to t = " << p.dump_early_until << " s)";
-    s << ", series every " << p.series_every << " s, checkpoint "
-      << (p.checkpoint_every > 0 ? "every " + std::to_string(p.checkpoint_every) + " s"
-                                 : std::string("at the end/signal"))
-      << ", snapshots at";
-    for (double t : p.snapshots) s << " " << t;
-    s << " s\n";
+    describe_dem(s, *spec.dem);
     files.insert(files.end(), {"dem/frames.xyz", "dem/series.csv", "dem/checkpoint.bin",
                                "dem/snapshot_t*.png", "dem/velocities.png"});
   }
@@ -421,17 +441,7 @@ std::string describe_plan(const CaseSpec& spec) {
                                "analysis/spectrum_final.csv", "analysis/gr.csv", "analysis/*.png"});
   }
   if (spec.model) {
-    const ModelParams& m = *spec.model;
-    s << "\n[model] interface: v_X = dv(t) tanh(Y/delta), v_Y = c sin(k X)\n";
-    s << "  c = " << m.c << " cm/s, k = " << m.k << " 1/cm, delta = " << m.delta
-      << " cm, L = " << m.box_length() << " cm, markers " << m.markers << " (h in [" << m.resolved_h_min()
-      << ", " << m.resolved_h_max() << "] cm, cap " << m.max_markers << ")\n";
-    s << "  shear: "
-      << (m.shear_from_dem ? "measured from the DEM (series.csv, " + m.shear_column + ")"
-                           : std::to_string(m.shear.term_count()) +
-                                 " term(s), |dv| <= " + std::to_string(m.shear.bound()) + " cm/s")
-      << "\n  integrator " << m.method << ", rtol " << m.rtol << ", atol " << m.atol << " cm, t_end "
-      << m.t_end << " s, init " << m.init << "\n";
+    describe_model(s, *spec.model);
     files.insert(files.end(), {"model/amplitude.csv", "model/interface_t*.csv", "model/amplitude.png",
                                "model/interface.png"});
   }
