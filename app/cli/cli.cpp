@@ -32,18 +32,26 @@ std::string self_path(const char* argv0) {
   return ec ? std::string(argv0) : p.string();
 }
 
-}  // namespace
-
-int cli_main(int argc, char** argv) {
-  CLI::App app{"granmix: shear instabilities in granular mixtures (DEM, interface model, analysis)"};
-  app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("granmix ") + version_string() + " (" + git_commit() + ")");
-
 #ifdef GRANMIX_HAVE_RUNNER
+// The options of run, check and gather, bound to their subcommands.
+struct RunnerCommands {
   RunOptions run_opts;
   std::string case_file;
-  auto* run = app.add_subcommand("run", "Run a case (TOML scene) and write its report folder");
-  run->add_option("case", case_file, "Case file (TOML)")->required();
+  std::string check_file;
+  std::vector<std::string> check_overrides;
+  std::vector<std::string> gather_dirs;
+  std::string gather_out;
+  bool gather_quiet = false;
+  CLI::App* run = nullptr;
+  CLI::App* check = nullptr;
+  CLI::App* gather = nullptr;
+};
+
+void add_runner_commands(CLI::App& app, RunnerCommands& c) {
+  RunOptions& run_opts = c.run_opts;
+  c.run = app.add_subcommand("run", "Run a case (TOML scene) and write its report folder");
+  CLI::App* run = c.run;
+  run->add_option("case", c.case_file, "Case file (TOML)")->required();
   run->add_option("-o,--output", run_opts.out_dir,
                   "Report folder (default runs/<case name>, numbered if taken)");
   run->add_option("--set", run_opts.overrides, "Override a case key: section.key=value (repeatable)");
@@ -57,23 +65,19 @@ int cli_main(int argc, char** argv) {
   run->add_option("--shard", run_opts.shard, "Sweeps: run only points p with p % n == i (i/n)");
   run->add_flag("--sweep-point", run_opts.sweep_point, "Internal: run one point of a sweep")->group("");
 
-  std::string check_file;
-  std::vector<std::string> check_overrides;
-  auto* check = app.add_subcommand("check", "Parse and validate a case and print its plan; runs nothing");
-  check->add_option("case", check_file, "Case file (TOML)")->required();
-  check->add_option("--set", check_overrides, "Override a case key: section.key=value (repeatable)");
+  c.check = app.add_subcommand("check", "Parse and validate a case and print its plan; runs nothing");
+  c.check->add_option("case", c.check_file, "Case file (TOML)")->required();
+  c.check->add_option("--set", c.check_overrides, "Override a case key: section.key=value (repeatable)");
 
-  std::vector<std::string> gather_dirs;
-  std::string gather_out;
-  bool gather_quiet = false;
-  auto* gather = app.add_subcommand("gather", "Merge sweep shard folders into one sweep summary");
-  gather->add_option("dirs", gather_dirs, "Sweep (shard) folders")->required();
-  gather->add_option("-o,--output", gather_out, "Folder for the merged summary")->required();
-  gather->add_flag("--quiet", gather_quiet, "No progress output");
+  c.gather = app.add_subcommand("gather", "Merge sweep shard folders into one sweep summary");
+  c.gather->add_option("dirs", c.gather_dirs, "Sweep (shard) folders")->required();
+  c.gather->add_option("-o,--output", c.gather_out, "Folder for the merged summary")->required();
+  c.gather->add_flag("--quiet", c.gather_quiet, "No progress output");
+}
 #endif
 
 #ifdef GRANMIX_HAVE_BENCH
-  BenchOptions bench_opts;
+CLI::App* add_bench_command(CLI::App& app, BenchOptions& bench_opts) {
   auto* bench = app.add_subcommand("bench", "Measure DEM throughput on the paper's Fig. 1a system");
   bench
       ->add_option("--particles", bench_opts.particles,
@@ -91,6 +95,24 @@ int cli_main(int argc, char** argv) {
   bench->add_option(
       "--state", bench_opts.state_file,
       "Start from this configuration (CSV, or extended XYZ: its last frame), e.g. a run's dem/frames.xyz");
+  return bench;
+}
+#endif
+
+}  // namespace
+
+int cli_main(int argc, char** argv) {
+  CLI::App app{"granmix: shear instabilities in granular mixtures (DEM, interface model, analysis)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("granmix ") + version_string() + " (" + git_commit() + ")");
+
+#ifdef GRANMIX_HAVE_RUNNER
+  RunnerCommands cmd;
+  add_runner_commands(app, cmd);
+#endif
+#ifdef GRANMIX_HAVE_BENCH
+  BenchOptions bench_opts;
+  CLI::App* bench = add_bench_command(app, bench_opts);
 #endif
 
   try {
@@ -119,18 +141,18 @@ int cli_main(int argc, char** argv) {
 
   try {
 #ifdef GRANMIX_HAVE_RUNNER
-    if (*run) {
-      run_opts.self_exe = self_path(argv[0]);
-      CaseSpec spec = load_case(case_file, run_opts.overrides, run_opts.sweep_point);
+    if (*cmd.run) {
+      cmd.run_opts.self_exe = self_path(argv[0]);
+      CaseSpec spec = load_case(cmd.case_file, cmd.run_opts.overrides, cmd.run_opts.sweep_point);
       if (spec.dem) apply_environment(spec.dem->execution, environment);
-      return run_case(spec, run_opts);
+      return run_case(spec, cmd.run_opts);
     }
-    if (*check) {
-      const CaseSpec spec = load_case(check_file, check_overrides);
+    if (*cmd.check) {
+      const CaseSpec spec = load_case(cmd.check_file, cmd.check_overrides);
       std::cout << describe_plan(spec);
       return 0;
     }
-    if (*gather) return gather_sweeps(gather_dirs, gather_out, gather_quiet);
+    if (*cmd.gather) return gather_sweeps(cmd.gather_dirs, cmd.gather_out, cmd.gather_quiet);
 #endif
 #ifdef GRANMIX_HAVE_BENCH
     if (*bench) return run_bench_command(bench_opts);
