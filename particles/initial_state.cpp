@@ -130,6 +130,24 @@ double max_relative_overlap(const Configuration& c) {
 }
 
 namespace {
+// Calls f(i, j, δ, u_x, u_y) for every listed pair that overlaps (δ = R_i + R_j − |r_i − r_j| > 0,
+// u the unit vector from j to i, x̂ for coincident centres); returns the largest δ / D_min of a pair.
+template <class F>
+double each_overlapping_pair(const Configuration& c, const NeighbourList& nl, F&& f) {
+  double worst = 0;
+  for (std::size_t k = 0; k < nl.size(); ++k) {
+    const int i = nl.pairs.i[k], j = nl.pairs.j[k];
+    const double dx = c.x[i] - c.x[j] + nl.pairs.shift[k], dy = c.y[i] - c.y[j];
+    const double dist = std::sqrt(dx * dx + dy * dy);
+    const double delta = c.radius[i] + c.radius[j] - dist;
+    if (delta <= 0) continue;
+    worst = std::max(worst, delta / (2 * std::min(c.radius[i], c.radius[j])));
+    const double ux = dist > 0 ? dx / dist : 1.0, uy = dist > 0 ? dy / dist : 0.0;
+    f(i, j, delta, ux, uy);
+  }
+  return worst;
+}
+
 // The neighbour list both relaxations use: skin 0.1 D_max (grains move a fraction of D in all).
 struct RelaxNeighbours {
   double dmax = 0, skin = 0;
@@ -161,21 +179,13 @@ double relax_overlaps(Configuration& c, double tol, int max_iterations) {
   for (int it = 0; it < max_iterations; ++it) {
     std::fill(dx_acc.begin(), dx_acc.end(), 0.0);
     std::fill(dy_acc.begin(), dy_acc.end(), 0.0);
-    double worst = 0;
-    for (std::size_t k = 0; k < nl.size(); ++k) {
-      const int i = nl.pairs.i[k], j = nl.pairs.j[k];
-      const double dx = c.x[i] - c.x[j] + nl.pairs.shift[k], dy = c.y[i] - c.y[j];
-      const double d = std::sqrt(dx * dx + dy * dy);
-      const double delta = c.radius[i] + c.radius[j] - d;
-      if (delta <= 0) continue;
-      worst = std::max(worst, delta / (2 * std::min(c.radius[i], c.radius[j])));
-      const double ux = d > 0 ? dx / d : 1.0, uy = d > 0 ? dy / d : 0.0;
+    const double worst = each_overlapping_pair(c, nl, [&](int i, int j, double delta, double ux, double uy) {
       const double move = 0.55 * (delta + 1e-4 * dmax) * 0.5;
       dx_acc[i] += move * ux;
       dy_acc[i] += move * uy;
       dx_acc[j] -= move * ux;
       dy_acc[j] -= move * uy;
-    }
+    });
     if (worst < tol) break;
     double moved = 0;
     for (std::size_t i = 0; i < n; ++i) {
@@ -205,22 +215,14 @@ double soft_disk_forces(const Configuration& c, const NeighbourList& nl, std::ve
     if (hi > 0) fy[i] -= kWall * hi;
     worst = std::max(worst, std::max(lo, hi) / diameter);
   }
-  for (std::size_t k = 0; k < nl.size(); ++k) {
-    const int i = nl.pairs.i[k], j = nl.pairs.j[k];
-    const double dx = c.x[i] - c.x[j] + nl.pairs.shift[k], dy = c.y[i] - c.y[j];
-    const double dist = std::sqrt(dx * dx + dy * dy);
-    const double delta = c.radius[i] + c.radius[j] - dist;
-    if (delta <= 0) continue;
-    const double dm = 2 * std::min(c.radius[i], c.radius[j]);
-    worst = std::max(worst, delta / dm);
-    const double ux = dist > 0 ? dx / dist : 1.0, uy = dist > 0 ? dy / dist : 0.0;
+  const double pairs = each_overlapping_pair(c, nl, [&](int i, int j, double delta, double ux, double uy) {
     const double f = delta;  // unit stiffness
     fx[i] += f * ux;
     fy[i] += f * uy;
     fx[j] -= f * ux;
     fy[j] -= f * uy;
-  }
-  return worst;
+  });
+  return std::max(worst, pairs);
 }
 }  // namespace
 
