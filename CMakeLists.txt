@@ -34,12 +34,6 @@ endif()
 if(GRANMIX_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
-  # GCC's flow analysis under ASan reports std::function members inside libstdc++'s <regex>
-  # (through Catch2 in tests/test_main.cpp) as maybe uninitialized, a false positive: it stays a
-  # warning there, not an error.
-  if(GRANMIX_WERROR AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-    add_compile_options(-Wno-error=maybe-uninitialized)
-  endif()
 endif()
 
 # The git commit goes into summary.json so every report says which code made it: written at every
