@@ -67,6 +67,46 @@ ShearProtocol parse_term(Section& s, const std::string& protocol, const TrayDefa
   throw InputError(s.location("protocol") + ": " + s.key_path("protocol") + ": protocol \"" + protocol +
                    "\" is not allowed here");
 }
+// [model.work_precision]: the methods and tolerances of the ladder.
+void parse_work_precision(Section& m, ModelParams& p) {
+  Section wp = m.table("work_precision");
+  if (wp.present()) {
+    p.wp_methods = wp.strings("methods", {"bdf", "adams", "rk8pd"});
+    for (const auto& name : p.wp_methods)
+      if (name != "bdf" && name != "adams" && name != "rk8pd" && name != "msbdf")
+        wp.fail("methods", "methods are bdf, adams, rk8pd or msbdf, found \"" + name + "\"");
+    p.wp_rtols = wp.numbers("rtols", {1e-4, 1e-6, 1e-8, 1e-10}, Range::open(0.0, 1.0));
+    if (p.wp_methods.empty() || p.wp_rtols.empty())
+      wp.fail("rtols", "work_precision needs at least one method and one rtol");
+    wp.finish();
+  }
+}
+
+// [model.shear]: Δv(t), one protocol or a sum of terms, or the DEM's measured series.
+void parse_shear(Section& m, const TrayDefaults& tray, ModelParams& p) {
+  Section s = m.table("shear");
+  const std::string fallback = (tray.A > 0 && tray.nu > 0) ? "oscillating" : "constant";
+  const std::string protocol =
+      s.choice("protocol", fallback, {"constant", "oscillating", "table", "dem", "sum"});
+  if (protocol == "dem") {
+    p.shear_from_dem = true;
+    p.shear_column = s.string("column", "delta_v");
+  } else if (protocol == "sum") {
+    Section terms = s.table("terms");
+    const auto names = terms.table_keys();
+    if (names.empty()) s.fail("terms", "protocol = \"sum\" needs terms: [model.shear.terms.<name>] tables");
+    for (const auto& name : names) {
+      Section t = terms.table(name);
+      const std::string kind = t.choice("protocol", "constant", {"constant", "oscillating", "table"});
+      p.shear += parse_term(t, kind, tray);
+      t.finish();
+    }
+    terms.finish();
+  } else {
+    p.shear = parse_term(s, protocol, tray);
+  }
+  s.finish();
+}
 }  // namespace
 
 ModelParams parse_model(schema::Section& root, const TrayDefaults& tray) {
@@ -113,40 +153,8 @@ ModelParams parse_model(schema::Section& root, const TrayDefaults& tray) {
   p.remesh_every = m.number("remesh_every", 0.0, Range::nonnegative());
   p.max_steps = m.integer("max_steps", p.max_steps, 100, std::int64_t(1) << 40);
 
-  Section wp = m.table("work_precision");
-  if (wp.present()) {
-    p.wp_methods = wp.strings("methods", {"bdf", "adams", "rk8pd"});
-    for (const auto& name : p.wp_methods)
-      if (name != "bdf" && name != "adams" && name != "rk8pd" && name != "msbdf")
-        wp.fail("methods", "methods are bdf, adams, rk8pd or msbdf, found \"" + name + "\"");
-    p.wp_rtols = wp.numbers("rtols", {1e-4, 1e-6, 1e-8, 1e-10}, Range::open(0.0, 1.0));
-    if (p.wp_methods.empty() || p.wp_rtols.empty())
-      wp.fail("rtols", "work_precision needs at least one method and one rtol");
-    wp.finish();
-  }
-
-  Section s = m.table("shear");
-  const std::string fallback = (tray.A > 0 && tray.nu > 0) ? "oscillating" : "constant";
-  const std::string protocol =
-      s.choice("protocol", fallback, {"constant", "oscillating", "table", "dem", "sum"});
-  if (protocol == "dem") {
-    p.shear_from_dem = true;
-    p.shear_column = s.string("column", "delta_v");
-  } else if (protocol == "sum") {
-    Section terms = s.table("terms");
-    const auto names = terms.table_keys();
-    if (names.empty()) s.fail("terms", "protocol = \"sum\" needs terms: [model.shear.terms.<name>] tables");
-    for (const auto& name : names) {
-      Section t = terms.table(name);
-      const std::string kind = t.choice("protocol", "constant", {"constant", "oscillating", "table"});
-      p.shear += parse_term(t, kind, tray);
-      t.finish();
-    }
-    terms.finish();
-  } else {
-    p.shear = parse_term(s, protocol, tray);
-  }
-  s.finish();
+  parse_work_precision(m, p);
+  parse_shear(m, tray, p);
   m.finish();
   return p;
 }
