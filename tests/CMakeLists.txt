@@ -2,10 +2,11 @@
 # catch_discover_tests so each TEST_CASE is its own ctest entry.
 add_library(granmix_test_main STATIC test_main.cpp)
 # GCC 12's flow analysis under ASan reports std::function members inside libstdc++'s <regex>
-# (Catch2's implementation, compiled here only) as maybe uninitialized, a false positive: in this
-# one file it stays a warning, not an error.
+# as maybe uninitialized, a false positive: in the files that compile <regex> (Catch2's
+# implementation in test_main.cpp, two tests of the program) it stays a warning, not an error.
 if(GRANMIX_SANITIZE AND GRANMIX_WERROR AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_source_files_properties(test_main.cpp PROPERTIES COMPILE_OPTIONS "-Wno-error=maybe-uninitialized")
+  set_source_files_properties(test_main.cpp cases/test_scenes.cpp cases/test_reliability.cpp
+                              PROPERTIES COMPILE_OPTIONS "-Wno-error=maybe-uninitialized")
 endif()
 target_link_libraries(granmix_test_main PUBLIC Catch2::Catch2)
 target_include_directories(granmix_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
