@@ -35,7 +35,7 @@ namespace granmix {
 // steps the variance deviates from G/(μm) by at most 1 − c⁶ ≈ 6 dt/τ (4·10⁻⁴ for the light grains).
 // Quality: Philox2x32-10 passes TestU01 BigCrush (Salmon et al. 2011); distinct (id, step/4)
 // counters give independent outputs. Tested by the equipartition (3 %) and kurtosis checks of
-// tests/particles/test_tray.cpp; noise = "gaussian" draws exact normals every step.
+// tests/particles/test_tray.cpp; noise_distribution = "gaussian" draws exact normals every step.
 // One vectorised loop over the grains (its length: the wall reflection written branch-free).
 template <int N, bool Verlet, bool Split, bool Table>
 void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, double cx, double cy,
@@ -104,7 +104,7 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
       const double decay_i = Table ? (second ? k1.decay : k0.decay) : DECAY[i];
       const double tilt_i = Table ? (second ? k1.tilt_kick : k0.tilt_kick) : TILT[i];
       const double noise_i = Table ? (second ? k1.noise_kick : k0.noise_kick) : NOISE[i];
-      const double ri = Table ? (second ? k1.r : k0.r) : R[i];
+      const double ri = Table ? (second ? k1.radius : k0.radius) : R[i];
       const double vxo = (Split ? VXI[i] : VX[i]) + kx, vyo = (Split ? VYI[i] : VY[i]) + ky;
       const double vxn = vxo * decay_i + (1.0 - decay_i) * vt + tilt_i + noise_i * n0;
       double vyn = vyo * decay_i + noise_i * n1;

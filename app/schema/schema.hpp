@@ -2,6 +2,8 @@
 // never read into an error that names the nearest valid key. Every error carries the file, line
 // and column of the offending value and is thrown as InputError (the program exits with 2).
 #pragma once
+#include <toml++/toml.h>
+
 #include <limits>
 #include <memory>
 #include <optional>
@@ -10,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include <toml++/toml.h>
+#include "common/word_table.hpp"
 
 namespace granmix::schema {
 
@@ -55,6 +57,12 @@ class Section {
   // One of `allowed`; an error lists them and suggests the nearest.
   std::string choice(const std::string& key, const std::string& fallback,
                      const std::vector<std::string>& allowed);
+  // The same over a choice's word table: returns the value the word names. The error names the
+  // key and every word of the table.
+  template <class E, std::size_t N>
+  E choice(const std::string& key, E fallback, const WordTable<E, N>& table) {
+    return *find_word(table, choice(key, word_of(table, fallback), words_of(table)));
+  }
   std::vector<double> numbers(const std::string& key, const std::vector<double>& fallback,
                               Range range = Range::any());
   std::vector<std::string> strings(const std::string& key, const std::vector<std::string>& fallback);
@@ -77,8 +85,7 @@ class Section {
   void finish() const;
 
   // Throws InputError "file:line:col: path.key: expected <expected>, found <found>".
-  [[noreturn]] void fail(const std::string& key, const std::string& expected,
-                         const std::string& found) const;
+  [[noreturn]] void fail(const std::string& key, const std::string& expected, const std::string& found) const;
   // Same, with a free-form message.
   [[noreturn]] void fail(const std::string& key, const std::string& message) const;
 

@@ -2,7 +2,6 @@
 // total energy (kinetic + ½ kn δ²) to < 1e-4 over 1e5 steps, and x-momentum (periodic x, walls
 // reflect only v_y) to rounding.
 #include <catch2/catch.hpp>
-
 #include <random>
 
 #include "dem_test_util.hpp"
@@ -18,7 +17,7 @@ TEST_CASE("elastic dense gas conserves energy and x-momentum", "[conservation]")
   p.species[0].area_fraction = 0.3;
   p.species[1].area_fraction = 0.3;
   p.contact.restitution = {1.0};
-  p.init = "mixed";
+  p.init = InitialState::mixed;
   Configuration c = make_initial_configuration(p);
   std::mt19937_64 rng(7);
   std::normal_distribution<double> g(0.0, 1.0);

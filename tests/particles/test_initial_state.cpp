@@ -1,8 +1,7 @@
-// Initial states reach φ = 0.85, monodisperse and with 17 % polydispersity, with no overlap above 1 % of D, keep the
-// bands ordered, and give equal packing in each band (band height ∝ species area).
-#include <catch2/catch.hpp>
-
+// Initial states reach φ = 0.85, monodisperse and with 17 % polydispersity, with no overlap above 1 % of D,
+// keep the bands ordered, and give equal packing in each band (band height ∝ species area).
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <numeric>
 
 #include "dem_test_util.hpp"
@@ -64,7 +63,8 @@ TEST_CASE("segregated state at φ = 0.85, monodisperse", "[initial]") {
   const double yi = p.tray.Ly * 0.40 / 0.85;
   double max_b = 0, min_s = p.tray.Ly;
   for (std::size_t i = 0; i < c.size(); ++i)
-    (c.species[i] == 0 ? max_b : min_s) = c.species[i] == 0 ? std::max(max_b, c.y[i]) : std::min(min_s, c.y[i]);
+    (c.species[i] == 0 ? max_b : min_s) =
+        c.species[i] == 0 ? std::max(max_b, c.y[i]) : std::min(min_s, c.y[i]);
   CHECK(max_b < yi + 0.6);  // relaxation moves grains by a fraction of D only
   CHECK(min_s > yi - 0.6);
   // Equal packing: away from the interface each band is within 0.04 of the total (lattice rows).
@@ -76,7 +76,7 @@ TEST_CASE("mixed state at φ = 0.85, monodisperse", "[initial]") {
   DemParams p = paper_species_params(40, 16);
   p.species[0].area_fraction = 0.40;
   p.species[1].area_fraction = 0.45;
-  p.init = "mixed";
+  p.init = InitialState::mixed;
   check_state(p);
 }
 
@@ -89,10 +89,10 @@ TEST_CASE("segregated and mixed states at φ = 0.85, polydisperse (17 %)", "[ini
   p.species[0].area_fraction = 0.40;
   p.species[1].area_fraction = 0.45;
   check_state(p);
-  p.init = "mixed";
+  p.init = InitialState::mixed;
   check_state(p);
   p.band_order = {"s", "b"};
-  p.init = "segregated";
+  p.init = InitialState::segregated;
   check_state(p);
 }
 
@@ -103,7 +103,7 @@ TEST_CASE("swaps keep positions, species and each species' sizes", "[initial]") 
   with_paper_small_grains(p);
   p.species[0].area_fraction = 0.38;
   p.species[1].area_fraction = 0.42;
-  p.init = "mixed";
+  p.init = InitialState::mixed;
   // Any dense, overlapping configuration will do: a relaxed φ = 0.80 state (no swaps needed to
   // reach it) with all grains grown by 3 % (φ ≈ 0.85).
   Configuration c = make_initial_configuration(p);
@@ -184,12 +184,13 @@ TEST_CASE("FIRE minimisation reaches the equal-overlap state of a compressed row
 // naming the key; with init_max_overlap = 0.05 the jammed packing is accepted, its overlaps are
 // above 1 % (so the refusal was not the relaxation giving up early) and below 5 %, and the DEM
 // starts from it without a blow-up.
-TEST_CASE("mixed bidisperse state at φ = 0.85 is jammed: refused by default, accepted with init_max_overlap", "[initial]") {
+TEST_CASE("mixed bidisperse state at φ = 0.85 is jammed: refused by default, accepted with init_max_overlap",
+          "[initial]") {
   DemParams p = paper_species_params(40, 16);
   p.species[1].diameter = 0.7;
   p.species[0].area_fraction = 0.40;
   p.species[1].area_fraction = 0.45;
-  p.init = "mixed";
+  p.init = InitialState::mixed;
   try {
     make_initial_configuration(p);
     FAIL("expected a refusal");
