@@ -579,8 +579,12 @@ struct PhaseStyle {
   bool stripes;
 };
 
+// The symbol says what the big grains' structure is, the shading whether there are stripes: the
+// states outside the paper's diagram (segregated without stripes, a crystal without segregation)
+// keep their structure's symbol, unshaded.
 PhaseStyle phase_style(const std::string& p) {
-  if (p == "mixed-fluid") return {PhaseKind::Fluid, false};
+  if (p == "mixed-fluid" || p == "bands-fluid") return {PhaseKind::Fluid, false};
+  if (p == "mixed-crystal" || p == "bands-crystal") return {PhaseKind::Crystal, false};
   if (p == "stripes-fluid") return {PhaseKind::Fluid, true};
   if (p == "stripes-crystal") return {PhaseKind::Crystal, true};
   if (p == "glassy") return {PhaseKind::Glassy, false};
@@ -696,7 +700,7 @@ void write_phase_diagram(const std::vector<PhasePoint>& points, const std::strin
   set_color(cr, shade);
   cairo_fill(cr);
   set_color(cr, hex_rgb(0x222222));
-  draw_text(cr, "stripes (segregated)", lx + 32, y, fs, 0, 0.5);
+  draw_text(cr, "stripes (segregated across x)", lx + 32, y, fs, 0, 0.5);
   y += row;
   const std::pair<PhaseKind, const char*> keys[] = {{PhaseKind::Fluid, "big grains fluid"},
                                                     {PhaseKind::Crystal, "big grains crystal"},
@@ -715,8 +719,10 @@ void write_phase_diagram(const std::vector<PhasePoint>& points, const std::strin
   }
   y += 0.5 * row;
   set_color(cr, hex_rgb(0x555555));
-  const char* notes[] = {"x: \u03c6_b, big (heavy) grains", "y: \u03c6_s, small (light) grains",
-                         "as in Pica Ciamarra et al.,", "PRL 2005, Fig. 3a"};
+  const char* notes[] = {"unshaded: mixed, or segregated",  "without stripes (bands)",
+                         "n/m: n of the m seeds give",      "the label drawn",
+                         "x: \u03c6_b, big (heavy) grains", "y: \u03c6_s, small (light) grains",
+                         "as in Pica Ciamarra et al.,",     "PRL 2005, Fig. 3a"};
   for (const char* n : notes) {
     draw_rich_text(cr, n, lx, y, 12, 0, 0.5);
     y += 18;
