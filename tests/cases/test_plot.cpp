@@ -357,3 +357,15 @@ TEST_CASE("the legend goes to a corner the data leave empty", "[plot]") {
   // The line is drawn unbroken across the top right, where a legend box would have hidden it.
   for (double x : {0.6, 0.8, 0.95}) CHECK(near_somewhere(p, f.px(x), f.py(1.1), kBlue));
 }
+
+TEST_CASE("error bars widen the y range and must match the points", "[plot]") {
+  PlotSpec spec;
+  Series s{"mean", {1.0, 2.0}, {1.0, 2.0}, Series::LinePoints};
+  s.y_err = {0.0, 5.0};  // the second point's bar reaches 7 and -3
+  spec.series = {s};
+  const PlotFrame f = plot_frame(spec);
+  CHECK(f.y1 >= 7.0);
+  CHECK(f.y0 <= -3.0);
+  spec.series[0].y_err = {1.0};  // one bar for two points
+  CHECK_THROWS_AS(plot_frame(spec), PlotError);
+}
