@@ -103,6 +103,51 @@ int fit_f(const gsl_vector* x, void* data, gsl_vector* f) {
   return GSL_SUCCESS;
 }
 
+// Step of the Jacobian's central differences, in log p (±3 % in p). The residuals are not a
+// smooth function of p on small scales: the interface model remeshes (inserts markers where a
+// threshold is crossed), and a rough measured interface under a strong shear remeshes often, so
+// two runs 1e-5 apart in c differ by ~1 % of the amplitude (measured on a noisy 80 cm interface
+// under a tabulated 27 cm/s drive: chi² 1.14, 1.10, 1.13, 1.09 at c = 0.150000, 0.150285,
+// 0.150229, 0.150230). GSL's forward difference of step 1e-3·|log p| differenced that noise, got
+// the slope's sign wrong, and its trust region shrank until a step of 1e-5 passed the step test:
+// the fit "converged" at its start. ±3 % sees the model's dependence on p (a change of ~3 % of
+// the growth) far above that noise.
+constexpr double kJacobianStep = 0.03;
+
+int fit_df(const gsl_vector* x, void* data, gsl_matrix* J) {
+  auto* d = static_cast<FitData*>(data);
+  const std::size_t n = d->r.size(), np = x->size;
+  std::unique_ptr<gsl_vector, void (*)(gsl_vector*)> xp(gsl_vector_alloc(np), gsl_vector_free);
+  std::unique_ptr<gsl_vector, void (*)(gsl_vector*)> fp(gsl_vector_alloc(n), gsl_vector_free);
+  std::unique_ptr<gsl_vector, void (*)(gsl_vector*)> fm(gsl_vector_alloc(n), gsl_vector_free);
+  std::unique_ptr<gsl_vector, void (*)(gsl_vector*)> f0(gsl_vector_alloc(n), gsl_vector_free);
+  bool have_f0 = false;
+  for (std::size_t j = 0; j < np; ++j) {
+    gsl_vector_memcpy(xp.get(), x);
+    gsl_vector_set(xp.get(), j, gsl_vector_get(x, j) + kJacobianStep);
+    fit_f(xp.get(), data, fp.get());
+    const bool up = d->tried_good.back();
+    gsl_vector_set(xp.get(), j, gsl_vector_get(x, j) - kJacobianStep);
+    fit_f(xp.get(), data, fm.get());
+    const bool down = d->tried_good.back();
+    if (up != down && !have_f0) {  // one side failed: a one-sided difference from x itself
+      fit_f(x, data, f0.get());
+      have_f0 = d->tried_good.back();
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      double g = 0;
+      if (up && down)
+        g = (gsl_vector_get(fp.get(), i) - gsl_vector_get(fm.get(), i)) / (2 * kJacobianStep);
+      else if (up && have_f0)
+        g = (gsl_vector_get(fp.get(), i) - gsl_vector_get(f0.get(), i)) / kJacobianStep;
+      else if (down && have_f0)
+        g = (gsl_vector_get(f0.get(), i) - gsl_vector_get(fm.get(), i)) / kJacobianStep;
+      gsl_matrix_set(J, i, j, g);  // 0 where the model ran on neither side: p is unconstrained
+    }
+  }
+  return GSL_SUCCESS;
+}
+
 struct WorkspaceDeleter {
   void operator()(gsl_multifit_nlinear_workspace* w) const { gsl_multifit_nlinear_free(w); }
 };
@@ -132,14 +177,11 @@ ParameterFit fit_positive_parameters(
   data.r.resize(n_residuals);
   gsl_multifit_nlinear_fdf fdf{};
   fdf.f = fit_f;
-  fdf.df = nullptr;  // finite-difference Jacobian: each residual evaluation is a model run
+  fdf.df = fit_df;  // central differences of step kJacobianStep: each evaluation is a model run
   fdf.n = n_residuals;
   fdf.p = np;
   fdf.params = &data;
   gsl_multifit_nlinear_parameters params = gsl_multifit_nlinear_default_parameters();
-  // Finite-difference step in log p: the residuals come from adaptive ODE runs whose noise is
-  // ~rtol; GSL's default sqrt(eps) step would difference that noise. 1e-3 is far above it.
-  params.h_df = 1e-3;
   std::unique_ptr<gsl_multifit_nlinear_workspace, WorkspaceDeleter> w(
       gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &params, n_residuals, np));
   gsl_vector* x0 = gsl_vector_alloc(np);
@@ -152,9 +194,43 @@ ParameterFit fit_positive_parameters(
   // residuals: the residuals carry the ODE runs' noise (rtol ≥ 1e-4), so tighter tolerances
   // (1e-10) are never met and the fit runs to the iteration limit although p has long settled
   // (measured: fig1a shortened, 40 iterations, 184 s).
-  if (status == GSL_SUCCESS)
-    status = gsl_multifit_nlinear_driver(static_cast<std::size_t>(max_iterations), 1e-5, 1e-6, 0.0, nullptr,
-                                         nullptr, &info, w.get());
+  //
+  // The step test also passes when the trust region has shrunk after rejected steps (a noisy
+  // residual rejects steps that a smooth one would take), which is no optimum. So a converged fit
+  // is started again from where it stopped, with a fresh trust region: at an optimum the restart
+  // stays (its first steps move log p by less than kRestartMove), elsewhere it goes on. At most
+  // kRestarts times; the iterations of every start count against max_iterations.
+  constexpr int kRestarts = 4;
+  constexpr double kRestartMove = 1e-3;  // in log p: 0.1 %, far below any quoted error
+  int used = 0;
+  for (int start = 0; status == GSL_SUCCESS && start <= kRestarts; ++start) {
+    const int left = max_iterations - used;
+    if (left <= 0) {
+      status = GSL_EMAXITER;
+      break;
+    }
+    std::vector<double> from(np);
+    for (std::size_t i = 0; i < np; ++i) from[i] = gsl_vector_get(gsl_multifit_nlinear_position(w.get()), i);
+    if (start > 0) {
+      gsl_vector* xs = gsl_vector_alloc(np);
+      for (std::size_t i = 0; i < np; ++i) gsl_vector_set(xs, i, from[i]);
+      status = gsl_multifit_nlinear_init(xs, &fdf, w.get());
+      gsl_vector_free(xs);
+      if (status != GSL_SUCCESS) break;
+    }
+    status = gsl_multifit_nlinear_driver(static_cast<std::size_t>(left), 1e-5, 1e-6, 0.0, nullptr, nullptr,
+                                         &info, w.get());
+    used += static_cast<int>(gsl_multifit_nlinear_niter(w.get()));
+    if (start > 0 && info == GSL_ENOPROG && status == GSL_EMAXITER) {
+      status = GSL_SUCCESS;  // a restart found no better step: the previous start's end stands
+      break;
+    }
+    if (status != GSL_SUCCESS) break;
+    double moved = 0;
+    for (std::size_t i = 0; i < np; ++i)
+      moved = std::max(moved, std::fabs(gsl_vector_get(gsl_multifit_nlinear_position(w.get()), i) - from[i]));
+    if (start > 0 && moved < kRestartMove) break;
+  }
   if (status != GSL_SUCCESS && status != GSL_EMAXITER) {
     gsl_set_error_handler(old);
     fit.message = std::string("GSL nonlinear fit failed: ") + gsl_strerror(status);
@@ -170,7 +246,7 @@ ParameterFit fit_positive_parameters(
   gsl_blas_ddot(f, f, &chisq);
   const double dof = static_cast<double>(n_residuals - np);
   const double scale = dof > 0 ? std::sqrt(chisq / dof) : 0.0;
-  fit.iterations = static_cast<int>(gsl_multifit_nlinear_niter(w.get()));
+  fit.iterations = used;
   fit.rms = std::sqrt(chisq / static_cast<double>(n_residuals));
   for (std::size_t i = 0; i < np; ++i) {
     const double p = std::exp(gsl_vector_get(x, i));
