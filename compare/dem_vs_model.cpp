@@ -293,8 +293,19 @@ MeasuredParameters measure_dem_parameters(const std::vector<Configuration>& fram
   std::vector<const Configuration*> window;
   for (std::size_t i = 0; i < dem.times.size(); ++i) window.push_back(&frames[dem.first + i]);
   const double Ly = frames.front().Ly;
-  return measure_model_parameters(window, dem.interfaces, dem.mode, dem.period, 2 * aparams.kernel_width,
-                                  0.4 * Ly);
+  MeasuredParameters p = measure_model_parameters(window, dem.interfaces, dem.mode, dem.period,
+                                                  2 * aparams.kernel_width, 0.4 * Ly);
+  // c from the growth of |h_m| after the first drive period (the jump from rest, which the model
+  // does not describe), over the rest of the window.
+  const GrowthC g = growth_rate_c(dem.mode_amplitude.t, dem.mode_amplitude.a, dem.times.front() + dem.period,
+                                  dem.times.back());
+  p.c_growth_ok = g.ok;
+  p.c_growth = g.c;
+  p.c_growth_err = g.err;
+  p.c_growth_rho = g.rho;
+  p.c_growth_frames = g.frames;
+  p.c_growth_message = g.message;
+  return p;
 }
 
 ShearProtocol prescribed_shear(const DemParams& p) {
@@ -327,12 +338,15 @@ DemModelComparison compare_dem_model(const DemAmplitudes& dem, const MeasuredPar
   write_parameters_csv(params, out_dir);
   if (params.delta_ok) mp.delta = params.delta;
 
-  // The prediction: every parameter measured on the DEM.
-  if (params.c_ok) {
-    CompareVariant v{"predicted", measured, {}, params.c, mp.delta, 0, 0};
+  // The prediction: every parameter measured on the DEM; c from the interface's growth, else
+  // from the normal velocity (model_parameters.hpp says why).
+  const bool have_c = params.c_growth_ok || params.c_ok;
+  if (have_c) {
+    const double c = params.c_growth_ok ? params.c_growth : params.c;
+    CompareVariant v{"predicted", measured, {}, c, mp.delta, 0, 0};
     ModelParams q = mp;
     q.shear = measured;
-    q.c = params.c;
+    q.c = c;
     v.curves = model_curves(q, initial, times, dem.mode, aparams);
     if (v.curves.ok) score(v, dem, out.dem_mean_mode);
     out.predicted = v.curves.ok;
@@ -340,7 +354,8 @@ DemModelComparison compare_dem_model(const DemAmplitudes& dem, const MeasuredPar
     if (!v.curves.ok) out.prediction_note = "the model run failed: " + v.curves.stop_reason;
     out.variants.push_back(std::move(v));
   } else {
-    out.prediction_note = "no prediction: c not measured (" + params.c_message + ")";
+    out.prediction_note =
+        "no prediction: c not measured (" + params.c_growth_message + "; " + params.c_message + ")";
   }
 
   std::vector<CompareVariant> fitted;

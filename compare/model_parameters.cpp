@@ -1,6 +1,8 @@
 // The model's parameters measured on the DEM (see model_parameters.hpp).
 #include "compare/model_parameters.hpp"
 
+#include <gsl/gsl_cdf.h>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -113,6 +115,60 @@ MeasuredParameters measure_model_parameters(const std::vector<const Configuratio
   return out;
 }
 
+GrowthC growth_rate_c(const std::vector<double>& t, const std::vector<double>& amplitude, double t_begin,
+                      double t_end) {
+  GrowthC out;
+  std::vector<double> ts, as;
+  for (std::size_t i = 0; i < t.size() && i < amplitude.size(); ++i)
+    if (t[i] >= t_begin - 1e-9 && t[i] <= t_end + 1e-9 && std::isfinite(amplitude[i])) {
+      ts.push_back(t[i]);
+      as.push_back(amplitude[i]);
+    }
+  out.frames = static_cast<int>(ts.size());
+  if (ts.size() < 4) {
+    out.message = "fewer than 4 frames after the first drive period";
+    return out;
+  }
+  const double n = static_cast<double>(ts.size());
+  double tm = 0, am = 0;
+  for (std::size_t i = 0; i < ts.size(); ++i) {
+    tm += ts[i] / n;
+    am += as[i] / n;
+  }
+  double stt = 0, sta = 0;
+  for (std::size_t i = 0; i < ts.size(); ++i) {
+    stt += (ts[i] - tm) * (ts[i] - tm);
+    sta += (ts[i] - tm) * (as[i] - am);
+  }
+  if (!(stt > 0)) {
+    out.message = "the frames share one time";
+    return out;
+  }
+  out.c = sta / stt;
+  std::vector<double> r(ts.size());
+  double s2 = 0;
+  for (std::size_t i = 0; i < ts.size(); ++i) {
+    r[i] = as[i] - am - out.c * (ts[i] - tm);
+    s2 += r[i] * r[i];
+  }
+  double lag = 0;
+  for (std::size_t i = 1; i < r.size(); ++i) lag += r[i] * r[i - 1];
+  // The lag-1 autocorrelation of n residuals is biased low by about (1 + 3ρ)/n (Kendall's
+  // approximation for a fitted mean; 0.14 at ρ = 0.6 and n = 20), which is added back.
+  const double rho_hat = s2 > 0 ? lag / s2 : 0.0;
+  out.rho = std::clamp(rho_hat + (1 + 3 * rho_hat) / n, 0.0, 0.9);
+  const double se = std::sqrt(s2 / (n - 2) / stt);
+  // With correlated residuals the frames carry n_eff = n (1 − ρ)/(1 + ρ) independent values; the
+  // error is scaled by t_0.975(n_eff − 2)/1.96 so that ±2 errors is a 95 % interval also for few
+  // effective frames.
+  const double n_eff = n * (1 - out.rho) / (1 + out.rho);
+  const double t_ratio = gsl_cdf_tdist_Pinv(0.975, std::max(1.0, n_eff - 2)) / gsl_cdf_ugaussian_Pinv(0.975);
+  out.err = se * std::sqrt((1 + out.rho) / (1 - out.rho)) * t_ratio;
+  out.ok = out.c > 2 * out.err;
+  if (!out.ok) out.message = "the growth of |h_m| is within 2 errors of 0";
+  return out;
+}
+
 void write_parameters_csv(const MeasuredParameters& p, const std::string& dir) {
   std::ostringstream s;
   s.precision(6);
@@ -129,6 +185,9 @@ void write_parameters_csv(const MeasuredParameters& p, const std::string& dir) {
   row("delta", p.delta_ok, p.delta, p.delta_err, "cm", p.delta_frames,
       p.delta_ok ? "tanh width of <v_x>(zeta)" : p.delta_message);
   row("U_rms", p.delta_ok, p.U_rms, 0.0, "cm/s", p.delta_frames, "rms half-jump: the model's Delta v");
+  row("c_growth", p.c_growth_ok, p.c_growth, p.c_growth_err, "cm/s", p.c_growth_frames,
+      p.c_growth_ok ? "slope of |h_m|(t) after the first drive period (the prediction's c)"
+                    : p.c_growth_message);
   row("c", p.c_ok, p.c, p.c_err, "cm/s", p.c_frames,
       p.c_ok ? "normal velocity at mode m in phase with h_m" : p.c_message);
   row("c_abs", p.c_frames > 0, p.c_abs, p.c_floor, "cm/s", p.c_frames,

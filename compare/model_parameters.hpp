@@ -45,8 +45,36 @@ struct MeasuredParameters {
                                   // counting noise and the frame-to-frame scatter over √n)
   double c_abs = 0, c_floor = 0;  // cm/s, mean |V_m| less its noise bias, mean counting floor
   int c_frames = 0;
-  std::string delta_message, c_message;  // why a value is not measured
+  // c from the interface's own growth (growth_rate_c): the estimator the prediction uses; the
+  // velocity-based c above is reported beside it.
+  bool c_growth_ok = false;
+  double c_growth = 0, c_growth_err = 0;  // cm/s
+  double c_growth_rho = 0;                // lag-1 autocorrelation of the line's residuals
+  int c_growth_frames = 0;
+  std::string delta_message, c_message, c_growth_message;  // why a value is not measured
 };
+
+// c from the growth of the interface itself. For a small interface h(x, t) the model's Eq. (1)
+// reads h_t + Δv(t) tanh(h/δ) h_x = c sin(kx); the shear term is ∂x G(h) with G(h) =
+// δ ln cosh(h/δ) even in h, so for an interface that is its mode m, a sin(kx), G has only even
+// harmonics of kx and no component at mode m: d|h_m|/dt = c, whatever Δv(t) and δ (|h_m| in the
+// analysis normalisation, the amplitude a; h_m in phase with sin(kx), as the comparison aligns
+// it). Corrections come from the other modes the interface carries, at second order in them. So
+// c is the slope of the least-squares line |h_m|(t) = a0 + c t over the frames in [t_begin,
+// t_end]. Its error is the line's standard error inflated for serially correlated residuals,
+// sqrt((1 + ρ)/(1 − ρ)) with ρ their lag-1 autocorrelation (bias-corrected, clamped to [0, 0.9]): the frames'
+// departures from a line (bursts, the drive's phase) last several frames, and the plain error
+// would be too small by that factor; and by t_0.975(n_eff − 2)/1.96 for the few effective frames,
+// n_eff = n (1 − ρ)/(1 + ρ), so that ±2 errors is a 95 % interval. ok: at least 4 frames and c >
+// 2 errors.
+struct GrowthC {
+  bool ok = false;
+  double c = 0, err = 0, rho = 0;  // cm/s, cm/s, 1
+  int frames = 0;
+  std::string message;
+};
+GrowthC growth_rate_c(const std::vector<double>& t, const std::vector<double>& amplitude, double t_begin,
+                      double t_end);
 
 // frames and their measured interfaces (same order, the comparison window); m the compared mode;
 // period the drive period (s, 0 = none); band and half_range in cm.
