@@ -19,6 +19,7 @@
 #include "app/report/plot.hpp"
 #include "app/report/report.hpp"
 #include "app/run/progress.hpp"
+#include "app/sweep/sweep_dispersion.hpp"
 #include "app/sweep/sweep_ensemble.hpp"
 #include "common/atomic_file.hpp"
 
@@ -154,7 +155,8 @@ double number_of(const std::string& text) {
 // The paper's Fig. 3 from the seed ensembles: the phase diagram (the most common label of each
 // point and the share of seeds that give it), or lambda against the swept key (each seed, and
 // the seeds' mean with its standard error).
-void write_sweep_plot(const CaseSpec& spec, const std::vector<Ensemble>& ensembles, const std::string& out_dir) {
+void write_sweep_plot(const CaseSpec& spec, const std::vector<Ensemble>& ensembles,
+                      const std::string& out_dir) {
   if (spec.sweep->plot == "phase_diagram") {
     std::vector<PhasePoint> pp;
     for (const auto& e : ensembles) {
@@ -315,10 +317,36 @@ int run_sweep(const CaseSpec& spec, const RunOptions& options, const std::string
   return failed == 0 ? 0 : 1;
 }
 
+// The dispersion relation σ(k) of every seed ensemble from its points' analysis/growth.csv:
+// dispersion.csv and dispersion.png for a sweep of one ensemble, dispersion_<e>.csv/.png (e from
+// 1, in the order of ensembles.csv) for several. Ensembles whose points wrote no growth.csv get
+// none; a point whose growth.csv cannot be read is left out of it.
+static void write_dispersions(const std::vector<Ensemble>& ensembles,
+                              const std::map<std::size_t, fs::path>& point_dirs, const std::string& out_dir) {
+  for (std::size_t e = 0; e < ensembles.size(); ++e) {
+    std::vector<std::vector<SeedGrowth>> seeds;
+    for (int p : ensembles[e].points) {
+      const auto it = point_dirs.find(static_cast<std::size_t>(p));
+      if (it == point_dirs.end() || !fs::exists(it->second / "analysis" / "growth.csv")) continue;
+      try {
+        seeds.push_back(read_growth_csv((it->second / "analysis" / "growth.csv").string()));
+      } catch (const std::exception&) {
+        continue;
+      }
+    }
+    if (seeds.empty()) continue;
+    const std::string stem = ensembles.size() == 1 ? "dispersion" : "dispersion_" + std::to_string(e + 1);
+    const std::vector<DispersionRow> rows = seed_dispersion(seeds);
+    write_file_atomic((fs::path(out_dir) / (stem + ".csv")).string(), dispersion_csv(rows));
+    write_dispersion_plot(rows, (fs::path(out_dir) / (stem + ".png")).string());
+  }
+}
+
 int summarise_sweep(const std::vector<std::string>& folders, const std::string& out_dir) {
   std::string case_text;
   std::string case_file;
   std::map<std::size_t, json> results;  // index → summary
+  std::map<std::size_t, fs::path> point_dirs;
   for (const auto& f : folders) {
     const fs::path dir(f);
     if (!fs::exists(dir / "case.toml")) throw schema::InputError(f + ": not a sweep folder (no case.toml)");
@@ -340,6 +368,7 @@ int summarise_sweep(const std::vector<std::string>& folders, const std::string& 
         continue;
       }
       results[idx] = json::parse(read_text(e.path() / "summary.json"));
+      point_dirs[idx] = e.path();
     }
   }
   if (case_text.empty()) throw schema::InputError("gather: no sweep folders given");
@@ -406,6 +435,7 @@ int summarise_sweep(const std::vector<std::string>& folders, const std::string& 
   write_file_atomic((fs::path(out_dir) / "ensembles.csv").string(), ensembles_csv(ensembles));
 
   write_sweep_plot(spec, ensembles, out_dir);
+  write_dispersions(ensembles, point_dirs, out_dir);
   return static_cast<int>(results.size());
 }
 

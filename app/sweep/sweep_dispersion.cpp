@@ -1,0 +1,120 @@
+// The dispersion relation over seeds (see sweep_dispersion.hpp).
+#include "app/sweep/sweep_dispersion.hpp"
+
+#include <gsl/gsl_cdf.h>
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "app/report/plot.hpp"
+
+namespace granmix {
+
+namespace {
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string cell;
+  while (std::getline(ss, cell, ',')) out.push_back(cell);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+}  // namespace
+
+std::vector<SeedGrowth> read_growth_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot be read");
+  std::string line;
+  if (!std::getline(in, line)) throw std::runtime_error(path + ": empty");
+  const std::vector<std::string> head = split(line);
+  std::map<std::string, std::size_t> col;
+  for (std::size_t i = 0; i < head.size(); ++i) col[head[i]] = i;
+  for (const char* need : {"mode", "k", "sigma", "ok"})
+    if (!col.count(need)) throw std::runtime_error(path + ": no column " + need);
+  std::vector<SeedGrowth> out;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    const std::vector<std::string> c = split(line);
+    if (c.size() < head.size()) continue;
+    SeedGrowth g;
+    g.mode = std::stoi(c[col["mode"]]);
+    g.k = std::stod(c[col["k"]]);
+    g.ok = c[col["ok"]] == "1" && !c[col["sigma"]].empty();
+    if (g.ok) g.sigma = std::stod(c[col["sigma"]]);
+    g.ok = g.ok && std::isfinite(g.sigma);
+    out.push_back(g);
+  }
+  return out;
+}
+
+std::vector<DispersionRow> seed_dispersion(const std::vector<std::vector<SeedGrowth>>& seeds) {
+  std::map<int, DispersionRow> rows;
+  std::map<int, std::vector<double>> values;
+  for (const auto& seed : seeds)
+    for (const auto& g : seed) {
+      DispersionRow& r = rows[g.mode];
+      r.mode = g.mode;
+      r.k = g.k;
+      if (g.ok) values[g.mode].push_back(g.sigma);
+    }
+  std::vector<DispersionRow> out;
+  for (auto& [m, r] : rows) {
+    const std::vector<double>& v = values[m];
+    r.n = static_cast<int>(v.size());
+    if (r.n > 0) {
+      double s = 0;
+      for (double x : v) s += x;
+      r.mean = s / r.n;
+      r.ci_low = r.ci_high = r.mean;
+    }
+    if (r.n > 1) {
+      double s2 = 0;
+      for (double x : v) s2 += (x - r.mean) * (x - r.mean);
+      r.sem = std::sqrt(s2 / (r.n - 1) / r.n);
+      // The seeds are independent realisations: Student's t with n − 1 degrees of freedom.
+      const double t = gsl_cdf_tdist_Pinv(0.975, r.n - 1);
+      r.ci_low = r.mean - t * r.sem;
+      r.ci_high = r.mean + t * r.sem;
+    }
+    out.push_back(r);
+  }
+  return out;
+}
+
+std::string dispersion_csv(const std::vector<DispersionRow>& rows) {
+  std::ostringstream s;
+  s.precision(6);
+  s << "mode,k,n_seeds,sigma_mean,sigma_sem,ci_low,ci_high\n";
+  for (const auto& r : rows) {
+    s << r.mode << "," << r.k << "," << r.n << ",";
+    if (r.n > 0)
+      s << r.mean << "," << r.sem << "," << r.ci_low << "," << r.ci_high;
+    else
+      s << ",,,";
+    s << "\n";
+  }
+  return s.str();
+}
+
+void write_dispersion_plot(const std::vector<DispersionRow>& rows, const std::string& png_path) {
+  PlotSpec plot;
+  plot.title = "growth rate of the interface modes over seeds";
+  plot.xlabel = "k (cm^{-1})";
+  plot.ylabel = "\u03c3 (s^{-1})";
+  Series s{"mean over seeds, 95 % interval", {}, {}, Series::Points, 0};
+  for (const auto& r : rows) {
+    if (r.n == 0) continue;
+    s.x.push_back(r.k);
+    s.y.push_back(r.mean);
+    s.y_err.push_back(r.n > 1 ? 0.5 * (r.ci_high - r.ci_low) : 0.0);
+  }
+  plot.series.push_back(std::move(s));
+  write_line_plot(plot, png_path);
+}
+
+}  // namespace granmix
