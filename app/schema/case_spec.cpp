@@ -491,7 +491,8 @@ std::string describe_plan(const CaseSpec& spec) {
     s << "\n[sweep] " << points.size() << " points (" << spec.sweep->combine << ") over:";
     for (const auto& a : spec.sweep->axes) s << " " << a.key << " (" << a.values.size() << " values)";
     s << "\n  each point runs as: granmix run " << spec.file << " --sweep-point --set ... in points/NNNN/\n";
-    files.insert(files.end(), {"sweep.csv", "sweep.json", "sweep_statistics.csv", "points/NNNN/..."});
+    files.insert(files.end(), {"sweep.csv", "sweep.json", "sweep_statistics.csv", "ensembles.csv",
+                               "dispersion.csv", "points/NNNN/..."});
     if (spec.sweep->plot == "phase_diagram") files.push_back("phase_diagram.png");
     if (spec.sweep->plot == "lambda") files.push_back("lambda.png");
   }
@@ -511,8 +512,22 @@ std::string describe_plan(const CaseSpec& spec) {
       << ", kernel width " << a.kernel_width << " cm, grid cell " << a.cell << " cm, modes 1.." << a.modes
       << ", fit window " << a.window << ", g(r) to " << a.gr_r_max << " cm in bins of " << a.gr_bin
       << " cm\n";
+    const PhaseParams& ph = a.phase;
+    s << "  phase: glassy below " << ph.blocked_displacement
+      << " D of rms displacement, stripes at contrast >= " << ph.contrast_min
+      << " and order >= " << ph.segregation_min << "; lambda from the last " << 100.0 * ph.lambda_window
+      << " % of the run";
+    if (spec.dem && spec.dem->dump_every > 0) {
+      const int n = dem_frames_in(*spec.dem, spec.dem->t_end * (1.0 - ph.lambda_window), spec.dem->t_end, 10);
+      if (n >= 10)
+        s << " (10 frames or more)";
+      else
+        s << " (about " << n << " frames: fewer than 10, lambda will be noisy; lower dem.dump_every)";
+    }
+    s << "\n";
     files.insert(files.end(), {"analysis/modes.csv", "analysis/growth.csv", "analysis/stripes.csv",
-                               "analysis/spectrum_final.csv", "analysis/gr.csv", "analysis/*.png"});
+                               "analysis/spectrum_final.csv", "analysis/gr.csv", "analysis/wavelength.csv",
+                               "analysis/mobility.csv", "analysis/*.png"});
   }
   if (spec.model) {
     describe_model(s, *spec.model);
