@@ -230,13 +230,10 @@ void MarkerPlacer::place(const InterfaceCurve& current, const std::vector<double
   std::vector<long> source(n, initial);
   std::vector<std::vector<std::size_t>> groups(states_.size() + 1);
   std::vector<double> sx(n), sy(n);
-  std::unique_ptr<PeriodicSpline> spline;  // built on first need
-  std::vector<double> chord;
   for (std::size_t q = 0; q < n; ++q) {
     const double a = labels[q];
     const SplitSegment seg = split_segment(current, a);
-    const std::size_t i0 = seg.i0;
-    const double m = seg.periods, a_lo = seg.a_lo, a_hi = seg.a_hi, h_now = seg.h_now;
+    const double a_lo = seg.a_lo, a_hi = seg.a_hi, h_now = seg.h_now;
     const Interpolated now = interpolate_chain(current, current.label, current.label_span, a);
     // Candidates, latest first: the present chain (j = −1), the stored states, the initial
     // curve; the first whose interpolation estimate e is ≤ tol is taken. Advected from time T,
@@ -269,19 +266,15 @@ void MarkerPlacer::place(const InterfaceCurve& current, const std::vector<double
       consider(initial, 0.0, std::hypot(xh - xl, yh - yl), x, y);
     }
     if (!found) {
-      // No well-conditioned start: on the spline through the present chain, at the label's
-      // fraction of the segment's chord (the spline's error estimate goes with it).
-      if (!spline) {
-        spline = std::make_unique<PeriodicSpline>(current);
-        chord.resize(current.size());
-        for (std::size_t k = 0; k < current.size(); ++k) chord[k] = spline->s(k);
-      }
-      const double s0 = spline->s(i0), s1 = spline->s(i0 + 1);
-      const double sq = s0 + (s1 - s0) * (a - a_lo) / (a_hi - a_lo);
-      spline->eval(sq, &bx, &by);
-      bx += m * current.L;
-      best_est = interpolate_chain(current, chord, spline->total(), sq).estimate;
-      ++stats_.on_spline;
+      // No start qualifies: from the initial curve anyway, its estimate the slip tol·S (capped
+      // at the segment); the remesher rejects the marker if it lands off its segment.
+      double x, y, xl, yl, xh, yh;
+      line_.at(a, &x, &y);
+      line_.at(a_lo, &xl, &yl);
+      line_.at(a_hi, &xh, &yh);
+      const double h0 = std::hypot(xh - xl, yh - yl);
+      best = initial, bx = x, by = y;
+      best_est = h0 > 0 ? std::min(h_now, tol_ * h_now / h0) : h_now;
     }
     (*estimate)[q] = best_est;
     if (best == -1) {
@@ -298,6 +291,42 @@ void MarkerPlacer::place(const InterfaceCurve& current, const std::vector<double
   advance_groups(groups, sx, sy, t, X, Y);
   stats_.placed += static_cast<long>(n);
   for (double e : *estimate) stats_.max_estimate = std::max(stats_.max_estimate, e);
+}
+
+bool MarkerPlacer::resolvable(double a0, double a1) const {
+  // Fewer than 64 representable labels between the ends: the labels cannot be refined further.
+  const double ulp = std::numeric_limits<double>::epsilon() * std::max(std::fabs(a0), std::fabs(a1));
+  if (!(a1 - a0 > 64 * ulp)) return false;
+  auto it = std::upper_bound(unresolved_.begin(), unresolved_.end(),
+                             std::make_pair(a0, std::numeric_limits<double>::max()));
+  if (it == unresolved_.begin()) return true;
+  --it;
+  return !(it->first <= a0 && a1 <= it->second);
+}
+
+void MarkerPlacer::mark_unresolved(double a0, double a1) {
+  if (!resolvable(a0, a1) && a1 - a0 > 0) {
+    auto it = std::upper_bound(unresolved_.begin(), unresolved_.end(),
+                               std::make_pair(a0, std::numeric_limits<double>::max()));
+    if (it != unresolved_.begin() && (it - 1)->first <= a0 && a1 <= (it - 1)->second) return;  // known
+  }
+  ++stats_.unresolved;
+  // Insert and merge overlapping intervals.
+  std::vector<std::pair<double, double>> out;
+  out.reserve(unresolved_.size() + 1);
+  bool placed = false;
+  for (const auto& iv : unresolved_) {
+    if (!placed && a0 < iv.first) out.emplace_back(a0, a1), placed = true;
+    out.push_back(iv);
+  }
+  if (!placed) out.emplace_back(a0, a1);
+  unresolved_.clear();
+  for (const auto& iv : out) {
+    if (!unresolved_.empty() && iv.first <= unresolved_.back().second)
+      unresolved_.back().second = std::max(unresolved_.back().second, iv.second);
+    else
+      unresolved_.push_back(iv);
+  }
 }
 
 void MarkerPlacer::advance_groups(const std::vector<std::vector<std::size_t>>& groups,

@@ -8,6 +8,7 @@
 #pragma once
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "continuum/kinematic_field.hpp"
@@ -62,7 +63,9 @@ struct PlacementStats {
   long placed = 0;            // markers placed by label
   long integrated = 0;        // of them, advected from an earlier state (the rest interpolated)
   long from_start = 0;        // of those, from the initial curve
-  long on_spline = 0;         // no well-conditioned start: on the spline through the chain
+  long on_spline = 0;         // kept for the reports: label placement no longer uses the spline
+  long rejected = 0;          // placed off their segment (not computable): not inserted
+  long unresolved = 0;        // label intervals given up (rejected, or gaps at label round-off)
   double marker_seconds = 0;  // Σ over integrated markers of the time they were advected, s
   double max_estimate = 0;    // cm, largest estimated placement error (0 from the initial curve)
 };
@@ -72,7 +75,10 @@ struct PlacementStats {
 // first) whose interpolation estimate is ≤ tol = atol + rtol·L and whose stretching since then
 // keeps the slip along the curve small, else from the initial curve (exact), and advected from
 // there with the run's integrator and tolerances; where no start qualifies (near a hyperbolic
-// point, where the flow amplifies any error by e^{σt}) it goes on the spline, as without labels.
+// point, where the flow amplifies any error by e^{σt}) it is advected from the initial curve all
+// the same, and the remesher checks the result: a marker that does not land between its
+// neighbours stands for a material point whose place along the curve the tolerances cannot
+// compute, and its segment is marked unresolved (never split again, see resolvable()).
 class MarkerPlacer {
  public:
   // t0: the initial curve's time; piece (s): the longest stretch advanced in one call, so that
@@ -86,6 +92,12 @@ class MarkerPlacer {
   // range); X, Y, estimate get one value per label. Throws IntegrationError.
   void place(const InterfaceCurve& current, const std::vector<double>& labels, std::vector<double>* X,
              std::vector<double>* Y, std::vector<double>* estimate);
+
+  // False when the label interval [a0, a1] lies in one given up by mark_unresolved, or when its
+  // gap is at the labels' round-off (splitting it would repeat a label).
+  bool resolvable(double a0, double a1) const;
+  void mark_unresolved(double a0, double a1);
+  void count_rejected(long n) { stats_.rejected += n; }
 
   const MaterialLine& line() const { return line_; }
   const PlacementStats& stats() const { return stats_; }
@@ -104,7 +116,8 @@ class MarkerPlacer {
   std::string method_;
   IntegratorOptions options_;
   double t0_, piece_, tol_;
-  std::vector<InterfaceCurve> states_;  // by time, oldest first
+  std::vector<InterfaceCurve> states_;                 // by time, oldest first
+  std::vector<std::pair<double, double>> unresolved_;  // disjoint label intervals, sorted
   PlacementStats stats_;
 };
 

@@ -258,7 +258,7 @@ ModelResult run_labelled(const ModelParams& params, InterfaceCurve curve, const 
   bool requested = false;  // should_stop said so
   std::vector<double> y;
   try {
-    if (params.remesh && needs_remesh(curve, ro)) curve = do_remesh(curve);
+    if (params.remesh && needs_remesh(curve, ro, placer.get())) curve = do_remesh(curve);
     y = to_state(curve);
     integrator->reset(t0, y);
     add_row(curve);
@@ -281,7 +281,7 @@ ModelResult run_labelled(const ModelParams& params, InterfaceCurve curve, const 
       integrator->advance(target, y);
       t = target;
       from_state(y, t, &curve);
-      if (params.remesh && needs_remesh(curve, ro)) {
+      if (params.remesh && needs_remesh(curve, ro, placer.get())) {
         curve = do_remesh(curve);
         y = to_state(curve);
         integrator->reset(t, y);  // new marker set: CVODE starts afresh (order 1, new history)

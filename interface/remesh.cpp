@@ -37,6 +37,11 @@ InterfaceCurve drop_short(const InterfaceCurve& c, double h_min, std::size_t* dr
   return out;
 }
 
+// The label at the end of segment i (the first marker's, one span on, for the closing segment).
+double end_label(const InterfaceCurve& c, std::size_t i) {
+  return i + 1 < c.size() ? c.label[i + 1] : c.label[0] + c.label_span;
+}
+
 // Subdivide every segment longer than h_max: by label on the material curve (placer), else on
 // the spline through `c`.
 InterfaceCurve insert_long(const InterfaceCurve& c, double h_max, int max_markers, MarkerPlacer* placer,
@@ -44,9 +49,15 @@ InterfaceCurve insert_long(const InterfaceCurve& c, double h_max, int max_marker
   const std::size_t n = c.size();
   std::vector<std::size_t> pieces(n, 1);
   std::size_t total = 0;
+  const bool labelled = c.label.size() == n && c.label_span > 0;
+  if (placer && !labelled) throw std::invalid_argument("remesh: placing by label needs labels");
   for (std::size_t i = 0; i < n; ++i) {
     const double h = segment_length(c, i);
-    if (h > h_max) pieces[i] = static_cast<std::size_t>(std::ceil(h / h_max));
+    if (h > h_max && placer && !placer->resolvable(c.label[i], end_label(c, i))) {
+      placer->mark_unresolved(c.label[i], end_label(c, i));  // a gap at round-off: record it
+    } else if (h > h_max) {
+      pieces[i] = static_cast<std::size_t>(std::ceil(h / h_max));
+    }
     total += pieces[i];
     if (total > static_cast<std::size_t>(max_markers))
       throw MarkerCapError("remeshing needs more than max_markers = " + std::to_string(max_markers) +
@@ -54,8 +65,6 @@ InterfaceCurve insert_long(const InterfaceCurve& c, double h_max, int max_marker
                            " s (raise [model] max_markers or h_max)");
   }
   if (total == n) return c;
-  const bool labelled = c.label.size() == n && c.label_span > 0;
-  if (placer && !labelled) throw std::invalid_argument("remesh: placing by label needs labels");
   InterfaceCurve out;
   out.L = c.L;
   out.time = c.time;
@@ -65,6 +74,7 @@ InterfaceCurve insert_long(const InterfaceCurve& c, double h_max, int max_marker
   if (labelled) out.label.reserve(total);
   std::vector<double> new_labels;
   std::vector<std::size_t> slots;  // where each new marker goes in out
+  std::vector<std::size_t> first;  // per split segment: its first slot, in out
   std::unique_ptr<PeriodicSpline> sp;
   std::vector<double> chord;  // s_i, for the spline's error estimate
   if (!placer) {
@@ -77,7 +87,8 @@ InterfaceCurve insert_long(const InterfaceCurve& c, double h_max, int max_marker
     out.Y.push_back(c.Y[i]);
     if (labelled) out.label.push_back(c.label[i]);
     const double a0 = labelled ? c.label[i] : 0.0;
-    const double a1 = !labelled ? 0.0 : i + 1 < n ? c.label[i + 1] : c.label[0] + c.label_span;
+    const double a1 = labelled ? end_label(c, i) : 0.0;
+    if (placer && pieces[i] > 1) first.push_back(i);
     for (std::size_t m = 1; m < pieces[i]; ++m) {
       const double f = static_cast<double>(m) / static_cast<double>(pieces[i]);
       if (placer) {
@@ -104,17 +115,65 @@ InterfaceCurve insert_long(const InterfaceCurve& c, double h_max, int max_marker
     for (std::size_t q = 0; q < slots.size(); ++q) {
       out.X[slots[q]] = x[q];
       out.Y[slots[q]] = y[q];
-      st->max_estimate = std::max(st->max_estimate, e[q]);
     }
+    // Each split segment's new markers must land between its ends: every piece shorter than the
+    // old chord h and the pieces together ≤ 2h (a corner at a hyperbolic point within one
+    // segment gives ≈ 1.2–1.7h). A marker advected from an earlier state to elsewhere on the
+    // curve stands for a material point whose place along the curve is not computable at these
+    // tolerances (it passed a hyperbolic point with a delay ∝ ln of its distance from the
+    // separatrix, and that distance is below the markers' drift). Such a segment is left as it
+    // is and never split again.
+
+    std::vector<char> keep(out.size(), 1);
+    std::size_t q = 0;
+    for (std::size_t i : first) {
+      const std::size_t j0 = slots[q] - 1, np = pieces[i] - 1;  // out index of the segment's start
+      const double h = segment_length(c, i);
+      bool ok = true;
+      double sum = 0;
+      for (std::size_t m = 0; m < np + 1 && ok; ++m) {
+        const std::size_t u = j0 + m, v = j0 + m + 1;
+        const bool closes = v == out.size();
+        const double xv = closes ? out.X[0] + out.L : out.X[v], yv = closes ? out.Y[0] : out.Y[v];
+        const double piece = std::hypot(xv - out.X[u], yv - out.Y[u]);
+        sum += piece;
+        ok = piece <= h && sum <= 2 * h;
+      }
+      for (std::size_t m = 0; m < np; ++m, ++q) {
+        if (ok) {
+          st->max_estimate = std::max(st->max_estimate, e[q]);
+        } else {
+          keep[slots[q]] = 0;
+        }
+      }
+      if (!ok) {
+        placer->mark_unresolved(c.label[i], end_label(c, i));
+        placer->count_rejected(static_cast<long>(np));
+        st->inserted -= np;
+      }
+    }
+    InterfaceCurve kept;
+    kept.L = out.L;
+    kept.time = out.time;
+    kept.label_span = out.label_span;
+    for (std::size_t j = 0; j < out.size(); ++j)
+      if (keep[j]) {
+        kept.X.push_back(out.X[j]);
+        kept.Y.push_back(out.Y[j]);
+        kept.label.push_back(out.label[j]);
+      }
+    return kept;
   }
   return out;
 }
 }  // namespace
 
-bool needs_remesh(const InterfaceCurve& c, const RemeshOptions& o) {
+bool needs_remesh(const InterfaceCurve& c, const RemeshOptions& o, const MarkerPlacer* placer) {
+  const bool labelled = placer && c.label.size() == c.size();
   for (std::size_t i = 0; i < c.size(); ++i) {
     const double h = segment_length(c, i);
-    if (h > o.h_max || h < o.h_min) return true;
+    if (h < o.h_min) return true;
+    if (h > o.h_max && !(labelled && !placer->resolvable(c.label[i], end_label(c, i)))) return true;
   }
   return false;
 }
@@ -129,7 +188,7 @@ InterfaceCurve remesh(const InterfaceCurve& c, const RemeshOptions& o, RemeshSta
   InterfaceCurve cur = c;
   // Dropping can open long segments and spline insertion can (rarely, in tight curls) leave a
   // chord above h_max, so alternate until the chain is within bounds; 8 rounds is ample.
-  for (int round = 0; round < 8 && needs_remesh(cur, o); ++round) {
+  for (int round = 0; round < 8 && needs_remesh(cur, o, placer); ++round) {
     cur = drop_short(cur, o.h_min, &st.dropped);
     cur = insert_long(cur, o.h_max, o.max_markers, placer, &st);
   }

@@ -28,13 +28,16 @@ struct RemeshStats {
 
 class MarkerPlacer;
 
-// True if any segment is longer than h_max or shorter than h_min.
-bool needs_remesh(const InterfaceCurve& c, const RemeshOptions& o);
+// True if any segment is longer than h_max or shorter than h_min; with a placer, segments it
+// has given up (MarkerPlacer::resolvable) may stay longer.
+bool needs_remesh(const InterfaceCurve& c, const RemeshOptions& o, const MarkerPlacer* placer = nullptr);
 
 // A new chain whose segments lie in [h_min, h_max] (the first marker is kept, so the chain stays
 // closed with the same period L). With a placer (c labelled) new markers get labels evenly spaced
 // between their neighbours' and are placed on the material curve; without, on the spline (labels,
 // if any, interpolated in chord length; the estimate compares cubic stencils in chord length).
+// A segment whose new markers by label do not land between its ends is left unsplit and
+// recorded with the placer as unresolved.
 // Throws MarkerCapError above max_markers, std::invalid_argument for inconsistent options,
 // IntegrationError from the placer.
 InterfaceCurve remesh(const InterfaceCurve& c, const RemeshOptions& o, RemeshStats* stats = nullptr,
