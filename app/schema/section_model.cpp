@@ -149,12 +149,16 @@ ModelParams parse_model(schema::Section& root, const TrayDefaults& tray) {
   if (p.max_markers < p.markers)
     m.fail("max_markers", "max_markers must be at least markers (" + std::to_string(p.markers) + ")");
   p.remesh = m.boolean("remesh", true);
+  const bool insert_given = m.has("insert");
   p.insert = m.choice("insert", p.insert, {"spline", "label"});
   p.remesh_every = m.number("remesh_every", 0.0, Range::nonnegative());
   p.max_steps = m.integer("max_steps", p.max_steps, 100, std::int64_t(1) << 40);
 
   parse_work_precision(m, p);
   parse_shear(m, tray, p);
+  // Constant shear: by label by default (the spline crosses the separatrix); elsewhere the
+  // spline, as fast and (oscillating scene) 2.4× quicker.
+  if (!insert_given && !p.shear_from_dem && p.shear.is_constant()) p.insert = "label";
   m.finish();
   return p;
 }
