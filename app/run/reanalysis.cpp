@@ -4,7 +4,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <regex>
 #include <sstream>
 
 #include "analysis/analyze_run.hpp"
@@ -43,11 +42,12 @@ std::vector<Figure> stored_figures(const fs::path& dir, const json& summary) {
     return out;
   }
   std::ifstream in(dir / "report.md");
-  const std::regex image(R"(^!\[(.*)\]\(([^)]*)\)$)");
   std::string line;
-  std::smatch m;
-  while (std::getline(in, line))
-    if (std::regex_match(line, m, image)) out.push_back({m[2].str(), m[1].str()});
+  while (std::getline(in, line)) {  // ![caption](file)
+    const auto mid = line.rfind("](");
+    if (line.rfind("![", 0) != 0 || mid == std::string::npos || line.back() != ')') continue;
+    out.push_back({line.substr(mid + 2, line.size() - mid - 3), line.substr(2, mid - 2)});
+  }
   return out;
 }
 

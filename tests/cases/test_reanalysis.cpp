@@ -97,4 +97,15 @@ TEST_CASE("granmix analyze reproduces a stored sweep's files, and relabels it wh
   const auto s = nlohmann::json::parse(slurp(fs::path(sweep) / "points/0000/summary.json"));
   CHECK(s["results"]["analysis"]["phase"] != "glassy");
   CHECK(slurp(fs::path(sweep) / "points/0000/report.md").find("analysis/gr.png") != std::string::npos);
+
+  // A run whose summary.json keeps no figure list: the figures are read back from report.md.
+  const fs::path point = fs::path(sweep) / "points/0001";
+  auto stored = nlohmann::json::parse(slurp(point / "summary.json"));
+  REQUIRE(stored.contains("figures"));
+  const auto figures = stored["figures"];
+  stored.erase("figures");
+  std::ofstream(point / "summary.json") << stored.dump(2);
+  REQUIRE(run(exe + " analyze " + point.string() + " --quiet").code == 0);
+  const auto again = nlohmann::json::parse(slurp(point / "summary.json"));
+  CHECK(again["figures"] == figures);  // the same figures, in the same order
 }
