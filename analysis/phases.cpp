@@ -177,11 +177,7 @@ std::vector<std::pair<std::string, double>> phase_numbers(const PhaseResult& r) 
       {"segregation_order", f.order},     {"segregation_order_initial", r.order.front()},
       {"like_fraction", f.like_fraction}, {"random_like_fraction", f.random_like_fraction},
       {"contrast", f.contrast},           {"contrast_raw", f.contrast_raw}};
-  if (w.ok) {
-    v.emplace_back("lambda", w.lambda);
-    v.emplace_back("lambda_frames_err", w.lambda_frames_err);
-    v.emplace_back("lambda_moment", w.lambda_moment);
-  }
+  if (w.ok) v.emplace_back("lambda_moment", w.lambda_moment);  // lambda itself is the summary's headline
   v.emplace_back("lambda_frames", w.frames);
   v.emplace_back("lambda_signal_to_noise", w.peak_signal_to_noise);
   v.emplace_back("lambda_threshold", w.detection_threshold);

@@ -99,7 +99,8 @@ PhaseResult classify_run(const std::vector<Configuration>& frames, const PhasePa
 
 // The numbers behind a label as (name, value) pairs in a fixed order, for summary.json:
 // segregation_order, segregation_order_initial, like_fraction, random_like_fraction, contrast,
-// contrast_raw, lambda, lambda_frames_err, lambda_moment (only when a peak is found),
+// contrast_raw, lambda_moment (only when a peak is found; lambda and its frame error are the
+// analysis summary's headline entries, app/report/module_report.cpp),
 // lambda_frames, lambda_signal_to_noise, lambda_threshold, lambda_peak and lambda_mean of the
 // final frames on the grid (only when defined), stripes, crystal, blocked, mobility_tested
 // (0/1), displacement_rms (cm), displacement_in_diameters, peak_at_D, peak_at_sqrt3D, peak_at_2D

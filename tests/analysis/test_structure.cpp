@@ -118,6 +118,6 @@ TEST_CASE("g(r) normalised by the local density is 1 for an ideal gas, in the bu
     // so g > 1 near the edges by the ratio of the stripe-averaged fractions (2-3 % here, computed
     // by quadrature); 2 % bounds the Poisson error and the bin's spread in r.
     CHECK(gl.g[b] == Approx(stripe_edge_bias(gl.r[b], R, 25.0)).epsilon(0.02));
-    CHECK(std::abs(gl.g[b] - 1.0) < 0.06);
+    CHECK(std::abs(gl.g[b] - 1.0) < 0.06);  // bias (<= 3.4 % at R = 3) plus the 2 % above
   }
 }
