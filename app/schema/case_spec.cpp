@@ -330,7 +330,12 @@ CaseSpec load_case_document(toml::table doc, const std::string& path, const std:
   for (const auto& o : overrides) schema::apply_override(spec.doc, o);
   if (ignore_sweep) spec.doc.erase("sweep");
   spec.resolved_text = toml_text(spec.doc);
-  spec.hash = fnv1a64(spec.resolved_text);
+  // The run's identity (a resumed folder's and a checkpoint's): every key but sweep.parallel,
+  // which sets how many points run at once and changes no result, so that a sweep carried to a
+  // machine with more or fewer cores resumes.
+  toml::table identity = spec.doc;
+  if (toml::table* sweep = identity["sweep"].as_table()) sweep->erase("parallel");
+  spec.hash = fnv1a64(toml_text(identity));
 
   Section root(&spec.doc, "", std::make_shared<const std::string>(path));
   spec.name = root.string("name", fs::path(path).stem().string());

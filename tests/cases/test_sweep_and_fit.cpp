@@ -101,10 +101,17 @@ TEST_CASE(
   fs::remove(dir / "whole" / "points" / "0003" / "summary.json");
   fs::remove(dir / "whole" / "summary.json");
   const auto untouched = fs::last_write_time(dir / "whole" / "points" / "0002" / "summary.json");
-  REQUIRE(run(exe + " run " + case_file.string() + " --quiet --resume -o " + (dir / "whole").string()) == 0);
+  // Resumed with another number of points at a time (another machine): the same run.
+  REQUIRE(run(exe + " run " + case_file.string() + " --quiet --resume --set sweep.parallel=1 -o " +
+              (dir / "whole").string()) == 0);
   CHECK(fs::exists(dir / "whole" / "points" / "0003" / "summary.json"));
   CHECK(fs::last_write_time(dir / "whole" / "points" / "0002" / "summary.json") == untouched);
   CHECK(slurp(dir / "whole" / "sweep.csv") == whole);
+  // Another value of a swept key is another run: refused (exit 2), nothing changed.
+  fs::remove(dir / "whole" / "summary.json");
+  CHECK(run(exe + " run " + case_file.string() + " --quiet --resume --set seed=99 -o " +
+            (dir / "whole").string()) == 2);
+  CHECK(fs::last_write_time(dir / "whole" / "points" / "0002" / "summary.json") == untouched);
   fs::remove_all(dir);
 }
 
