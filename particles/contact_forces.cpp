@@ -110,6 +110,7 @@ struct ContactIn {
   const double* __restrict damp;  // γ_n m_red
   const double* __restrict rsum;  // R_a + R_b
   const double* __restrict rmin;  // min(R_a, R_b)
+  const double* __restrict r;     // the grains' radii when they differ within a species, else null
   int ns;
   double kn;
   bool clip;
@@ -120,9 +121,12 @@ struct ContactIn {
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 // One round of contact_forces_avx512: pairs q … q + 7 (the lanes of `valid`), members ti, tj,
 // separations dx, dy; forces to FX, FY (valid lanes); bad: the last runaway pair, if any.
+// SpeciesRadii false (polydisperse species): R_i + R_j and min(R_i, R_j) from the grains' radii,
+// the sum as the generic loop forms it.
 struct ContactTables {
   __m512d damp_lo, damp_hi, rsum_lo, rsum_hi, rmin_lo, rmin_hi;
 };
+template <bool SpeciesRadii>
 __attribute__((target("avx512f,avx512vl,avx512dq"), always_inline)) inline void contact_round8(
     const ContactIn& in, const ContactTables& tb, std::size_t q, const std::int32_t* __restrict ti,
     const std::int32_t* __restrict tj, __m512d dx, __m512d dy, __mmask8 valid, double* __restrict FX,
@@ -134,9 +138,17 @@ __attribute__((target("avx512f,avx512vl,avx512dq"), always_inline)) inline void 
   const __m256i si = gather8i(in.sp, ti), sj = gather8i(in.sp, tj);
   const __m512i pair = _mm512_cvtepi32_epi64(_mm256_add_epi32(_mm256_mullo_epi32(si, ns), sj));
   const __m512d d = _mm512_sqrt_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)));
-  const __m512d delta = _mm512_sub_pd(_mm512_permutex2var_pd(tb.rsum_lo, pair, tb.rsum_hi), d);
+  __m512d rsum, rm;
+  if constexpr (SpeciesRadii) {
+    rsum = _mm512_permutex2var_pd(tb.rsum_lo, pair, tb.rsum_hi);
+    rm = _mm512_permutex2var_pd(tb.rmin_lo, pair, tb.rmin_hi);
+  } else {
+    const __m512d ri = gather8(in.r, ti), rj = gather8(in.r, tj);
+    rsum = _mm512_add_pd(ri, rj);
+    rm = _mm512_min_pd(ri, rj);  // positive finite radii: the min whatever the operand order
+  }
+  const __m512d delta = _mm512_sub_pd(rsum, d);
   const __mmask8 positive = _mm512_cmp_pd_mask(d, zero, _CMP_GT_OQ);
-  const __m512d rm = _mm512_permutex2var_pd(tb.rmin_lo, pair, tb.rmin_hi);
   const __mmask8 runaway =
       (_mm512_cmp_pd_mask(delta, rm, _CMP_GT_OQ) | static_cast<__mmask8>(~positive)) & valid;
   if (runaway) bad = static_cast<std::int32_t>(q) + 31 - __builtin_clz(static_cast<unsigned>(runaway));
@@ -150,14 +162,17 @@ __attribute__((target("avx512f,avx512vl,avx512dq"), always_inline)) inline void 
   _mm512_mask_storeu_pd(FY + q, valid, _mm512_mul_pd(fn, ny));
 }
 
-// The force loop of contact_forces<true, Clip> for grains that all have their species' radius and
-// mass, for the touching pairs [0, nt), eight per round (the last round masked: the compiler's
-// loop for a last few pairs per call took 1 % of a time-skewed step, which calls this once per
-// run of slabs). R_i + R_j,
-// min(R_i, R_j) and the damping are lookups by species pair in registers (R_a + R_b is the sum the
-// compiler's loop forms from R[i] and R[j]): three of the loop's nine gathers (8 scalar loads and
-// inserts each in GCC's code) fewer. The same IEEE operations otherwise, in the same order: the
-// same forces bit for bit. Returns the last runaway pair (δ > min(R_i, R_j) or d = 0), or −1.
+// The force loop of contact_forces<true, Clip> for grains that all have their species' mass, for
+// the touching pairs [0, nt), eight per round (the last round masked: the compiler's loop for a
+// last few pairs per call took 1 % of a time-skewed step, which calls this once per run of
+// slabs). The damping, and with SpeciesRadii R_i + R_j and min(R_i, R_j), are lookups by species
+// pair in registers (R_a + R_b is the sum the compiler's loop forms from R[i] and R[j]): three of
+// the loop's nine gathers (8 scalar loads and inserts each in GCC's code) fewer. Polydisperse
+// species (the Fig. 3 scenes) load the two radii instead: the compiler's loop, with hardware
+// gathers, took 2.3 ns per contact in the densest Fig. 3a point. The same IEEE operations
+// otherwise, in the same order: the same forces bit for bit. Returns the last runaway pair
+// (δ > min(R_i, R_j) or d = 0), or −1.
+template <bool SpeciesRadii>
 __attribute__((target("avx512f,avx512vl,avx512dq"))) std::int32_t contact_forces_avx512(
     const std::int32_t* __restrict TI, const std::int32_t* __restrict TJ, const double* __restrict DX,
     const double* __restrict DY, double* __restrict FX, double* __restrict FY, std::size_t nt,
@@ -170,14 +185,14 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) std::int32_t contact_forces
   std::int32_t bad = -1;
   std::size_t q = 0;
   for (; q + 8 <= nt; q += 8)
-    contact_round8(in, tb, q, TI + q, TJ + q, _mm512_loadu_pd(DX + q), _mm512_loadu_pd(DY + q), 0xff, FX, FY,
+    contact_round8<SpeciesRadii>(in, tb, q, TI + q, TJ + q, _mm512_loadu_pd(DX + q), _mm512_loadu_pd(DY + q), 0xff, FX, FY,
                    bad);
   if (q < nt) {  // the last pairs; the other lanes read grain 0 and a zero separation
     const __mmask8 valid = static_cast<__mmask8>((1u << (nt - q)) - 1);
     alignas(32) std::int32_t ti[8] = {}, tj[8] = {};
     std::copy(TI + q, TI + nt, ti);
     std::copy(TJ + q, TJ + nt, tj);
-    contact_round8(in, tb, q, ti, tj, _mm512_maskz_loadu_pd(valid, DX + q),
+    contact_round8<SpeciesRadii>(in, tb, q, ti, tj, _mm512_maskz_loadu_pd(valid, DX + q),
                    _mm512_maskz_loadu_pd(valid, DY + q), valid, FX, FY, bad);
   }
   return bad;
@@ -416,10 +431,12 @@ std::int32_t Simulation::Impl::contact_law(const TouchArrays& out, std::size_t n
                        damping.data(),
                        pair_rsum.data(),
                        pair_rmin.data(),
+                       species_radii ? nullptr : r.data(),
                        ns,
                        kn,
                        p.contact.clip_attractive};
-    bad = contact_forces_avx512(out.i, out.j, out.dx, out.dy, out.fx, out.fy, q0, ci);
+    bad = species_radii ? contact_forces_avx512<true>(out.i, out.j, out.dx, out.dy, out.fx, out.fy, q0, ci)
+                        : contact_forces_avx512<false>(out.i, out.j, out.dx, out.dy, out.fx, out.fy, q0, ci);
   }
 #endif
   std::int32_t rest;

@@ -97,6 +97,9 @@ class Simulation {
   void set_thread_speeds(std::vector<double> speeds);
   std::size_t memory_bytes() const;
   int threads() const;
+  // The kernels in use: the distance test ("avx512", "avx2", "portable") and the contact law
+  // ("avx512" or "generic"), e.g. "avx512/avx512". They give the same results; for tests and reports.
+  std::string kernels() const;
   // The following advance calls run on at most n of threads() (0: all of them), e.g. to lend a core
   // to other work for a while. The trajectory does not depend on the team size, so this changes
   // no result.

@@ -14,6 +14,12 @@ double Simulation::dt() const { return impl_->dt; }
 std::size_t Simulation::size() const { return impl_->n; }
 int Simulation::threads() const { return impl_->nthreads; }
 
+std::string Simulation::kernels() const {
+  const Impl& S = *impl_;
+  const char* distance = S.pair_kernel == Impl::kAvx512 ? "avx512" : S.pair_kernel == Impl::kAvx2 ? "avx2" : "portable";
+  return std::string(distance) + (S.contact_avx512() ? "/avx512" : "/generic");
+}
+
 void Simulation::Impl::synced(std::vector<double>& svx, std::vector<double>& svy) const {
   svx.assign(vx.begin(), vx.end());
   svy.assign(vy.begin(), vy.end());

@@ -270,10 +270,10 @@ struct Simulation::Impl {
   // The interleaved positions for NeighbourList::refilter_part's AVX-512 loop when the distance
   // test is the AVX-512 one (GRANMIX_PAIR_KERNEL applies to both), else null.
   const double* refilter_xy() const { return pair_kernel == kAvx512 ? xy.data() : nullptr; }
-  // Whether contact_forces_avx512 runs: every grain has its species' radius and mass, and the
-  // species-pair tables fit in two registers.
+  // Whether contact_forces_avx512 runs: every grain has its species' mass, and the species-pair
+  // tables fit in two registers.
   bool contact_avx512() const {
-    return GRANMIX_X86_DISPATCH && pair_kernel == kAvx512 && species_masses && species_radii && ns * ns <= 16;
+    return GRANMIX_X86_DISPATCH && pair_kernel == kAvx512 && species_masses && ns * ns <= 16;
   }
   void setup_coefficients();
   static int resolve_pair_kernel(PairKernel want);  // a Kernel
