@@ -29,6 +29,10 @@ struct AnalysisParams {
   double gr_bin = 0.05;       // cm
   int gr_species = 0;         // species of g(r), psi6 and the crystal criterion
   int curve_points = 256;     // uniform samples for model curves (analyze_curves)
+  // The species order the indices above refer to (the case's). When given, every frame must name
+  // its species in this order (analyze_frames refuses one that does not, instead of analysing the
+  // wrong species); empty: the frames' own order is trusted.
+  std::vector<std::string> species_names;
   // Thresholds of the phase classification; its species, kernel, cell and g(r) fields are
   // overwritten from the fields above by analyze_frames.
   PhaseParams phase;

@@ -77,6 +77,7 @@ AnalysisParams parse_analysis(Section& root, const std::vector<std::string>& spe
   p.heavy_species = species_index(a, "heavy", species_names.front(), species_names);
   p.heavy_below = a.boolean("heavy_below", heavy_below_default);
   p.gr_species = species_index(a, "gr_species", species_names[p.heavy_species], species_names);
+  p.species_names = species_names;
 
   p.modes = static_cast<int>(a.integer("modes", p.modes, 1, 4096));
   p.kernel_width = a.number("kernel_width", p.kernel_width, Range::positive());

@@ -137,3 +137,22 @@ TEST_CASE("analyze_curves fits model interfaces given as arrays", "[analyze_run]
   CHECK(r.fits[3].t_begin == Approx(0.0));
   CHECK(r.fits[3].t_end == Approx(5.0));
 }
+
+// The analysis indexes species (heavy, gr_species) in the case's order; a frame that numbers them
+// otherwise (as frames read in order of first appearance once did) would have the light grains
+// analysed as heavy. With the case's order given, such a frame is refused, naming both orders.
+TEST_CASE("analyze_frames refuses frames whose species order is not the case's", "[analyze_run]") {
+  const double Lx = 16.0, Ly = 8.0;
+  Configuration c = testing::make_config(testing::hex_lattice(Lx, Ly, 1.0, 0.0, 1), Lx, Ly, 1.0,
+                                         [](double, double y) { return y < 4; });
+  REQUIRE(c.species_names.size() == 2);
+  AnalysisParams p;
+  p.modes = 2;
+  p.gr_r_max = 3.0;
+  p.species_names = c.species_names;
+  CHECK_NOTHROW(analyze_frames({c}, p, ""));
+  std::swap(p.species_names[0], p.species_names[1]);
+  CHECK_THROWS_WITH(analyze_frames({c}, p, ""),
+                    Catch::Contains("(" + c.species_names[0] + ", " + c.species_names[1] + ")") &&
+                        Catch::Contains("case's species order"));
+}
