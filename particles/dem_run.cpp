@@ -303,6 +303,7 @@ DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
   res.final_time = sim.time();
   res.final_delta_v = sim.stats().delta_v;
   res.rebuilds = sim.timings().rebuilds - rebuilds0;
+  res.kernels = sim.kernels();
   res.refilters = sim.timings().refilters - refilters0;
   return res;
 }

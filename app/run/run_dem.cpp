@@ -117,7 +117,8 @@ DemOutcome run_dem_module(const CaseSpec& spec, const RunOptions& opt, bool resu
   d["execution"] = {{"pair_kernel", to_string(p.execution.pair_kernel)},
                     {"time_skewed_blocks", to_string(p.execution.skew)},
                     {"skew_shape", to_string(p.execution.skew_shape)},
-                    {"extra_refilters", p.execution.extra_refilters}};
+                    {"extra_refilters", p.execution.extra_refilters},
+                    {"kernels", r.kernels}};
   d["wall_s"] = r.wall_s;
   d["particle_steps_per_s"] =
       finite_or_null(r.wall_s > 0 ? static_cast<double>(r.steps) * r.particles / r.wall_s : std::nan(""));

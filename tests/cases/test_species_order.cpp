@@ -47,6 +47,10 @@ TEST_CASE("a mixed start whose frames begin with a light grain is analysed on th
   std::getline(frames, line);
   REQUIRE(line.rfind("s ", 0) == 0);
   CHECK(mobility_diameter(out) == Approx(1.0).epsilon(1e-9));  // b's D, not s's 0.7
+  // The summary also names the kernels that ran: distance test / contact law, from the CPU.
+  const auto summary = nlohmann::json::parse(slurp(out / "summary.json"));
+  const std::string kernels = summary["results"]["dem"]["execution"]["kernels"].get<std::string>();
+  CHECK((kernels == "avx512/avx512" || kernels == "avx2/generic" || kernels == "portable/generic"));
   const auto again = run(std::string(GRANMIX_BINARY) + " analyze " + out.string() + " --quiet");
   REQUIRE(again.code == 0);
   CHECK(mobility_diameter(out) == Approx(1.0).epsilon(1e-9));
