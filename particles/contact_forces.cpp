@@ -185,15 +185,15 @@ __attribute__((target("avx512f,avx512vl,avx512dq"))) std::int32_t contact_forces
   std::int32_t bad = -1;
   std::size_t q = 0;
   for (; q + 8 <= nt; q += 8)
-    contact_round8<SpeciesRadii>(in, tb, q, TI + q, TJ + q, _mm512_loadu_pd(DX + q), _mm512_loadu_pd(DY + q), 0xff, FX, FY,
-                   bad);
+    contact_round8<SpeciesRadii>(in, tb, q, TI + q, TJ + q, _mm512_loadu_pd(DX + q), _mm512_loadu_pd(DY + q),
+                                 0xff, FX, FY, bad);
   if (q < nt) {  // the last pairs; the other lanes read grain 0 and a zero separation
     const __mmask8 valid = static_cast<__mmask8>((1u << (nt - q)) - 1);
     alignas(32) std::int32_t ti[8] = {}, tj[8] = {};
     std::copy(TI + q, TI + nt, ti);
     std::copy(TJ + q, TJ + nt, tj);
     contact_round8<SpeciesRadii>(in, tb, q, ti, tj, _mm512_maskz_loadu_pd(valid, DX + q),
-                   _mm512_maskz_loadu_pd(valid, DY + q), valid, FX, FY, bad);
+                                 _mm512_maskz_loadu_pd(valid, DY + q), valid, FX, FY, bad);
   }
   return bad;
 }

@@ -268,6 +268,7 @@ DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
       done.final_time = sim.time();
       done.final_delta_v = sim.stats().delta_v;
       done.particles = sim.size();
+      done.kernels = sim.kernels();
       return done;  // the run had completed
     }
     truncate_parts(frames_path, frames_len, series_path, series_len);

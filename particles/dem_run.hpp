@@ -35,7 +35,7 @@ struct DemRunResult {
   std::int64_t rebuilds = 0;   // cell rebuilds (and outer list) in this call
   std::int64_t refilters = 0;  // list updates from the outer list in this call
   double lent_s = 0;           // wall seconds run on fewer threads than p.threads (threads_now)
-  std::string kernels;         // Simulation::kernels(): the distance test and contact law that ran
+  std::string kernels;         // Simulation::kernels() of this call (a resumed run: this machine's)
 };
 
 DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt);

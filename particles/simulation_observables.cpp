@@ -16,7 +16,9 @@ int Simulation::threads() const { return impl_->nthreads; }
 
 std::string Simulation::kernels() const {
   const Impl& S = *impl_;
-  const char* distance = S.pair_kernel == Impl::kAvx512 ? "avx512" : S.pair_kernel == Impl::kAvx2 ? "avx2" : "portable";
+  const char* distance = S.pair_kernel == Impl::kAvx512 ? "avx512"
+                         : S.pair_kernel == Impl::kAvx2 ? "avx2"
+                                                        : "portable";
   return std::string(distance) + (S.contact_avx512() ? "/avx512" : "/generic");
 }
 

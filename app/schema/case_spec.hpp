@@ -40,7 +40,7 @@ struct CaseSpec {
   std::uint64_t seed = 1;
   toml::table doc;            // after --set overrides
   std::string resolved_text;  // doc as TOML text (case.toml in the report)
-  std::uint64_t hash = 0;     // identifies the case and its parameters
+  std::uint64_t hash = 0;     // identifies the case and its parameters, all but sweep.parallel
   std::vector<std::string> species_names;
   std::optional<DemParams> dem;
   std::optional<ModelParams> model;

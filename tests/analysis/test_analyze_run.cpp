@@ -139,8 +139,8 @@ TEST_CASE("analyze_curves fits model interfaces given as arrays", "[analyze_run]
 }
 
 // The analysis indexes species (heavy, gr_species) in the case's order; a frame that numbers them
-// otherwise (as frames read in order of first appearance once did) would have the light grains
-// analysed as heavy. With the case's order given, such a frame is refused, naming both orders.
+// otherwise (frames read in order of first appearance, say) would have the light grains analysed
+// as heavy. With the case's order given, such a frame is refused, naming both orders.
 TEST_CASE("analyze_frames refuses frames whose species order is not the case's", "[analyze_run]") {
   const double Lx = 16.0, Ly = 8.0;
   Configuration c = testing::make_config(testing::hex_lattice(Lx, Ly, 1.0, 0.0, 1), Lx, Ly, 1.0,

@@ -107,8 +107,13 @@ TEST_CASE(
   CHECK(fs::exists(dir / "whole" / "points" / "0003" / "summary.json"));
   CHECK(fs::last_write_time(dir / "whole" / "points" / "0002" / "summary.json") == untouched);
   CHECK(slurp(dir / "whole" / "sweep.csv") == whole);
-  // Another value of a swept key is another run: refused (exit 2), nothing changed.
+  // Another seed is another run: refused (exit 2, naming why), nothing changed.
   fs::remove(dir / "whole" / "summary.json");
+  const fs::path refusal = dir / "refusal.txt";
+  CHECK(std::system((exe + " run " + case_file.string() + " --quiet --resume --set seed=99 -o " +
+                     (dir / "whole").string() + " > " + refusal.string() + " 2>&1")
+                        .c_str()) != 0);
+  CHECK(slurp(refusal).find("holds a run of another case") != std::string::npos);
   CHECK(run(exe + " run " + case_file.string() + " --quiet --resume --set seed=99 -o " +
             (dir / "whole").string()) == 2);
   CHECK(fs::last_write_time(dir / "whole" / "points" / "0002" / "summary.json") == untouched);

@@ -53,6 +53,10 @@ TEST_CASE("time-skewed blocks give the plain loop's trajectory bit for bit", "[s
     p.contact.clip_attractive = true;
     variant = "verlet/gaussian/polydisperse";
   }
+  SECTION("polydisperse small grains, species masses (Fig. 3: the AVX-512 law reads the radii)") {
+    with_paper_small_grains(p);
+    variant = "polydisperse, species masses";
+  }
   INFO(variant);
   const int steps = 3000;
   const Configuration plain = run(p, false, steps, 3000);
