@@ -196,9 +196,9 @@ void checkpoint_now(const RunFiles& f, const Simulation& sim, std::uint64_t case
 
 // Advances `sim` to the end step, writing every output at its step and reporting progress;
 // returns true when a stop request ended it early. Adds the time run on fewer threads (lent to
-// the caller) to *lent_s.
+// the caller) to *lent_s and keeps the most threads an advance call ran on in *threads_max.
 bool advance_to_end(Simulation& sim, const DemParams& p, const DemRunOptions& opt, const OutputSteps& o,
-                    const RunFiles& files, double* lent_s) {
+                    const RunFiles& files, double* lent_s, int* threads_max) {
   std::int64_t next_frame = next_frame_step(sim.step(), o.frame_every, o.frame_early, o.frame_early_until);
   std::int64_t next_series = next_multiple(sim.step(), o.series_every);
   std::int64_t next_ckpt = next_multiple(sim.step(), o.ckpt_every);
@@ -216,6 +216,7 @@ bool advance_to_end(Simulation& sim, const DemParams& p, const DemRunOptions& op
     const auto before = std::chrono::steady_clock::now();
     sim.advance(target - sim.step());
     if (limited) *lent_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - before).count();
+    *threads_max = std::max(*threads_max, sim.timings().team);
     const std::int64_t st = sim.step();
     if (st == next_frame) {
       write_xyz_frame(files.frames.stream(), sim.configuration());
@@ -287,7 +288,7 @@ DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt) {
   }
 
   DemRunResult res;
-  res.interrupted = advance_to_end(sim, p, opt, o, files, &res.lent_s);
+  res.interrupted = advance_to_end(sim, p, opt, o, files, &res.lent_s, &res.threads_max);
   checkpoint_now(files, sim, opt.case_hash);
   if (res.interrupted) {
     frames.release();

@@ -36,6 +36,7 @@ struct DemRunResult {
   std::int64_t refilters = 0;  // list updates from the outer list in this call
   double lent_s = 0;           // wall seconds run on fewer threads than p.threads (threads_now)
   std::string kernels;         // Simulation::kernels() of this call (a resumed run: this machine's)
+  int threads_max = 0;         // the most threads an advance call of this call ran on
 };
 
 DemRunResult run_dem(const DemParams& p, const DemRunOptions& opt);

@@ -69,6 +69,8 @@ void add_runner_commands(CLI::App& app, RunnerCommands& c) {
   run->add_flag("--quiet", run_opts.quiet, "No progress output");
   run->add_option("--shard", run_opts.shard, "Sweeps: run only points p with p % n == i (i/n)");
   run->add_flag("--sweep-point", run_opts.sweep_point, "Internal: run one point of a sweep")->group("");
+  run->add_option("--thread-share", run_opts.thread_share, "Internal: a sweep point's file of its thread share")
+      ->group("");
 
   c.check = app.add_subcommand("check", "Parse and validate a case and print its plan; runs nothing");
   c.check->add_option("case", c.check_file, "Case file (TOML)")->required();

@@ -13,6 +13,7 @@
 #include "app/report/pictures.hpp"
 #include "app/run/dem_work_precision.hpp"
 #include "app/run/stages.hpp"
+#include "app/run/thread_share.hpp"
 #include "common/atomic_file.hpp"
 #include "particles/dem_params.hpp"
 #include "particles/dem_run.hpp"
@@ -78,6 +79,12 @@ DemOutcome run_dem_module(const CaseSpec& spec, const RunOptions& opt, bool resu
   if (model) {
     const int threads = resolved_threads(p);
     o.threads_now = [model, threads] { return model->running ? threads - 1 : 0; };
+  } else if (!opt.thread_share.empty()) {  // a sweep point: the share the sweep gives it now
+    const int threads = resolved_threads(p);
+    o.threads_now = [file = opt.thread_share, threads] {
+      const int share = read_thread_share(file, threads);
+      return share >= threads ? 0 : share;
+    };
   }
   o.on_snapshot = [&](const Configuration& c) {
     const std::string rel = "dem/snapshot_t" + time_label(c.time) + ".png";
@@ -124,6 +131,7 @@ DemOutcome run_dem_module(const CaseSpec& spec, const RunOptions& opt, bool resu
       finite_or_null(r.wall_s > 0 ? static_cast<double>(r.steps) * r.particles / r.wall_s : std::nan(""));
   d["frames"] = out.frames.size();
   if (model) d["model_beside_s"] = r.lent_s;  // wall seconds on one thread fewer, lent to the model
+  d["threads_max"] = r.threads_max;            // (a sweep point's share grows when cores free up)
   if (series.count("delta_v")) {
     double m = 0;
     for (double v : series.at("delta_v"))

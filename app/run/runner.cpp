@@ -152,7 +152,10 @@ Report run_compare_stage(const CaseSpec& spec, const DemOutcome& dem, const Anal
 int run_modules(const CaseSpec& spec, const RunOptions& opt, const ReportFolder& folder, RunRecord& rec) {
   if (spec.dem) install_stop_handlers();  // only the DEM checkpoints on a signal
   // The run's threads, resolved as the DEM resolves them (--threads, [dem] threads, OpenMP).
-  const int threads = resolved_threads(opt.threads > 0 ? opt.threads : spec.dem ? spec.dem->threads : 0);
+  // A sweep point's share of the cores may be one (thread_share): its model runs after the DEM.
+  const int threads = !opt.thread_share.empty()
+                          ? 1
+                          : resolved_threads(opt.threads > 0 ? opt.threads : spec.dem ? spec.dem->threads : 0);
   const bool model_during_dem =
       spec.model && spec.dem && !spec.model->shear_from_dem && threads >= 2 && !spec.dem_work_precision;
   const bool beside = spec.model && threads >= 2 && (model_during_dem || spec.compare);

@@ -15,6 +15,9 @@ struct RunOptions {
   int threads = 0;                     // --threads; 0 = default
   bool resume = false, force = false, quiet = false;
   bool sweep_point = false;  // this process runs one point of a sweep
+  // --thread-share FILE (sweep points): the DEM runs on as many of its --threads as FILE says at
+  // the time (app/run/thread_share.hpp), and the model after the DEM, not beside it.
+  std::string thread_share;
   std::string shard;         // --shard i/n
   std::string self_exe;      // path of this program, for sweep children
 };

@@ -19,6 +19,7 @@
 #include "app/report/plot.hpp"
 #include "app/report/report.hpp"
 #include "app/run/progress.hpp"
+#include "app/run/thread_share.hpp"
 #include "app/sweep/sweep_dispersion.hpp"
 #include "app/sweep/sweep_growth_band.hpp"
 #include "app/sweep/sweep_ensemble.hpp"
@@ -43,6 +44,9 @@ std::string read_text(const fs::path& p) {
 }
 
 bool finished(const fs::path& point) { return fs::exists(point / "summary.json"); }
+
+// A point's thread share (thread_share.hpp), beside its log: points/NNNN.threads.
+std::string share_file(const fs::path& point) { return point.string() + ".threads"; }
 
 // The cores this process may run on: its CPU affinity mask, which a batch scheduler's binding
 // (Slurm's cgroups or task affinity) narrows to the job's cores, unlike hardware_concurrency().
@@ -330,8 +334,12 @@ int run_sweep(const CaseSpec& spec, const RunOptions& options, const std::string
     while (next < todo.size() && static_cast<int>(running.size()) < parallel && !g_sweep_stop.load()) {
       const std::size_t idx = todo[next++];
       const fs::path pdir = fs::path(folder) / point_folder_name(idx);
-      std::vector<std::string> args = {options.self_exe, "run", spec.file, "--sweep-point", "--quiet",
-                                       "--threads",      "1",   "-o",      pdir.string()};
+      // Up to every core, one at first: the share file says how many at any moment.
+      const std::string share = share_file(pdir);
+      write_thread_share(share, 1);
+      std::vector<std::string> args = {options.self_exe, "run", spec.file,    "--sweep-point",
+                                       "--quiet",        "-o",  pdir.string()};
+      args.insert(args.end(), {"--threads", std::to_string(parallel), "--thread-share", share});
       if (fs::exists(pdir / ".granmix-run")) args.push_back("--resume");
       for (const auto& o : options.overrides) args.insert(args.end(), {"--set", o});
       for (const auto& o : points[idx]) args.insert(args.end(), {"--set", o});
@@ -352,6 +360,13 @@ int run_sweep(const CaseSpec& spec, const RunOptions& options, const std::string
       if (pid < 0) throw std::runtime_error("fork failed for sweep point " + std::to_string(idx));
       running[pid] = idx;
     }
+    // Nothing left to start: the cores of the finished points go to the running ones.
+    if (next >= todo.size() && !running.empty()) {
+      const std::vector<int> shares = split_cores(parallel, static_cast<int>(running.size()));
+      std::size_t k = 0;
+      for (const auto& [p, i] : running)
+        write_thread_share(share_file(fs::path(folder) / point_folder_name(i)), shares[k++]);
+    }
     int status = 0;
     const pid_t pid = waitpid(-1, &status, 0);
     if (pid < 0) {
@@ -371,6 +386,8 @@ int run_sweep(const CaseSpec& spec, const RunOptions& options, const std::string
         std::fprintf(stderr, "sweep point %zu failed (see %s.log)\n", it->second,
                      (fs::path(folder) / point_folder_name(it->second)).string().c_str());
     }
+    std::error_code ec;
+    fs::remove(share_file(fs::path(folder) / point_folder_name(it->second)), ec);
     running.erase(it);
     ++done;
     progress.update(static_cast<double>(done), static_cast<double>(total), 0.0, "");
