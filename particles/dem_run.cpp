@@ -20,6 +20,7 @@
 #include "particles/frames_io.hpp"
 #include "particles/hash.hpp"
 #include "particles/simulation.hpp"
+#include "particles/team_choice.hpp"
 
 namespace granmix {
 
@@ -204,19 +205,34 @@ bool advance_to_end(Simulation& sim, const DemParams& p, const DemRunOptions& op
   std::int64_t next_ckpt = next_multiple(sim.step(), o.ckpt_every);
   auto snap_it = std::upper_bound(o.snapshots.begin(), o.snapshots.end(), sim.step());
   auto last_report = std::chrono::steady_clock::now();
+  const auto start = last_report;
   std::int64_t last_report_step = sim.step();
+  TeamChooser chooser;
+  const auto seconds = [&start](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(t - start).count();
+  };
   while (sim.step() < o.end) {
     if (g_stop.load(std::memory_order_relaxed)) return true;
-    const int allowed = opt.threads_now ? opt.threads_now() : 0;
+    int allowed = opt.threads_now ? opt.threads_now() : 0;
+    if (opt.choose_team) {
+      const int team =
+          chooser.choose(allowed > 0 ? allowed : sim.threads(), seconds(std::chrono::steady_clock::now()));
+      allowed = team >= sim.threads() ? 0 : team;
+    }
     sim.limit_threads(allowed);
     const bool limited = allowed > 0 && allowed < sim.threads();
-    std::int64_t target =
-        std::min({o.end, next_frame, next_series, next_ckpt, sim.step() + (limited ? 2000 : 20000)});
+    std::int64_t target = std::min({o.end, next_frame, next_series, next_ckpt,
+                                    sim.step() + (limited || opt.choose_team ? 2000 : 20000)});
     if (snap_it != o.snapshots.end()) target = std::min(target, *snap_it);
     const auto before = std::chrono::steady_clock::now();
-    sim.advance(target - sim.step());
-    if (limited) *lent_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - before).count();
+    const std::int64_t from = sim.step();
+    sim.advance(target - from);
+    const auto after = std::chrono::steady_clock::now();
+    const double took = std::chrono::duration<double>(after - before).count();
+    if (limited) *lent_s += took;
     *threads_max = std::max(*threads_max, sim.timings().team);
+    if (took > 0)
+      chooser.record(sim.timings().team, static_cast<double>(sim.step() - from) / took, seconds(after));
     const std::int64_t st = sim.step();
     if (st == next_frame) {
       write_xyz_frame(files.frames.stream(), sim.configuration());

@@ -21,6 +21,10 @@ struct DemRunOptions {
   // caller can lend cores to other work (the runner's model) without changing any result. While
   // it limits them, the stretches are short (≤ 2000 steps) so the cores come back soon.
   std::function<int()> threads_now;
+  // Use no more threads than help (TeamChooser; stretches of ≤ 2000 steps, so a slow team is left
+  // soon): for cores lent by a sweep, which other work on the machine may hold. Off: the threads
+  // threads_now allows.
+  bool choose_team = false;
 };
 
 struct DemRunResult {

@@ -85,6 +85,7 @@ DemOutcome run_dem_module(const CaseSpec& spec, const RunOptions& opt, bool resu
       const int share = read_thread_share(file, threads);
       return share >= threads ? 0 : share;
     };
+    o.choose_team = true;  // the freed cores may be taken by other work meanwhile
   }
   o.on_snapshot = [&](const Configuration& c) {
     const std::string rel = "dem/snapshot_t" + time_label(c.time) + ".png";

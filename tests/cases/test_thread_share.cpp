@@ -29,7 +29,7 @@ TEST_CASE("thread shares: whole numbers split evenly, a missing or bad file mean
   CHECK(granmix::read_thread_share(f, 4) == 1);
 }
 
-// Three points on two cores, the longest (t_end = 3 s) started first: once both short ones have
+// Three points on two cores, the longest (t_end = 10 s) started first: once both short ones have
 // finished it runs alone and gets both cores. Its frames are those of a one-thread run.
 TEST_CASE("a sweep's last running point takes over the freed cores, with the same trajectory",
           "[sweep][threads]") {
@@ -41,7 +41,7 @@ TEST_CASE("a sweep's last running point takes over the freed cores, with the sam
                               "[species.s]\nmass = 0.03\ndiameter = 0.7\nmu = 0.34\narea_fraction = 0.28\n"
                               "[dem]\nt_end = 2.0\ndt = \"auto\"\ninit = \"mixed\"\nnoise = 0.2\n"
                               "dump_every = 1.0\ncheckpoint_every = 0\n"
-                              "[sweep]\nparallel = 2\n[sweep.values]\n\"dem.t_end\" = [0.5, 0.6, 3.0]\n";
+                              "[sweep]\nparallel = 2\n[sweep.values]\n\"dem.t_end\" = [0.5, 0.6, 10.0]\n";
   const std::string exe = GRANMIX_BINARY;
   const fs::path out = d / "run";
   const auto r = run(exe + " run " + case_file.string() + " --quiet -o " + out.string());
