@@ -12,6 +12,9 @@ int TeamChooser::choose(int allowed, double now_s) const {
 
 void TeamChooser::record(int team, double steps_per_s, double now_s) {
   if (team < 1 || !(steps_per_s > 0)) return;
+  const bool changed = team != last_team_;
+  last_team_ = team;
+  if (changed) return;  // (the stretch paid the change of team)
   if (rates_.size() <= static_cast<std::size_t>(team)) rates_.resize(static_cast<std::size_t>(team) + 1);
   rates_[static_cast<std::size_t>(team)] = {steps_per_s, now_s, true};
   // The best recent smaller team: if it was clearly faster, hold it.
@@ -24,9 +27,11 @@ void TeamChooser::record(int team, double steps_per_s, double now_s) {
       best_rate = r.steps_per_s;
     }
   }
-  if (best > 0 && steps_per_s < kSlower * best_rate) {
+  losses_ = best > 0 && steps_per_s < kSlower * best_rate ? losses_ + 1 : 0;
+  if (losses_ >= 2) {
     held_team_ = best;
     hold_until_s_ = now_s + kHold_s;
+    losses_ = 0;
   }
 }
 

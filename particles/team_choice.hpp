@@ -2,8 +2,10 @@
 // freed (app/run/thread_share.hpp) may find them taken by other work; there the step loop's
 // spinning barriers make two threads many times slower than one (measured: 15× on the 2-core VM
 // beside two other busy processes). The chooser keeps each team size's latest measured step rate
-// and, when a larger team runs slower than a smaller one did, holds the smaller one for a while
-// before it tries the larger again. The team size changes no result, only the speed.
+// and, when a larger team runs slower than a smaller one did in two stretches in a row, holds the
+// smaller one for a while before it tries the larger again. The first stretch after a change of
+// team is not counted: it pays the change (the list split, the threads' first balance), and the
+// VM's vCPUs change speed for seconds at a time. The team size changes no result, only the speed.
 #pragma once
 #include <vector>
 
@@ -26,6 +28,8 @@ class TeamChooser {
     bool known = false;
   };
   std::vector<Rate> rates_;  // by team size
+  int last_team_ = 0;        // the team of the last stretch recorded
+  int losses_ = 0;           // stretches in a row the larger team lost
   int held_team_ = 0;        // > 0: at most this many threads until hold_until_s_
   double hold_until_s_ = 0;
 };
