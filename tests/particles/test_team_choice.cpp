@@ -17,7 +17,7 @@ TEST_CASE("the team chooser keeps the faster team and retries the larger one aft
   CHECK(c.choose(2, 1.6) == 2);
   c.record(2, 1500.0, 2.0);  // two threads faster: kept
   CHECK(c.choose(2, 2.5) == 2);
-  c.record(2, 200.0, 3.0);  // the second core taken by other work: 5x slower than one thread,
+  c.record(2, 200.0, 3.0);       // the second core taken by other work: 5x slower than one thread,
   CHECK(c.choose(2, 3.1) == 2);  // once: a vCPU's slow phase, perhaps
   c.record(2, 200.0, 3.2);       // twice in a row: one thread for the hold time
   CHECK(c.choose(2, 3.3) == 1);
