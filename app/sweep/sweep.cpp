@@ -83,16 +83,23 @@ std::string csv_cell(const json& v) {
   return v.dump();
 }
 
+// Timings, the kernels a CPU picks and the threads a point was lent differ between machines and
+// runs; sweep.csv holds only reproducible numbers.
+bool run_detail(const std::string& key) {
+  return key.find("wall_s") != std::string::npos || key.find("per_s") != std::string::npos ||
+         key == "kernels" || key == "threads_max" || key == "model_beside_s";
+}
+
 // The dotted names of every number, string or bool under j (nested objects included, arrays
-// left out), e.g. "compare.fit.c", appended to keys in first-seen order without repeats.
-// Timings differ between machines and runs; sweep.csv holds only reproducible numbers.
+// left out), e.g. "compare.fit.c", appended to keys in first-seen order without repeats, run
+// details left out.
 void collect_result_keys(const json& j, const std::string& prefix, std::vector<std::string>& keys) {
   for (auto k = j.begin(); k != j.end(); ++k) {
     const std::string name = prefix.empty() ? k.key() : prefix + "." + k.key();
     if (k->is_object()) {
       collect_result_keys(*k, name, keys);
     } else if (k->is_primitive() && !k->is_null()) {
-      if (k.key().find("wall_s") != std::string::npos || k.key().find("per_s") != std::string::npos) continue;
+      if (run_detail(k.key())) continue;
       if (std::find(keys.begin(), keys.end(), name) == keys.end()) keys.push_back(name);
     }
   }

@@ -54,6 +54,10 @@ TEST_CASE("a sweep's last running point takes over the freed cores, with the sam
   CHECK(threads_max("0000") == 1);  // each ran beside another point
   CHECK(threads_max("0001") == 1);
   CHECK(threads_max("0002") == 2);
+  // sweep.csv holds results only: not the threads a point was lent, nor the kernels its CPU ran.
+  const std::string csv = slurp(out / "sweep.csv");
+  CHECK(csv.find("threads_max") == std::string::npos);
+  CHECK(csv.find("kernels") == std::string::npos);
   for (const char* leaf : {"0000.threads", "0001.threads", "0002.threads"})
     CHECK_FALSE(fs::exists(out / "points" / leaf));  // removed as each point ends
   const fs::path alone = d / "alone";
