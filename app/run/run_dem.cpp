@@ -116,9 +116,7 @@ DemOutcome run_dem_module(const CaseSpec& spec, const RunOptions& opt, bool resu
   const auto series = read_csv_columns(out.dir + "/series.csv");
   if (series.count("t") && series.count("delta_v")) dem_velocity_plot(p, series, report);
   // Species in the case's order: the analysis indexes them so (heavy, gr_species).
-  std::vector<std::string> order;
-  for (const auto& sp : p.species) order.push_back(sp.name);
-  out.frames = read_xyz_frames(out.dir + "/frames.xyz", order);
+  out.frames = read_xyz_frames(out.dir + "/frames.xyz", spec.species_names);
   nlohmann::json& d = rec.results["dem"];
   d["grains"] = r.particles;
   d["steps"] = r.total_steps;  // a resumed run's too: the summary reads as an uninterrupted run's
