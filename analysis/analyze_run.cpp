@@ -9,17 +9,12 @@
 #include <stdexcept>
 
 #include "common/atomic_file.hpp"
+#include "common/join.hpp"
 #include "continuum/coarse_grain.hpp"
 #include "continuum/extract.hpp"
 
 namespace granmix {
 namespace {
-std::string join_names(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out;
-}
-
 constexpr double kPi = 3.14159265358979323846;
 
 // A CSV field: the number, or empty when it is not finite (results never contain NaN or Inf).
@@ -147,8 +142,8 @@ AnalysisResult analyze_frames(const std::vector<Configuration>& frames, const An
       throw std::invalid_argument("analyze_frames: frames are not in time order");
     if (!p.species_names.empty() && c.species_names != p.species_names)
       throw std::invalid_argument("analyze_frames: the frame at t = " + std::to_string(c.time) +
-                                  " s numbers its species as (" + join_names(c.species_names) +
-                                  "), the analysis as (" + join_names(p.species_names) +
+                                  " s numbers its species as (" + join(c.species_names) +
+                                  "), the analysis as (" + join(p.species_names) +
                                   "); read the frames in the case's species order");
     const ConcentrationField field = coarse_grain(c, p.heavy_species, p.kernel_width, p.cell);
     const MeasuredInterface mi = extract_interface(field, p.heavy_below);

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/join.hpp"
+
 namespace granmix {
 
 namespace {
@@ -139,11 +141,8 @@ std::vector<Configuration> read_xyz_frames(const std::string& path, const std::v
       ++lineno;
       const auto w = split(line, ' ');
       if (w.size() < (has_mass ? 9u : 8u)) fail(path, lineno, "expected species x y z vx vy vz radius");
-      if (!species_order.empty() && c.species_id(w[0]) < 0) {
-        std::string known;
-        for (const auto& nm : species_order) known += (known.empty() ? "" : ", ") + nm;
-        fail(path, lineno, "species '" + w[0] + "' is not one of the case's (" + known + ")");
-      }
+      if (!species_order.empty() && c.species_id(w[0]) < 0)
+        fail(path, lineno, "species '" + w[0] + "' is not one of the case's (" + join(species_order) + ")");
       c.species.push_back(species_index(c, w[0]));
       c.x.push_back(to_number(w[1], path, lineno));
       c.y.push_back(to_number(w[2], path, lineno));
