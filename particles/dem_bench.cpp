@@ -29,9 +29,7 @@ DemParams reference_workload(std::int64_t n_particles) {
 
 double tray_length_for(const DemParams& p, std::int64_t n) {
   double per_area = 0;  // disks per cm²
-  for (const auto& s : p.species)
-    per_area +=
-        s.area_fraction / (M_PI * 0.25 * s.diameter * s.diameter * (1 + s.polydispersity * s.polydispersity));
+  for (const auto& s : p.species) per_area += s.area_fraction / mean_grain_area(s);
   return per_area > 0 ? std::max(10.0, static_cast<double>(n) / (per_area * p.tray.Ly)) : p.tray.Lx;
 }
 

@@ -33,6 +33,10 @@ double restitution(const DemParams& p, std::size_t a, std::size_t b) {
   return p.contact.restitution[a * n + b];
 }
 
+double mean_grain_area(const SpeciesParams& s) {
+  return M_PI / 4 * s.diameter * s.diameter * (1 + s.polydispersity * s.polydispersity);
+}
+
 double min_relative_diameter(double poly) { return std::max(0.1, 1.0 - 3.0 * poly); }
 double max_relative_diameter(double poly) { return 1.0 + 3.0 * poly; }
 

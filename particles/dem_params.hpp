@@ -125,6 +125,9 @@ int resolved_threads(int requested);
 int resolved_threads(const DemParams& p);
 // Diameter cut-offs (relative to the mean) of the truncated Gaussian polydispersity:
 // [max(0.1, 1 − 3p), 1 + 3p].
+// cm²: a species' mean disk area, π/4 D² (1 + polydispersity²) (the mean of π d²/4 over Gaussian
+// diameters of mean D and relative spread `polydispersity`; for estimates, the truncation left out).
+double mean_grain_area(const SpeciesParams& s);
 double min_relative_diameter(double polydispersity);
 double max_relative_diameter(double polydispersity);
 

@@ -303,10 +303,9 @@ double estimated_point_cost(const CaseSpec& spec, const std::vector<std::string>
   if (!c.dem) return 0.0;
   const DemParams& d = *c.dem;
   double grains = 0;
-  for (const auto& sp : d.species) {
-    const double mean_area = M_PI / 4 * sp.diameter * sp.diameter * (1 + sp.polydispersity * sp.polydispersity);
-    grains += sp.count > 0 ? static_cast<double>(sp.count) : sp.area_fraction * d.tray.Lx * d.tray.Ly / mean_area;
-  }
+  for (const auto& sp : d.species)
+    grains += sp.count > 0 ? static_cast<double>(sp.count)
+                           : sp.area_fraction * d.tray.Lx * d.tray.Ly / mean_grain_area(sp);
   return grains * d.t_end / resolved_dt(d);
 }
 
