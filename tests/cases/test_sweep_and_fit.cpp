@@ -110,12 +110,11 @@ TEST_CASE(
   // Another seed is another run: refused (exit 2, naming why), nothing changed.
   fs::remove(dir / "whole" / "summary.json");
   const fs::path refusal = dir / "refusal.txt";
-  CHECK(std::system((exe + " run " + case_file.string() + " --quiet --resume --set seed=99 -o " +
-                     (dir / "whole").string() + " > " + refusal.string() + " 2>&1")
-                        .c_str()) != 0);
+  const int status = std::system((exe + " run " + case_file.string() + " --quiet --resume --set seed=99 -o " +
+                                  (dir / "whole").string() + " > " + refusal.string() + " 2>&1")
+                                     .c_str());
+  CHECK((WIFEXITED(status) && WEXITSTATUS(status) == 2));
   CHECK(slurp(refusal).find("holds a run of another case") != std::string::npos);
-  CHECK(run(exe + " run " + case_file.string() + " --quiet --resume --set seed=99 -o " +
-            (dir / "whole").string()) == 2);
   CHECK(fs::last_write_time(dir / "whole" / "points" / "0002" / "summary.json") == untouched);
   fs::remove_all(dir);
 }
