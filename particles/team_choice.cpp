@@ -16,13 +16,13 @@ void TeamChooser::record(int team, double steps_per_s, double now_s) {
   last_team_ = team;
   if (changed) return;  // (the stretch paid the change of team)
   if (rates_.size() <= static_cast<std::size_t>(team)) rates_.resize(static_cast<std::size_t>(team) + 1);
-  rates_[static_cast<std::size_t>(team)] = {steps_per_s, now_s, true};
+  rates_[static_cast<std::size_t>(team)] = {steps_per_s, now_s};
   // The best recent smaller team: if it was clearly faster, hold it.
   int best = 0;
   double best_rate = 0;
   for (int k = 1; k < team; ++k) {
     const Rate& r = rates_[static_cast<std::size_t>(k)];
-    if (r.known && now_s - r.at_s <= kStale_s && r.steps_per_s > best_rate) {
+    if (now_s - r.at_s <= kStale_s && r.steps_per_s > best_rate) {  // (0: never measured)
       best = k;
       best_rate = r.steps_per_s;
     }

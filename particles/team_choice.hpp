@@ -24,8 +24,7 @@ class TeamChooser {
 
  private:
   struct Rate {
-    double steps_per_s = 0, at_s = 0;
-    bool known = false;
+    double steps_per_s = 0, at_s = 0;  // steps_per_s 0: not measured
   };
   std::vector<Rate> rates_;  // by team size
   int last_team_ = 0;        // the team of the last stretch recorded
