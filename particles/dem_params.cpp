@@ -59,7 +59,9 @@ double min_contact_time(const DemParams& p) {
   return tc;
 }
 
-double resolved_dt(const DemParams& p) { return p.dt_auto ? min_contact_time(p) / 50.0 : p.dt; }
+double resolved_dt(const DemParams& p) {
+  return p.dt_auto ? min_contact_time(p) / p.steps_per_collision : p.dt;
+}
 
 int resolved_threads(int requested) { return requested > 0 ? requested : omp_get_max_threads(); }
 int resolved_threads(const DemParams& p) { return resolved_threads(p.threads); }

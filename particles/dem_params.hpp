@@ -73,7 +73,8 @@ struct DemParams {
   bool mass_scales_with_area = false;  // m ∝ D² relative to the species' mean D
   double t_end = 1;                    // s
   double dt = 6e-6;                    // s
-  bool dt_auto = false;                // dt = t_c,min / 50
+  bool dt_auto = false;                // dt = t_c,min / steps_per_collision
+  double steps_per_collision = 50;     // steps in the shortest contact when dt_auto
   InitialState init = InitialState::segregated;
   std::string init_file;
   std::vector<std::string> band_order;  // bottom → top; empty = species order
@@ -108,7 +109,7 @@ double restitution(const DemParams& p, std::size_t a, std::size_t b);
 double min_grain_mass(const DemParams& p, std::size_t species);
 // Shortest contact time over all species pairs (the stiffest pair, lightest grains).
 double min_contact_time(const DemParams& p);
-// The time step the run uses: dt, or t_c,min / 50 when dt_auto.
+// The time step the run uses: dt, or t_c,min / steps_per_collision when dt_auto.
 double resolved_dt(const DemParams& p);
 // The Verlet skin the run uses (units of the largest diameter): skin, or when 0 ("auto")
 // 0.02 × max(1, dt / 6 μs), at most 0.1: grains move ∝ dt per step, so the skin grows with dt

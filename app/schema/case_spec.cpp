@@ -442,7 +442,9 @@ void describe_dem(std::ostream& s, const DemParams& p) {
                                   : ", force law as in the paper (no clipping)")
     << "\n";
   const double tc = min_contact_time(p), dt = resolved_dt(p);
-  s << "  time step: dt = " << dt << " s" << (p.dt_auto ? " (auto = t_c,min/50)" : "") << ", t_c,min = " << tc
+  s << "  time step: dt = " << dt << " s";
+  if (p.dt_auto) s << " (auto = t_c,min/" << p.steps_per_collision << ")";
+  s << ", t_c,min = " << tc
     << " s (dt = t_c,min/" << tc / dt << "), Verlet skin " << resolved_skin(p) << " x largest D"
     << (p.skin > 0 ? "" : " (auto)") << ", outer skin " << resolved_outer_skin(p)
     << (p.outer_skin > 0 ? "" : " (auto)") << "\n";

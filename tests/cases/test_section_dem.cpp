@@ -92,6 +92,19 @@ TEST_CASE("parse_dem: dt auto and pair restitution", "[section_dem]") {
   CHECK(p.contact.restitution[0] == 0.8);
 }
 
+// steps_per_collision sets dt = "auto"'s divisor; below 10 steps per contact (the limit an explicit
+// dt has) and beside an explicit dt it is refused, naming the key.
+TEST_CASE("parse_dem: steps_per_collision sets the automatic step", "[section_dem]") {
+  const DemParams p = parse(kBase + "[dem]\ndt = \"auto\"\nsteps_per_collision = 20\n");
+  CHECK(p.steps_per_collision == 20);
+  CHECK(resolved_dt(p) == Approx(min_contact_time(p) / 20).epsilon(1e-14));
+  CHECK(resolved_dt(parse(kBase + "[dem]\ndt = \"auto\"\n")) == Approx(resolved_dt(p) / 2.5).epsilon(1e-14));
+  CHECK_THROWS_WITH(parse(kBase + "[dem]\ndt = \"auto\"\nsteps_per_collision = 8\n"),
+                    Catch::Contains("dem.steps_per_collision") && Catch::Contains("10"));
+  CHECK_THROWS_WITH(parse(kBase + "[dem]\ndt = 6e-6\nsteps_per_collision = 20\n"),
+                    Catch::Contains("dem.steps_per_collision") && Catch::Contains("\"auto\" only"));
+}
+
 // The skin defaults to "auto": 0.02 D at the paper's dt = 6 μs, ∝ dt above it, at most 0.1 D.
 TEST_CASE("parse_dem: skin auto grows with dt, an explicit skin is kept", "[section_dem]") {
   const DemParams paper = parse(kBase);
