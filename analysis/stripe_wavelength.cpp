@@ -2,8 +2,6 @@
 // stripe_wavelength.hpp). Cost: (1 + shuffles) stripe profiles per late frame, O(N) each.
 #include "analysis/stripe_wavelength.hpp"
 
-#include <gsl/gsl_cdf.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -63,8 +61,7 @@ StripeWavelength wavelength_from_spectra(const std::vector<double>& S, const std
   }
   if (n == 0 || frames < 1 || !(sig[best] > 0.0) || !(S_floor[best] > 0.0)) return w;
   w.peak_signal_to_noise = sig[best] / S_floor[best];
-  const double nf = static_cast<double>(frames);
-  w.detection_threshold = gsl_cdf_gamma_Qinv(p.false_alarm / static_cast<double>(n), nf, 1.0 / nf) - 1.0;
+  w.detection_threshold = std::log(static_cast<double>(n) / p.false_alarm) - 1.0;
   if (w.peak_signal_to_noise < w.detection_threshold) return w;
   w.ok = true;
   w.peak_mode = static_cast<double>(best + 1) + peak_offset(sig, best);

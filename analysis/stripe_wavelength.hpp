@@ -9,9 +9,13 @@
 //   lambda_moment = 2 pi / <k>  with <k> the first moment of max(0, S - S0) over k > 0.
 // A pattern with a non-integer number of periods over Lx (stripes with a defect at the seam)
 // thus gives its own period rather than the nearest Lx/m.
-// Detection: for a random mixture each mode's S averaged over n frames is S0 times a Gamma(n, 1/n)
-// variable, so a peak counts only where S / S0 exceeds that law's 1 - false_alarm / M quantile
-// (M modes): a random mixture then reports a wavelength in at most a fraction false_alarm of runs.
+// Detection: in one frame of a random mixture each mode's S is S0 times an exponential variable,
+// so a peak counts only where S / S0 exceeds that law's 1 - false_alarm / M quantile (M modes),
+// (S - S0) / S0 > ln(M / false_alarm) - 1: a random mixture then reports a wavelength in at most
+// a fraction false_alarm of runs. The threshold is one frame's, not that of an average over n
+// independent frames, because the window's frames are not independent draws of the labels' noise:
+// a blocked (glassy) state shows the same configuration in every frame, and a fluid's long modes
+// persist over many frames. Averaging correlated frames makes the tail no heavier.
 #pragma once
 #include <vector>
 
@@ -42,7 +46,7 @@ struct StripeWavelength {
 };
 
 // The peak of S - S0 on the grid k_m = 2 pi m / L (S, S_floor indexed m - 1), S averaged over
-// `frames` frames (which sets the detection threshold with params.false_alarm).
+// `frames` frames (reported; the detection threshold is one frame's, see above).
 StripeWavelength wavelength_from_spectra(const std::vector<double>& S, const std::vector<double>& S_floor,
                                          double L, int frames, const WavelengthParams& params);
 

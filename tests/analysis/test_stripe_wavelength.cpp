@@ -76,6 +76,28 @@ TEST_CASE("random mixtures report no wavelength", "[wavelength]") {
   CHECK(detected <= 2);
 }
 
+// A blocked (glassy) state: one random mixture, the same in every frame. Averaging its frames
+// removes none of its noise, so a threshold for n independent frames is crossed in most runs
+// (the largest of M exponentials is ≈ ln M; that threshold for 10 frames is ≈ 1.6). The one-frame
+// threshold keeps the false alarms at false_alarm: with 0.05, 100 runs expect 5; 12 or more has
+// a chance below 0.5 %.
+TEST_CASE("a frozen random mixture reports no wavelength", "[wavelength]") {
+  WavelengthParams p;
+  p.window = 1.0;
+  p.false_alarm = 0.05;
+  int detected = 0;
+  for (unsigned run = 0; run < 100; ++run) {
+    std::mt19937 rng(7000 + run);
+    std::bernoulli_distribution coin(0.5);
+    const Configuration one = testing::make_config(testing::rsa_gas(80.0, 16.0, 1.0, 0.4, 900 + run), 80.0,
+                                                   16.0, 1.0, [&](double, double) { return coin(rng); }, 0.0);
+    std::vector<Configuration> frames(10, one);
+    for (int f = 0; f < 10; ++f) frames[f].time = f;
+    if (stripe_wavelength(frames, p).ok) ++detected;
+  }
+  CHECK(detected < 12);
+}
+
 TEST_CASE("the late window takes the last quarter of the run", "[wavelength]") {
   // 40 frames: stripes of 40 cm for the first 30 s, 20 cm after; the window [30, 39] sees only 20.
   std::vector<Configuration> frames;
@@ -93,10 +115,11 @@ TEST_CASE("the late window takes the last quarter of the run", "[wavelength]") {
 }
 
 TEST_CASE("wavelength_from_spectra: the floor is taken off before the peak is found", "[wavelength]") {
-  // A floor rising towards small m would put the raw peak at m = 1; less the floor it is at m = 6.
+  // A floor rising towards small m would put the raw peak at m = 1; less the floor it is at m = 6
+  // (there the signal is ≈ 100× the floor, above the one-frame threshold ln(40 / 0.01) − 1 ≈ 7.3).
   std::vector<double> S(40), floor(40);
   for (int m = 1; m <= 40; ++m) {
-    floor[m - 1] = 1.0 / m;
+    floor[m - 1] = 1.0 / (m * m * m);
     S[m - 1] = floor[m - 1] + 0.5 * std::exp(-0.5 * (m - 6.3) * (m - 6.3));
   }
   const auto w = wavelength_from_spectra(S, floor, 100.0, 1000, WavelengthParams{});
