@@ -61,3 +61,38 @@ TEST_CASE("scripts/paper: a rerun keeps finished scenes and resumes the interrup
   CHECK(report.find("| fig2 |") != std::string::npos);
   CHECK(report.find("not finished") != std::string::npos);
 }
+
+// --steps-per-collision reaches every scene as dem.steps_per_collision, the scenes pass granmix
+// check with it, and a folder started at one step refuses a rerun at another (its finished scenes
+// would be kept and mixed with runs at the new step).
+TEST_CASE("scripts/paper: --steps-per-collision sets every scene's step, once per folder", "[scripts]") {
+  const auto check = run(kScript + " --check --steps-per-collision 20 --granmix " + GRANMIX_BINARY);
+  INFO(check.output);
+  CHECK(check.code == 0);
+  const auto dry = run(kScript + " --dry-run --steps-per-collision 20 --only fig1b,fig3b");
+  CHECK(dry.code == 0);
+  int scenes_at_20 = 0;  // fig1b and fig3b
+  for (auto at = dry.output.find("--set dem.steps_per_collision=20 "); at != std::string::npos;
+       at = dry.output.find("--set dem.steps_per_collision=20 ", at + 1))
+    ++scenes_at_20;
+  CHECK(scenes_at_20 == 2);
+  CHECK(run(kScript + " --dry-run").output.find("steps_per_collision") == std::string::npos);
+  CHECK(run(kScript + " --dry-run --steps-per-collision 8").code == 2);
+
+  ScratchDir d("paper_steps");
+  const fs::path fake = d.path / "fake-granmix";
+  {
+    std::ofstream f(fake);
+    f << "#!/usr/bin/env bash\n"
+         "out=''; prev=''; for a in \"$@\"; do [[ $prev == -o ]] && out=$a; prev=$a; done\n"
+         "mkdir -p \"$out\" && echo '{}' > \"$out/summary.json\"\n";
+  }
+  fs::permissions(fake, fs::perms::owner_all);
+  const std::string base = kScript + " " + (d.path / "out").string() + " --only fig2 --granmix " + fake.string();
+  CHECK(run(base + " --steps-per-collision 20").code == 0);
+  CHECK(slurp(d.path / "out" / "report.md").find("t_c,min / 20") != std::string::npos);
+  const auto other = run(base);
+  CHECK(other.code == 2);
+  CHECK(other.output.find("made with --steps-per-collision 20, not 50") != std::string::npos);
+  CHECK(run(base + " --steps-per-collision 20").code == 0);
+}
