@@ -13,12 +13,31 @@ using granmix::test::slurp;
 
 namespace {
 const std::string kScript = std::string(GRANMIX_SOURCE_DIR) + "/scripts/paper";
+
+// A stand-in program in folder `dir`: logs its arguments to dir/calls.txt and finishes its run
+// (summary.json) unless `fail_fig2` and the case is fig2's.
+fs::path stand_in(const fs::path& dir, bool fail_fig2) {
+  const fs::path fake = dir / "fake-granmix";
+  {
+    std::ofstream f(fake);
+    f << "#!/usr/bin/env bash\n"
+         "echo \"$*\" >> " << (dir / "calls.txt").string() << "\n"
+         "out=''; prev=''; for a in \"$@\"; do [[ $prev == -o ]] && out=$a; prev=$a; done\n"
+         "mkdir -p \"$out\"\n"
+      << (fail_fig2 ? "[[ $2 == *fig2_inclined.toml ]] && exit 1\n" : "")
+      << "echo '{}' > \"$out/summary.json\"\n";
+  }
+  fs::permissions(fake, fs::perms::owner_all);
+  return fake;
 }
+}  // namespace
 
 TEST_CASE("scripts/paper: every scene passes granmix check", "[scripts]") {
-  const auto r = run(kScript + " --check --granmix " + GRANMIX_BINARY);
-  INFO(r.output);
-  CHECK(r.code == 0);
+  for (const std::string step : {"", " --steps-per-collision 20"}) {
+    const auto r = run(kScript + " --check" + step + " --granmix " + GRANMIX_BINARY);
+    INFO(step << ": " << r.output);
+    CHECK(r.code == 0);
+  }
   const auto bad = run(kScript + " --only fig9 --dry-run");
   CHECK(bad.code == 2);
   CHECK(bad.output.find("no scene 'fig9'") != std::string::npos);
@@ -26,18 +45,7 @@ TEST_CASE("scripts/paper: every scene passes granmix check", "[scripts]") {
 
 TEST_CASE("scripts/paper: a rerun keeps finished scenes and resumes the interrupted one", "[scripts]") {
   ScratchDir d("paper");
-  // The stand-in: logs its arguments; finishes (summary.json) unless the case is fig2's.
-  const fs::path fake = d.path / "fake-granmix";
-  {
-    std::ofstream f(fake);
-    f << "#!/usr/bin/env bash\n"
-         "echo \"$*\" >> " << (d.path / "calls.txt").string() << "\n"
-         "out=''; prev=''; for a in \"$@\"; do [[ $prev == -o ]] && out=$a; prev=$a; done\n"
-         "mkdir -p \"$out\"\n"
-         "[[ $2 == *fig2_inclined.toml ]] && exit 1\n"
-         "echo '{}' > \"$out/summary.json\"\n";
-  }
-  fs::permissions(fake, fs::perms::owner_all);
+  const fs::path fake = stand_in(d.path, true);
   const std::string cmd =
       kScript + " " + (d.path / "out").string() + " --only fig1b,fig2 --granmix " + fake.string();
   const auto first = run(cmd);
@@ -62,13 +70,10 @@ TEST_CASE("scripts/paper: a rerun keeps finished scenes and resumes the interrup
   CHECK(report.find("not finished") != std::string::npos);
 }
 
-// --steps-per-collision reaches every scene as dem.steps_per_collision, the scenes pass granmix
-// check with it, and a folder started at one step refuses a rerun at another (its finished scenes
-// would be kept and mixed with runs at the new step).
+// --steps-per-collision reaches every scene as dem.steps_per_collision (the scenes pass granmix
+// check with it, above), and a folder started at one step refuses a rerun at another (its
+// finished scenes would be kept and mixed with runs at the new step).
 TEST_CASE("scripts/paper: --steps-per-collision sets every scene's step, once per folder", "[scripts]") {
-  const auto check = run(kScript + " --check --steps-per-collision 20 --granmix " + GRANMIX_BINARY);
-  INFO(check.output);
-  CHECK(check.code == 0);
   const auto dry = run(kScript + " --dry-run --steps-per-collision 20 --only fig1b,fig3b");
   CHECK(dry.code == 0);
   int scenes_at_20 = 0;  // fig1b and fig3b
@@ -80,14 +85,7 @@ TEST_CASE("scripts/paper: --steps-per-collision sets every scene's step, once pe
   CHECK(run(kScript + " --dry-run --steps-per-collision 8").code == 2);
 
   ScratchDir d("paper_steps");
-  const fs::path fake = d.path / "fake-granmix";
-  {
-    std::ofstream f(fake);
-    f << "#!/usr/bin/env bash\n"
-         "out=''; prev=''; for a in \"$@\"; do [[ $prev == -o ]] && out=$a; prev=$a; done\n"
-         "mkdir -p \"$out\" && echo '{}' > \"$out/summary.json\"\n";
-  }
-  fs::permissions(fake, fs::perms::owner_all);
+  const fs::path fake = stand_in(d.path, false);
   const std::string base = kScript + " " + (d.path / "out").string() + " --only fig2 --granmix " + fake.string();
   CHECK(run(base + " --steps-per-collision 20").code == 0);
   CHECK(slurp(d.path / "out" / "report.md").find("t_c,min / 20") != std::string::npos);
