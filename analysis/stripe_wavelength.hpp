@@ -15,7 +15,9 @@
 // a fraction false_alarm of runs. The threshold is one frame's, not that of an average over n
 // independent frames, because the window's frames are not independent draws of the labels' noise:
 // a blocked (glassy) state shows the same configuration in every frame, and a fluid's long modes
-// persist over many frames. Averaging correlated frames makes the tail no heavier.
+// persist over many frames. Far out in the tail (S / S0 above ≈ 2; here 7–10) an average of
+// correlated exponential variables is less likely to pass than one of them, so the threshold
+// holds whatever the frames' correlation.
 #pragma once
 #include <vector>
 
