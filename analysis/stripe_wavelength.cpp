@@ -61,7 +61,9 @@ StripeWavelength wavelength_from_spectra(const std::vector<double>& S, const std
   }
   if (n == 0 || frames < 1 || !(sig[best] > 0.0) || !(S_floor[best] > 0.0)) return w;
   w.peak_signal_to_noise = sig[best] / S_floor[best];
-  w.detection_threshold = std::log(static_cast<double>(n) / p.false_alarm) - 1.0;
+  const double labellings = static_cast<double>(std::max(1, p.shuffles)) * frames;
+  w.detection_threshold =
+      labellings * std::expm1(std::log(static_cast<double>(n) / p.false_alarm) / labellings) - 1.0;
   if (w.peak_signal_to_noise < w.detection_threshold) return w;
   w.ok = true;
   w.peak_mode = static_cast<double>(best + 1) + peak_offset(sig, best);

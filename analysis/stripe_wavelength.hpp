@@ -9,15 +9,17 @@
 //   lambda_moment = 2 pi / <k>  with <k> the first moment of max(0, S - S0) over k > 0.
 // A pattern with a non-integer number of periods over Lx (stripes with a defect at the seam)
 // thus gives its own period rather than the nearest Lx/m.
-// Detection: in one frame of a random mixture each mode's S is S0 times an exponential variable,
-// so a peak counts only where S / S0 exceeds that law's 1 - false_alarm / M quantile (M modes),
-// (S - S0) / S0 > ln(M / false_alarm) - 1: a random mixture then reports a wavelength in at most
-// a fraction false_alarm of runs. The threshold is one frame's, not that of an average over n
-// independent frames, because the window's frames are not independent draws of the labels' noise:
-// a blocked (glassy) state shows the same configuration in every frame, and a fluid's long modes
-// persist over many frames. Far out in the tail (S / S0 above ≈ 2; here 7–10) an average of
-// correlated exponential variables is less likely to pass than one of them, so the threshold
-// holds whatever the frames' correlation.
+// Detection: in one frame of a random mixture each mode's S is an exponential variable of mean
+// <S0>, and S0, the mean of K = shuffles × frames labellings, is <S0> times a Gamma(K, 1/K)
+// variable, so S / S0 passes t with chance (1 + t / K)^-K. A peak counts only where that chance,
+// times the M modes, is below false_alarm: S / S0 > K ((M / false_alarm)^(1/K) - 1) (→ ln(M /
+// false_alarm) for many labellings). A random mixture then reports a wavelength in at most a
+// fraction false_alarm of runs. The threshold is one frame's, not that of an average over n
+// independent frames, because the window's frames are not independent draws of the labels'
+// noise: a blocked (glassy) state shows the same configuration in every frame, and a fluid's long
+// modes persist over many frames. The label noise of many grains is Gaussian, so the window's
+// average is a weighted sum of independent exponentials (weights adding to one), and this far
+// out in the tail (S / S0 above ≈ 2; here 7–10) such a sum passes less often than one of them.
 #pragma once
 #include <vector>
 
@@ -48,7 +50,7 @@ struct StripeWavelength {
 };
 
 // The peak of S - S0 on the grid k_m = 2 pi m / L (S, S_floor indexed m - 1), S averaged over
-// `frames` frames (reported; the detection threshold is one frame's, see above).
+// `frames` frames and S_floor over params.shuffles labellings of each (the threshold's K).
 StripeWavelength wavelength_from_spectra(const std::vector<double>& S, const std::vector<double>& S_floor,
                                          double L, int frames, const WavelengthParams& params);
 

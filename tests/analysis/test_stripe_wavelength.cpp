@@ -77,25 +77,29 @@ TEST_CASE("random mixtures report no wavelength", "[wavelength]") {
 }
 
 // A blocked (glassy) state: one random mixture, the same in every frame. Averaging its frames
-// removes none of its noise, so a threshold for n independent frames is crossed in most runs
-// (the largest of M exponentials is ≈ ln M; that threshold for 10 frames is ≈ 1.6). The one-frame
-// threshold keeps the false alarms at false_alarm: with 0.05, 100 runs expect 5; 12 or more has
-// a chance below 0.5 %.
+// removes none of its noise, so the threshold of n independent frames (≈ 1.3 here for 10 frames)
+// is crossed in most runs: the largest of M = 80 exponentials is ≈ ln M. The one-frame threshold
+// with the floor's own noise (K = 4 labellings a frame; one frame alone is the hardest case) keeps
+// the false alarms at false_alarm: with 0.05, 100 runs expect at most 5; 12 or more has a chance
+// below 0.5 %.
 TEST_CASE("a frozen random mixture reports no wavelength", "[wavelength]") {
   WavelengthParams p;
   p.window = 1.0;
   p.false_alarm = 0.05;
-  int detected = 0;
-  for (unsigned run = 0; run < 100; ++run) {
-    std::mt19937 rng(7000 + run);
-    std::bernoulli_distribution coin(0.5);
-    const Configuration one = testing::make_config(testing::rsa_gas(80.0, 16.0, 1.0, 0.4, 900 + run), 80.0,
-                                                   16.0, 1.0, [&](double, double) { return coin(rng); }, 0.0);
-    std::vector<Configuration> frames(10, one);
-    for (int f = 0; f < 10; ++f) frames[f].time = f;
-    if (stripe_wavelength(frames, p).ok) ++detected;
+  for (int frames_per_run : {1, 10}) {
+    int detected = 0;
+    for (unsigned run = 0; run < 100; ++run) {
+      std::mt19937 rng(7000 + run);
+      std::bernoulli_distribution coin(0.5);
+      const Configuration one = testing::make_config(testing::rsa_gas(80.0, 16.0, 1.0, 0.4, 900 + run), 80.0,
+                                                     16.0, 1.0, [&](double, double) { return coin(rng); }, 0.0);
+      std::vector<Configuration> frames(frames_per_run, one);
+      for (int f = 0; f < frames_per_run; ++f) frames[f].time = f;
+      if (stripe_wavelength(frames, p).ok) ++detected;
+    }
+    INFO(frames_per_run << " frame(s) a run");
+    CHECK(detected < 12);
   }
-  CHECK(detected < 12);
 }
 
 TEST_CASE("the late window takes the last quarter of the run", "[wavelength]") {

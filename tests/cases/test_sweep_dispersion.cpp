@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "app/sweep/sweep_dispersion.hpp"
+#include "program.hpp"
 
 using namespace granmix;
 
@@ -84,7 +85,8 @@ TEST_CASE("dispersion.csv lists every mode, with empty cells where no seed measu
 }
 
 TEST_CASE("read_growth_csv reads the analysis' growth.csv") {
-  const std::string path = "granmix_test_growth.csv";
+  granmix::test::ScratchDir dir("growth_csv");  // not the working directory: it may be the source tree
+  const std::string path = (dir.path / "growth.csv").string();
   {
     std::ofstream f(path);
     f << "mode,k,sigma,sigma_err,r2,t_begin,t_end,points,ok\n1,0.0785,0.31,0.02,0.9,1,9,16,1\n2,0.157,,,,,,0,"
