@@ -1,0 +1,55 @@
+// The DEM work-precision ladder: its "auto" rung and its default reference follow
+// dem.steps_per_collision, and a rung's restitution error is the step's own.
+#include <catch2/catch.hpp>
+
+#include "app/run/dem_work_precision.hpp"
+#include "app/schema/section_dem.hpp"
+
+using namespace granmix;
+
+namespace {
+DemParams parse(const std::string& text) {
+  auto doc = schema::parse_toml_string(text, "case.toml");
+  schema::Section root(&doc, "", std::make_shared<const std::string>("case.toml"));
+  return parse_dem(root);
+}
+}  // namespace
+
+TEST_CASE("dem_work_precision: the auto rung and its reference at steps_per_collision", "[work_precision]") {
+  const DemParams dem = parse(R"(
+[tray]
+Lx = 20.0
+Ly = 8.0
+A = 1.2
+nu = 12.0
+[species.b]
+mass = 1.0
+diameter = 1.0
+mu = 0.28
+area_fraction = 0.3
+[species.s]
+mass = 0.03
+diameter = 1.0
+mu = 0.34
+area_fraction = 0.3
+[dem]
+t_end = 0.02
+dt = "auto"
+steps_per_collision = 100
+)");
+  DemWorkPrecisionParams wp;
+  wp.dts = {0.0};  // "auto" alone: the reference is its step / 4
+  const auto rows = dem_work_precision(dem, wp, AnalysisParams{});
+  REQUIRE(rows.size() == 2);
+  const double tc = min_contact_time(dem);
+  CHECK(rows[1].label == "auto");
+  CHECK(rows[1].dt == Approx(tc / 100).epsilon(1e-12));
+  CHECK(rows[0].dt == Approx(tc / 400).epsilon(1e-12));
+  // At 100 and 400 steps a contact the Verlet collision's restitution is within 0.1 % of the
+  // requested 0.8 (0.33 % at 50 steps on this pair, docs/cases-dem.md), and the rung's error is
+  // measured against the reference, not against itself.
+  for (const auto& row : rows)
+    for (double e : row.restitution) CHECK(e == Approx(0.8).epsilon(1e-3));
+  CHECK(rows[1].restitution_error > 0);
+  CHECK(rows[1].restitution_error < 1e-3);
+}
