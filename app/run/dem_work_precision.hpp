@@ -1,8 +1,8 @@
 // DEM error against run time: the same short DEM case at a ladder of time steps (the paper's
-// 6 us, larger ones, "auto" = t_c,min/dem.steps_per_collision), each timed and compared with a small-dt reference on
-// observables the paper's results rest on: the restitution of each species pair (a binary
-// collision), the kinetic energy per grain of each species and the amplitude of Delta v(t) over
-// the second half of the run, and the interface amplitude at the end.
+// 6 us, larger ones, "auto" = t_c,min/dem.steps_per_collision), each timed and compared with a
+// small-dt reference on observables the paper's results rest on: the restitution of each species
+// pair (a binary collision), the kinetic energy per grain of each species and the amplitude of
+// Delta v(t) over the second half of the run, and the interface amplitude at the end.
 #pragma once
 #include <string>
 #include <vector>

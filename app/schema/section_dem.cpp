@@ -211,7 +211,8 @@ DemParams parse_dem(Section& root) {
   // At least 10 steps per contact: the same limit as an explicit dt (t_c,min/10).
   p.steps_per_collision = dem.number("steps_per_collision", 50.0, Range::closed(10, 1e4));
   if (!p.dt_auto && dem.has("steps_per_collision"))
-    dem.fail("steps_per_collision", "sets the step of dt = \"auto\" only; this case gives dt = " + fmt(p.dt) + " s");
+    dem.fail("steps_per_collision",
+             "sets the step of dt = \"auto\" only; this case gives dt = " + fmt(p.dt) + " s");
   parse_initial_state(dem, names, p);
   p.noise_gamma = dem.number("noise", 0.2, Range::nonnegative());
   p.noise = dem.choice("noise_distribution", NoiseDistribution::uniform, kNoiseDistributionWords);

@@ -91,8 +91,9 @@ TEST_CASE("a frozen random mixture reports no wavelength", "[wavelength]") {
     for (unsigned run = 0; run < 100; ++run) {
       std::mt19937 rng(7000 + run);
       std::bernoulli_distribution coin(0.5);
-      const Configuration one = testing::make_config(testing::rsa_gas(80.0, 16.0, 1.0, 0.4, 900 + run), 80.0,
-                                                     16.0, 1.0, [&](double, double) { return coin(rng); }, 0.0);
+      const Configuration one = testing::make_config(
+          testing::rsa_gas(80.0, 16.0, 1.0, 0.4, 900 + run), 80.0, 16.0, 1.0,
+          [&](double, double) { return coin(rng); }, 0.0);
       std::vector<Configuration> frames(frames_per_run, one);
       for (int f = 0; f < frames_per_run; ++f) frames[f].time = f;
       if (stripe_wavelength(frames, p).ok) ++detected;

@@ -86,7 +86,8 @@ TEST_CASE("scripts/paper: --steps-per-collision sets every scene's step, once pe
 
   ScratchDir d("paper_steps");
   const fs::path fake = stand_in(d.path, false);
-  const std::string base = kScript + " " + (d.path / "out").string() + " --only fig2 --granmix " + fake.string();
+  const std::string base =
+      kScript + " " + (d.path / "out").string() + " --only fig2 --granmix " + fake.string();
   CHECK(run(base + " --steps-per-collision 20").code == 0);
   CHECK(slurp(d.path / "out" / "report.md").find("t_c,min / 20") != std::string::npos);
   const auto other = run(base);
