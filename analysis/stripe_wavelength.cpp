@@ -48,11 +48,15 @@ StripeWavelength wavelength_from_spectra(const std::vector<double>& S, const std
   w.S.assign(S.begin(), S.begin() + static_cast<std::ptrdiff_t>(n));
   w.S_floor.assign(S_floor.begin(), S_floor.begin() + static_cast<std::ptrdiff_t>(n));
   std::vector<double> sig(n);
+  // The last mode (m = nx/2, a wavelength of two grid cells) is left out of the search: on an
+  // even grid it is the Nyquist mode, whose real amplitude has a heavier tail than the others.
+  const std::size_t searched = n > 1 ? n - 1 : n;
   std::size_t best = 0;
   double sum = 0.0, sum_k = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     w.k.push_back(2.0 * kPi * static_cast<double>(i + 1) / L);
     sig[i] = S[i] - S_floor[i];
+    if (i >= searched) continue;
     if (sig[i] > sig[best]) best = i;
     if (sig[i] > 0.0) {
       sum += sig[i];
@@ -63,7 +67,7 @@ StripeWavelength wavelength_from_spectra(const std::vector<double>& S, const std
   w.peak_signal_to_noise = sig[best] / S_floor[best];
   const double labellings = static_cast<double>(std::max(1, p.shuffles)) * frames;
   w.detection_threshold =
-      labellings * std::expm1(std::log(static_cast<double>(n) / p.false_alarm) / labellings) - 1.0;
+      labellings * std::expm1(std::log(static_cast<double>(searched) / p.false_alarm) / labellings) - 1.0;
   if (w.peak_signal_to_noise < w.detection_threshold) return w;
   w.ok = true;
   w.peak_mode = static_cast<double>(best + 1) + peak_offset(sig, best);

@@ -19,7 +19,8 @@
 // noise: a blocked (glassy) state shows the same configuration in every frame, and a fluid's long
 // modes persist over many frames. The label noise of many grains is Gaussian, so the window's
 // average is a weighted sum of independent exponentials (weights adding to one), and this far
-// out in the tail (S / S0 above ≈ 2; here 7–10) such a sum passes less often than one of them.
+// out in the tail (S / S0 above ≈ 2; here 10–14) such a sum passes less often than one of them.
+// M counts the modes searched: m = 1 .. nx/2 - 1 (the Nyquist mode is left out).
 #pragma once
 #include <vector>
 

@@ -129,6 +129,12 @@ TEST_CASE("wavelength_from_spectra: the floor is taken off before the peak is fo
   }
   const auto w = wavelength_from_spectra(S, floor, 100.0, 1000, WavelengthParams{});
   REQUIRE(w.ok);
+  // The threshold: (1 + t/K)^-K = false_alarm / M with K = 4 labellings × 1000 frames, M = 39
+  // modes searched (the 40th, the Nyquist mode, is not); for one frame, K = 4.
+  const auto t_of = [](double K) { return K * (std::pow(39 / 0.01, 1 / K) - 1) - 1; };
+  CHECK(w.detection_threshold == Approx(t_of(4000)).epsilon(1e-9));
+  CHECK(wavelength_from_spectra(S, floor, 100.0, 1, WavelengthParams{}).detection_threshold ==
+        Approx(t_of(4)).epsilon(1e-9));
   // A Gaussian in m is a parabola in log: the top is found exactly.
   CHECK(w.peak_mode == Approx(6.3).epsilon(1e-9));
   CHECK(w.lambda == Approx(100.0 / 6.3).epsilon(1e-9));

@@ -94,7 +94,7 @@ TEST_CASE("scripts/paper: --steps-per-collision sets every scene's step, once pe
   CHECK(other.code == 2);
   CHECK(other.output.find("made with --steps-per-collision 20, not 50") != std::string::npos);
   CHECK(run(base + " --steps-per-collision 20").code == 0);
-  // A folder with scenes but no record of its step was made at 50.
+  // A folder with scenes and no record of its step is at the default, 50.
   fs::remove(d.path / "out" / "steps_per_collision");
   CHECK(run(base + " --steps-per-collision 20").output.find("made with --steps-per-collision 50, not 20") !=
         std::string::npos);
