@@ -4,15 +4,12 @@
 
 #include "app/run/dem_work_precision.hpp"
 #include "app/schema/section_dem.hpp"
+#include "dem_text.hpp"
 
 using namespace granmix;
 
 namespace {
-DemParams parse(const std::string& text) {
-  auto doc = schema::parse_toml_string(text, "case.toml");
-  schema::Section root(&doc, "", std::make_shared<const std::string>("case.toml"));
-  return parse_dem(root);
-}
+DemParams parse(const std::string& text) { return test::parse_dem_text(text); }
 }  // namespace
 
 TEST_CASE("dem_work_precision: the auto rung and its reference at steps_per_collision", "[work_precision]") {
@@ -22,16 +19,7 @@ Lx = 20.0
 Ly = 8.0
 A = 1.2
 nu = 12.0
-[species.b]
-mass = 1.0
-diameter = 1.0
-mu = 0.28
-area_fraction = 0.3
-[species.s]
-mass = 0.03
-diameter = 1.0
-mu = 0.34
-area_fraction = 0.3
+)" + test::kPaperSpecies + R"(
 [dem]
 t_end = 0.02
 dt = "auto"

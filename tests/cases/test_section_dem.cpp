@@ -3,15 +3,12 @@
 #include <catch2/catch.hpp>
 
 #include "app/schema/section_dem.hpp"
+#include "dem_text.hpp"
 
 using namespace granmix;
 
 namespace {
-DemParams parse(const std::string& text) {
-  auto doc = schema::parse_toml_string(text, "case.toml");
-  schema::Section root(&doc, "", std::make_shared<const std::string>("case.toml"));
-  return parse_dem(root);
-}
+DemParams parse(const std::string& text) { return test::parse_dem_text(text); }
 const std::string kBase = R"(
 seed = 3
 [tray]
@@ -19,16 +16,7 @@ Lx = 320.0
 Ly = 16.0
 A = 1.2
 nu = 12.0
-[species.b]
-mass = 1.0
-diameter = 1.0
-mu = 0.28
-area_fraction = 0.37
-[species.s]
-mass = 0.03
-diameter = 1.0
-mu = 0.34
-area_fraction = 0.41
+)" + test::kPaperSpecies + R"(
 [contact]
 kn = 2.0e5
 restitution = 0.8
