@@ -59,9 +59,9 @@ double min_contact_time(const DemParams& p) {
   return tc;
 }
 
-double resolved_dt(const DemParams& p) {
-  return p.dt_auto ? min_contact_time(p) / p.steps_per_collision : p.dt;
-}
+double auto_dt(const DemParams& p) { return min_contact_time(p) / p.steps_per_collision; }
+
+double resolved_dt(const DemParams& p) { return p.dt_auto ? auto_dt(p) : p.dt; }
 
 int resolved_threads(int requested) { return requested > 0 ? requested : omp_get_max_threads(); }
 int resolved_threads(const DemParams& p) { return resolved_threads(p.threads); }

@@ -109,7 +109,9 @@ double restitution(const DemParams& p, std::size_t a, std::size_t b);
 double min_grain_mass(const DemParams& p, std::size_t species);
 // Shortest contact time over all species pairs (the stiffest pair, lightest grains).
 double min_contact_time(const DemParams& p);
-// The time step the run uses: dt, or t_c,min / steps_per_collision when dt_auto.
+// The step dt = "auto" gives: t_c,min / steps_per_collision.
+double auto_dt(const DemParams& p);
+// The time step the run uses: dt, or auto_dt when dt_auto.
 double resolved_dt(const DemParams& p);
 // The Verlet skin the run uses (units of the largest diameter): skin, or when 0 ("auto")
 // 0.02 × max(1, dt / 6 μs), at most 0.1: grains move ∝ dt per step, so the skin grows with dt
@@ -124,11 +126,11 @@ double resolved_outer_skin(const DemParams& p);
 // default (OMP_NUM_THREADS, else every core).
 int resolved_threads(int requested);
 int resolved_threads(const DemParams& p);
-// Diameter cut-offs (relative to the mean) of the truncated Gaussian polydispersity:
-// [max(0.1, 1 − 3p), 1 + 3p].
 // cm²: a species' mean disk area, π/4 D² (1 + polydispersity²) (the mean of π d²/4 over Gaussian
 // diameters of mean D and relative spread `polydispersity`; for estimates, the truncation left out).
 double mean_grain_area(const SpeciesParams& s);
+// Diameter cut-offs (relative to the mean) of the truncated Gaussian polydispersity:
+// [max(0.1, 1 − 3p), 1 + 3p].
 double min_relative_diameter(double polydispersity);
 double max_relative_diameter(double polydispersity);
 

@@ -108,8 +108,7 @@ std::vector<DemWorkPrecisionRow> dem_work_precision(const DemParams& dem, const 
   DemParams base = dem;
   if (wp.t_end > 0) base.t_end = wp.t_end;
   double smallest = INFINITY;
-  for (double dt : wp.dts)
-    smallest = std::min(smallest, dt > 0 ? dt : min_contact_time(base) / base.steps_per_collision);
+  for (double dt : wp.dts) smallest = std::min(smallest, dt > 0 ? dt : auto_dt(base));
   const double ref_dt = wp.reference_dt > 0 ? wp.reference_dt : smallest / 4.0;
   std::vector<DemWorkPrecisionRow> rows;
   rows.push_back(run_rung(base, ref_dt, false, "reference", analysis));
