@@ -3,17 +3,12 @@
 #include <catch2/catch.hpp>
 
 #include "app/run/dem_work_precision.hpp"
-#include "app/schema/section_dem.hpp"
 #include "dem_text.hpp"
 
 using namespace granmix;
 
-namespace {
-DemParams parse(const std::string& text) { return test::parse_dem_text(text); }
-}  // namespace
-
 TEST_CASE("dem_work_precision: the auto rung and its reference at steps_per_collision", "[work_precision]") {
-  const DemParams dem = parse(R"(
+  const DemParams dem = test::parse_dem_text(R"(
 [tray]
 Lx = 20.0
 Ly = 8.0
