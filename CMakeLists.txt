@@ -32,7 +32,10 @@ if(GRANMIX_NATIVE)
   add_compile_options(-march=native)
 endif()
 if(GRANMIX_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # -O1 with line tables (-g1: the reports still name file and line) instead of the build type's
+  # -O2 -g: the instrumented build compiles in about half the time (serial_correlation.cpp 49 s
+  # → 24 s on the 2-core VM), which is most of CI's wall time.
+  add_compile_options(-O1 -g1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

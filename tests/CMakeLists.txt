@@ -1,13 +1,21 @@
 # One Catch2 executable per module folder (tests/<module>/*.cpp), registered with ctest through
 # catch_discover_tests so each TEST_CASE is its own ctest entry.
 add_library(granmix_test_main STATIC test_main.cpp)
+# Catch2's own runner, unoptimised and (in the sanitizer build) uninstrumented: it checks none of
+# granmix, and it took 117 s to compile instrumented at -O2 -g, 22 s at -O3.
+set(test_main_options -O0)
+if(GRANMIX_SANITIZE)
+  list(APPEND test_main_options -fno-sanitize=all)
+endif()
 # GCC 12's flow analysis under ASan reports std::function members inside libstdc++'s <regex>
 # as maybe uninitialized, a false positive: in the files that compile <regex> (Catch2's
 # implementation in test_main.cpp, two tests of the program) it stays a warning, not an error.
 if(GRANMIX_SANITIZE AND GRANMIX_WERROR AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_source_files_properties(test_main.cpp cases/test_scenes.cpp cases/test_reliability.cpp
+  set_source_files_properties(cases/test_scenes.cpp cases/test_reliability.cpp
                               PROPERTIES COMPILE_OPTIONS "-Wno-error=maybe-uninitialized")
+  list(APPEND test_main_options -Wno-error=maybe-uninitialized)
 endif()
+set_source_files_properties(test_main.cpp PROPERTIES COMPILE_OPTIONS "${test_main_options}")
 target_link_libraries(granmix_test_main PUBLIC Catch2::Catch2)
 target_include_directories(granmix_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
