@@ -14,7 +14,10 @@ void TeamChooser::record(int team, double steps_per_s, double now_s) {
   if (team < 1 || !(steps_per_s > 0)) return;
   const bool changed = team != last_team_;
   last_team_ = team;
-  if (changed) return;  // (the stretch paid the change of team)
+  if (changed) {  // (the stretch paid the change of team; losses count in a row on one team)
+    losses_ = 0;
+    return;
+  }
   if (rates_.size() <= static_cast<std::size_t>(team)) rates_.resize(static_cast<std::size_t>(team) + 1);
   rates_[static_cast<std::size_t>(team)] = {steps_per_s, now_s};
   // The best recent smaller team: if it was clearly faster, hold it.

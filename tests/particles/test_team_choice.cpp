@@ -37,6 +37,18 @@ TEST_CASE("the team chooser keeps the faster team and retries the larger one aft
   w.record(2, 1500.0, 2.0);  // a win
   w.record(2, 200.0, 2.5);   // one loss again
   CHECK(w.choose(2, 2.6) == 2);
+  // A loss, a change of team and back, one loss: not two in a row (the other team's stretch
+  // came between them).
+  TeamChooser b;
+  for (double t : {0.0, 0.5}) b.record(1, 1000.0, t);
+  b.record(2, 1.0, 1.0);    // (after the change)
+  b.record(2, 200.0, 1.5);  // a loss
+  b.record(1, 900.0, 2.0);  // one thread for a stretch (fewer cores lent), not counted
+  b.record(2, 1.0, 2.5);    // (after the change)
+  b.record(2, 200.0, 3.0);  // one loss since the change
+  CHECK(b.choose(2, 3.1) == 2);
+  b.record(2, 200.0, 3.5);  // the second in a row
+  CHECK(b.choose(2, 3.6) == 1);
   // A smaller team's rate older than kStale_s says nothing about now.
   TeamChooser e;
   for (double t : {0.0, 0.5}) e.record(1, 1000.0, t);
