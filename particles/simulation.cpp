@@ -204,7 +204,14 @@ void Simulation::Impl::integrate_range(std::size_t a, std::size_t e, std::int64_
                 : integrate_table<false, false>(a, e, st, cx, cy, out, none);
 }
 
+// (Called from other files too: a clone is called only from its own one.)
 void Simulation::Impl::scatter(std::size_t a, std::size_t e, double factor, int T, bool to_kicks) {
+  scatter_kernel(a, e, factor, T, to_kicks);
+}
+
+// The clones' VEX forms (vmovddup, three operands) and no range tests when one range holds every
+// grain: 1–3 % more particle-steps/s in the sheared states (one thread, interleaved rounds).
+void Simulation::Impl::scatter_kernel(std::size_t a, std::size_t e, double factor, int T, bool to_kicks) {
   if (to_kicks)
     scatter_kicks<true>(a, e, factor, T);
   else
@@ -216,7 +223,8 @@ void Simulation::Impl::scatter(std::size_t a, std::size_t e, double factor, int 
 // ToKicks: into the interleaved kick array, one 16-byte read-modify-write per grain (GCC's vector
 // extension; two lanes, the same IEEE operations per lane); else straight into vx, vy.
 template <bool ToKicks>
-void Simulation::Impl::scatter_kicks(std::size_t a, std::size_t e, double factor, int T) {
+__attribute__((always_inline)) inline void Simulation::Impl::scatter_kicks(std::size_t a, std::size_t e, double factor,
+                                                                         int T) {
   const std::int32_t lo = static_cast<std::int32_t>(a), hi = static_cast<std::int32_t>(e);
   double* __restrict VX = vx.data();
   double* __restrict VY = vy.data();
@@ -242,6 +250,15 @@ void Simulation::Impl::scatter_kicks(std::size_t a, std::size_t e, double factor
     const bool only_foreign = tb.hi <= lo || tb.lo >= hi;
     const std::int32_t* __restrict FOREIGN = tb.foreign.data();
     const std::size_t nt = only_foreign ? tb.n_foreign : tb.n;
+    if (lo == 0 && static_cast<std::size_t>(hi) == n) {  // every grain is this range's: no tests
+      for (std::size_t q = 0; q < nt; ++q) {
+        const std::int32_t i = TI[q], j = TJ[q];
+        const double kx = factor * FX[q], ky = factor * FY[q];
+        add(i, kx, ky);
+        add(j, -kx, -ky);
+      }
+      continue;
+    }
     for (std::size_t p = 0; p < nt; ++p) {
       const std::size_t q = only_foreign ? static_cast<std::size_t>(FOREIGN[p]) : p;
       const std::int32_t i = TI[q], j = TJ[q];

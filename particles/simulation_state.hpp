@@ -43,9 +43,10 @@ inline void add_kick(double* __restrict K, const double* __restrict IM, std::int
                      double ky) {
   typedef double Pair2 __attribute__((vector_size(16)));
   Pair2 acc;
-  __builtin_memcpy(&acc, K + 2 * k, sizeof acc);
+  double* const at = K + 2 * static_cast<std::ptrdiff_t>(k);
+  __builtin_memcpy(&acc, at, sizeof acc);
   acc += Pair2{kx, ky} * IM[k];
-  __builtin_memcpy(K + 2 * k, &acc, sizeof acc);
+  __builtin_memcpy(at, &acc, sizeof acc);
 }
 
 struct Simulation::Impl {
@@ -353,8 +354,9 @@ struct Simulation::Impl {
   // Kicks factor·F/m of every thread's buffer onto the grains [a, e): into kick (the step loop,
   // integrate adds them) or straight into the velocities.
   void scatter(std::size_t a, std::size_t e, double factor, int T, bool to_kicks);
+  GRANMIX_KERNEL void scatter_kernel(std::size_t a, std::size_t e, double factor, int T, bool to_kicks);
   template <bool ToKicks>
-  void scatter_kicks(std::size_t a, std::size_t e, double factor, int T);
+  inline void scatter_kicks(std::size_t a, std::size_t e, double factor, int T);
   // The kicks factor·F/m of the touching pairs [0, nt) onto the grains [lo, hi), in pair order,
   // into kick (as scatter_kicks<true> does for one buffer).
   void add_kicks(const std::int32_t* TI, const std::int32_t* TJ, const double* FX, const double* FY,
