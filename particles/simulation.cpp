@@ -26,6 +26,42 @@
 
 namespace granmix {
 
+namespace {
+// Elastic hard walls at lo and hi by reflection: mirror the position, point v_y away from the
+// wall. A grain reflected while a contact force acts on it (y kick k = ky = dt F_y/m this step):
+// the flip happens at the fraction f of the step along the straight path y_old → yn, and the
+// exact motion under a constant force adds k(1 − 2f) to the flipped velocity. Without it a grain
+// pressed on the wall gains or loses O(v F dt) energy per hit. Computed for every lane and
+// selected, so the grain loop stays branch-free.
+// A crossing grain starts inside (lo ≤ y_old ≤ hi, kept by the previous reflection), so
+// f = (y_old − wall)/(y_old − yn) lies in [0, 1) without abs or clamps; in the other lanes it may
+// be anything (even 0/0) and is discarded by the selects. (One reflection per step: a grain that
+// crossed the whole gap Ly − 2R within one step, possible only for grains almost as wide as the
+// tray, would need a second one; not handled.)
+[[gnu::always_inline]] inline void reflect_at_walls(double y_old, double ky, double lo, double hi, double& yn,
+                                                    double& vyn) {
+  const double ay = std::fabs(vyn);
+  const bool below = yn < lo;
+  const bool crossed = below | (yn > hi);
+  const double wall = below ? lo : hi;
+  const double f = (y_old - wall) / (y_old - yn);
+  const double corr = ky * (1.0 - 2.0 * f);
+  vyn = crossed ? (below ? ay : -ay) + corr : vyn;
+  yn = crossed ? 2.0 * wall - yn : yn;
+}
+
+// Exact standard normals (Box–Muller) from one Philox call on (grain id, step).
+[[gnu::always_inline]] inline void gaussian_pair(std::uint32_t grain, std::uint32_t c1, std::uint32_t key,
+                                                 double& n0, double& n1) {
+  std::uint32_t o0, o1;
+  Philox2x32::generate(grain, c1, key, o0, o1);
+  const double rad = std::sqrt(-2.0 * std::log(open_uniform(o0)));
+  const double ang = 2.0 * M_PI * (static_cast<double>(o1) * (1.0 / 4294967296.0));
+  n0 = rad * std::cos(ang);
+  n1 = rad * std::sin(ang);
+}
+}  // namespace
+
 // Uniform kicks (the default): one Philox2x32-10 call per grain every fourth step (counter =
 // (grain id, step/4), key = hash(seed, step/4 high bits)) gives two 32-bit words, one centred
 // uniform per component, and that kick carries the variance of the four steps (setup_coefficients);
@@ -89,12 +125,7 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
         n0 = centred_uniform(W0[i - b0]);
         n1 = centred_uniform(W1[i - b0]);
       } else if constexpr (N == kGaussian) {
-        std::uint32_t o0, o1;
-        Philox2x32::generate(static_cast<std::uint32_t>(ID[i]), c1, key, o0, o1);
-        const double rad = std::sqrt(-2.0 * std::log(open_uniform(o0)));
-        const double ang = 2.0 * M_PI * (static_cast<double>(o1) * (1.0 / 4294967296.0));
-        n0 = rad * std::cos(ang);
-        n1 = rad * std::sin(ang);
+        gaussian_pair(static_cast<std::uint32_t>(ID[i]), c1, key, n0, n1);
       }
       const double kx = K[2 * i], ky = K[2 * i + 1];  // this step's contact kicks
       K[2 * i] = 0.0;
@@ -112,26 +143,7 @@ void Simulation::Impl::integrate(std::size_t a, std::size_t e, std::int64_t st, 
       // x + (dt/2)(v_old + v_new); leapfrog: x + dt v_new.
       const double xn = Verlet ? x_old + hs * vxn : x_old + hs * (vxo + vxn);
       double yn = Verlet ? y_old + hs * vyn : y_old + hs * (vyo + vyn);
-      // Elastic hard walls by reflection: mirror the position, point v_y away from the wall.
-      // A grain reflected while a contact force acts on it (y kick k = ky = dt F_y/m this step): the
-      // flip happens at the fraction f of the step along the straight path y0 → yn, and the exact
-      // motion under a constant force adds k(1 − 2f) to the flipped velocity. Without it a grain
-      // pressed on the wall gains or loses O(v F dt) energy per hit. Computed for every lane and
-      // selected, so the loop stays branch-free.
-      // A crossing grain starts inside (lo ≤ y0 ≤ hi, kept by the previous reflection), so
-      // f = (y0 − wall)/(y0 − yn) lies in [0, 1) without abs or clamps; in the other lanes it may be
-      // anything (even 0/0) and is discarded by the selects. (One reflection per step: a grain that
-      // crossed the whole gap Ly − 2R within one step, possible only for grains almost as wide as
-      // the tray, would need a second one; not handled.)
-      const double lo = ri, hi = ly - ri;
-      const double ay = std::fabs(vyn);
-      const bool below = yn < lo;
-      const bool crossed = below | (yn > hi);
-      const double wall = below ? lo : hi;
-      const double f = (y_old - wall) / (y_old - yn);
-      const double corr = ky * (1.0 - 2.0 * f);
-      vyn = crossed ? (below ? ay : -ay) + corr : vyn;
-      yn = crossed ? 2.0 * wall - yn : yn;
+      reflect_at_walls(y_old, ky, ri, ly - ri, yn, vyn);
       X[i] = xn;
       Y[i] = yn;
       XY[2 * i] = xn;

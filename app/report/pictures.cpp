@@ -205,6 +205,78 @@ double text_block_width(const Configuration& c, const SnapshotStyle& st) {
   return 2 * kSide + std::max({legend, header, text_width(cr, snapshot_facts(c, st), 12)});
 }
 
+// Median of the finite, positive radii (0 if none), cm.
+double median_radius(const Configuration& c) {
+  std::vector<double> radii;
+  for (double r : c.radius)
+    if (std::isfinite(r) && r > 0) radii.push_back(r);
+  if (radii.empty()) return 0;
+  std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
+  return radii[radii.size() / 2];
+}
+
+// The grains of strip k, one path per species: fewer fills, and touching disks of a species
+// join cleanly. by_species[0] holds the grains with invalid ids, drawn grey.
+void draw_strip_grains(cairo_t* cr, const Configuration& c, const SnapshotLayout& lay, int k,
+                       const std::vector<std::vector<std::size_t>>& by_species, const std::vector<Rgb>& colors,
+                       bool outline) {
+  const double ppcm = lay.pixels_per_cm, Ls = lay.strip_length;
+  const double x0 = lay.left, y0 = lay.top + k * lay.strip_pitch;
+  cairo_save(cr);
+  cairo_rectangle(cr, x0, y0, Ls * ppcm, c.Ly * ppcm);
+  cairo_clip(cr);
+  for (int s = -1; s + 1 < static_cast<int>(by_species.size()); ++s) {
+    cairo_new_path(cr);
+    bool any = false;
+    for (std::size_t i : by_species[s + 1]) {
+      const double r = c.radius[i];
+      if (!std::isfinite(c.x[i]) || !std::isfinite(c.y[i]) || !std::isfinite(r) || r <= 0) continue;
+      const double xw = wrap(c.x[i], c.Lx);
+      for (int m = -1; m <= 1; ++m) {
+        const double xl = xw - k * Ls + m * c.Lx;
+        if (xl + r <= 0 || xl - r >= Ls) continue;
+        const double px = x0 + xl * ppcm, py = y0 + (c.Ly - c.y[i]) * ppcm;
+        cairo_new_sub_path(cr);
+        cairo_arc(cr, px, py, std::max(r * ppcm, 0.6), 0, 2 * M_PI);
+        any = true;
+      }
+    }
+    if (!any) continue;
+    const Rgb col = s >= 0 ? colors[s] : hex_rgb(0x999999);
+    set_color(cr, col);
+    if (outline) {
+      cairo_fill_preserve(cr);
+      cairo_set_line_width(cr, 0.6);
+      set_color(cr, Rgb{0.55 * col.r, 0.55 * col.g, 0.55 * col.b});
+      cairo_stroke(cr);
+    } else {
+      cairo_fill(cr);
+    }
+  }
+  cairo_restore(cr);
+}
+
+// A strip's walls solid; its ends, where the tray continues, dashed.
+void draw_strip_edges(cairo_t* cr, double x0, double y0, double sw, double sh) {
+  cairo_set_line_width(cr, 1.5);
+  set_color(cr, Rgb{0, 0, 0});
+  cairo_move_to(cr, x0, y0);
+  cairo_line_to(cr, x0 + sw, y0);
+  cairo_move_to(cr, x0, y0 + sh);
+  cairo_line_to(cr, x0 + sw, y0 + sh);
+  cairo_stroke(cr);
+  const double dash[2] = {4, 3};
+  cairo_set_dash(cr, dash, 2, 0);
+  cairo_set_line_width(cr, 1.0);
+  set_color(cr, hex_rgb(0x777777));
+  cairo_move_to(cr, x0, y0);
+  cairo_line_to(cr, x0, y0 + sh);
+  cairo_move_to(cr, x0 + sw, y0);
+  cairo_line_to(cr, x0 + sw, y0 + sh);
+  cairo_stroke(cr);
+  cairo_set_dash(cr, nullptr, 0, 0);
+}
+
 void draw_configuration(cairo_t* cr, const Configuration& c, const SnapshotStyle& st,
                         const SnapshotLayout& lay) {
   const double ppcm = lay.pixels_per_cm, Ls = lay.strip_length;
@@ -220,16 +292,8 @@ void draw_configuration(cairo_t* cr, const Configuration& c, const SnapshotStyle
   set_color(cr, hex_rgb(0x555555));
   draw_text(cr, snapshot_facts(c, st), kSide, 36, 12, 0, 0);
 
-  // Outlines only where grains are a few px across (median radius).
-  std::vector<double> radii;
-  for (double r : c.radius)
-    if (std::isfinite(r) && r > 0) radii.push_back(r);
-  double r_med = 0;
-  if (!radii.empty()) {
-    std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
-    r_med = radii[radii.size() / 2];
-  }
-  const bool outline = r_med * ppcm >= 2.5;
+  // Outlines only where grains are a few px across.
+  const bool outline = median_radius(c) * ppcm >= 2.5;
   std::vector<std::vector<std::size_t>> by_species(nspecies + 1);  // [0]: invalid ids, grey
   for (std::size_t i = 0; i < c.size(); ++i)
     by_species[c.species[i] < 0 ? 0 : c.species[i] + 1].push_back(i);
@@ -241,60 +305,8 @@ void draw_configuration(cairo_t* cr, const Configuration& c, const SnapshotStyle
     set_color(cr, hex_rgb(0xfafafa));
     cairo_rectangle(cr, x0, y0, sw, sh);
     cairo_fill(cr);
-
-    cairo_save(cr);
-    cairo_rectangle(cr, x0, y0, sw, sh);
-    cairo_clip(cr);
-    // One path per species: fewer fills, and touching disks of a species join cleanly.
-    for (int s = -1; s < nspecies; ++s) {
-      cairo_new_path(cr);
-      bool any = false;
-      for (std::size_t i : by_species[s + 1]) {
-        const double r = c.radius[i];
-        if (!std::isfinite(c.x[i]) || !std::isfinite(c.y[i]) || !std::isfinite(r) || r <= 0)
-          continue;
-        const double xw = wrap(c.x[i], c.Lx);
-        for (int m = -1; m <= 1; ++m) {
-          const double xl = xw - k * Ls + m * c.Lx;
-          if (xl + r <= 0 || xl - r >= Ls) continue;
-          const double px = x0 + xl * ppcm, py = y0 + (c.Ly - c.y[i]) * ppcm;
-          cairo_new_sub_path(cr);
-          cairo_arc(cr, px, py, std::max(r * ppcm, 0.6), 0, 2 * M_PI);
-          any = true;
-        }
-      }
-      if (!any) continue;
-      const Rgb col = s >= 0 ? colors[s] : hex_rgb(0x999999);
-      set_color(cr, col);
-      if (outline) {
-        cairo_fill_preserve(cr);
-        cairo_set_line_width(cr, 0.6);
-        set_color(cr, Rgb{0.55 * col.r, 0.55 * col.g, 0.55 * col.b});
-        cairo_stroke(cr);
-      } else {
-        cairo_fill(cr);
-      }
-    }
-    cairo_restore(cr);
-
-    // Walls solid; the strip ends, where the tray continues, dashed.
-    cairo_set_line_width(cr, 1.5);
-    set_color(cr, Rgb{0, 0, 0});
-    cairo_move_to(cr, x0, y0);
-    cairo_line_to(cr, x0 + sw, y0);
-    cairo_move_to(cr, x0, y0 + sh);
-    cairo_line_to(cr, x0 + sw, y0 + sh);
-    cairo_stroke(cr);
-    const double dash[2] = {4, 3};
-    cairo_set_dash(cr, dash, 2, 0);
-    cairo_set_line_width(cr, 1.0);
-    set_color(cr, hex_rgb(0x777777));
-    cairo_move_to(cr, x0, y0);
-    cairo_line_to(cr, x0, y0 + sh);
-    cairo_move_to(cr, x0 + sw, y0);
-    cairo_line_to(cr, x0 + sw, y0 + sh);
-    cairo_stroke(cr);
-    cairo_set_dash(cr, nullptr, 0, 0);
+    draw_strip_grains(cr, c, lay, k, by_species, colors, outline);
+    draw_strip_edges(cr, x0, y0, sw, sh);
   }
 
   // Species legend.
