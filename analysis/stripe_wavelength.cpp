@@ -42,15 +42,16 @@ double peak_offset(const std::vector<double>& sig, std::size_t i) {
 }  // namespace
 
 StripeWavelength wavelength_from_spectra(const std::vector<double>& S, const std::vector<double>& S_floor,
-                                         double L, int frames, const WavelengthParams& p) {
+                                         double L, int grid_points, int frames, const WavelengthParams& p) {
   StripeWavelength w;
   const std::size_t n = std::min(S.size(), S_floor.size());
   w.S.assign(S.begin(), S.begin() + static_cast<std::ptrdiff_t>(n));
   w.S_floor.assign(S_floor.begin(), S_floor.begin() + static_cast<std::ptrdiff_t>(n));
   std::vector<double> sig(n);
-  // The last mode (m = nx/2, a wavelength of two grid cells) is left out of the search: on an
-  // even grid it is the Nyquist mode, whose real amplitude has a heavier tail than the others.
-  const std::size_t searched = n > 1 ? n - 1 : n;
+  // On an even grid the last mode (m = nx/2, a wavelength of two grid cells) is the Nyquist
+  // mode, whose real amplitude has a heavier tail than the others: it is left out of the search.
+  const bool nyquist_last = grid_points % 2 == 0 && n == static_cast<std::size_t>(grid_points / 2);
+  const std::size_t searched = nyquist_last && n > 1 ? n - 1 : n;
   std::size_t best = 0;
   double sum = 0.0, sum_k = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -109,7 +110,7 @@ StripeWavelength stripe_wavelength(const std::vector<Configuration>& frames, con
   };
   const int n = static_cast<int>(nf);
   StripeWavelength w =
-      wavelength_from_spectra(mean_without(S_frames, nf), mean_without(floor_frames, nf), L, n, p);
+      wavelength_from_spectra(mean_without(S_frames, nf), mean_without(floor_frames, nf), L, nx, n, p);
   w.frames = n;
   w.t_begin = first_time;
   w.t_end = t1;
@@ -118,7 +119,7 @@ StripeWavelength stripe_wavelength(const std::vector<Configuration>& frames, con
     std::vector<double> lam;
     for (std::size_t skip = 0; skip < nf; ++skip) {
       const auto j = wavelength_from_spectra(mean_without(S_frames, skip), mean_without(floor_frames, skip),
-                                             L, n - 1, p);
+                                             L, nx, n - 1, p);
       if (j.ok) lam.push_back(j.lambda);
     }
     if (lam.size() >= 2) {

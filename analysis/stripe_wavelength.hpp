@@ -20,7 +20,8 @@
 // modes persist over many frames. The label noise of many grains is Gaussian, so the window's
 // average is a weighted sum of independent exponentials (weights adding to one), and this far
 // out in the tail (S / S0 above ≈ 2; here 10–14) such a sum passes less often than one of them.
-// M counts the modes searched: m = 1 .. nx/2 - 1 (the Nyquist mode is left out).
+// M counts the modes searched: m = 1 .. floor((nx - 1) / 2) (on an even grid of nx points the
+// Nyquist mode m = nx/2 is left out).
 #pragma once
 #include <vector>
 
@@ -50,10 +51,11 @@ struct StripeWavelength {
   std::vector<double> k, S, S_floor;  // 1/cm and fraction^2, m = 1..nx/2
 };
 
-// The peak of S - S0 on the grid k_m = 2 pi m / L (S, S_floor indexed m - 1), S averaged over
-// `frames` frames and S_floor over params.shuffles labellings of each (the threshold's K).
+// The peak of S - S0 on the grid k_m = 2 pi m / L (S, S_floor indexed m - 1, m = 1 .. nx/2 for
+// a profile of nx = grid_points samples), S averaged over `frames` frames and S_floor over
+// params.shuffles labellings of each (the threshold's K).
 StripeWavelength wavelength_from_spectra(const std::vector<double>& S, const std::vector<double>& S_floor,
-                                         double L, int frames, const WavelengthParams& params);
+                                         double L, int grid_points, int frames, const WavelengthParams& params);
 
 // frames of one run in time order. Deterministic: the labellings come from a fixed seed per frame.
 StripeWavelength stripe_wavelength(const std::vector<Configuration>& frames, const WavelengthParams& params);

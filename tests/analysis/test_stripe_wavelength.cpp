@@ -127,15 +127,31 @@ TEST_CASE("wavelength_from_spectra: the floor is taken off before the peak is fo
     floor[m - 1] = 1.0 / (m * m * m);
     S[m - 1] = floor[m - 1] + 0.5 * std::exp(-0.5 * (m - 6.3) * (m - 6.3));
   }
-  const auto w = wavelength_from_spectra(S, floor, 100.0, 1000, WavelengthParams{});
+  const auto w = wavelength_from_spectra(S, floor, 100.0, 80, 1000, WavelengthParams{});
   REQUIRE(w.ok);
   // The threshold: (1 + t/K)^-K = false_alarm / M with K = 4 labellings × 1000 frames, M = 39
-  // modes searched (the 40th, the Nyquist mode, is not); for one frame, K = 4.
+  // modes searched (the 40th, the Nyquist mode of an 80-point grid, is not); for one frame, K = 4.
   const auto t_of = [](double K) { return K * (std::pow(39 / 0.01, 1 / K) - 1) - 1; };
   CHECK(w.detection_threshold == Approx(t_of(4000)).epsilon(1e-9));
-  CHECK(wavelength_from_spectra(S, floor, 100.0, 1, WavelengthParams{}).detection_threshold ==
+  CHECK(wavelength_from_spectra(S, floor, 100.0, 80, 1, WavelengthParams{}).detection_threshold ==
         Approx(t_of(4)).epsilon(1e-9));
   // A Gaussian in m is a parabola in log: the top is found exactly.
   CHECK(w.peak_mode == Approx(6.3).epsilon(1e-9));
   CHECK(w.lambda == Approx(100.0 / 6.3).epsilon(1e-9));
+}
+
+TEST_CASE("wavelength_from_spectra: only an even grid's last mode is the Nyquist mode", "[wavelength]") {
+  // A flat floor and a peak at the last mode m = 20: on a grid of 40 points that is the Nyquist
+  // mode and is not searched (19 modes, no wavelength); on 41 points it is an ordinary mode
+  // (20 modes searched), found at m = 20 (no m = 21 to fit a parabola through).
+  std::vector<double> S(20, 1.0), floor(20, 1.0);
+  S[19] = 100.0;
+  const auto even = wavelength_from_spectra(S, floor, 100.0, 40, 4, WavelengthParams{});
+  CHECK_FALSE(even.ok);
+  const auto odd = wavelength_from_spectra(S, floor, 100.0, 41, 4, WavelengthParams{});
+  REQUIRE(odd.ok);
+  CHECK(odd.peak_mode == 20.0);
+  CHECK(odd.lambda == Approx(5.0).epsilon(1e-12));
+  const auto t_of = [](double M, double K) { return K * (std::pow(M / 0.01, 1 / K) - 1) - 1; };
+  CHECK(odd.detection_threshold == Approx(t_of(20, 16)).epsilon(1e-9));
 }
