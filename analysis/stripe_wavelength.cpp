@@ -18,11 +18,20 @@ std::vector<double> spectrum_of(const Configuration& c, const WavelengthParams& 
   return stripe_spectrum(stripe_profile(c, p.heavy_species, p.kernel_width, nx).c, c.Lx).S;
 }
 
-// Fisher-Yates with a 64-bit Mersenne twister (its output is fixed by the standard, unlike
-// std::shuffle's use of it), so a re-analysis draws the same labellings.
-void shuffle_species(std::vector<int>& species, std::uint64_t seed) {
+// A random mixture of the same grains at the same places: each grain's species and radius go
+// together to a random place (a species' grains keep their sizes, so the heavy area fraction is
+// the frame's; shuffling the labels alone gave two-size mixtures a heavy area fraction near the
+// number fraction and a floor ≈ 11 % low). Fisher-Yates with a 64-bit Mersenne twister (its
+// output is fixed by the standard, unlike std::shuffle's use of it), so a re-analysis draws the
+// same labellings.
+void shuffle_grains(Configuration& c, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
-  for (std::size_t i = species.size(); i > 1; --i) std::swap(species[i - 1], species[rng() % i]);
+  for (std::size_t i = c.species.size(); i > 1; --i) {
+    const std::size_t j = rng() % i;
+    std::swap(c.species[i - 1], c.species[j]);
+    std::swap(c.radius[i - 1], c.radius[j]);
+    if (c.mass.size() == c.species.size()) std::swap(c.mass[i - 1], c.mass[j]);
+  }
 }
 
 // Offset of the peak from the grid mode i in (-1/2, 1/2): a parabola through log(signal) at
@@ -93,7 +102,7 @@ StripeWavelength stripe_wavelength(const std::vector<Configuration>& frames, con
     std::vector<double> floor(S_frames.back().size(), 0.0);
     Configuration shuffled = c;
     for (int s = 0; s < p.shuffles; ++s) {
-      shuffle_species(shuffled.species, 0x9e3779b97f4a7c15ULL * (f + 1) + static_cast<std::uint64_t>(s));
+      shuffle_grains(shuffled, 0x9e3779b97f4a7c15ULL * (f + 1) + static_cast<std::uint64_t>(s));
       const auto S0 = spectrum_of(shuffled, p, nx);
       for (std::size_t i = 0; i < floor.size(); ++i) floor[i] += S0[i] / p.shuffles;
     }

@@ -1,8 +1,9 @@
 // The stripe wavelength lambda of the late stage of a run (paper, Fig. 3b, c). The stripe spectrum
 // S(k_m) of c(x) (spectrum.hpp: the variance of the heavy fraction across y carried by mode m,
 // k_m = 2 pi m / Lx) is averaged over the frames of the late window and the noise floor S0 is
-// taken off: the same spectrum of the same grains with the species labels shuffled among them (a
-// random mixture at the same positions), averaged over a few labellings per frame. The peak is
+// taken off: the same spectrum of the same grains shuffled among their places, each with its
+// species and radius (a random mixture at the same positions), averaged over a few labellings per
+// frame. The peak is
 // located between the grid modes by a parabola through log(S - S0) at the three modes around the
 // largest, m*, and
 //   lambda = Lx / m*            (cm; the period of the pattern, one heavy and one light stripe),

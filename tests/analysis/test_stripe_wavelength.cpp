@@ -155,3 +155,32 @@ TEST_CASE("wavelength_from_spectra: only an even grid's last mode is the Nyquist
   const auto t_of = [](double M, double K) { return K * (std::pow(M / 0.01, 1 / K) - 1) - 1; };
   CHECK(odd.detection_threshold == Approx(t_of(20, 16)).epsilon(1e-9));
 }
+
+TEST_CASE("the floor of a two-size random mixture is its own spectrum's level", "[wavelength]") {
+  // Fig. 3b's mixture: heavy D = 1 cm at phi_b = 0.30, light D = 0.7 cm at phi_s = 0.28, so 34 %
+  // of the grains but 52 % of the area are heavy, species drawn at random on random places: a
+  // random mixture, whose S and shuffled floor S0 have the same mean. Shuffling the labels
+  // without the radii gives the heavy grains the light ones' sizes too, a heavy area fraction
+  // near 34 %, and a floor 11 % low (the mean below came out 1.12 that way).
+  // 60 frames, 4 labellings each: per mode S / S0 scatters by ≈ 15 %, its mean over the 100
+  // longest modes (the kernel leaves little above) by ≈ 1.5 %: 5 % is > 3 of them.
+  const double Lx = 320.0, Ly = 16.0, heavy_number_fraction = (0.30 / 1.0) / (0.30 / 1.0 + 0.28 / 0.49);
+  std::vector<Configuration> frames;
+  for (int f = 0; f < 60; ++f) {
+    std::mt19937 rng(500 + f);
+    std::bernoulli_distribution heavy(heavy_number_fraction);
+    Configuration c = testing::make_config(testing::rsa_gas(Lx, Ly, 1.0, 0.45, 900 + f), Lx, Ly, 1.0,
+                                           [&](double, double) { return heavy(rng); }, 1.0 * f);
+    for (std::size_t i = 0; i < c.size(); ++i)
+      if (c.species[i] == 1) c.radius[i] = 0.35;
+    frames.push_back(std::move(c));
+  }
+  WavelengthParams p;
+  p.window = 1.0;
+  const auto w = stripe_wavelength(frames, p);
+  REQUIRE(w.S.size() == 320);
+  double mean_ratio = 0.0;
+  for (std::size_t i = 0; i < 100; ++i) mean_ratio += w.S[i] / w.S_floor[i] / 100.0;
+  CHECK(mean_ratio == Approx(1.0).margin(0.05));
+  CHECK_FALSE(w.ok);
+}
