@@ -1,7 +1,8 @@
 // Segregation and the late-stage phase of a run (paper, Fig. 3a):
 //   like-neighbour order  Phi = (f_like - f_rand) / (1 - f_rand), f_like = fraction of touching
 //     pairs (r < factor (R_i + R_j)) of equal species, f_rand = sum_s N_s (N_s - 1) / (N (N - 1))
-//     its value for a random mixture (0 mixed, 1 fully segregated);
+//     its value for a random labelling of one size (0 mixed, 1 fully segregated; a random
+//     packing of two sizes reads below 0: Fig. 3's glassy starts −0.08 to −0.11);
 //   stripe contrast  C = sqrt(max(0, var_x c(x) - noise) / (cbar (1 - cbar))) with c(x) the
 //     heavy fraction across y and noise the variance a random mixture of the same grains gives;
 //   glassy = blocked in the starting configuration (the paper: "the system is blocked in its

@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <random>
 
+#include "analysis/random_mixture.hpp"
 #include "analysis/spectrum.hpp"
 #include "continuum/coarse_grain.hpp"
 
@@ -16,22 +16,6 @@ constexpr double kPi = 3.14159265358979323846;
 
 std::vector<double> spectrum_of(const Configuration& c, const WavelengthParams& p, int nx) {
   return stripe_spectrum(stripe_profile(c, p.heavy_species, p.kernel_width, nx).c, c.Lx).S;
-}
-
-// A random mixture of the same grains at the same places: each grain's species and radius go
-// together to a random place (a species' grains keep their sizes, so the heavy area fraction is
-// the frame's; shuffling the labels alone gave two-size mixtures a heavy area fraction near the
-// number fraction and a floor ≈ 11 % low). Fisher-Yates with a 64-bit Mersenne twister (its
-// output is fixed by the standard, unlike std::shuffle's use of it), so a re-analysis draws the
-// same labellings.
-void shuffle_grains(Configuration& c, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  for (std::size_t i = c.species.size(); i > 1; --i) {
-    const std::size_t j = rng() % i;
-    std::swap(c.species[i - 1], c.species[j]);
-    std::swap(c.radius[i - 1], c.radius[j]);
-    if (c.mass.size() == c.species.size()) std::swap(c.mass[i - 1], c.mass[j]);
-  }
 }
 
 // Offset of the peak from the grid mode i in (-1/2, 1/2): a parabola through log(signal) at
