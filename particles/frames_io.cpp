@@ -2,6 +2,7 @@
 // (vx, vy, 0); species by name. Readers are strict: every malformed line is an error with file:line.
 #include "particles/frames_io.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -25,6 +26,30 @@ double to_number(const std::string& s, const std::string& path, std::size_t line
   } catch (const std::logic_error&) {
     fail(path, line, "not a number: '" + s + "'");
   }
+}
+
+// The last grain read (line `line` of path) must be a grain: finite numbers, a positive radius,
+// no negative mass, inside the walls when the tray's width is known. A NaN would otherwise reach
+// the cell lists of the analysis; frames granmix writes always pass.
+void check_last_grain(const Configuration& c, const std::string& path, std::size_t line) {
+  const std::size_t i = c.x.size() - 1;
+  for (double v : {c.x[i], c.y[i], c.vx[i], c.vy[i], c.radius[i]})
+    if (!std::isfinite(v)) fail(path, line, "position, velocity and radius must be finite numbers");
+  if (!(c.radius[i] > 0)) fail(path, line, "radius must be > 0");
+  if (c.mass.size() == c.x.size() && !(c.mass[i] >= 0 && std::isfinite(c.mass[i])))
+    fail(path, line, "mass must be a finite number >= 0");
+  if (c.Ly > 0 && !(c.y[i] >= 0 && c.y[i] <= c.Ly)) {
+    std::ostringstream what;
+    what << "y = " << c.y[i] << " cm is outside the tray (0 <= y <= Ly = " << c.Ly << " cm)";
+    fail(path, line, what.str());
+  }
+}
+
+// The tray's size from a header (line `line`): finite and > 0; its time finite.
+void check_tray(const Configuration& c, const std::string& path, std::size_t line) {
+  if (!(std::isfinite(c.Lx) && c.Lx > 0 && std::isfinite(c.Ly) && c.Ly > 0))
+    fail(path, line, "the tray's Lx and Ly must be finite and > 0");
+  if (!std::isfinite(c.time)) fail(path, line, "Time must be a finite number");
 }
 
 // Value of key="..." or key=word in an XYZ comment line.
@@ -136,6 +161,7 @@ std::vector<Configuration> read_xyz_frames(const std::string& path, const std::v
     const bool has_mass = v.find(":mass:R:1") != std::string::npos;
     if (v.rfind("species:S:1:pos:R:3:velo:R:3:radius:R:1", 0) != 0)
       fail(path, lineno, "Properties must start with species:S:1:pos:R:3:velo:R:3:radius:R:1");
+    check_tray(c, path, lineno);
     for (std::size_t i = 0; i < n; ++i) {
       if (!std::getline(in, line)) fail(path, lineno + 1, "frame ends early");
       ++lineno;
@@ -150,6 +176,7 @@ std::vector<Configuration> read_xyz_frames(const std::string& path, const std::v
       c.vy.push_back(to_number(w[5], path, lineno));
       c.radius.push_back(to_number(w[7], path, lineno));
       if (has_mass) c.mass.push_back(to_number(w[8], path, lineno));
+      check_last_grain(c, path, lineno);
     }
     frames.push_back(std::move(c));
   }
@@ -199,6 +226,7 @@ Configuration read_configuration_file(const std::string& path) {
     c.vy.push_back(to_number(w[4], path, lineno));
     c.radius.push_back(to_number(w[5], path, lineno));
     if (has_mass) c.mass.push_back(to_number(w[6], path, lineno));
+    check_last_grain(c, path, lineno);
   }
   if (!header) fail(path, lineno, "no header line");
   return c;

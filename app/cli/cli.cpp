@@ -12,6 +12,7 @@
 
 #include "app/cli/version.hpp"
 #include "app/schema/schema.hpp"
+#include "particles/frames_io.hpp"
 #include "particles/simulation.hpp"
 #if __has_include("app/run/runner.hpp")
 #define GRANMIX_HAVE_RUNNER 1
@@ -179,6 +180,9 @@ int cli_main(int argc, char** argv) {
     if (*bench) return run_bench_command(bench_opts);
 #endif
   } catch (const schema::InputError& e) {
+    std::cerr << "granmix: error: " << e.what() << "\n";
+    return 2;
+  } catch (const FormatError& e) {  // a malformed frames or state file (file:line in the message)
     std::cerr << "granmix: error: " << e.what() << "\n";
     return 2;
   } catch (const CheckpointError& e) {  // a corrupt, truncated or foreign checkpoint is bad input

@@ -108,4 +108,18 @@ TEST_CASE("granmix analyze reproduces a stored sweep's files, and relabels it wh
   REQUIRE(run(exe + " analyze " + point.string() + " --quiet").code == 0);
   const auto again = nlohmann::json::parse(slurp(point / "summary.json"));
   CHECK(again["figures"] == figures);  // the same figures, in the same order
+
+  // A frame with a NaN position is bad input (exit 2, file and line), and the run is untouched.
+  const fs::path broken = dir / "broken";
+  fs::copy(point, broken, fs::copy_options::recursive);
+  std::string frames = slurp(broken / "dem/frames.xyz");
+  const std::size_t grain = frames.find('\n', frames.find("Properties=")) + 1;  // the first grain's line
+  const std::size_t x = frames.find(' ', grain) + 1;
+  frames.replace(x, frames.find(' ', x) - x, "nan");
+  std::ofstream(broken / "dem/frames.xyz") << frames;
+  const auto summary = slurp(broken / "summary.json");
+  const auto nan_run = run(exe + " analyze " + broken.string() + " --quiet");
+  CHECK(nan_run.code == 2);
+  CHECK(nan_run.output.find("frames.xyz:3: position, velocity and radius must be finite") != std::string::npos);
+  CHECK(slurp(broken / "summary.json") == summary);
 }

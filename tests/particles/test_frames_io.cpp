@@ -76,3 +76,38 @@ TEST_CASE("XYZ frames read in a given species order whatever grain comes first",
                                                       Catch::Contains("species 's' is not one of the case's (b)"));
   std::filesystem::remove(path);
 }
+
+TEST_CASE("grains that are not grains are refused with file and line", "[io]") {
+  // A NaN position used to reach the analysis' cell lists (a crash); each bad value names the
+  // file and the line. Line 3 is the first grain of the frame.
+  const auto dir = std::filesystem::temp_directory_path();
+  const std::string xyz = (dir / "granmix_io_bad.xyz").string(), csv = (dir / "granmix_io_bad.csv").string();
+  const std::string header = "2\nLattice=\"20 0 0 0 4 0 0 0 1\" Time=1 Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1\n";
+  const auto frame_with = [&](const std::string& first_grain) {
+    std::ofstream out(xyz);
+    out << header << first_grain << "\ns 3 2 0 0 0 0 0.35\n";
+  };
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"b nan 1 0 0 0 0 0.5", "finite"},        {"b 1 1 0 0 inf 0 0.5", "finite"},
+      {"b 1 1 0 0 0 0 0", "radius must be > 0"}, {"b 1 -0.5 0 0 0 0 0.5", "outside the tray"},
+      {"b 1 4.5 0 0 0 0 0.5", "outside the tray"}};
+  for (const auto& [line, what] : bad) {
+    frame_with(line);
+    INFO(line);
+    CHECK_THROWS_WITH(read_xyz_frames(xyz), Catch::Contains("granmix_io_bad.xyz:3") && Catch::Contains(what));
+  }
+  frame_with("b 1 1 0 0 0 0 0.5");
+  CHECK(read_xyz_frames(xyz).size() == 1);  // the same frame with a good first grain is read
+  {
+    std::ofstream out(xyz);
+    out << "1\nLattice=\"nan 0 0 0 4 0 0 0 1\" Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1\nb 1 1 0 0 0 0 0.5\n";
+  }
+  CHECK_THROWS_WITH(read_xyz_frames(xyz), Catch::Contains("granmix_io_bad.xyz:2") && Catch::Contains("Lx and Ly"));
+  {
+    std::ofstream out(csv);
+    out << "species,x,y,vx,vy,radius,mass\nb,1,2,0,0,0.5,1\ns,1,2,0,0,0.35,-1\n";
+  }
+  CHECK_THROWS_WITH(read_configuration_file(csv), Catch::Contains("granmix_io_bad.csv:3") && Catch::Contains("mass"));
+  std::filesystem::remove(xyz);
+  std::filesystem::remove(csv);
+}
