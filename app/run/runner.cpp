@@ -5,6 +5,7 @@
 #include <gsl/gsl_errno.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -228,8 +229,25 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
 }
 
 int gather_sweeps(const std::vector<std::string>& dirs, const std::string& out_dir, bool quiet) {
-  const int n = summarise_sweep(dirs, out_dir);
-  if (!quiet) std::cerr << "gathered " << n << " finished points into " << out_dir << "\n";
+  // The merge goes to a folder of its own: written into a shard it would replace that shard's
+  // tables, and a shard named twice would count as two.
+  std::vector<fs::path> inputs;
+  for (const auto& d : dirs) {
+    const fs::path p = fs::weakly_canonical(d);
+    if (std::find(inputs.begin(), inputs.end(), p) != inputs.end())
+      throw schema::InputError("gather: " + d + " is named twice");
+    inputs.push_back(p);
+  }
+  if (std::find(inputs.begin(), inputs.end(), fs::weakly_canonical(out_dir)) != inputs.end())
+    throw schema::InputError("gather: -o " + out_dir + " is one of the folders gathered; merge into a folder of its own");
+  if (fs::exists(out_dir) && !fs::is_directory(out_dir))
+    throw schema::InputError("gather: -o " + out_dir + " is a file, not a folder");
+  const SweepCount count = summarise_sweep(dirs, out_dir);
+  // A missing shard is not an error (a merge of what has finished), but it is said.
+  if (count.finished < count.total)
+    std::cerr << "gather: " << count.total - count.finished << " of the sweep's " << count.total
+              << " points are not finished in these folders\n";
+  if (!quiet) std::cerr << "gathered " << count.finished << " of " << count.total << " points into " << out_dir << "\n";
   std::cout << "sweep summary: " << out_dir << "/sweep.csv\n";
   return 0;
 }

@@ -473,7 +473,7 @@ static json write_growth_bands(const std::vector<Ensemble>& ensembles,
   return out;
 }
 
-int summarise_sweep(const std::vector<std::string>& folders, const std::string& out_dir) {
+SweepCount summarise_sweep(const std::vector<std::string>& folders, const std::string& out_dir) {
   std::string case_text;
   std::string case_file;
   std::map<std::size_t, json> results;  // index → summary
@@ -569,7 +569,7 @@ int summarise_sweep(const std::vector<std::string>& folders, const std::string& 
   const json bands = write_growth_bands(ensembles, point_dirs, out_dir);
   if (!bands.empty()) summary["ensemble_growth"] = bands;
   write_file_atomic((fs::path(out_dir) / "sweep.json").string(), summary.dump(2) + "\n");
-  return static_cast<int>(results.size());
+  return {static_cast<int>(results.size()), static_cast<int>(points.size())};
 }
 
 }  // namespace granmix

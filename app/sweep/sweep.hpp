@@ -25,8 +25,12 @@ int run_sweep(const CaseSpec& spec, const RunOptions& options, const std::string
 // Writes sweep.csv, sweep.json, sweep_statistics.csv, ensembles.csv (the points that differ only
 // in the seed, grouped: sweep_ensemble.hpp) and the plot for the finished points found
 // under `folders` (each a sweep folder or a shard of one, all of the same case) into out_dir.
-// Returns the number of points found. Throws schema::InputError for folders of other cases.
-int summarise_sweep(const std::vector<std::string>& folders, const std::string& out_dir);
+// Returns the finished points found and the sweep's points in all. Throws schema::InputError for
+// folders of other cases.
+struct SweepCount {
+  int finished = 0, total = 0;
+};
+SweepCount summarise_sweep(const std::vector<std::string>& folders, const std::string& out_dir);
 
 // The DEM work of one sweep point, grains × steps (grains from the area fractions, or counts),
 // for scheduling: 0 without a [dem]. Throws schema::InputError as load_case does.

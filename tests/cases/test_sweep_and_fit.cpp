@@ -96,6 +96,19 @@ TEST_CASE(
   const std::string whole = slurp(dir / "whole" / "sweep.csv");
   CHECK(std::count(whole.begin(), whole.end(), '\n') == 7);  // header + 6 points
   CHECK(slurp(dir / "gathered" / "sweep.csv") == whole);
+  // Into one of its own shards, or a shard named twice: refused (exit 2), the shard untouched.
+  const std::string shard0_csv = slurp(dir / "shard0" / "sweep.csv");
+  const std::string both = " " + (dir / "shard0").string() + " " + (dir / "shard1").string();
+  CHECK(run(exe + " gather" + both + " --quiet -o " + (dir / "shard0").string()) == 2);
+  CHECK(run(exe + " gather" + both + " " + (dir / "shard0").string() + "/ --quiet -o " + (dir / "g2").string()) == 2);
+  CHECK(slurp(dir / "shard0" / "sweep.csv") == shard0_csv);
+  // One shard alone merges what it holds and says what is missing.
+  const fs::path said = dir / "gather.txt";
+  const int one = std::system(
+      (exe + " gather " + (dir / "shard0").string() + " --quiet -o " + (dir / "g3").string() + " 2> " + said.string())
+          .c_str());
+  CHECK((WIFEXITED(one) && WEXITSTATUS(one) == 0));
+  CHECK(slurp(said).find("3 of the sweep's 6 points are not finished") != std::string::npos);
 
   // Interrupt: one point lost its result (as if killed). --resume reruns only that point.
   fs::remove(dir / "whole" / "points" / "0003" / "summary.json");
