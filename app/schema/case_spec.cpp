@@ -112,7 +112,8 @@ void check_frame_windows(const CaseSpec& spec) {
   }
 }
 
-CompareParams parse_compare(Section& root) {
+// analysis_modes: the modes the analysis measures (the compared mode must be one of them).
+CompareParams parse_compare(Section& root, int analysis_modes) {
   Section sec = root.table("compare");
   CompareParams p;
   p.dem_run = sec.string("dem_run", "");
@@ -141,6 +142,10 @@ CompareParams parse_compare(Section& root) {
   }
   p.fit_t1 = sec.number("fit_until", 0.0, Range::nonnegative());
   p.mode = static_cast<int>(sec.integer("mode", 0, 0, 4096));
+  if (p.mode > analysis_modes)
+    sec.fail("mode", "0 (the largest) or a mode the analysis measures, 1 … analysis.modes = " +
+                         std::to_string(analysis_modes),
+             std::to_string(p.mode));
   sec.finish();
   return p;
 }
@@ -395,7 +400,7 @@ CaseSpec load_case_document(toml::table doc, const std::string& path, const std:
     Section a = root.table("analysis");
     (void)a;
   }
-  if (has_compare) spec.compare = parse_compare(root);
+  if (has_compare) spec.compare = parse_compare(root, spec.analysis ? spec.analysis->modes : AnalysisParams{}.modes);
   if (root.has("dem_work_precision")) {
     if (!spec.dem) throw InputError(path + ": [dem_work_precision] needs a [dem] section");
     spec.dem_work_precision = parse_dem_work_precision(root, *spec.dem);

@@ -132,7 +132,7 @@ TEST_CASE("bench --state times a saved configuration, bad --case/--state input e
     for (int k = 0; k < 10; ++k) s << (k % 2 ? "s" : "b") << "," << 1.0 + 2 * k << ",2,0,0,0.5\n";
     std::ofstream w(d / "wrong.csv");
     w << "# Lx=20 Ly=4\nspecies,x,y,vx,vy,radius\nq,1,2,0,0,0.5\n";
-    std::ofstream o(d / "outside.csv");  // y = 9 in a 4 cm tray: refused by the step loop
+    std::ofstream o(d / "outside.csv");  // y = 9 in a 4 cm tray: refused by the reader
     o << "# Lx=20 Ly=4\nspecies,x,y,vx,vy,radius\nb,1,9,0,0,0.5\n";
   }
   const std::string exe = std::string(GRANMIX_BINARY) + " bench --steps 50 --threads 1 --repeats 1";
@@ -149,7 +149,7 @@ TEST_CASE("bench --state times a saved configuration, bad --case/--state input e
   CHECK(species.output.find("species 'q'") != std::string::npos);
   const Result outside = run(exe + small + " --state " + (d / "outside.csv").string());
   CHECK(outside.code == 2);
-  CHECK(outside.output.find("outside the walls") != std::string::npos);
+  CHECK(outside.output.find("outside.csv:3: y = 9 cm is outside the tray") != std::string::npos);
   const Result missing = run(exe + small + " --state " + (d / "none.xyz").string());
   CHECK(missing.code == 2);
   CHECK(missing.output.find("none.xyz") != std::string::npos);
