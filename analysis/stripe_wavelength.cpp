@@ -108,14 +108,16 @@ StripeWavelength stripe_wavelength(const std::vector<Configuration>& frames, con
   w.t_begin = first_time;
   w.t_end = t1;
   if (w.ok && nf >= 3) {
-    // Delete-one jackknife: the spread of lambda over the frames of this run only.
+    // Delete-one jackknife: the spread of lambda over the frames of this run only. A frame
+    // without which no peak is detected leaves it unmeasured: dropping that replicate would
+    // shrink the error exactly where the peak is marginal.
     std::vector<double> lam;
     for (std::size_t skip = 0; skip < nf; ++skip) {
       const auto j = wavelength_from_spectra(mean_without(S_frames, skip), mean_without(floor_frames, skip),
                                              L, nx, n - 1, p);
       if (j.ok) lam.push_back(j.lambda);
     }
-    if (lam.size() >= 2) {
+    if (lam.size() == nf) {
       double mean = 0.0, var = 0.0;
       for (double l : lam) mean += l / lam.size();
       for (double l : lam) var += (l - mean) * (l - mean);

@@ -24,6 +24,7 @@
 // M counts the modes searched: m = 1 .. floor((nx - 1) / 2) (on an even grid of nx points the
 // Nyquist mode m = nx/2 is left out).
 #pragma once
+#include <limits>
 #include <vector>
 
 #include "particles/configuration.hpp"
@@ -45,7 +46,9 @@ struct StripeWavelength {
   double t_begin = 0.0, t_end = 0.0;  // s, the window
   double peak_mode = 0.0;             // m*, between grid modes
   double lambda = 0.0;                // cm, Lx / m*
-  double lambda_frames_err = 0.0;     // cm, jackknife over the window's frames (not over seeds)
+  // cm, jackknife over the window's frames (not over seeds); NaN where not measured (fewer than
+  // 3 frames, or a frame without which no peak is detected)
+  double lambda_frames_err = std::numeric_limits<double>::quiet_NaN();
   double lambda_moment = 0.0;         // cm
   double peak_signal_to_noise = 0.0;  // (S - S0) / S0 at the largest mode
   double detection_threshold = 0.0;   // the (S - S0) / S0 a peak needed

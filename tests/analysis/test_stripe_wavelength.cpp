@@ -184,3 +184,30 @@ TEST_CASE("the floor of a two-size random mixture is its own spectrum's level", 
   CHECK(mean_ratio == Approx(1.0).margin(0.05));
   CHECK_FALSE(w.ok);
 }
+
+TEST_CASE("lambda's error over frames is not measured where one frame carries the peak", "[wavelength]") {
+  // Three frames, one striped and two random: the window's mean shows the stripes, but without
+  // the striped frame no peak is detected, so the jackknife cannot be formed from the replicates
+  // that remain (they would all agree and report a spread near 0). Two frames: too few.
+  const double Lx = 320.0, lambda = 40.0;
+  auto frames = striped_frames(Lx, lambda, 0.0, 1, 5);
+  for (int f = 1; f < 3; ++f) {
+    std::mt19937 rng(70 + f);
+    std::bernoulli_distribution coin(0.5);
+    frames.push_back(testing::make_config(testing::rsa_gas(Lx, 16.0, 1.0, 0.45, 80 + f), Lx, 16.0, 1.0,
+                                          [&](double, double) { return coin(rng); }, 1.0 * f));
+  }
+  WavelengthParams p;
+  p.window = 1.0;
+  const auto w = stripe_wavelength(frames, p);
+  REQUIRE(w.ok);
+  CHECK(w.lambda == Approx(lambda).epsilon(0.03));
+  CHECK(std::isnan(w.lambda_frames_err));
+  // Every frame striped: each replicate detects the peak, and the error is measured.
+  const auto all = stripe_wavelength(striped_frames(Lx, lambda, 0.1, 3, 5), p);
+  REQUIRE(all.ok);
+  CHECK(std::isfinite(all.lambda_frames_err));
+  const auto two = stripe_wavelength(striped_frames(Lx, lambda, 0.1, 2, 5), p);
+  REQUIRE(two.ok);
+  CHECK(std::isnan(two.lambda_frames_err));
+}
