@@ -15,6 +15,10 @@ namespace granmix {
 
 double interpolate(const Curve& c, double t) {
   if (c.t.empty()) return std::numeric_limits<double>::quiet_NaN();
+  // Beyond the ends by more than round-off the curve says nothing (a model run that stopped
+  // early must not be scored on a held last value).
+  const double slack = 1e-9 * (1.0 + std::fabs(c.t.back()));
+  if (t < c.t.front() - slack || t > c.t.back() + slack) return std::numeric_limits<double>::quiet_NaN();
   if (t <= c.t.front()) return c.a.front();
   if (t >= c.t.back()) return c.a.back();
   const auto it = std::upper_bound(c.t.begin(), c.t.end(), t);

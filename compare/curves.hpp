@@ -12,7 +12,8 @@ struct Curve {
   std::vector<double> a;  // cm (or normalised)
 };
 
-// Linear interpolation of c at time t (clamped to the ends). c must have >= 1 point.
+// Linear interpolation of c at time t; NaN outside [t.front(), t.back()] (beyond round-off) or
+// for an empty curve.
 double interpolate(const Curve& c, double t);
 
 // The curve divided by its largest |a| over [t0, t1] (so both curves peak at 1 in the window);

@@ -226,6 +226,7 @@ void score(CompareVariant& v, const DemAmplitudes& dem, double dem_mean) {
   const double t0 = dem.times.front(), t1 = dem.times.back();
   v.rms_cm = rms_difference(dem.mode_amplitude, v.curves.mode, t0, t1);
   v.rms_rel = dem_mean > 0 ? v.rms_cm / dem_mean : NAN;
+  v.scored_until = v.curves.mode.t.empty() ? t0 : std::min(t1, v.curves.mode.t.back());
 }
 
 }  // namespace

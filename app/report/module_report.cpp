@@ -382,7 +382,10 @@ json compare_summary(const DemAmplitudes& dem, const DemModelComparison& c, int 
     j["ok"] = true;
     j["c"] = v.c;
     j["delta"] = v.delta;
-    if (!v.curves.stop_reason.empty()) j["stop_reason"] = v.curves.stop_reason;
+    if (!v.curves.stop_reason.empty()) {
+      j["stop_reason"] = v.curves.stop_reason;
+      j["scored_until"] = v.scored_until;  // the RMS covers the window up to here
+    }
     j["rms_cm"] = finite_or_null(v.rms_cm);
     j["rms_rel"] = finite_or_null(v.rms_rel);
   }

@@ -139,3 +139,12 @@ TEST_CASE("a residual equal to the failed-run penalty is not taken for a failed 
   REQUIRE(fit.values.size() == 1);
   CHECK(fit.values[0] == Approx(1.0).epsilon(1e-4));  // 10× the fit's xtol (1e-5 in log p)
 }
+
+TEST_CASE("a curve that ends early is not scored past its end") {
+  // A model run stopped at t = 1 (marker cap): held at its last value it would add the
+  // differences 0.5 and 1.5 at t = 2, 3 (RMS 0.87); it is scored over t = 0, 1 only (0.5 both).
+  Curve dem{{0, 1, 2, 3}, {1, 2, 3, 4}}, model{{0, 1}, {1.5, 2.5}};
+  CHECK(std::isnan(interpolate(model, 2.0)));
+  CHECK(interpolate(model, 1.0 + 1e-12) == 2.5);  // round-off at the end still reads the end
+  CHECK(rms_difference(dem, model, 0, 3) == Approx(0.5).epsilon(1e-12));
+}
