@@ -18,6 +18,7 @@
 #define GRANMIX_HAVE_RUNNER 1
 #include "app/run/reanalysis.hpp"
 #include "app/run/runner.hpp"
+#include "app/sweep/sweep.hpp"
 #endif
 #if __has_include("app/cli/bench_dem.hpp")
 #define GRANMIX_HAVE_BENCH 1
@@ -170,6 +171,7 @@ int cli_main(int argc, char** argv) {
     }
     if (*cmd.check) {
       const CaseSpec spec = load_case(cmd.check_file, cmd.check_overrides);
+      if (spec.sweep) validate_sweep_points(spec, cmd.check_overrides);  // as run does
       std::cout << describe_plan(spec);
       return 0;
     }

@@ -288,10 +288,22 @@ std::string point_folder_name(std::size_t index) {
 
 void validate_sweep_points(const CaseSpec& spec, const std::vector<std::string>& overrides) {
   // Every point is validated before any runs: a typo in the sweep fails now, not hours later.
-  for (const auto& p : sweep_points(*spec.sweep)) {
+  const auto points = sweep_points(*spec.sweep);
+  for (std::size_t i = 0; i < points.size(); ++i) {
     std::vector<std::string> o = overrides;
-    o.insert(o.end(), p.begin(), p.end());
-    load_case(spec.file, o, true);
+    o.insert(o.end(), points[i].begin(), points[i].end());
+    try {
+      load_case(spec.file, o, true);
+    } catch (const schema::InputError& e) {
+      // Name the point: its values come from [sweep.values], not from the command line.
+      std::string values;
+      for (const auto& v : points[i]) values += (values.empty() ? "" : ", ") + v;
+      std::string what = e.what();
+      const std::string from_set = spec.file + " (--set): ";
+      if (what.rfind(from_set, 0) == 0) what = what.substr(from_set.size());
+      throw schema::InputError(spec.file + ": [sweep.values] point " + std::to_string(i) + " (" + values +
+                               "): " + what);
+    }
   }
 }
 

@@ -81,6 +81,12 @@ TEST_CASE("every bad case exits 2 with a clear message and leaves an existing ru
     // One message, naming the file it is about (the case, or the input file it refers to).
     CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
     CHECK(snapshot(existing) == before);
+    // What run refuses at load, check refuses too (cases with options of run's own aside).
+    if (header_value(text, "# args: ").empty()) {
+      const Result c = run(exe + " check " + case_path);
+      CHECK(c.code == 2);
+      CHECK(c.output.find(expect) != std::string::npos);
+    }
   }
   CHECK(count >= 30);
   fs::remove_all(work);
