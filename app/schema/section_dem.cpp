@@ -223,7 +223,13 @@ DemParams parse_dem(Section& root) {
   p.threads = static_cast<int>(dem.integer("threads", 0, 0, 1024));
   p.execution = parse_execution(dem);
 
-  const double tc = min_contact_time(p);
+  double tc = 0;
+  try {
+    tc = min_contact_time(p);
+  } catch (const std::invalid_argument& e) {  // masses so extreme that a contact cannot rebound
+    root.table("contact").fail("kn", std::string("gives no rebounding contact with these species' masses and ") +
+                                         "restitutions (" + e.what() + "): check the masses and kn");
+  }
   if (!p.dt_auto && p.dt > tc / 10)
     dem.fail("dt", "dt = " + fmt(p.dt) + " s is above the limit t_c,min/10 = " + fmt(tc / 10) +
                        " s (stiffest pair contact time " + fmt(tc) +
