@@ -60,6 +60,11 @@ std::vector<SpeciesParams> parse_species(Section& root, const TrayParams& tray, 
     if (has_phi) {
       sp.area_fraction = s.number("area_fraction", 0, Range::open_closed(0, 0.85));
       phi_total += sp.area_fraction;
+      // The grains it makes, held to count's limit (a huge tray or tiny grains would otherwise
+      // run out of memory at the start).
+      const double grains = sp.area_fraction * tray.Lx * tray.Ly / mean_grain_area(sp);
+      if (!(grains <= 1e8))
+        s.fail("area_fraction", "gives " + fmt(grains) + " grains on this tray, more than the 10^8 a species may have");
     } else {
       sp.count = s.integer("count", 0, 1, 100000000);
       phi_total += sp.count * M_PI * 0.25 * sp.diameter * sp.diameter *
