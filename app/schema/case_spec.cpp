@@ -401,6 +401,16 @@ CaseSpec load_case_document(toml::table doc, const std::string& path, const std:
     (void)a;
   }
   if (has_compare) spec.compare = parse_compare(root, spec.analysis ? spec.analysis->modes : AnalysisParams{}.modes);
+  // The model's Δv(t) from the DEM and the comparison's measured shear read this run's
+  // series.csv, which needs two rows at least.
+  const bool reads_series = (spec.model && spec.model->shear_from_dem) || (spec.compare && spec.compare->dem_run.empty());
+  if (spec.dem && reads_series && !(spec.dem->series_every > 0 && spec.dem->series_every <= 0.5 * spec.dem->t_end)) {
+    std::ostringstream what;
+    what << "must be > 0 and at most t_end/2 = " << 0.5 * spec.dem->t_end
+         << " s: the model's Δv(t) from the DEM or the comparison reads the DEM's series, found "
+         << spec.dem->series_every;
+    root.table("dem").fail("series_every", what.str());
+  }
   if (root.has("dem_work_precision")) {
     if (!spec.dem) throw InputError(path + ": [dem_work_precision] needs a [dem] section");
     spec.dem_work_precision = parse_dem_work_precision(root, *spec.dem);
