@@ -112,11 +112,20 @@ void check_frame_windows(const CaseSpec& spec) {
   }
 }
 
-// analysis_modes: the modes the analysis measures (the compared mode must be one of them).
-CompareParams parse_compare(Section& root, int analysis_modes) {
+// analysis_modes: the modes the analysis measures (the compared mode must be one of them);
+// has_dem: the case runs its own DEM (then no stored run is read).
+CompareParams parse_compare(Section& root, int analysis_modes, bool has_dem) {
   Section sec = root.table("compare");
   CompareParams p;
   p.dem_run = sec.string("dem_run", "");
+  if (!p.dem_run.empty()) {
+    if (has_dem) sec.fail("dem_run", "is for a case without [dem]; this case compares against its own DEM");
+    const std::filesystem::path run(p.dem_run);
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(run / "dem" / "frames.xyz", ec) ||
+        !std::filesystem::is_regular_file(run / "case.toml", ec))
+      sec.fail("dem_run", "a finished run folder (with case.toml and dem/frames.xyz)", "\"" + p.dem_run + "\"");
+  }
   p.shear = sec.choice("shear", "both", {"measured", "prescribed", "both"});
   std::vector<double> window = sec.numbers("window", {}, Range::nonnegative());
   if (!window.empty()) {
@@ -400,7 +409,8 @@ CaseSpec load_case_document(toml::table doc, const std::string& path, const std:
     Section a = root.table("analysis");
     (void)a;
   }
-  if (has_compare) spec.compare = parse_compare(root, spec.analysis ? spec.analysis->modes : AnalysisParams{}.modes);
+  if (has_compare)
+    spec.compare = parse_compare(root, spec.analysis ? spec.analysis->modes : AnalysisParams{}.modes, spec.dem.has_value());
   // The model's Δv(t) from the DEM and the comparison's measured shear read this run's
   // series.csv, which needs two rows at least.
   const bool reads_series = (spec.model && spec.model->shear_from_dem) || (spec.compare && spec.compare->dem_run.empty());
