@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "common/atomic_file.hpp"
+#include "compare/alignment.hpp"
 #include "continuum/coarse_grain.hpp"
 #include "continuum/extract.hpp"
 
@@ -68,30 +69,6 @@ ModelParams comparison_model(const ModelParams& base_model, const DemAmplitudes&
   return mp;
 }
 
-// The initial interface translated in X so that its mode m, a cos(kX + θ), becomes
-// a cos(kX − π/2) = a sin(kX): v_Y = c sin(kX) then raises it at the rate c (a translation of the
-// periodic box changes no amplitude).
-InterfaceCurve aligned_initial(const InterfaceCurve& in, int m) {
-  const std::complex<double> H = velocity_mode(in.X, in.Y, in.L, m).V;
-  const double k = 2 * M_PI * m / in.L;
-  const double shift = std::abs(H) > 0 ? (std::arg(H) + M_PI / 2) / k : 0.0;
-  std::vector<std::pair<double, double>> pts;
-  for (std::size_t i = 0; i < in.X.size(); ++i) {
-    double X = std::fmod(in.X[i] + shift, in.L);
-    if (X < 0) X += in.L;
-    pts.emplace_back(X, in.Y[i]);
-  }
-  std::sort(pts.begin(), pts.end());
-  InterfaceCurve out;
-  out.L = in.L;
-  out.time = in.time;
-  for (const auto& [X, Y] : pts) {
-    out.X.push_back(X);
-    out.Y.push_back(Y);
-  }
-  return out;
-}
-
 // k = 2 pi m' / Lx over the modes m - 3 ... m + 3 around the DEM's compared mode m, with c
 // and/or delta fitted at each; writes k_scan.csv and sets mp.k to the best mode's.
 ParameterFit fit_mode_scan(const ModelParams& fp, const DemAmplitudes& dem,
@@ -101,7 +78,8 @@ ParameterFit fit_mode_scan(const ModelParams& fp, const DemAmplitudes& dem,
   const double L = dem.initial.L;
   const int m = dem.mode;
   const ModeScan scan =
-      scan_model_mode(fp, dem.initial, fit_times, fit_data, cp.fit_c, cp.fit_delta, m - 3, m + 3, aparams);
+      scan_model_mode(fp, dem.initial, fit_times, fit_data, cp.fit_c, cp.fit_delta, m - 3,
+                      std::min(m + 3, static_cast<int>(dem.modes.size())), aparams);
   std::ostringstream ks;
   ks << "mode,k,rms_cm\n";
   for (std::size_t q = 0; q < scan.modes.size(); ++q) {
@@ -196,7 +174,14 @@ void write_amplitudes_csv(const DemAmplitudes& dem, const DemModelComparison& c,
   const std::vector<double>& times = dem.times;
   std::ostringstream csv;
   csv.precision(6);
+  // The DEM's |h_m'| of any other mode a variant ran at (a fitted k), beside its own mode's.
+  std::vector<int> other_modes;
+  for (const auto& v : c.variants)
+    if (v.curves.ok && v.mode != dem.mode && v.mode > 0 &&
+        std::find(other_modes.begin(), other_modes.end(), v.mode) == other_modes.end())
+      other_modes.push_back(v.mode);
   csv << "t,dem_amplitude,dem_mode_amplitude";
+  for (int m : other_modes) csv << ",dem_mode_" << m << "_amplitude";
   for (const auto& v : c.variants)
     csv << ",model_" << v.name << "_amplitude,model_" << v.name << "_mode_amplitude";
   csv << "\n";
@@ -208,6 +193,7 @@ void write_amplitudes_csv(const DemAmplitudes& dem, const DemModelComparison& c,
   };
   for (std::size_t i = 0; i < times.size(); ++i) {
     csv << times[i] << "," << cell(dem.total.a[i]) << "," << cell(dem.mode_amplitude.a[i]);
+    for (int m : other_modes) csv << "," << cell(dem.modes[static_cast<std::size_t>(m - 1)].a[i]);
     for (const auto& v : c.variants) {
       if (!v.curves.ok) {
         csv << ",,";
@@ -221,10 +207,15 @@ void write_amplitudes_csv(const DemAmplitudes& dem, const DemModelComparison& c,
   write_file_atomic(path, csv.str());
 }
 
-// |h_m| of a model run against the DEM's, in cm and relative to the DEM's mean |h_m|.
-void score(CompareVariant& v, const DemAmplitudes& dem, double dem_mean) {
+// |h_m| of a model run against the DEM's at the same mode (v.mode), in cm and relative to the
+// DEM's mean |h_m| over the window.
+void score(CompareVariant& v, const DemAmplitudes& dem) {
   const double t0 = dem.times.front(), t1 = dem.times.back();
-  v.rms_cm = rms_difference(dem.mode_amplitude, v.curves.mode, t0, t1);
+  const Curve& ref = dem.modes.at(static_cast<std::size_t>(v.mode - 1));
+  double sum = 0;
+  for (double a : ref.a) sum += a;
+  const double dem_mean = ref.a.empty() ? 0.0 : sum / static_cast<double>(ref.a.size());
+  v.rms_cm = rms_difference(ref, v.curves.mode, t0, t1);
   v.rms_rel = dem_mean > 0 ? v.rms_cm / dem_mean : NAN;
   v.scored_until = v.curves.mode.t.empty() ? t0 : std::min(t1, v.curves.mode.t.back());
 }
@@ -264,6 +255,11 @@ DemAmplitudes measure_dem_amplitudes(const std::vector<Configuration>& frames,
     out.total.a.push_back(hi >= lo ? 0.5 * (hi - lo) : 0.0);
     out.mode_amplitude.t.push_back(frames[f].time);
     out.mode_amplitude.a.push_back(dem_analysis.amplitudes[f][static_cast<std::size_t>(m - 1)]);
+    out.modes.resize(static_cast<std::size_t>(dem_analysis.modes));
+    for (std::size_t q = 0; q < out.modes.size(); ++q) {
+      out.modes[q].t.push_back(frames[f].time);
+      out.modes[q].a.push_back(dem_analysis.amplitudes[f][q]);
+    }
     interfaces.push_back(std::move(mi));
   }
   if (out.times.size() < 3) throw CompareWindowError("compare.window holds fewer than 3 DEM frames");
@@ -333,6 +329,13 @@ DemModelComparison compare_dem_model(const DemAmplitudes& dem, const MeasuredPar
   write_parameters_csv(params, out_dir);
   if (params.delta_ok) mp.delta = params.delta;
 
+  // One model run at mode m, sampled at the DEM's frames and scored on its |h_m|.
+  auto run_variant = [&](CompareVariant& v, const ModelParams& q, int m) {
+    v.mode = m;
+    v.curves = model_curves(q, m == dem.mode ? initial : aligned_initial(dem.initial, m), times, m, aparams);
+    if (v.curves.ok) score(v, dem);
+  };
+
   // The prediction: every parameter measured on the DEM; c from the interface's growth, else
   // from the normal velocity (model_parameters.hpp says why).
   const bool have_c = params.c_growth.ok || params.c_ok;
@@ -342,8 +345,7 @@ DemModelComparison compare_dem_model(const DemAmplitudes& dem, const MeasuredPar
     ModelParams q = mp;
     q.shear = measured;
     q.c = c;
-    v.curves = model_curves(q, initial, times, dem.mode, aparams);
-    if (v.curves.ok) score(v, dem, out.dem_mean_mode);
+    run_variant(v, q, dem.mode);
     out.predicted = v.curves.ok;
     if (!params.delta_ok) out.prediction_note = "delta from [model] (" + params.delta_message + ")";
     if (!v.curves.ok) out.prediction_note = "the model run failed: " + v.curves.stop_reason;
@@ -365,8 +367,9 @@ DemModelComparison compare_dem_model(const DemAmplitudes& dem, const MeasuredPar
         v.c = q.c;
         v.delta = q.delta;
         v.name = "fitted_" + v.name;
-        v.curves = model_curves(q, initial, times, dem.mode, aparams);
-        if (v.curves.ok) score(v, dem, out.dem_mean_mode);
+        // A fitted k is the scan's mode m': the model runs there from the interface aligned
+        // to m', and is scored on the DEM's |h_m'|.
+        run_variant(v, q, cp.fit_k && out.fit.k_mode > 0 ? out.fit.k_mode : dem.mode);
         out.variants.push_back(std::move(v));
       }
   } else {
@@ -379,8 +382,7 @@ DemModelComparison compare_dem_model(const DemAmplitudes& dem, const MeasuredPar
     CompareVariant v{"case_c", measured, {}, mp.c, mp.delta, 0, 0};
     ModelParams q = mp;
     q.shear = measured;
-    v.curves = model_curves(q, initial, times, dem.mode, aparams);
-    if (v.curves.ok) score(v, dem, out.dem_mean_mode);
+    run_variant(v, q, dem.mode);
     out.variants.push_back(std::move(v));
   }
   write_amplitudes_csv(dem, out, (fs::path(out_dir) / "amplitudes.csv").string());

@@ -36,6 +36,7 @@ struct DemAmplitudes {
   bool mode_at_cap = false;                   // m was chosen automatically and is the last one analysed
   std::vector<double> times;                  // s, the frame times in the window
   Curve total, mode_amplitude;                // cm: (max h - min h)/2 and |h_m| at those times
+  std::vector<Curve> modes;                   // cm: |h_m'| for m' = 1 … analysis.modes at those times
   InterfaceCurve initial;                     // the first frame's interface, Y relative to mean_h
   double mean_h = 0;                          // cm, mean height of that interface
   std::vector<MeasuredInterface> interfaces;  // of the frames in the window
@@ -87,6 +88,7 @@ struct CompareVariant {
   // by the DEM's mean |h_m| there; NaN: no overlap (reported as such, never printed).
   double rms_cm = 0, rms_rel = 0;
   double scored_until = 0;  // s, the last DEM frame time the model reached (it may stop early)
+  int mode = 0;             // the mode m it ran at and was scored on (a fitted k: the scan's)
 };
 
 struct DemModelComparison {

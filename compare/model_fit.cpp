@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "compare/alignment.hpp"
 #include "interface/model_run.hpp"
 
 namespace granmix {
@@ -80,11 +81,12 @@ ModeScan scan_model_mode(const ModelParams& mp, const InterfaceCurve& initial,
   for (int m = std::max(1, m_lo); m <= m_hi; ++m) {
     ModelParams q = mp;
     q.k = 2 * M_PI * m / initial.L;
+    const InterfaceCurve start = aligned_initial(initial, m);  // each mode from its own phase
     ParameterFit f;
     if (fit_c || fit_delta) {
-      f = fit_model(q, initial, times, total_amplitude, fit_c, fit_delta, m, aparams);
+      f = fit_model(q, start, times, total_amplitude, fit_c, fit_delta, m, aparams);
     } else {  // k alone: the residual of the model as given
-      const ModelCurves mc = model_curves(q, initial, times, m, aparams);
+      const ModelCurves mc = model_curves(q, start, times, m, aparams);
       f.ok = mc.ok && mc.total.a.size() == times.size();
       if (f.ok) {
         double s2 = 0;

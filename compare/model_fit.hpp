@@ -31,6 +31,8 @@ ParameterFit fit_model(const ModelParams& mp, const InterfaceCurve& initial, con
 
 // "Fit" of k = 2πm/L: k is a mode of the periodic box, so it is scanned over the modes
 // m_lo … m_hi (c and/or delta fitted at each), and the mode with the smallest residual RMS wins.
+// `initial` is the measured interface: each scanned mode starts from it aligned to that mode
+// (alignment.hpp).
 struct ModeScan {
   int best_mode = 0;        // 0 when no mode could be fitted
   ParameterFit best;        // the fit at best_mode

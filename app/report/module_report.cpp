@@ -382,6 +382,7 @@ json compare_summary(const DemAmplitudes& dem, const DemModelComparison& c, int 
     j["ok"] = true;
     j["c"] = v.c;
     j["delta"] = v.delta;
+    j["mode"] = v.mode;  // the mode it ran at and was scored on
     if (!v.curves.stop_reason.empty()) {
       j["stop_reason"] = v.curves.stop_reason;
       j["scored_until"] = v.scored_until;  // the RMS covers the window up to here
@@ -408,9 +409,10 @@ void compare_figures(const std::vector<Configuration>& frames, const DemAmplitud
   for (const auto& v : c.variants) {
     if (!v.curves.ok) continue;
     const bool fitted = v.name.rfind("fitted_", 0) == 0;
-    const std::string label = fitted               ? "model, c fitted (" + v.name.substr(7) + " shear)"
-                              : v.name == "case_c" ? "model, the case's c (not measured)"
-                                                   : "model predicted (c, delta measured)";
+    std::string label = fitted               ? "model, c fitted (" + v.name.substr(7) + " shear)"
+                        : v.name == "case_c" ? "model, the case's c (not measured)"
+                                             : "model predicted (c, delta measured)";
+    if (v.mode != dem.mode) label += ", its |h_m| at the fitted m = " + std::to_string(v.mode);
     Series s{label, v.curves.mode.t, v.curves.mode.a, Series::Line, color++};
     s.dashed = fitted;
     any_fit = any_fit || fitted;

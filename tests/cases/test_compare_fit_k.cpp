@@ -1,0 +1,72 @@
+// compare.fit = ["c", "k"] on a short quickstart: the fitted runs are the model at the scanned
+// mode m', started from the interface aligned to m' and scored on the DEM's |h_m'|, whatever
+// mode the comparison chose for its prediction.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <vector>
+
+#include "program.hpp"
+
+namespace fs = std::filesystem;
+using granmix::test::run;
+using granmix::test::slurp;
+
+namespace {
+// amplitudes.csv as columns by header name.
+std::map<std::string, std::vector<double>> columns(const std::string& text) {
+  std::istringstream in(text);
+  std::string line, cell;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  std::istringstream h(line);
+  while (std::getline(h, cell, ',')) names.push_back(cell);
+  std::map<std::string, std::vector<double>> out;
+  while (std::getline(in, line)) {
+    std::istringstream r(line);
+    for (std::size_t i = 0; i < names.size() && std::getline(r, cell, ','); ++i)
+      out[names[i]].push_back(cell.empty() ? NAN : std::stod(cell));
+  }
+  return out;
+}
+}  // namespace
+
+TEST_CASE("a fitted k runs and scores the model at the scanned mode") {
+  granmix::test::ScratchDir dir("compare_fit_k");
+  const std::string out = (dir.path / "run").string();
+  const auto r = run(std::string(GRANMIX_BINARY) + " run " + GRANMIX_SOURCE_DIR +
+                     "/cases/quickstart.toml --quiet --threads 1 -o " + out +
+                     " --set dem.t_end=2.5 --set 'dem.snapshots=[0,2.5]' --set 'analysis.window=[0.5,2.5]'"
+                     " --set model.t_end=2 --set 'model.snapshots=[0,2]' --set 'compare.fit=[\"c\",\"k\"]'");
+  INFO(r.output);
+  REQUIRE(r.code == 0);
+  const auto compare = nlohmann::json::parse(slurp(fs::path(out) / "summary.json"))["results"]["compare"];
+  REQUIRE(compare["fit"]["ok"].get<bool>());
+  const int m = compare["mode"].get<int>(), k_mode = compare["fit"]["k_mode"].get<int>();
+  CHECK(std::abs(k_mode - m) <= 3);
+  auto csv = columns(slurp(fs::path(out) / "compare/amplitudes.csv"));
+  const std::string dem_column = k_mode == m ? "dem_mode_amplitude" : "dem_mode_" + std::to_string(k_mode) + "_amplitude";
+  REQUIRE(csv.count(dem_column));
+  for (const char* name : {"fitted_measured", "fitted_prescribed"}) {
+    INFO(name);
+    const auto& v = compare[name];
+    REQUIRE(v["ok"].get<bool>());
+    CHECK(v["mode"].get<int>() == k_mode);
+    // Its RMS is against the DEM's |h_m'| (the table's 6 digits: 1e-4 relative).
+    const auto& model = csv.at(std::string("model_") + name + "_mode_amplitude");
+    const auto& dem = csv.at(dem_column);
+    double sum = 0;
+    int n = 0;
+    for (std::size_t i = 0; i < dem.size(); ++i)
+      if (std::isfinite(model[i])) {
+        sum += (dem[i] - model[i]) * (dem[i] - model[i]);
+        ++n;
+      }
+    REQUIRE(n >= 3);
+    CHECK(std::sqrt(sum / n) == Approx(v["rms_cm"].get<double>()).epsilon(1e-4));
+    // The same interface at the start: the model's |h_m'| there is the DEM's.
+    CHECK(model.front() == Approx(dem.front()).epsilon(0.05));
+  }
+}
