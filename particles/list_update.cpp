@@ -4,6 +4,7 @@
 // and rebuild does either, split over the step loop's threads.
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "particles/simulation_state.hpp"
 
@@ -29,16 +30,18 @@ bool Simulation::Impl::wrap_positions(std::size_t a, std::size_t e) {
   const double* __restrict Y = y.data();
   const double* __restrict VX = vx.data();
   const double* __restrict VY = vy.data();
-  const double lx = Lx;
-  double finite = 0;  // 0 · v is 0 for finite v, NaN otherwise
-#pragma omp simd reduction(+ : finite)
+  const double lx = Lx, ly = Ly;
+  double finite = 0;   // 0 · v is 0 for finite v, NaN otherwise
+  double outside = 0;  // 1 once a grain is beyond a wall (only a grain that crossed the tray in a step)
+#pragma omp simd reduction(+ : finite) reduction(max : outside)
   for (std::size_t i = a; i < e; ++i) {
     finite += 0.0 * X[i] + 0.0 * Y[i] + 0.0 * VX[i] + 0.0 * VY[i];
+    outside = std::max(outside, Y[i] >= 0.0 && Y[i] <= ly ? 0.0 : 1.0);
     double xi = X[i] - lx * std::floor(X[i] / lx);
     xi = xi >= lx ? xi - lx : xi;
     X[i] = xi;
   }
-  return finite == 0;
+  return finite == 0 && outside == 0;
 }
 
 // Thread t of T (all T call it; T = 1 outside the step loop's region). Each thread checks and
@@ -125,7 +128,8 @@ bool Simulation::Impl::wrap_and_assign_cells(int t, int T) {
       nl.assign_cells(x.data(), y.data(), old_range.first, old_range.second);
     } else {
       for (std::size_t i = old_range.first; i < old_range.second && bad < 0; ++i)
-        if (!std::isfinite(x[i]) || !std::isfinite(y[i]) || !std::isfinite(vx[i]) || !std::isfinite(vy[i]))
+        if (!std::isfinite(x[i]) || !std::isfinite(y[i]) || !std::isfinite(vx[i]) || !std::isfinite(vy[i]) ||
+            !(y[i] >= 0.0 && y[i] <= Ly))
           bad = static_cast<std::int64_t>(i);
     }
     not_finite[static_cast<std::size_t>(t)] = bad;
@@ -136,10 +140,19 @@ bool Simulation::Impl::wrap_and_assign_cells(int t, int T) {
 }
 
 void Simulation::Impl::sort_and_split(int T) {
-  for (int u = 0; u < T && error.empty(); ++u)  // the first such grain in particle order
-    if (not_finite[static_cast<std::size_t>(u)] >= 0)
-      error = describe(static_cast<std::int32_t>(not_finite[static_cast<std::size_t>(u)]),
-                       "position or velocity is not finite");
+  for (int u = 0; u < T && error.empty(); ++u) {  // the first such grain in particle order
+    const std::int64_t k = not_finite[static_cast<std::size_t>(u)];
+    if (k < 0) continue;
+    const std::size_t i = static_cast<std::size_t>(k);
+    if (std::isfinite(x[i]) && std::isfinite(y[i]) && std::isfinite(vx[i]) && std::isfinite(vy[i])) {
+      std::ostringstream what;  // finite but beyond a wall: it crossed the whole tray in one step
+      what << "y = " << y[i] << " cm is outside the walls (0, Ly = " << Ly << " cm) at |v| = "
+           << std::hypot(vx[i], vy[i]) << " cm/s (noise or initial velocities far too large?)";
+      error = describe(static_cast<std::int32_t>(k), what.str());
+    } else {
+      error = describe(static_cast<std::int32_t>(k), "position or velocity is not finite");
+    }
+  }
   if (error.empty()) {
     nl.cell_order_assigned(n, order);
     balance(T);

@@ -416,10 +416,12 @@ TEST_CASE(
   // Four grains; in "collision" a b and an s grain fly at each other at 5000 cm/s (0.03 cm per
   // step), so they overlap by more than D/2 within a few steps of touching (after ~70 steps and
   // several checkpoints); in "overflow" a grain has |v| = 1.4e300 cm/s, finite, but its kinetic
-  // energy overflows to inf.
+  // energy overflows to inf; in "crossing" a grain at 10^7 cm/s crosses the 8 cm tray within a
+  // step, which the walls' single reflection cannot bring back.
   const std::vector<std::pair<std::string, std::string>> setups = {
       {"collision", "b,10.0,4.0,5000.0,0.0,0.5\ns,15.0,4.0,-5000.0,0.0,0.5\n"},
       {"overflow", "b,10.0,4.0,1e300,1e300,0.5\ns,15.0,4.0,0.0,0.0,0.5\n"},
+      {"crossing", "b,10.0,4.0,0.0,1e7,0.5\ns,15.0,4.0,0.0,0.0,0.5\n"},
   };
   for (const auto& [name, grains] : setups) {
     DYNAMIC_SECTION(name) {
@@ -444,6 +446,8 @@ TEST_CASE(
       CHECK_FALSE(fs::exists(out / "summary.json"));
       if (name == "collision")
         CHECK(fs::exists(out / "dem" / "checkpoint.bin"));  // the last good one is kept
+      if (name == "crossing")  // 60 cm in a step: finite, but beyond both walls
+        CHECK(r.output.find("is outside the walls (0, Ly = 8 cm)") != std::string::npos);
       // Every text file (the binary checkpoint and PNGs could hold the bytes "nan" by chance).
       for (const auto& e : fs::recursive_directory_iterator(out)) {
         if (!e.is_regular_file() || e.path().extension() == ".bin" || e.path().extension() == ".png")
