@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <sstream>
 
 #include "app/report/report.hpp"
@@ -263,6 +264,19 @@ SweepSpec parse_sweep(Section& root) {
   if (total > 10000)  // a typo like steps = 1e5 on two axes would otherwise plan 1e10 runs
     sec.fail("values", "at most 10000 points", std::to_string(static_cast<long long>(total)) + " points");
   if (s.plot == "lambda" && s.plot_x.empty()) s.plot_x = s.axes.front().key;
+  // Every point is a run of its own: a repeated one (seed = [1, 1]) would count twice in the
+  // ensembles' means and errors.
+  const auto points = sweep_points(s);
+  std::map<std::vector<std::string>, std::size_t> seen;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto [it, fresh] = seen.emplace(points[i], i);
+    if (!fresh) {
+      std::string values_text;
+      for (const auto& v : points[i]) values_text += (values_text.empty() ? "" : ", ") + v;
+      sec.fail("values", "distinct points", "point " + std::to_string(i) + " repeats point " +
+                                               std::to_string(it->second) + " (" + values_text + ")");
+    }
+  }
   values.finish();
   sec.finish();
   return s;
