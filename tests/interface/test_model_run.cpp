@@ -203,6 +203,20 @@ TEST_CASE("stiff and extreme cases complete or stop cleanly, never NaN", "[model
   }
 }
 
+TEST_CASE("a shear too strong for any number of remesh checks stops at once with the reason", "[model][extreme]") {
+  // Δv0 = 1e150: the mesh is checked every 0.5 δ / Δv0 = 5e-151 s, 2e150 checks in 1 s. Each
+  // is cheap, so no step limit ever stopped the run; it stops before the first, keeping t = 0.
+  ModelParams p;
+  p.shear = ShearProtocol::constant(1e150);
+  p.t_end = 1.0;
+  p.markers = 64;
+  const auto r = run_model(p);
+  CHECK_FALSE(r.completed);
+  CHECK(r.stop_reason.find("remesh checks") != std::string::npos);
+  REQUIRE_FALSE(r.rows.empty());
+  for (const auto& row : r.rows) CHECK(std::isfinite(row.amplitude));
+}
+
 TEST_CASE("work-precision: error falls with rtol, psi reference for constant shear",
           "[model][work_precision]") {
   ModelParams p;
