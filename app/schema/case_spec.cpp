@@ -264,6 +264,21 @@ SweepSpec parse_sweep(Section& root) {
   if (total > 10000)  // a typo like steps = 1e5 on two axes would otherwise plan 1e10 runs
     sec.fail("values", "at most 10000 points", std::to_string(static_cast<long long>(total)) + " points");
   if (s.plot == "lambda" && s.plot_x.empty()) s.plot_x = s.axes.front().key;
+  // The plots read their axes from the swept keys: check them here, not after the runs.
+  auto swept = [&](const std::string& key) {
+    return std::any_of(s.axes.begin(), s.axes.end(), [&](const SweepAxis& a) { return a.key == key; });
+  };
+  if (!s.plot_x.empty() && !swept(s.plot_x))
+    sec.fail("plot_x", "one of the swept keys", "\"" + s.plot_x + "\", which is not swept");
+  if (s.plot == "phase_diagram") {
+    const auto fractions = std::count_if(s.axes.begin(), s.axes.end(), [](const SweepAxis& a) {
+      return a.key.find("area_fraction") != std::string::npos;
+    });
+    if (fractions < 2)
+      sec.fail("plot", "\"phase_diagram\" over two swept area fractions (species.<b>.area_fraction, "
+                       "species.<s>.area_fraction)",
+               std::to_string(fractions) + " swept");
+  }
   // Every point is a run of its own: a repeated one (seed = [1, 1]) would count twice in the
   // ensembles' means and errors.
   const auto points = sweep_points(s);
