@@ -203,7 +203,11 @@ int run_modules(const CaseSpec& spec, const RunOptions& opt, const ReportFolder&
 
 int run_case(const CaseSpec& spec, const RunOptions& opt) {
   // Everything that can be refused is refused before the report folder is touched.
-  if (!opt.shard.empty()) parse_shard(opt.shard);
+  if (!opt.shard.empty()) {
+    parse_shard(opt.shard);
+    if (!spec.sweep)
+      throw schema::InputError(spec.file + ": --shard " + opt.shard + " splits a sweep, and the case has no [sweep]");
+  }
   if (spec.sweep && !opt.sweep_point) validate_sweep_points(spec, opt.overrides);
   FolderOptions fo;
   fo.out_dir = opt.out_dir;

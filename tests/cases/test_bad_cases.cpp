@@ -110,6 +110,11 @@ TEST_CASE("command-line errors exit 2, --help exits 0") {
   CHECK(run(std::string(GRANMIX_BINARY) + " run").code == 2);         // missing case
   CHECK(run(std::string(GRANMIX_BINARY) + " frobnicate").code == 2);  // unknown command
   CHECK(run(std::string(GRANMIX_BINARY) + " run x.toml --threads 0").code == 2);
+  // --shard splits a sweep: on a case without one it is refused, naming the case.
+  const Result shard = run(std::string(GRANMIX_BINARY) + " run " + GRANMIX_SOURCE_DIR +
+                           "/cases/model_constant_shear.toml --shard 0/2 -o /nonexistent/never-written");
+  CHECK(shard.code == 2);
+  CHECK(shard.output.find("model_constant_shear.toml: --shard 0/2 splits a sweep") != std::string::npos);
   CHECK(run(std::string(GRANMIX_BINARY) + " --help").code == 0);
   // The distance-kernel switch of the environment: an unknown name is refused before any work.
   const Result bad =
