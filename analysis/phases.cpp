@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "analysis/neighbours.hpp"
+#include "analysis/serial_correlation.hpp"
 #include "continuum/coarse_grain.hpp"
 
 namespace granmix {
@@ -86,7 +87,11 @@ StationarityResult stationarity(const std::vector<double>& t, const std::vector<
   r.t_begin = tw.front();
   r.t_end = tw.back();
   r.slope = b;
-  r.slope_err = std::sqrt(std::max(0.0, c11));
+  // Successive frames share their grains, so Φ's scatter about the line is serially correlated;
+  // the slope's error is widened for it (AR(1), as the growth fits' are).
+  std::vector<double> res(tw.size());
+  for (std::size_t i = 0; i < tw.size(); ++i) res[i] = vw[i] - a - b * tw[i];
+  r.slope_err = std::sqrt(std::max(0.0, c11)) * serial_correction_line(tw, res, {}).factor[1];
   r.drift = std::abs(b) * (r.t_end - r.t_begin);
   r.noise = std::sqrt(sumsq / static_cast<double>(tw.size() - 2));
   const bool significant = std::abs(b) > p.drift_sigmas * r.slope_err;

@@ -93,6 +93,30 @@ TEST_CASE("stationarity: a drifting order parameter is glassy, a noisy constant 
   CHECK(s.stationary);
 }
 
+TEST_CASE("stationarity: correlated noise about a constant is rarely called a drift", "[phases]") {
+  // Φ of successive frames shares their grains: AR(1) noise with ρ = 0.9 over the last third's 20
+  // frames. Without the correction for serial correlation a 3σ slope that also exceeds the
+  // scatter came out in 188 of these 400 series (47 %), with it in 53 (13 %: ρ estimated from 20
+  // residuals is biased low, so the correction is partial). The bound, 80 (20 %), is 4
+  // standard deviations of the binomial count above 53 and far below 188.
+  std::mt19937 rng(31);
+  std::normal_distribution<double> nd(0.0, 0.01);
+  int drifting = 0;
+  for (int k = 0; k < 400; ++k) {
+    std::vector<double> t, v;
+    double e = nd(rng) / std::sqrt(1 - 0.81);
+    for (int i = 0; i < 60; ++i) {
+      e = 0.9 * e + nd(rng);
+      t.push_back(i);
+      v.push_back(0.5 + e);
+    }
+    const auto r = stationarity(t, v, params());
+    REQUIRE(r.tested);
+    drifting += r.stationary ? 0 : 1;
+  }
+  CHECK(drifting < 80);
+}
+
 namespace {
 // Grains of fixed species that move between frames: each frame moves every grain by `move`(f, i).
 std::vector<Configuration> moving_frames(Configuration c, int n, double dt,
