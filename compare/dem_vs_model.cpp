@@ -212,12 +212,18 @@ void write_amplitudes_csv(const DemAmplitudes& dem, const DemModelComparison& c,
 void score(CompareVariant& v, const DemAmplitudes& dem) {
   const double t0 = dem.times.front(), t1 = dem.times.back();
   const Curve& ref = dem.modes.at(static_cast<std::size_t>(v.mode - 1));
+  v.scored_until = v.curves.mode.t.empty() ? t0 : std::min(t1, v.curves.mode.t.back());
+  // The DEM's mean over the frames scored (all of them unless the model stopped early).
   double sum = 0;
-  for (double a : ref.a) sum += a;
-  const double dem_mean = ref.a.empty() ? 0.0 : sum / static_cast<double>(ref.a.size());
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < ref.t.size(); ++i)
+    if (ref.t[i] <= v.scored_until + 1e-9 * (1.0 + std::fabs(v.scored_until))) {
+      sum += ref.a[i];
+      ++n;
+    }
+  const double dem_mean = n ? sum / static_cast<double>(n) : 0.0;
   v.rms_cm = rms_difference(ref, v.curves.mode, t0, t1);
   v.rms_rel = dem_mean > 0 ? v.rms_cm / dem_mean : NAN;
-  v.scored_until = v.curves.mode.t.empty() ? t0 : std::min(t1, v.curves.mode.t.back());
 }
 
 }  // namespace

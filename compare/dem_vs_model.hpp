@@ -87,7 +87,7 @@ struct CompareVariant {
   // |h_m| of the model against the DEM's over the window: RMS difference (cm) and that divided
   // by the DEM's mean |h_m| there; NaN: no overlap (reported as such, never printed).
   double rms_cm = 0, rms_rel = 0;
-  double scored_until = 0;  // s, the last DEM frame time the model reached (it may stop early)
+  double scored_until = 0;  // s, the model curve's last time within the window (it may stop early)
   int mode = 0;             // the mode m it ran at and was scored on (a fitted k: the scan's)
 };
 

@@ -132,12 +132,25 @@ ModelResult run_model_from_curve(const ModelParams& params, InterfaceCurve curve
 namespace {
 // Remesh checks often enough that a segment stretches by at most ~e^0.5 in between: the largest
 // velocity gradient is |Δv|/δ (shear) or c k (transverse).
-constexpr double kMaxChecks = 1e8;  // remesh checks a run may need (see run_labelled)
-
 double remesh_check_interval(const ModelParams& params, const KinematicField& field) {
   if (params.remesh_every > 0) return params.remesh_every;
   const double rate = field.shear.bound() / field.delta + field.c * field.k;
   return std::min(params.output_every, rate > 0 ? 0.5 / rate : 1e300);
+}
+
+// The run loop makes one cheap pass per check interval: a shear so strong (Δv0 = 1e150) that
+// t_end holds more than 1e8 of them would run for ever, and no step limit would stop it.
+void check_remesh_budget(const ModelParams& params, double check_dt) {
+  constexpr double kMaxChecks = 1e8;
+  if (!(params.t_end > kMaxChecks * check_dt)) return;
+  std::ostringstream what;
+  what << "t_end = " << params.t_end << " s needs " << params.t_end / check_dt << " remesh checks of " << check_dt
+       << " s, more than " << kMaxChecks << ": "
+       << (params.remesh_every > 0           ? "remesh_every is too small for this t_end"
+           : check_dt >= params.output_every ? "output_every is too small for this t_end"
+                                             : "the shear (0.5 / (|dv|max / delta + c k)) is too strong for "
+                                               "this t_end (or set remesh_every)");
+  throw IntegrationError(what.str());
 }
 
 // The amplitude rows' times after t0: every output_every, and t0 + t_end.
@@ -261,16 +274,7 @@ ModelResult run_labelled(const ModelParams& params, InterfaceCurve curve, const 
   bool requested = false;  // should_stop said so
   std::vector<double> y;
   try {
-    // The loop below checks the mesh every check_dt, which the fastest rate sets: a shear so
-    // strong (Δv0 = 1e150) that t_end holds more than 1e8 checks would run for ever, one cheap
-    // pass at a time, and no step limit would ever stop it.
-    if (params.t_end > kMaxChecks * check_dt) {
-      std::ostringstream what;
-      what << "t_end = " << params.t_end << " s needs " << params.t_end / check_dt
-           << " remesh checks of " << check_dt << " s (0.5 / (|dv|max / delta + c k)), more than "
-           << kMaxChecks << ": the shear is too strong for this t_end (or set remesh_every)";
-      throw IntegrationError(what.str());
-    }
+    check_remesh_budget(params, check_dt);
     if (params.remesh && needs_remesh(curve, ro, placer.get())) curve = do_remesh(curve);
     y = to_state(curve);
     integrator->reset(t0, y);

@@ -36,8 +36,8 @@ namespace {
 // A crossing grain starts inside (lo ≤ y_old ≤ hi, kept by the previous reflection), so
 // f = (y_old − wall)/(y_old − yn) lies in [0, 1) without abs or clamps; in the other lanes it may
 // be anything (even 0/0) and is discarded by the selects. (One reflection per step: a grain that
-// crossed the whole gap Ly − 2R within one step, possible only for grains almost as wide as the
-// tray, would need a second one; not handled.)
+// crossed the whole gap Ly − 2R within one step, at a speed no sane run reaches, stays beyond a
+// wall, and the next re-sort stops the run naming it.)
 [[gnu::always_inline]] inline void reflect_at_walls(double y_old, double ky, double lo, double hi, double& yn,
                                                     double& vyn) {
   const double ay = std::fabs(vyn);

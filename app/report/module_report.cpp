@@ -405,6 +405,16 @@ void compare_figures(const std::vector<Configuration>& frames, const DemAmplitud
   plot.series.push_back(
       Series{"DEM |h_m|", dem.mode_amplitude.t, dem.mode_amplitude.a, Series::LinePoints, 0});
   int color = 1;
+  // The DEM's |h_m'| of any other mode a fitted run was scored on (a fitted k).
+  std::vector<int> other_modes;
+  for (const auto& v : c.variants)
+    if (v.curves.ok && v.mode != dem.mode && v.mode > 0 &&
+        std::find(other_modes.begin(), other_modes.end(), v.mode) == other_modes.end()) {
+      other_modes.push_back(v.mode);
+      const Curve& d = dem.modes.at(static_cast<std::size_t>(v.mode - 1));
+      plot.series.push_back(
+          Series{"DEM |h_m| at the fitted m = " + std::to_string(v.mode), d.t, d.a, Series::Points, color++});
+    }
   bool any_fit = false;
   for (const auto& v : c.variants) {
     if (!v.curves.ok) continue;
@@ -422,7 +432,8 @@ void compare_figures(const std::vector<Configuration>& frames, const DemAmplitud
   report.add("compare/amplitudes.png",
              std::string("Amplitude of the compared interface mode in cm: DEM (points), the model predicted "
                          "from the measured parameters (solid)") +
-                 (any_fit ? ", the model with c fitted (dashed)" : ""));
+                 (any_fit ? ", the model with c fitted (dashed)" : "") +
+                 (other_modes.empty() ? "" : "; a fitted k's runs beside the DEM's amplitude of that mode"));
 
   // The last DEM frame with the model interface (first variant) drawn over it.
   for (const auto& v : c.variants) {

@@ -242,7 +242,8 @@ int gather_sweeps(const std::vector<std::string>& dirs, const std::string& out_d
       throw schema::InputError("gather: " + d + " is named twice");
     inputs.push_back(p);
   }
-  if (std::find(inputs.begin(), inputs.end(), fs::weakly_canonical(out_dir)) != inputs.end())
+  // (One folder summarised in place, `gather DIR -o DIR`, rewrites its tables from its own points.)
+  if (inputs.size() > 1 && std::find(inputs.begin(), inputs.end(), fs::weakly_canonical(out_dir)) != inputs.end())
     throw schema::InputError("gather: -o " + out_dir + " is one of the folders gathered; merge into a folder of its own");
   if (fs::exists(out_dir) && !fs::is_directory(out_dir))
     throw schema::InputError("gather: -o " + out_dir + " is a file, not a folder");

@@ -113,6 +113,20 @@ void check_frame_windows(const CaseSpec& spec) {
   }
 }
 
+// The model's Δv(t) from the DEM and the comparison's measured shear read this run's series.csv,
+// which needs two rows at least (rows at t = 0 and every series_every).
+void check_series_needed(const CaseSpec& spec, Section& root) {
+  const bool reads_series =
+      (spec.model && spec.model->shear_from_dem) || (spec.compare && spec.compare->dem_run.empty());
+  if (!spec.dem || !reads_series || (spec.dem->series_every > 0 && spec.dem->series_every <= spec.dem->t_end))
+    return;
+  std::ostringstream what;
+  what << "must be > 0 and at most t_end = " << spec.dem->t_end
+       << " s: the model's Δv(t) from the DEM or the comparison reads the DEM's series, found "
+       << spec.dem->series_every;
+  root.table("dem").fail("series_every", what.str());
+}
+
 // analysis_modes: the modes the analysis measures (the compared mode must be one of them);
 // has_dem: the case runs its own DEM (then no stored run is read).
 CompareParams parse_compare(Section& root, int analysis_modes, bool has_dem) {
@@ -124,8 +138,10 @@ CompareParams parse_compare(Section& root, int analysis_modes, bool has_dem) {
     const std::filesystem::path run(p.dem_run);
     std::error_code ec;
     if (!std::filesystem::is_regular_file(run / "dem" / "frames.xyz", ec) ||
-        !std::filesystem::is_regular_file(run / "case.toml", ec))
-      sec.fail("dem_run", "a finished run folder (with case.toml and dem/frames.xyz)", "\"" + p.dem_run + "\"");
+        !std::filesystem::is_regular_file(run / "case.toml", ec) ||
+        !std::filesystem::is_regular_file(run / "summary.json", ec))
+      sec.fail("dem_run", "a finished run folder (with case.toml, dem/frames.xyz and summary.json)",
+               "\"" + p.dem_run + "\"");
   }
   p.shear = sec.choice("shear", "both", {"measured", "prescribed", "both"});
   std::vector<double> window = sec.numbers("window", {}, Range::nonnegative());
@@ -440,16 +456,7 @@ CaseSpec load_case_document(toml::table doc, const std::string& path, const std:
   }
   if (has_compare)
     spec.compare = parse_compare(root, spec.analysis ? spec.analysis->modes : AnalysisParams{}.modes, spec.dem.has_value());
-  // The model's Δv(t) from the DEM and the comparison's measured shear read this run's
-  // series.csv, which needs two rows at least.
-  const bool reads_series = (spec.model && spec.model->shear_from_dem) || (spec.compare && spec.compare->dem_run.empty());
-  if (spec.dem && reads_series && !(spec.dem->series_every > 0 && spec.dem->series_every <= 0.5 * spec.dem->t_end)) {
-    std::ostringstream what;
-    what << "must be > 0 and at most t_end/2 = " << 0.5 * spec.dem->t_end
-         << " s: the model's Δv(t) from the DEM or the comparison reads the DEM's series, found "
-         << spec.dem->series_every;
-    root.table("dem").fail("series_every", what.str());
-  }
+  check_series_needed(spec, root);
   if (root.has("dem_work_precision")) {
     if (!spec.dem) throw InputError(path + ": [dem_work_precision] needs a [dem] section");
     spec.dem_work_precision = parse_dem_work_precision(root, *spec.dem);

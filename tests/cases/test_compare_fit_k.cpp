@@ -4,8 +4,10 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
 #include <vector>
 
 #include "program.hpp"
@@ -46,6 +48,9 @@ TEST_CASE("a fitted k runs and scores the model at the scanned mode") {
   REQUIRE(compare["fit"]["ok"].get<bool>());
   const int m = compare["mode"].get<int>(), k_mode = compare["fit"]["k_mode"].get<int>();
   CHECK(std::abs(k_mode - m) <= 3);
+  // This run is deterministic (one thread): the scan picks m' = 8 against m = 6, so the test
+  // sees a fitted mode other than the compared one, where the two could be confused.
+  REQUIRE(k_mode != m);
   auto csv = columns(slurp(fs::path(out) / "compare/amplitudes.csv"));
   const std::string dem_column = k_mode == m ? "dem_mode_amplitude" : "dem_mode_" + std::to_string(k_mode) + "_amplitude";
   REQUIRE(csv.count(dem_column));
@@ -66,7 +71,8 @@ TEST_CASE("a fitted k runs and scores the model at the scanned mode") {
       }
     REQUIRE(n >= 3);
     CHECK(std::sqrt(sum / n) == Approx(v["rms_cm"].get<double>()).epsilon(1e-4));
-    // The same interface at the start: the model's |h_m'| there is the DEM's.
+    // The same interface at the start: the model's |h_m'| there is the DEM's, up to the model
+    // chain's resampling of the DEM's columns (0.9 % here; 5 % leaves room for another m').
     CHECK(model.front() == Approx(dem.front()).epsilon(0.05));
   }
 }

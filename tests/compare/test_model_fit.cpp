@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "analysis/spectrum.hpp"
+#include "compare/alignment.hpp"
 #include "compare/model_fit.hpp"
 #include "interface/interface_curve.hpp"
 
@@ -69,7 +70,8 @@ TEST_CASE("the mode scan recovers a known k = 2 pi m / L and c from synthetic am
   ModelParams truth = mp;
   truth.c = 0.17;
   truth.k = 2 * M_PI * 3 / initial.L;
-  const ModelCurves data = model_curves(truth, initial, times, 3, ap);
+  // The scan starts each mode from the interface aligned to it; the data, made at m = 3, too.
+  const ModelCurves data = model_curves(truth, aligned_initial(initial, 3), times, 3, ap);
   REQUIRE(data.ok);
   mp.c = 0.1;
   const ModeScan scan = scan_model_mode(mp, initial, times, data.total.a, true, false, 1, 5, ap);

@@ -78,7 +78,7 @@ TEST_CASE("XYZ frames read in a given species order whatever grain comes first",
 }
 
 TEST_CASE("grains that are not grains are refused with file and line", "[io]") {
-  // A NaN position used to reach the analysis' cell lists (a crash); each bad value names the
+  // A NaN position would reach the analysis' cell lists (a crash); each bad value names the
   // file and the line. Line 3 is the first grain of the frame.
   const auto dir = std::filesystem::temp_directory_path();
   const std::string xyz = (dir / "granmix_io_bad.xyz").string(), csv = (dir / "granmix_io_bad.csv").string();
