@@ -1,6 +1,9 @@
 // Reading back the CSV files granmix writes (no quoting: their cells are numbers and plain
-// words): a line split at the commas, and a file's header as column name → index.
+// words): a line split at the commas, a file's header as column name → index, a numeric file
+// as columns by name.
 #pragma once
+#include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <initializer_list>
 #include <map>
@@ -35,6 +38,23 @@ inline std::map<std::string, std::size_t> open_csv(std::ifstream& in, const std:
   for (const char* need : required)
     if (!col.count(need)) throw std::runtime_error(path + ": no column " + need);
   return col;
+}
+
+// A whole numeric CSV as columns by header name; empty or missing cells are NaN, blank lines
+// are skipped. Throws as open_csv does.
+inline std::map<std::string, std::vector<double>> read_csv_columns(const std::string& path) {
+  std::ifstream in;
+  const std::map<std::string, std::size_t> col = open_csv(in, path, {});
+  std::map<std::string, std::vector<double>> out;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    const std::vector<std::string> cells = split_csv_line(line);
+    for (const auto& [name, i] : col)
+      out[name].push_back(i < cells.size() && !cells[i].empty() ? std::strtod(cells[i].c_str(), nullptr)
+                                                                : std::nan(""));
+  }
+  return out;
 }
 
 }  // namespace granmix

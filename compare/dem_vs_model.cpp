@@ -175,11 +175,7 @@ void write_amplitudes_csv(const DemAmplitudes& dem, const DemModelComparison& c,
   std::ostringstream csv;
   csv.precision(6);
   // The DEM's |h_m'| of any other mode a variant ran at (a fitted k), beside its own mode's.
-  std::vector<int> other_modes;
-  for (const auto& v : c.variants)
-    if (v.curves.ok && v.mode != dem.mode && v.mode > 0 &&
-        std::find(other_modes.begin(), other_modes.end(), v.mode) == other_modes.end())
-      other_modes.push_back(v.mode);
+  const std::vector<int> other_modes = other_scored_modes(c, dem.mode);
   csv << "t,dem_amplitude,dem_mode_amplitude";
   for (int m : other_modes) csv << ",dem_mode_" << m << "_amplitude";
   for (const auto& v : c.variants)
@@ -227,6 +223,15 @@ void score(CompareVariant& v, const DemAmplitudes& dem) {
 }
 
 }  // namespace
+
+std::vector<int> other_scored_modes(const DemModelComparison& c, int compared_mode) {
+  std::vector<int> modes;
+  for (const auto& v : c.variants)
+    if (v.curves.ok && v.mode != compared_mode && v.mode > 0 &&
+        std::find(modes.begin(), modes.end(), v.mode) == modes.end())
+      modes.push_back(v.mode);
+  return modes;
+}
 
 DemAmplitudes measure_dem_amplitudes(const std::vector<Configuration>& frames,
                                      const AnalysisResult& dem_analysis, const AnalysisParams& aparams,

@@ -101,6 +101,10 @@ struct DemModelComparison {
   std::vector<CompareVariant> variants;  // the prediction first, when it ran
 };
 
+// The modes other than the compared one that a variant ran at and was scored on (a fitted k's),
+// each once, in the variants' order.
+std::vector<int> other_scored_modes(const DemModelComparison& c, int compared_mode);
+
 // Runs the comparison: the model from dem.initial (shifted in X so that its mode m is in phase
 // with v_Y = c sin(kX), the configuration that the in-phase rate c measures) in its periodic box
 // (the tray's length), base_model's other parameters. First the prediction: Δv(t) = `measured`

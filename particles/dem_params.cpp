@@ -54,7 +54,11 @@ double min_contact_time(const DemParams& p) {
       const double ma = min_grain_mass(p, a), mb = min_grain_mass(p, b);
       const double m_red = ma * mb / (ma + mb);
       const double e = restitution(p, a, b);
-      tc = std::min(tc, contact_time(p.contact.kn, m_red, gamma_n(p.contact.kn, m_red, e)));
+      try {
+        tc = std::min(tc, contact_time(p.contact.kn, m_red, gamma_n(p.contact.kn, m_red, e)));
+      } catch (const std::invalid_argument& err) {
+        throw NoReboundError(err.what(), a, b, m_red);
+      }
     }
   return tc;
 }

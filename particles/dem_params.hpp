@@ -4,6 +4,7 @@
 #pragma once
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -107,7 +108,16 @@ double contact_time(double kn, double m_red, double gamma);
 double restitution(const DemParams& p, std::size_t a, std::size_t b);
 // Lightest grain (g) of a species, accounting for mass_scales_with_area and the diameter cut-off.
 double min_grain_mass(const DemParams& p, std::size_t species);
-// Shortest contact time over all species pairs (the stiffest pair, lightest grains).
+// A pair of species whose contact does not rebound (overdamped, or a reduced mass that
+// overflows or underflows, e.g. a mass of 1e300 g): which pair, for the error message.
+struct NoReboundError : std::invalid_argument {
+  NoReboundError(const std::string& what, std::size_t a, std::size_t b, double reduced_mass)
+      : std::invalid_argument(what), species_a(a), species_b(b), m_red(reduced_mass) {}
+  std::size_t species_a, species_b;
+  double m_red;  // g
+};
+// Shortest contact time over all species pairs (the stiffest pair, lightest grains); throws
+// NoReboundError for the first pair without one.
 double min_contact_time(const DemParams& p);
 // The step dt = "auto" gives: t_c,min / steps_per_collision.
 double auto_dt(const DemParams& p);

@@ -406,15 +406,11 @@ void compare_figures(const std::vector<Configuration>& frames, const DemAmplitud
       Series{"DEM |h_m|", dem.mode_amplitude.t, dem.mode_amplitude.a, Series::LinePoints, 0});
   int color = 1;
   // The DEM's |h_m'| of any other mode a fitted run was scored on (a fitted k).
-  std::vector<int> other_modes;
-  for (const auto& v : c.variants)
-    if (v.curves.ok && v.mode != dem.mode && v.mode > 0 &&
-        std::find(other_modes.begin(), other_modes.end(), v.mode) == other_modes.end()) {
-      other_modes.push_back(v.mode);
-      const Curve& d = dem.modes.at(static_cast<std::size_t>(v.mode - 1));
-      plot.series.push_back(
-          Series{"DEM |h_m| at the fitted m = " + std::to_string(v.mode), d.t, d.a, Series::Points, color++});
-    }
+  const std::vector<int> other_modes = other_scored_modes(c, dem.mode);
+  for (int m : other_modes) {
+    const Curve& d = dem.modes.at(static_cast<std::size_t>(m - 1));
+    plot.series.push_back(Series{"DEM |h_m| at the fitted m = " + std::to_string(m), d.t, d.a, Series::Points, color++});
+  }
   bool any_fit = false;
   for (const auto& v : c.variants) {
     if (!v.curves.ok) continue;

@@ -15,6 +15,7 @@
 #include "app/run/stages.hpp"
 #include "app/run/thread_share.hpp"
 #include "common/atomic_file.hpp"
+#include "common/csv_line.hpp"
 #include "particles/dem_params.hpp"
 #include "particles/dem_run.hpp"
 #include "particles/frames_io.hpp"
@@ -22,35 +23,6 @@
 namespace granmix::run_detail {
 
 namespace fs = std::filesystem;
-
-namespace {
-
-// A CSV with a header row → columns by name (numbers only; empty cells are NaN).
-std::map<std::string, std::vector<double>> read_csv_columns(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read " + path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  {
-    std::stringstream s(line);
-    std::string cell;
-    while (std::getline(s, cell, ',')) names.push_back(cell);
-  }
-  std::map<std::string, std::vector<double>> cols;
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    std::stringstream s(line);
-    std::string cell;
-    for (std::size_t i = 0; i < names.size(); ++i) {
-      if (!std::getline(s, cell, ',')) cell.clear();
-      cols[names[i]].push_back(cell.empty() ? std::nan("") : std::strtod(cell.c_str(), nullptr));
-    }
-  }
-  return cols;
-}
-
-}  // namespace
 
 DemOutcome run_dem_module(const CaseSpec& spec, const RunOptions& opt, bool resuming, RunRecord& rec,
                           ModelBeside* model) {

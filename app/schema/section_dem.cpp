@@ -191,24 +191,6 @@ ExecutionOptions parse_execution(Section& dem) {
 }
 }  // namespace
 
-// A pair of species whose contact cannot rebound (overdamped, or a reduced mass that overflows,
-// e.g. mass = 1e300 g): refused at the first such pair's mass.
-[[noreturn]] void refuse_no_rebound(Section& root, const DemParams& p) {
-  for (std::size_t a = 0; a < p.species.size(); ++a)
-    for (std::size_t b = a; b < p.species.size(); ++b) {
-      const double ma = min_grain_mass(p, a), mb = min_grain_mass(p, b), m_red = ma * mb / (ma + mb);
-      try {
-        contact_time(p.contact.kn, m_red, gamma_n(p.contact.kn, m_red, restitution(p, a, b)));
-      } catch (const std::invalid_argument& e) {
-        root.table("species").table(p.species[a].name).fail(
-            "mass", "gives no rebounding contact of species " + p.species[a].name + " with " + p.species[b].name +
-                        " at kn = " + fmt(p.contact.kn) + " g/s² (" + e.what() + ", reduced mass " + fmt(m_red) +
-                        " g): a mass far outside kn's range");
-      }
-    }
-  root.table("contact").fail("kn", "gives no rebounding contact with these species' masses");
-}
-
 DemParams parse_dem(Section& root) {
   DemParams p;
   p.seed = static_cast<std::uint64_t>(root.integer("seed", 1, 0));
@@ -249,8 +231,12 @@ DemParams parse_dem(Section& root) {
   double tc = 0;
   try {
     tc = min_contact_time(p);
-  } catch (const std::invalid_argument&) {
-    refuse_no_rebound(root, p);
+  } catch (const NoReboundError& e) {  // refused at the first such pair's mass
+    const std::string& a = p.species[e.species_a].name;
+    root.table("species").table(a).fail(
+        "mass", "gives no rebounding contact of species " + a + " with " + p.species[e.species_b].name +
+                    " at kn = " + fmt(p.contact.kn) + " g/s² (" + e.what() + ", reduced mass " + fmt(e.m_red) +
+                    " g): a mass far outside kn's range");
   }
   if (!p.dt_auto && p.dt > tc / 10)
     dem.fail("dt", "dt = " + fmt(p.dt) + " s is above the limit t_c,min/10 = " + fmt(tc / 10) +

@@ -4,36 +4,16 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
-#include <map>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "common/csv_line.hpp"
 #include "program.hpp"
 
 namespace fs = std::filesystem;
 using granmix::test::run;
 using granmix::test::slurp;
-
-namespace {
-// amplitudes.csv as columns by header name.
-std::map<std::string, std::vector<double>> columns(const std::string& text) {
-  std::istringstream in(text);
-  std::string line, cell;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  std::istringstream h(line);
-  while (std::getline(h, cell, ',')) names.push_back(cell);
-  std::map<std::string, std::vector<double>> out;
-  while (std::getline(in, line)) {
-    std::istringstream r(line);
-    for (std::size_t i = 0; i < names.size() && std::getline(r, cell, ','); ++i)
-      out[names[i]].push_back(cell.empty() ? NAN : std::stod(cell));
-  }
-  return out;
-}
-}  // namespace
 
 TEST_CASE("a fitted k runs and scores the model at the scanned mode") {
   granmix::test::ScratchDir dir("compare_fit_k");
@@ -51,7 +31,7 @@ TEST_CASE("a fitted k runs and scores the model at the scanned mode") {
   // This run is deterministic (one thread): the scan picks m' = 8 against m = 6, so the test
   // sees a fitted mode other than the compared one, where the two could be confused.
   REQUIRE(k_mode != m);
-  auto csv = columns(slurp(fs::path(out) / "compare/amplitudes.csv"));
+  const auto csv = granmix::read_csv_columns((fs::path(out) / "compare/amplitudes.csv").string());
   const std::string dem_column = k_mode == m ? "dem_mode_amplitude" : "dem_mode_" + std::to_string(k_mode) + "_amplitude";
   REQUIRE(csv.count(dem_column));
   for (const char* name : {"fitted_measured", "fitted_prescribed"}) {
