@@ -106,15 +106,11 @@ void wrap_and_clamp(Configuration& c, std::size_t i) {
 
 }  // namespace
 
-double max_relative_overlap(const Configuration& c) {
+WorstOverlap deepest_pair_overlap(const Configuration& c) {
   const std::size_t n = c.size();
   double dmax = 0;
   for (std::size_t i = 0; i < n; ++i) dmax = std::max(dmax, 2 * c.radius[i]);
-  double worst = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    worst = std::max(worst, (c.radius[i] - c.y[i]) / (2 * c.radius[i]));
-    worst = std::max(worst, (c.y[i] + c.radius[i] - c.Ly) / (2 * c.radius[i]));
-  }
+  WorstOverlap worst;
   NeighbourList nl;
   nl.configure(c.Lx, c.Ly, dmax, 0.0);
   std::vector<double> x(c.x);
@@ -124,7 +120,17 @@ double max_relative_overlap(const Configuration& c) {
     const int i = nl.pairs.i[k], j = nl.pairs.j[k];
     const double dx = x[i] - x[j] + nl.pairs.shift[k], dy = c.y[i] - c.y[j];
     const double delta = c.radius[i] + c.radius[j] - std::sqrt(dx * dx + dy * dy);
-    worst = std::max(worst, delta / (2 * std::min(c.radius[i], c.radius[j])));
+    const double relative = delta / (2 * std::min(c.radius[i], c.radius[j]));
+    if (relative > worst.relative) worst = {std::min(i, j), std::max(i, j), relative};
+  }
+  return worst;
+}
+
+double max_relative_overlap(const Configuration& c) {
+  double worst = deepest_pair_overlap(c).relative;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    worst = std::max(worst, (c.radius[i] - c.y[i]) / (2 * c.radius[i]));
+    worst = std::max(worst, (c.y[i] + c.radius[i] - c.Ly) / (2 * c.radius[i]));
   }
   return worst;
 }
@@ -513,8 +519,28 @@ double swap_rounds(Configuration& c, const DemParams& p, double reached, double 
 }
 }  // namespace
 
+Configuration read_initial_file(const DemParams& p) {
+  Configuration c = read_configuration_file(p.init_file);
+  c.Lx = p.tray.Lx;  // the case's tray is the box; a file's own Lx, Ly are not used
+  c.Ly = p.tray.Ly;
+  // The engine refuses a centre beyond the walls and δ > D_min/2 only once running, the latter
+  // as a time-step problem; in a given configuration they are the file's, so they are named here
+  // (grains counted from 1, in file order).
+  for (std::size_t i = 0; i < c.size(); ++i)
+    if (!(c.y[i] >= 0 && c.y[i] <= c.Ly))
+      throw FormatError(p.init_file + ": grain " + std::to_string(i + 1) + " (in file order) has y = " +
+                        std::to_string(c.y[i]) + " cm, outside the case's tray 0 ≤ y ≤ Ly = " +
+                        std::to_string(c.Ly) + " cm");
+  const WorstOverlap w = deepest_pair_overlap(c);
+  if (w.relative > 0.5)
+    throw FormatError(p.init_file + ": grains " + std::to_string(w.i + 1) + " and " + std::to_string(w.j + 1) +
+                      " (in file order) overlap by " + std::to_string(100 * w.relative) +
+                      " % of the smaller diameter; the DEM accepts at most 50 % (δ ≤ D_min/2)");
+  return c;
+}
+
 Configuration make_initial_configuration(const DemParams& p) {
-  if (p.init == InitialState::file) return read_configuration_file(p.init_file);
+  if (p.init == InitialState::file) return read_initial_file(p);
   Configuration c = place_grains(p);
   // Gentle push-apart first (keeps a lattice start ordered); where it stalls, FIRE finds the
   // nearest force-balanced packing. Above jamming (random polydisperse or mixed packings jam near

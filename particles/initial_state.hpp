@@ -18,12 +18,25 @@ namespace granmix {
 // redrawn outside [min_relative_diameter, max_relative_diameter]·D (i.e. ±3σ, and ≥ 0.1 D).
 double draw_diameter(const SpeciesParams& s, std::mt19937_64& rng);
 
+// The configuration in p.init_file in the case's tray (p.tray's Lx, Ly), checked: every centre
+// within the walls and no pair overlapping by more than half the smaller diameter. Throws
+// FormatError naming the file and the grains.
+Configuration read_initial_file(const DemParams& p);
+
 // Builds the initial configuration of p (init = segregated | mixed | file), velocities zero.
 // Throws std::invalid_argument when the packing cannot be reached (total φ too high).
 Configuration make_initial_configuration(const DemParams& p);
 
 // Largest overlap δ_ij / min(D_i, D_j) over all pairs (and walls, δ relative to D), O(N) cell list.
 double max_relative_overlap(const Configuration& c);
+
+// The pair with the largest δ_ij / min(D_i, D_j) (i < j; relative = 0 and i = j = -1 when no
+// pair overlaps). Walls are not counted.
+struct WorstOverlap {
+  int i = -1, j = -1;
+  double relative = 0;
+};
+WorstOverlap deepest_pair_overlap(const Configuration& c);
 
 // Pushes overlapping grains apart (and away from the walls) until the largest relative overlap is
 // below tol; returns the overlap reached. Periodic in x.

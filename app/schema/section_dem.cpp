@@ -10,6 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "particles/frames_io.hpp"
+#include "particles/initial_state.hpp"
+
 namespace granmix {
 namespace {
 using schema::InputError;
@@ -246,6 +249,13 @@ DemParams parse_dem(Section& root) {
   if (p.tray.Lx < 3 * max_d * (1 + skin_used))
     tray.fail("Lx", "must be at least three cells (3 × (largest diameter + skin) = " +
                         fmt(3 * max_d * (1 + skin_used)) + " cm)");
+  if (p.init == InitialState::file) {  // read now, so a bad file is refused before any output
+    try {
+      read_initial_file(p);
+    } catch (const FormatError& e) {
+      dem.fail("init_file", e.what());
+    }
+  }
   dem.finish();
   return p;
 }

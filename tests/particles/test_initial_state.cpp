@@ -232,3 +232,32 @@ TEST_CASE("area fractions above 0.85 are refused", "[initial]") {
   p.species[1].area_fraction = 0.45;
   CHECK_THROWS_AS(make_initial_configuration(p), std::invalid_argument);
 }
+
+TEST_CASE("the deepest overlapping pair is found, across the periodic seam too", "[initial]") {
+  Configuration c;
+  c.Lx = 20;
+  c.Ly = 8;
+  auto add = [&](double x, double y, double r) {
+    c.species.push_back(0);
+    c.x.push_back(x);
+    c.y.push_back(y);
+    c.vx.push_back(0);
+    c.vy.push_back(0);
+    c.radius.push_back(r);
+  };
+  add(5.0, 4.0, 0.5);
+  add(5.9, 4.0, 0.5);    // δ = 0.1 with grain 0: 10 % of D
+  add(19.85, 2.0, 0.5);  // with grain 3 across x = 0 (distance 0.55): δ = 0.45 over D_min = 1, the deepest
+  add(0.4, 2.0, 0.5);
+  add(10.0, 6.0, 0.25);  // δ = 0.55 − 0.4 = 0.15 over D_min = 0.5: 30 %, below the seam pair
+  add(10.4, 6.0, 0.3);
+  const WorstOverlap w = deepest_pair_overlap(c);
+  CHECK(w.i == 2);
+  CHECK(w.j == 3);
+  CHECK(w.relative == Approx(0.45).epsilon(1e-12));
+  c.x[3] = 1.0;  // the seam pair now 1.15 apart: the small pair is the deepest
+  const WorstOverlap v = deepest_pair_overlap(c);
+  CHECK(v.i == 4);
+  CHECK(v.j == 5);
+  CHECK(v.relative == Approx(0.3).epsilon(1e-12));
+}
