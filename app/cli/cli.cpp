@@ -137,6 +137,22 @@ int cli_main(int argc, char** argv) {
   CLI::App* bench = add_bench_command(app, bench_opts);
 #endif
 
+  // CLI11 reads an unknown first word as a missing command ("A subcommand is required").
+  if (argc >= 2 && argv[1][0] != '-') {
+    const std::string word = argv[1];
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+      known = known || sub->check_name(word);
+    }
+    if (!known) {
+      std::cerr << "granmix: error: unknown command \"" << word << "\"; the commands are " << names
+                << " (granmix --help)\n";
+      return 2;
+    }
+  }
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

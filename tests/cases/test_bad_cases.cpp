@@ -108,7 +108,9 @@ TEST_CASE("granmix check accepts every shipped case") {
 
 TEST_CASE("command-line errors exit 2, --help exits 0") {
   CHECK(run(std::string(GRANMIX_BINARY) + " run").code == 2);         // missing case
-  CHECK(run(std::string(GRANMIX_BINARY) + " frobnicate").code == 2);  // unknown command
+  const Result unknown = run(std::string(GRANMIX_BINARY) + " frobnicate");
+  CHECK(unknown.code == 2);
+  CHECK(unknown.output.find("unknown command \"frobnicate\"; the commands are run, check") != std::string::npos);
   CHECK(run(std::string(GRANMIX_BINARY) + " run x.toml --threads 0").code == 2);
   // --shard splits a sweep: on a case without one it is refused, naming the case.
   const Result shard = run(std::string(GRANMIX_BINARY) + " run " + GRANMIX_SOURCE_DIR +
