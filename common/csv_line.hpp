@@ -1,6 +1,7 @@
-// Reading back the CSV files granmix writes (no quoting: their cells are numbers and plain
-// words): a line split at the commas, a file's header as column name → index, a numeric file
-// as columns by name.
+// Reading back the numeric CSV files granmix writes (no quoting: their cells are numbers and
+// plain words): a line split at the commas, a file's header as column name → index, a numeric
+// file as columns by name. And, for the files with free text (sweep.csv, ensembles.csv), a cell
+// quoted as RFC 4180 asks where it holds a comma, a quote or a line break.
 #pragma once
 #include <cmath>
 #include <cstdlib>
@@ -13,6 +14,13 @@
 #include <vector>
 
 namespace granmix {
+
+inline std::string csv_text(const std::string& v) {
+  if (v.find_first_of(",\"\n\r") == std::string::npos) return v;
+  std::string q = "\"";
+  for (char c : v) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
 
 // A trailing comma gives a last, empty cell.
 inline std::vector<std::string> split_csv_line(const std::string& line) {

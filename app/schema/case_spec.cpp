@@ -326,7 +326,7 @@ std::vector<std::vector<std::string>> sweep_points(const SweepSpec& sweep) {
     }
     return points;
   }
-  // Grid: the last axis varies fastest (like nested loops written in file order).
+  // Grid: the last axis varies fastest; the axes are in key order (toml keeps no file order).
   std::vector<std::size_t> idx(sweep.axes.size(), 0);
   while (true) {
     std::vector<std::string> p;
@@ -380,6 +380,40 @@ CaseSpec load_case_text(const std::string& text, const std::string& name, const 
 }
 
 namespace {
+// The files a case names relative to its own folder (dem.init_file, model.init_file,
+// model.shear.table) become absolute, and compare.dem_run (relative to the working directory)
+// too: the resolved case.toml in a report folder then reads the same files (a sweep re-reads it
+// to gather its points, `granmix analyze` to redo a run).
+void anchor_file_keys(toml::table& doc, const std::string& dir) {
+  auto anchor = [](toml::node* n, const fs::path& base) {
+    if (!n || !n->is_string()) return;  // wrong types are refused by the sections, with a location
+    std::string& v = n->as_string()->get();
+    if (v.empty() || fs::path(v).is_absolute()) return;
+    std::error_code ec;
+    const fs::path a = fs::absolute(base / v, ec);
+    if (!ec) v = a.lexically_normal().string();
+  };
+  anchor(doc.at_path("dem.init_file").node(), dir);
+  anchor(doc.at_path("model.init_file").node(), dir);
+  anchor(doc.at_path("model.shear.table").node(), dir);
+  anchor(doc.at_path("compare.dem_run").node(), fs::path());
+}
+
+// The phase diagram puts the big grains (the species whose g(r) the label reads,
+// analysis.gr_species) on x: their area fraction must be one of the swept ones.
+void check_phase_diagram_axes(const CaseSpec& spec, Section& root) {
+  if (spec.sweep->plot != "phase_diagram") return;
+  Section sweep = root.table("sweep");
+  if (!spec.analysis) sweep.fail("plot", "\"phase_diagram\" draws the analysis' labels: the case needs [analysis]");
+  const std::string big = spec.species_names.at(static_cast<std::size_t>(spec.analysis->gr_species));
+  const std::string key = "species." + big + ".area_fraction";
+  const bool swept = std::any_of(spec.sweep->axes.begin(), spec.sweep->axes.end(),
+                                 [&](const SweepAxis& a) { return a.key == key; });
+  if (!swept)
+    sweep.fail("plot", "\"phase_diagram\" with the big grains' area fraction (" + key +
+                           ", analysis.gr_species) among [sweep.values]");
+}
+
 CaseSpec load_case_document(toml::table doc, const std::string& path, const std::string& dir,
                             const std::vector<std::string>& overrides, bool ignore_sweep) {
   CaseSpec spec;
@@ -387,6 +421,7 @@ CaseSpec load_case_document(toml::table doc, const std::string& path, const std:
   spec.dir = dir;
   spec.doc = std::move(doc);
   for (const auto& o : overrides) schema::apply_override(spec.doc, o);
+  anchor_file_keys(spec.doc, dir);
   if (ignore_sweep) spec.doc.erase("sweep");
   spec.resolved_text = toml_text(spec.doc);
   // The run's identity (a resumed folder's and a checkpoint's): every key but sweep.parallel,
@@ -461,7 +496,10 @@ CaseSpec load_case_document(toml::table doc, const std::string& path, const std:
     if (!spec.dem) throw InputError(path + ": [dem_work_precision] needs a [dem] section");
     spec.dem_work_precision = parse_dem_work_precision(root, *spec.dem);
   }
-  if (has_sweep && !ignore_sweep) spec.sweep = parse_sweep(root);
+  if (has_sweep && !ignore_sweep) {
+    spec.sweep = parse_sweep(root);
+    check_phase_diagram_axes(spec, root);
+  }
   tray.finish();
   root.finish();
   check_frame_windows(spec);

@@ -20,6 +20,7 @@
 #include "app/report/report.hpp"
 #include "app/run/progress.hpp"
 #include "app/run/thread_share.hpp"
+#include "common/csv_line.hpp"
 #include "app/sweep/sweep_dispersion.hpp"
 #include "app/sweep/sweep_growth_band.hpp"
 #include "app/sweep/sweep_ensemble.hpp"
@@ -73,14 +74,14 @@ json lookup(const json& j, const std::string& dotted) {
 
 std::string csv_cell(const json& v) {
   if (v.is_null()) return "";
-  if (v.is_string()) return v.get<std::string>();
+  if (v.is_string()) return csv_text(v.get<std::string>());  // messages hold commas
   if (v.is_number_float()) {
     std::ostringstream s;
     s.precision(10);
     s << v.get<double>();
     return s.str();
   }
-  return v.dump();
+  return csv_text(v.dump());  // a list's commas
 }
 
 // Timings, the kernels a CPU picks and the threads a point was lent differ between machines and
@@ -184,14 +185,27 @@ double number_of(const std::string& text) {
 void write_sweep_plot(const CaseSpec& spec, const std::vector<Ensemble>& ensembles,
                       const std::string& out_dir) {
   if (spec.sweep->plot == "phase_diagram") {
+    // x: the species whose g(r) the label reads (the paper's big grains), whatever its name.
+    std::string big_key;
+    if (spec.analysis && spec.analysis->gr_species >= 0 &&
+        static_cast<std::size_t>(spec.analysis->gr_species) < spec.species_names.size())
+      big_key = "species." + spec.species_names[spec.analysis->gr_species] + ".area_fraction";
     std::vector<PhasePoint> pp;
     for (const auto& e : ensembles) {
       PhasePoint p{};
       int found = 0;
+      bool big_found = false;
       for (const auto& [key, value] : e.keys) {
         if (key.find("area_fraction") == std::string::npos) continue;
-        (found++ == 0 ? p.phi_b : p.phi_s) = number_of(value);
+        if (key == big_key) {
+          p.phi_b = number_of(value);
+          big_found = true;
+        } else {
+          p.phi_s = number_of(value);
+        }
+        ++found;
       }
+      if (!big_found) continue;
       const auto label = e.labels.find("analysis.phase");
       if (found < 2 || label == e.labels.end()) continue;
       p.phase = label->second.value;
@@ -207,16 +221,21 @@ void write_sweep_plot(const CaseSpec& spec, const std::vector<Ensemble>& ensembl
     plot.ylabel = "\u03bb (cm)";
     Series mean{"mean over seeds \u00b1 standard error", {}, {}, Series::LinePoints, 0};
     Series each{"each seed", {}, {}, Series::Points, 7};
+    Series single{"one seed only (no error to draw)", {}, {}, Series::Points, 3};
     for (const auto& e : ensembles) {
       double x = std::nan("");
       for (const auto& [key, value] : e.keys)
         if (key == spec.sweep->plot_x) x = number_of(value);
       const auto l = e.numbers.find("analysis.lambda");
-      if (!std::isfinite(x) || l == e.numbers.end()) continue;
+      if (!std::isfinite(x) || l == e.numbers.end() || l->second.n == 0) continue;
+      if (!l->second.has_spread) {  // no error bar of 0: a point of one seed is marked as such
+        single.x.push_back(x);
+        single.y.push_back(l->second.mean);
+        continue;
+      }
       mean.x.push_back(x);
       mean.y.push_back(l->second.mean);
-      mean.y_err.push_back(l->second.has_spread ? l->second.sem : 0.0);
-      if (l->second.n < 2) continue;
+      mean.y_err.push_back(l->second.sem);
       for (double v : l->second.values) {
         each.x.push_back(x);
         each.y.push_back(v);
@@ -224,6 +243,7 @@ void write_sweep_plot(const CaseSpec& spec, const std::vector<Ensemble>& ensembl
     }
     plot.series = {mean};
     if (!each.x.empty()) plot.series.push_back(each);
+    if (!single.x.empty()) plot.series.push_back(single);
     write_line_plot(plot, (fs::path(out_dir) / "lambda.png").string());
   }
 }
@@ -485,19 +505,29 @@ static json write_growth_bands(const std::vector<Ensemble>& ensembles,
   return out;
 }
 
+// A point's folder is named by its index alone (points/0003); anything else there (a copy,
+// points/0003.bak) is not a point.
+bool point_index(const fs::path& dir, std::size_t* idx) {
+  const std::string name = dir.filename().string();
+  if (name.empty() || name.size() > 12 || name.find_first_not_of("0123456789") != std::string::npos) return false;
+  *idx = std::stoul(name);
+  return true;
+}
+
 SweepCount summarise_sweep(const std::vector<std::string>& folders, const std::string& out_dir) {
-  std::string case_text;
   std::string case_file;
+  std::uint64_t case_hash = 0;
   std::map<std::size_t, json> results;  // index → summary
   std::map<std::size_t, fs::path> point_dirs;
   for (const auto& f : folders) {
     const fs::path dir(f);
     if (!fs::exists(dir / "case.toml")) throw schema::InputError(f + ": not a sweep folder (no case.toml)");
-    const std::string text = read_text(dir / "case.toml");
-    if (case_text.empty()) {
-      case_text = text;
+    // The run's identity, as --resume checks it: shards may differ in sweep.parallel only.
+    const std::uint64_t hash = load_case((dir / "case.toml").string(), {}).hash;
+    if (case_file.empty()) {
       case_file = (dir / "case.toml").string();
-    } else if (text != case_text) {
+      case_hash = hash;
+    } else if (hash != case_hash) {
       throw schema::InputError(f + ": holds a sweep of another case than " + folders.front() +
                                "; not merged");
     }
@@ -505,16 +535,12 @@ SweepCount summarise_sweep(const std::vector<std::string>& folders, const std::s
     for (const auto& e : fs::directory_iterator(dir / "points")) {
       if (!e.is_directory() || !fs::exists(e.path() / "summary.json")) continue;
       std::size_t idx = 0;
-      try {
-        idx = std::stoul(e.path().filename().string());
-      } catch (const std::exception&) {
-        continue;
-      }
+      if (!point_index(e.path(), &idx)) continue;
       results[idx] = json::parse(read_text(e.path() / "summary.json"));
       point_dirs[idx] = e.path();
     }
   }
-  if (case_text.empty()) throw schema::InputError("gather: no sweep folders given");
+  if (case_file.empty()) throw schema::InputError("gather: no sweep folders given");
   const CaseSpec spec = load_case(case_file, {});
   if (!spec.sweep) throw schema::InputError(case_file + ": the case has no [sweep]");
   const auto points = sweep_points(*spec.sweep);
@@ -539,7 +565,7 @@ SweepCount summarise_sweep(const std::vector<std::string>& folders, const std::s
     for (std::size_t a = 0; a < spec.sweep->axes.size(); ++a) {
       const std::string& assignment = points[i][a];
       const std::string value = assignment.substr(assignment.find('=') + 1);
-      csv << "," << value;
+      csv << "," << csv_text(value);
       row["keys"][spec.sweep->axes[a].key] = value;
     }
     for (const auto& k : result_keys) {

@@ -69,8 +69,10 @@ std::string dispersion_csv(const std::vector<DispersionRow>& rows) {
   s << "mode,k,n_seeds,sigma_mean,sigma_sem,ci_low,ci_high\n";
   for (const auto& r : rows) {
     s << r.mode << "," << r.k << "," << r.n << ",";
-    if (r.n > 0)
+    if (r.n > 1)
       s << r.mean << "," << r.sem << "," << r.ci_low << "," << r.ci_high;
+    else if (r.n == 1)  // one seed: no spread, so no error and no interval (not a zero one)
+      s << r.mean << ",,,";
     else
       s << ",,,";
     s << "\n";

@@ -6,6 +6,8 @@
 #include <set>
 #include <sstream>
 
+#include "common/csv_line.hpp"
+
 namespace granmix {
 
 using nlohmann::json;
@@ -17,13 +19,6 @@ std::string number_text(double v) {
   s.precision(6);
   s << v;
   return s.str();
-}
-
-std::string csv_text(const std::string& v) {
-  if (v.find_first_of(",\"\n") == std::string::npos) return v;
-  std::string q = "\"";
-  for (char c : v) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
 }
 
 void finish_numbers(Ensemble& e, const std::map<std::string, std::vector<double>>& values) {
@@ -111,30 +106,32 @@ std::string ensembles_csv(const std::vector<Ensemble>& ensembles) {
   if (!ensembles.empty())
     for (const auto& [k, v] : ensembles.front().keys) s << csv_text(k) << ",";
   s << "seeds";
-  for (const auto& k : number_keys) s << "," << k << ".mean," << k << ".sem," << k << ".std";
-  for (const auto& k : label_keys) s << "," << k << "," << k << ".share";
+  // .n: the seeds that report the result (λ, say, may be undetected in some), of `seeds`.
+  for (const auto& k : number_keys) s << "," << k << ".mean," << k << ".sem," << k << ".std," << k << ".n";
+  for (const auto& k : label_keys) s << "," << k << "," << k << ".share," << k << ".n";
   s << "\n";
   for (const auto& e : ensembles) {
     for (const auto& [k, v] : e.keys) s << csv_text(v) << ",";
     s << e.seeds.size();
     for (const auto& k : number_keys) {
       const auto it = e.numbers.find(k);
-      if (it == e.numbers.end()) {
-        s << ",,,";
+      if (it == e.numbers.end() || it->second.n == 0) {
+        s << ",,,,0";
         continue;
       }
       const EnsembleNumber& n = it->second;
       s << "," << number_text(n.mean) << "," << (n.has_spread ? number_text(n.sem) : "") << ","
-        << (n.has_spread ? number_text(n.std) : "");
+        << (n.has_spread ? number_text(n.std) : "") << "," << n.n;
     }
     for (const auto& k : label_keys) {
       const auto it = e.labels.find(k);
       if (it == e.labels.end()) {
-        s << ",,";
+        s << ",,,0";
         continue;
       }
       s << "," << csv_text(it->second.value) << ","
-        << number_text(static_cast<double>(it->second.agree) / std::max(1, it->second.n));
+        << number_text(static_cast<double>(it->second.agree) / std::max(1, it->second.n)) << ","
+        << it->second.n;
     }
     s << "\n";
   }

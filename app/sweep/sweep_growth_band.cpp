@@ -59,14 +59,18 @@ GrowthBand growth_band(const std::vector<SeedAmplitudes>& seeds) {
   }
   band.seeds = static_cast<int>(used.size());
   double s2 = 0, sdem = 0;
-  int compared = 0, within = 0;
+  int compared = 0, within = 0, within_of = 0;
   for (std::size_t i = 0; i < t.size(); ++i) {
-    std::vector<double> d, m;
+    std::vector<double> d, m, d_paired;
     for (const auto* s : used) {
       d.push_back(s->dem[i]);
       m.push_back(s->model[i]);
+      if (std::isfinite(s->model[i])) d_paired.push_back(s->dem[i]);
     }
     const EnsembleNumber md = seed_statistics(d), mm = seed_statistics(m);
+    // The model's mean is against the DEM's over the same seeds (a seed whose prediction
+    // failed is left out of both), not over all of them.
+    const EnsembleNumber mp = seed_statistics(d_paired);
     GrowthBandRow r;
     r.t = t[i];
     r.n = md.n;
@@ -77,18 +81,22 @@ GrowthBand growth_band(const std::vector<SeedAmplitudes>& seeds) {
     r.model_mean = mm.mean;
     r.model_std = mm.std;
     band.rows.push_back(r);
-    if (md.n > 0 && mm.n > 0) {
+    if (mp.n > 0 && mm.n > 0) {
       ++compared;
-      s2 += (r.model_mean - r.dem_mean) * (r.model_mean - r.dem_mean);
-      sdem += r.dem_mean;
-      if (md.n > 1 && std::fabs(r.model_mean - r.dem_mean) < 2 * r.dem_sem) ++within;
+      s2 += (r.model_mean - mp.mean) * (r.model_mean - mp.mean);
+      sdem += mp.mean;
+      if (mp.n > 1) {
+        ++within_of;
+        if (std::fabs(r.model_mean - mp.mean) < 2 * mp.sem) ++within;
+      }
     }
   }
   if (compared >= 3 && sdem > 0) {
     band.compared = true;
     band.rms_cm = std::sqrt(s2 / compared);
     band.rms_rel = band.rms_cm / (sdem / compared);
-    band.within_2sem = static_cast<double>(within) / compared;
+    // Undefined (null) where no frame has two seeds to give a standard error.
+    band.within_2sem = within_of > 0 ? static_cast<double>(within) / within_of : std::nan("");
   }
   return band;
 }
@@ -99,13 +107,18 @@ std::string growth_band_csv(const GrowthBand& band) {
   s << "t,n_seeds,dem_mean_cm,dem_std_cm,dem_sem_cm,n_model,model_mean_cm,model_std_cm\n";
   for (const auto& r : band.rows) {
     s << r.t << "," << r.n << ",";
-    if (r.n > 0)
+    // Below two seeds a spread does not exist: empty, not 0.
+    if (r.n > 1)
       s << r.dem_mean << "," << r.dem_std << "," << r.dem_sem;
+    else if (r.n == 1)
+      s << r.dem_mean << ",,";
     else
       s << ",,";
     s << "," << r.n_model << ",";
-    if (r.n_model > 0)
+    if (r.n_model > 1)
       s << r.model_mean << "," << r.model_std;
+    else if (r.n_model == 1)
+      s << r.model_mean << ",";
     else
       s << ",";
     s << "\n";

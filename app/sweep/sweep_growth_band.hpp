@@ -34,9 +34,10 @@ struct GrowthBand {
   int seeds = 0;             // curves used (those on the common frame times)
   int skipped = 0;           // curves left out: other frame times than the first seed's
   bool compared = false;     // at least 3 frames with both means
+  // dem_mean here is over the seeds that have a prediction at the frame (the CSV's is over all).
   double rms_cm = 0;         // RMS of model_mean - dem_mean over those frames
   double rms_rel = 0;        // rms_cm / the DEM's mean amplitude over them
-  double within_2sem = 0;    // share of those frames where |model_mean - dem_mean| < 2 dem_sem
+  double within_2sem = 0;    // share of the frames with ≥ 2 such seeds where |model_mean - dem_mean| < 2 dem_sem; NaN if none
 };
 
 // Curves whose frame times differ from the first's (beyond 1e-6 s) are skipped, not interpolated.

@@ -56,6 +56,14 @@ TEST_CASE("a grid sweep is the product of its axes, last key fastest, and zip pa
   CHECK(points[0] == std::vector<std::string>{"model.c=0.1", "model.delta=1.0"});
   CHECK(points[1] == std::vector<std::string>{"model.c=0.1", "model.delta=4.0"});  // log range ends included
   CHECK(points[5] == std::vector<std::string>{"model.c=0.3", "model.delta=4.0"});
+  // The axes in key order, not file order (toml keeps none): written delta first, c is still
+  // the slow axis, so a case's point numbers do not depend on how its lines are arranged.
+  std::string swapped(kSweepCase);
+  const std::string c_line = "\"model.c\" = [0.1, 0.2, 0.3]\n";
+  swapped.erase(swapped.find(c_line), c_line.size());
+  swapped += c_line;
+  const auto same = sweep_points(*load_case_text(swapped, "s.toml", ".", {}).sweep);
+  CHECK(same == points);
 }
 
 TEST_CASE("zip of unequal lists and bad shard specs are input errors") {
@@ -85,8 +93,9 @@ TEST_CASE(
   REQUIRE(run(exe + " run " + case_file.string() + " --quiet -o " + (dir / "whole").string()) == 0);
   REQUIRE(run(exe + " run " + case_file.string() + " --quiet --shard 0/2 -o " + (dir / "shard0").string()) ==
           0);
-  REQUIRE(run(exe + " run " + case_file.string() + " --quiet --shard 1/2 -o " + (dir / "shard1").string()) ==
-          0);
+  // A shard resubmitted with another number of points at a time is the same sweep.
+  REQUIRE(run(exe + " run " + case_file.string() + " --quiet --shard 1/2 --set sweep.parallel=1 -o " +
+              (dir / "shard1").string()) == 0);
   // Each shard ran only its points: p % 2 == i.
   CHECK(fs::exists(dir / "shard0" / "points" / "0000" / "summary.json"));
   CHECK_FALSE(fs::exists(dir / "shard0" / "points" / "0001"));
@@ -145,17 +154,22 @@ TEST_CASE("gather lists nested results by their dotted path and their spread ove
   const char* results[3] = {
       R"({"results": {"compare": {"fit": {"c": 0.5, "ok": true}}, "analysis": {"growth_rate": 1.0}}})",
       R"({"results": {"compare": {"fit": {"c": 0.7, "ok": true}}, "analysis": {"growth_rate": 2.0}}})",
-      R"({"results": {"compare": {"fit": {"c": 0.9, "ok": false}}}})"};
+      R"({"results": {"compare": {"fit": {"c": 0.9, "ok": false, "message": "no fit, \"too few\" frames"}}}})"};
   for (int p = 0; p < 3; ++p) {
     const fs::path point = dir / "points" / ("000" + std::to_string(p));
     fs::create_directories(point);
     std::ofstream(point / "summary.json") << results[p];
   }
+  // A copy beside the points is not a point (it would stand in for point 2).
+  fs::create_directories(dir / "points" / "0002.bak");
+  std::ofstream(dir / "points" / "0002.bak" / "summary.json") << results[0];
   REQUIRE(run(std::string(GRANMIX_BINARY) + " gather " + dir.string() + " --quiet -o " +
               (dir / "out").string()) == 0);
   const std::string csv = slurp(dir / "out" / "sweep.csv");
-  CHECK(csv.rfind("point,seed,analysis.growth_rate,compare.fit.c,compare.fit.ok\n", 0) == 0);
-  CHECK(csv.find("\n2,3,,0.9,false\n") != std::string::npos);  // the missing growth rate stays empty
+  CHECK(csv.rfind("point,seed,analysis.growth_rate,compare.fit.c,compare.fit.message,compare.fit.ok\n", 0) == 0);
+  // The missing growth rate stays empty; a text with commas and quotes is one quoted cell.
+  CHECK(csv.find("\n2,3,,0.9,\"no fit, \"\"too few\"\" frames\",false\n") != std::string::npos);
+  CHECK(std::count(csv.begin(), csv.end(), '\n') == 4);  // header and points 0, 1, 2
   const std::string stats = slurp(dir / "out" / "sweep_statistics.csv");
   CHECK(stats.rfind("result,n,mean,std,min,max,true\n", 0) == 0);
   CHECK(stats.find("analysis.growth_rate,2,1.5,0.7071067812,1,2,\n") != std::string::npos);
@@ -193,4 +207,25 @@ TEST_CASE("sweep points are costed by grains x steps, so the densest Fig. 3a poi
   const double at_file_dt = estimated_point_cost(
       spec, {}, {"seed=1", "species.b.area_fraction=0.1", "species.s.area_fraction=0.1"});
   CHECK(at_file_dt / dilute == Approx(1.72506e-5 / 6e-6).epsilon(1e-3));
+}
+
+TEST_CASE("a sweep of a case with an init file beside it gathers its points, run from elsewhere") {
+  // The report folder's case.toml is re-read to gather the points: the init file it names must
+  // still be found from there (relative names are kept as absolute paths).
+  const fs::path dir = work_dir("init-file");
+  std::ofstream(dir / "state.csv") << "species,x,y,vx,vy,radius\nb,5.0,2.0,0,0,0.5\ns,10.0,6.0,0,0,0.5\n";
+  std::ofstream(dir / "c.toml") << "name = \"from_file\"\n[tray]\nLx = 24.0\nLy = 8.0\nA = 1.2\nnu = 12.0\n"
+                                   "[species.b]\nmass = 1.0\ndiameter = 1.0\nmu = 0.28\narea_fraction = 0.3\n"
+                                   "[species.s]\nmass = 0.03\ndiameter = 1.0\nmu = 0.34\narea_fraction = 0.3\n"
+                                   "[contact]\nkn = 2.0e5\nrestitution = 0.8\n"
+                                   "[dem]\nt_end = 0.01\ninit = \"file\"\ninit_file = \"state.csv\"\n"
+                                   "dump_every = 0.005\n[sweep]\nparallel = 1\n[sweep.values]\nseed = [1, 2]\n";
+  const std::string exe = GRANMIX_BINARY;
+  REQUIRE(run("cd / && " + exe + " run " + (dir / "c.toml").string() + " --quiet -o " + (dir / "out").string()) == 0);
+  const std::string csv = slurp(dir / "out" / "sweep.csv");
+  CHECK(std::count(csv.begin(), csv.end(), '\n') == 3);  // header and the two seeds
+  CHECK(slurp(dir / "out" / "case.toml").find((dir / "state.csv").string()) != std::string::npos);
+  REQUIRE(run("cd / && " + exe + " gather " + (dir / "out").string() + " --quiet -o " + (dir / "again").string()) == 0);
+  CHECK(slurp(dir / "again" / "sweep.csv") == csv);
+  fs::remove_all(dir);
 }

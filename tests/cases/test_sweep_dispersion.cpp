@@ -82,6 +82,9 @@ TEST_CASE("dispersion.csv lists every mode, with empty cells where no seed measu
   CHECK(csv.find("mode,k,n_seeds,sigma_mean,sigma_sem,ci_low,ci_high\n") == 0);
   CHECK(csv.find("\n2,0.2,0,,,,\n") != std::string::npos);
   CHECK(csv.find("nan") == std::string::npos);
+  // One seed: its rate, but no error and no interval (a zero-width one would read as exact).
+  const std::string one = dispersion_csv(seed_dispersion({{{1, 0.1, true, 0.2}}}));
+  CHECK(one.find("\n1,0.1,1,0.2,,,\n") != std::string::npos);
 }
 
 TEST_CASE("read_growth_csv reads the analysis' growth.csv") {

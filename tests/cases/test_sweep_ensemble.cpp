@@ -33,11 +33,26 @@ TEST_CASE("points differing only in the seed form one ensemble", "[sweep_ensembl
   CHECK(e[0].labels.at("analysis.phase").agree == 2);
   CHECK_FALSE(e[1].numbers.at("analysis.lambda").has_spread);  // one seed: no spread
   const std::string csv = ensembles_csv(e);
-  CHECK(csv.rfind("tray.nu,seeds,analysis.lambda.mean,analysis.lambda.sem,analysis.lambda.std,"
-                  "analysis.phase,analysis.phase.share\n",
+  CHECK(csv.rfind("tray.nu,seeds,analysis.lambda.mean,analysis.lambda.sem,analysis.lambda.std,analysis.lambda.n,"
+                  "analysis.phase,analysis.phase.share,analysis.phase.n\n",
                   0) == 0);
-  CHECK(csv.find("\n4,3,22,1.1547,2,stripes-fluid,0.666667\n") != std::string::npos);
-  CHECK(csv.find("\n8,1,30,,,stripes-fluid,1\n") != std::string::npos);
+  CHECK(csv.find("\n4,3,22,1.1547,2,3,stripes-fluid,0.666667,3\n") != std::string::npos);
+  CHECK(csv.find("\n8,1,30,,,1,stripes-fluid,1,1\n") != std::string::npos);
+}
+
+TEST_CASE("a result some seeds lack is counted over the seeds that report it", "[sweep_ensemble]") {
+  // λ undetected (null) in seed 2 of 3: the mean and its error are those of seeds 1 and 3, and
+  // the row says 2 of 3, not 3.
+  json rows = json::array({row(0, "4", "1", 20.0, "stripes-fluid"), row(1, "4", "2", 0.0, "mixed-fluid"),
+                           row(2, "4", "3", 26.0, "stripes-fluid")});
+  rows[1]["results"]["analysis.lambda"] = nullptr;
+  const auto e = seed_ensembles(rows, {"tray.nu", "seed"});
+  REQUIRE(e.size() == 1);
+  const auto& l = e[0].numbers.at("analysis.lambda");
+  CHECK(l.n == 2);
+  CHECK(l.mean == Approx(23.0));
+  CHECK(l.sem == Approx(3.0));  // sd of 20 and 26 is 3√2, over √2
+  CHECK(ensembles_csv(e).find("\n4,3,23,3,4.24264,2,stripes-fluid,0.666667,3\n") != std::string::npos);
 }
 
 TEST_CASE("mean +- 2.78 standard errors of 5 seeds covers the true value 95 % of the time",

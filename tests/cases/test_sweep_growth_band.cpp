@@ -89,3 +89,28 @@ TEST_CASE("growth band: compare/amplitudes.csv is read by column name", "[sweep]
   CHECK_THROWS_WITH(read_compare_amplitudes(f.string()), Catch::Contains("dem_mode_amplitude"));
   fs::remove_all(dir);
 }
+
+TEST_CASE("growth band: the model is compared with the DEM over the seeds it predicted", "[sweep]") {
+  // Seeds A and B grow at 0.1 cm/s, seed C at 0.3; the model predicts each exactly, but C's
+  // prediction failed. Against the DEM's mean over all three seeds (0.167 t) the mean prediction
+  // (0.1 t) would be off by 0.067 t; over the seeds it predicted it is exact.
+  std::mt19937 rng(6);
+  std::vector<SeedAmplitudes> seeds = {seed_curve(rng, 0.1, 0.1, 11), seed_curve(rng, 0.1, 0.1, 11),
+                                       seed_curve(rng, 0.3, 0.3, 11)};
+  for (auto& s : seeds)
+    for (std::size_t i = 0; i < s.t.size(); ++i) s.dem[i] = s.model[i];  // no noise
+  std::fill(seeds[2].model.begin(), seeds[2].model.end(), NAN);
+  const GrowthBand b = growth_band(seeds);
+  REQUIRE(b.compared);
+  CHECK(b.rows.back().n == 3);  // the CSV's DEM mean is still over every seed
+  CHECK(b.rows.back().dem_mean == Approx((0.1 + 0.1 + 0.3) * 5 / 3));
+  CHECK(b.rms_cm == Approx(0.0).margin(1e-12));
+  // One predicted seed only: no standard error anywhere, so no share within 2 of them (not 0).
+  std::fill(seeds[1].model.begin(), seeds[1].model.end(), NAN);
+  const GrowthBand one = growth_band(seeds);
+  REQUIRE(one.compared);
+  CHECK(std::isnan(one.within_2sem));
+  // … and the CSV's model spread over one seed is empty, not 0.
+  const std::string csv = growth_band_csv(one);
+  CHECK(csv.find(",1,0.5,\n") != std::string::npos);  // t = 5 s: n_model 1, mean 0.5 cm, no sd
+}
