@@ -165,8 +165,9 @@ std::string unit_of(const std::string& key) {
   return "";
 }
 
-// A spread over sweep points ({n, mean, std, min, max[, mean_err]}) as one row: "mean ± std unit
-// (min … max, n = N)" and, where the points quote errors, "; quoted error E (spread / quoted R)";
+// A spread over sweep points ({n, mean, std, min, max[, mean_err, seed_std]}) as one row: "mean ±
+// std unit (min … max, n = N)" and, where the points quote errors, "; quoted error E (spread over
+// seeds S / quoted R)" (without seeds to compare, the quoted error alone);
 // a flag's ({n, true}): "true at T of N points".
 bool spread_line(std::ostringstream& md, const std::string& key, const nlohmann::json& v) {
   if (v.is_object() && v.size() == 2 && v.contains("n") && v.contains("true") && v["n"].is_number() &&
@@ -191,8 +192,11 @@ bool spread_line(std::ostringstream& md, const std::string& key, const nlohmann:
   md << "| " << key << " | " << buf;
   if (v.contains("mean_err") && v["mean_err"].is_number() && v["mean_err"].get<double>() > 0) {
     const double e = v["mean_err"].get<double>();
-    if (std_dev >= 0)
-      std::snprintf(buf, sizeof buf, "; quoted error %.2g%s (spread / quoted %.2f)", e, u.c_str(), std_dev / e);
+    // Against the spread between seeds (seed_std), not over points of different parameters.
+    const double seed_std = v.contains("seed_std") && v["seed_std"].is_number() ? v["seed_std"].get<double>() : -1;
+    if (seed_std >= 0)
+      std::snprintf(buf, sizeof buf, "; quoted error %.2g%s (spread over seeds %.2g / quoted %.2f)", e, u.c_str(),
+                    seed_std, seed_std / e);
     else
       std::snprintf(buf, sizeof buf, "; quoted error %.2g%s", e, u.c_str());
     md << buf;

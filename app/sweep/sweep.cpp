@@ -162,6 +162,26 @@ json result_statistics(const json& rows, const std::vector<std::string>& keys) {
   return out;
 }
 
+// The spread between seeds alone, pooled over the ensembles (points that differ only in the seed):
+// seed_std = sqrt(Σ_e Σ_i (x_i − mean_e)² / Σ_e (n_e − 1)). Over a sweep of ν or φ the spread over
+// all points holds the parameter's effect too; only this one is set beside the quoted errors.
+void add_seed_spread(json& stats, const std::vector<Ensemble>& ensembles) {
+  for (auto it = stats.begin(); it != stats.end(); ++it) {
+    double ss = 0;
+    int dof = 0;
+    for (const auto& e : ensembles) {
+      const auto n = e.numbers.find(it.key());
+      if (n == e.numbers.end() || n->second.n < 2) continue;
+      for (double x : n->second.values) ss += (x - n->second.mean) * (x - n->second.mean);
+      dof += n->second.n - 1;
+    }
+    if (dof > 0 && std::isfinite(ss)) {
+      (*it)["seed_std"] = std::sqrt(ss / dof);
+      (*it)["seed_dof"] = dof;
+    }
+  }
+}
+
 // The axis label of a swept key, with its unit.
 std::string axis_label(const CaseSpec& spec, const std::string& key) {
   if (key == "tray.nu")
@@ -583,7 +603,11 @@ SweepCount summarise_sweep(const std::vector<std::string>& folders, const std::s
   summary["points_total"] = points.size();
   summary["points_finished"] = results.size();
   summary["points"] = all;
-  const json stats = result_statistics(all, result_keys);
+  std::vector<std::string> axes;
+  for (const auto& a : spec.sweep->axes) axes.push_back(a.key);
+  const std::vector<Ensemble> ensembles = seed_ensembles(all, axes);
+  json stats = result_statistics(all, result_keys);
+  add_seed_spread(stats, ensembles);
   summary["statistics"] = stats;
   std::ostringstream st_csv;
   st_csv << "result,n,mean,std,min,max,true\n";  // true: how many say true, for a flag (then no mean)
@@ -597,9 +621,6 @@ SweepCount summarise_sweep(const std::vector<std::string>& folders, const std::s
              << csv_cell(q["max"]) << ",\n";
   }
   write_file_atomic((fs::path(out_dir) / "sweep_statistics.csv").string(), st_csv.str());
-  std::vector<std::string> axes;
-  for (const auto& a : spec.sweep->axes) axes.push_back(a.key);
-  const std::vector<Ensemble> ensembles = seed_ensembles(all, axes);
   write_file_atomic((fs::path(out_dir) / "ensembles.csv").string(), ensembles_csv(ensembles));
 
   write_sweep_plot(spec, ensembles, out_dir);

@@ -89,7 +89,11 @@ TEST_CASE("report.md shows a spread over sweep points as one row, and other resu
   summary["modules"] = {"sweep"};
   summary["results"]["sweep"]["points"] = 8;
   summary["results"]["sweep"]["spread"]["compare.fit.c"] = {{"n", 8},       {"mean", 0.794}, {"std", 0.143},
-                                                            {"min", 0.661}, {"max", 1.09},   {"mean_err", 0.05}};
+                                                            {"min", 0.661}, {"max", 1.09},   {"mean_err", 0.05},
+                                                            {"seed_std", 0.143}};
+  // A sweep over a parameter: the spread over its points is not the seeds', so no ratio.
+  summary["results"]["sweep"]["spread"]["analysis.lambda"] = {{"n", 6}, {"mean", 30.0}, {"std", 9.0}, {"min", 20.0},
+                                                              {"max", 40.0}, {"mean_err", 1.5}};
   summary["results"]["sweep"]["spread"]["analysis.growth_rate"] = {{"n", 1}, {"mean", 0.4}, {"std", nullptr},
                                                                    {"min", 0.4}, {"max", 0.4}};
   summary["results"]["sweep"]["spread"]["compare.mode_at_cap"] = {{"n", 8}, {"true", 1}};
@@ -99,7 +103,9 @@ TEST_CASE("report.md shows a spread over sweep points as one row, and other resu
   CHECK(md.find("| sweep.spread.compare.mode_at_cap | true at 1 of 8 points |") != std::string::npos);
   // With the unit of the key, and the errors the points quote set beside the spread.
   CHECK(md.find("| sweep.spread.compare.fit.c | 0.794 ± 0.14 cm/s (0.661 … 1.09, n = 8); quoted error 0.05 cm/s "
-                "(spread / quoted 2.86) |") != std::string::npos);
+                "(spread over seeds 0.14 / quoted 2.86) |") != std::string::npos);
+  CHECK(md.find("| sweep.spread.analysis.lambda | 30 ± 9 cm (20 … 40, n = 6); quoted error 1.5 cm |") !=
+        std::string::npos);
   CHECK(md.find("| sweep.spread.analysis.growth_rate | 0.4 1/s (n = 1) |") != std::string::npos);  // no spread from one point
   CHECK(md.find(".mean |") == std::string::npos);
   CHECK(md.find(".true |") == std::string::npos);
