@@ -9,6 +9,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -54,8 +55,10 @@ std::string share_file(const fs::path& point) { return point.string() + ".thread
 int usable_cores() {
   cpu_set_t set;
   CPU_ZERO(&set);
-  if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) return CPU_COUNT(&set);
-  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int seen = sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0
+                       ? CPU_COUNT(&set)
+                       : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return points_at_once(seen, std::getenv("SLURM_CPUS_PER_TASK"));
 }
 
 // A headline number of a point's summary: results.<module>.<key>, or null.
@@ -298,6 +301,13 @@ void add_sweep_report(const std::string& folder, Report& report, json& results) 
     report.add("lambda.png", "Stripe wavelength at late times against the swept parameter (Fig. 3b, c)");
   if (fs::exists(report.path("dispersion.png")))
     report.add("dispersion.png", "Growth rate of each interface mode over the seeds: mean and 95 % interval");
+  // One per ensemble where there are several: shown up to six (a 25-point grid's stay in the folder).
+  int ensemble_plots = 0;
+  while (fs::exists(report.path("dispersion_" + std::to_string(ensemble_plots + 1) + ".png"))) ++ensemble_plots;
+  for (int e = 1; ensemble_plots <= 6 && e <= ensemble_plots; ++e)
+    report.add("dispersion_" + std::to_string(e) + ".png",
+               "Growth rate of each interface mode over the seeds of ensemble " + std::to_string(e) +
+                   " (ensembles.csv row " + std::to_string(e) + "): mean and 95 % interval");
   const fs::path file = fs::path(folder) / "sweep.json";
   const json all = fs::exists(file) ? json::parse(read_text(file)) : json::object();
   const json spread = headline_spread(all);  // e.g. over seeds: realisations
@@ -318,6 +328,16 @@ void add_sweep_report(const std::string& folder, Report& report, json& results) 
   } else if (!growth.empty()) {
     results["ensemble_growth"] = growth;
   }
+}
+
+int points_at_once(int cores_seen, const char* slurm_cpus_per_task) {
+  int cores = std::max(1, cores_seen);
+  if (slurm_cpus_per_task) {
+    char* end = nullptr;
+    const long k = std::strtol(slurm_cpus_per_task, &end, 10);
+    if (end != slurm_cpus_per_task && *end == '\0' && k > 0) cores = std::min<long>(cores, k);
+  }
+  return cores;
 }
 
 std::string point_folder_name(std::size_t index) {
@@ -525,6 +545,24 @@ static json write_growth_bands(const std::vector<Ensemble>& ensembles,
   return out;
 }
 
+// dispersion[_<e>].csv/.png and ensemble_growth[_<e>].csv/.png, as written below.
+void remove_ensemble_files(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return;
+  std::vector<fs::path> old;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string(), ext = e.path().extension().string();
+    if (ext != ".csv" && ext != ".png") continue;
+    const std::string stem = e.path().stem().string();
+    for (const std::string base : {"dispersion", "ensemble_growth"})
+      if (stem == base || (stem.rfind(base + "_", 0) == 0 &&
+                           stem.find_first_not_of("0123456789", base.size() + 1) == std::string::npos &&
+                           stem.size() > base.size() + 1))
+        old.push_back(e.path());
+  }
+  for (const auto& p : old) fs::remove(p, ec);
+}
+
 // A point's folder is named by its index alone (points/0003); anything else there (a copy,
 // points/0003.bak) is not a point.
 bool point_index(const fs::path& dir, std::size_t* idx) {
@@ -624,6 +662,7 @@ SweepCount summarise_sweep(const std::vector<std::string>& folders, const std::s
   write_file_atomic((fs::path(out_dir) / "ensembles.csv").string(), ensembles_csv(ensembles));
 
   write_sweep_plot(spec, ensembles, out_dir);
+  remove_ensemble_files(out_dir);  // a regather with fewer ensembles leaves none of the old ones
   write_dispersions(ensembles, point_dirs, out_dir);
   const json bands = write_growth_bands(ensembles, point_dirs, out_dir);
   if (!bands.empty()) summary["ensemble_growth"] = bands;

@@ -46,6 +46,11 @@ struct Report;
 // finished run and for `granmix analyze`.
 void add_sweep_report(const std::string& folder, Report& report, nlohmann::json& results);
 
+// The points a sweep runs at once by default: the cores this process may use (its CPU affinity,
+// `cores_seen`), but no more than a Slurm task was given (SLURM_CPUS_PER_TASK, where set to a
+// positive number): a site that binds nothing shows every task the whole node.
+int points_at_once(int cores_seen, const char* slurm_cpus_per_task);
+
 // Point folder name: points/0007.
 std::string point_folder_name(std::size_t index);
 

@@ -163,8 +163,16 @@ TEST_CASE("gather lists nested results by their dotted path and their spread ove
   // A copy beside the points is not a point (it would stand in for point 2).
   fs::create_directories(dir / "points" / "0002.bak");
   std::ofstream(dir / "points" / "0002.bak" / "summary.json") << results[0];
+  // An earlier gather into the same folder left per-ensemble files this one does not write.
+  fs::create_directories(dir / "out");
+  std::ofstream(dir / "out" / "dispersion_3.png") << "old";
+  std::ofstream(dir / "out" / "ensemble_growth_2.csv") << "old";
+  std::ofstream(dir / "out" / "dispersion_notes.csv") << "a user's";
   REQUIRE(run(std::string(GRANMIX_BINARY) + " gather " + dir.string() + " --quiet -o " +
               (dir / "out").string()) == 0);
+  CHECK_FALSE(fs::exists(dir / "out" / "dispersion_3.png"));
+  CHECK_FALSE(fs::exists(dir / "out" / "ensemble_growth_2.csv"));
+  CHECK(fs::exists(dir / "out" / "dispersion_notes.csv"));
   const std::string csv = slurp(dir / "out" / "sweep.csv");
   CHECK(csv.rfind("point,seed,analysis.growth_rate,compare.fit.c,compare.fit.message,compare.fit.ok\n", 0) == 0);
   // The missing growth rate stays empty; a text with commas and quotes is one quoted cell.
@@ -228,4 +236,14 @@ TEST_CASE("a sweep of a case with an init file beside it gathers its points, run
   REQUIRE(run("cd / && " + exe + " gather " + (dir / "out").string() + " --quiet -o " + (dir / "again").string()) == 0);
   CHECK(slurp(dir / "again" / "sweep.csv") == csv);
   fs::remove_all(dir);
+}
+
+TEST_CASE("points run at once: the cores seen, at most what a Slurm task was given") {
+  CHECK(points_at_once(8, nullptr) == 8);
+  CHECK(points_at_once(64, "4") == 4);  // a site that binds nothing: the task's 4, not the node's 64
+  CHECK(points_at_once(2, "4") == 2);   // bound to 2 cores: the binding wins
+  CHECK(points_at_once(8, "") == 8);    // empty, malformed or non-positive: ignored
+  CHECK(points_at_once(8, "4x") == 8);
+  CHECK(points_at_once(8, "0") == 8);
+  CHECK(points_at_once(0, nullptr) == 1);
 }
