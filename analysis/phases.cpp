@@ -15,6 +15,48 @@
 
 namespace granmix {
 
+namespace {
+// B of the module comment: layers of height ≈ band_cell between the walls; each layer's
+// noise is the variance of an area-weighted share of independently labelled grains,
+// q Σa² / (Σa)², as the stripe profile's. Layers with no grain are left out.
+double band_contrast(const Configuration& c, int heavy_species, double band_cell) {
+  if (!(c.Ly > 0)) return 0.0;
+  const int ny = std::max(2, static_cast<int>(std::lround(c.Ly / band_cell)));
+  std::vector<double> area(ny, 0.0), heavy(ny, 0.0), area2(ny, 0.0);
+  double total = 0.0, total_heavy = 0.0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const double a = M_PI * c.radius[i] * c.radius[i];
+    const int j = std::clamp(static_cast<int>(std::floor(c.y[i] / c.Ly * ny)), 0, ny - 1);
+    area[j] += a;
+    area2[j] += a * a;
+    total += a;
+    if (c.species[i] == heavy_species) {
+      heavy[j] += a;
+      total_heavy += a;
+    }
+  }
+  const double cbar = total > 0 ? total_heavy / total : 0.0, q = cbar * (1.0 - cbar);
+  if (q < 1e-12) return 0.0;
+  double mean = 0.0, noise = 0.0;
+  int used = 0;
+  std::vector<double> share;
+  for (int j = 0; j < ny; ++j) {
+    if (!(area[j] > 0)) continue;
+    share.push_back(heavy[j] / area[j]);
+    mean += share.back();
+    noise += q * area2[j] / (area[j] * area[j]);
+    ++used;
+  }
+  if (used < 2) return 0.0;
+  mean /= used;
+  noise /= used;
+  double var = 0.0;
+  for (double v : share) var += (v - mean) * (v - mean);
+  var /= used;
+  return std::sqrt(std::max(0.0, var - noise) / q);
+}
+}  // namespace
+
 SegregationMeasure segregation(const Configuration& c, const PhaseParams& p) {
   SegregationMeasure s;
   const std::size_t n = c.size();
@@ -61,6 +103,7 @@ SegregationMeasure segregation(const Configuration& c, const PhaseParams& p) {
     s.contrast_raw = std::sqrt(var / q);
     s.contrast = std::sqrt(std::max(0.0, var - noise) / q);
   }
+  s.band_contrast = band_contrast(c, p.heavy_species, p.band_cell);
   const StripeSpectrum spec = stripe_spectrum(prof.c, c.Lx);
   s.lambda_ok = spec.ok;
   s.lambda_peak = spec.lambda_peak;
@@ -125,6 +168,7 @@ PhaseResult classify_run(const std::vector<Configuration>& frames, const PhasePa
     sum.pairs += s.pairs;
     sum.contrast_raw += s.contrast_raw;
     sum.contrast += s.contrast;
+    sum.band_contrast += s.band_contrast;
     if (s.lambda_ok) {
       sum.lambda_peak += s.lambda_peak;
       sum.lambda_mean += s.lambda_mean;
@@ -143,6 +187,7 @@ PhaseResult classify_run(const std::vector<Configuration>& frames, const PhasePa
   out.final_state.pairs = static_cast<int>(sum.pairs / k);
   out.final_state.contrast_raw = sum.contrast_raw / k;
   out.final_state.contrast = sum.contrast / k;
+  out.final_state.band_contrast = sum.band_contrast / k;
   out.final_state.lambda_ok = lambda_frames > 0;
   if (lambda_frames > 0) {
     out.final_state.lambda_peak = sum.lambda_peak / lambda_frames;
@@ -168,8 +213,10 @@ PhaseResult classify_run(const std::vector<Configuration>& frames, const PhasePa
     out.label = "glassy";
   else if (out.stripes)
     out.label = out.crystal ? "stripes-crystal" : "stripes-fluid";
-  else if (out.final_state.order >= p.segregation_min)
+  else if (out.final_state.order >= p.segregation_min && out.final_state.band_contrast >= p.contrast_min)
     out.label = out.crystal ? "bands-crystal" : "bands-fluid";
+  else if (out.final_state.order >= p.segregation_min)
+    out.label = out.crystal ? "clusters-crystal" : "clusters-fluid";
   else
     out.label = out.crystal ? "mixed-crystal" : "mixed-fluid";
   return out;
@@ -181,7 +228,8 @@ std::vector<std::pair<std::string, double>> phase_numbers(const PhaseResult& r) 
   std::vector<std::pair<std::string, double>> v = {
       {"segregation_order", f.order},     {"segregation_order_initial", r.order.front()},
       {"like_fraction", f.like_fraction}, {"random_like_fraction", f.random_like_fraction},
-      {"contrast", f.contrast},           {"contrast_raw", f.contrast_raw}};
+      {"contrast", f.contrast},           {"contrast_raw", f.contrast_raw},
+      {"band_contrast", f.band_contrast}};
   if (w.ok) v.emplace_back("lambda_moment", w.lambda_moment);  // lambda itself is the summary's headline
   v.emplace_back("lambda_frames", w.frames);
   v.emplace_back("lambda_signal_to_noise", w.peak_signal_to_noise);

@@ -5,6 +5,9 @@
 //     packing of two sizes reads below 0: Fig. 3's glassy starts −0.08 to −0.11);
 //   stripe contrast  C = sqrt(max(0, var_x c(x) - noise) / (cbar (1 - cbar))) with c(x) the
 //     heavy fraction across y and noise the variance a random mixture of the same grains gives;
+//   band contrast  B, the same across y: c in layers of band_cell between the walls (each the
+//     heavy share of the grain area whose centres lie in it), so bands parallel to the drive
+//     (Fig. 1a's start) read B ≈ 1 and a mixture, or stripes across x, B ≈ 0;
 //   glassy = blocked in the starting configuration (the paper: "the system is blocked in its
 //     starting disordered configuration"): the rms non-affine displacement of the large species
 //     from the first frame to the last stays below blocked_displacement diameters (mobility.hpp);
@@ -38,8 +41,9 @@ struct PhaseParams {
   double cell = 0.5;                     // cm, profile grid spacing
   double neighbour_factor = 1.2;         // touching pairs: r < factor (R_i + R_j)
   double final_fraction = 0.1;           // the final state averages the last fraction of frames (>= 1)
-  double contrast_min = 0.35;            // stripes need C >= contrast_min ...
+  double contrast_min = 0.35;            // stripes need C >= contrast_min (bands B >= it) ...
   double segregation_min = 0.2;          // ... and Phi >= segregation_min
+  double band_cell = 2.0;                // cm, layer height of the band profile across y
   double gr_r_max = 5.0, gr_bin = 0.05;  // cm
   double gr_local_radius = 2.0;          // cm, g(r) normalised by the density within it (0: tray-wide)
   double gr_min_prominence = 0.1;
@@ -60,6 +64,7 @@ struct SegregationMeasure {
   int pairs = 0;                                // touching pairs counted
   double contrast_raw = 0.0;                    // sqrt(var c / (cbar (1 - cbar))), noise included
   double contrast = 0.0;                        // C, noise removed
+  double band_contrast = 0.0;                   // B, noise removed
   double lambda_peak = 0.0, lambda_mean = 0.0;  // cm, from the stripe spectrum (0 if flat)
   bool lambda_ok = false;
 };
@@ -78,10 +83,12 @@ StationarityResult stationarity(const std::vector<double>& t, const std::vector<
 
 struct PhaseResult {
   // blocked (glassy) needs two frames or more; with one, mobility is not tested
-  // The paper's "mixed-fluid", "stripes-fluid", "stripes-crystal", "glassy"; and two states
-  // outside its diagram, reported rather than forced into it: "bands-fluid" / "bands-crystal"
-  // (segregated, Phi >= segregation_min, but not in stripes across x: the bands parallel to the
-  // drive of the initial state of Fig. 1a) and "mixed-crystal".
+  // The paper's "mixed-fluid", "stripes-fluid", "stripes-crystal", "glassy"; and states outside
+  // its diagram, reported rather than forced into it: "bands-fluid" / "bands-crystal" (Phi >=
+  // segregation_min and B >= contrast_min, not in stripes across x: the bands parallel to the
+  // drive of the initial state of Fig. 1a), "clusters-fluid" / "clusters-crystal" (Phi >=
+  // segregation_min, like grains touching more often than at random, but neither stripes nor
+  // bands: mixed at the scale of the tray) and "mixed-crystal".
   std::string label;
   bool stripes = false, crystal = false;
   bool blocked = false, mobility_tested = false;
@@ -100,7 +107,7 @@ PhaseResult classify_run(const std::vector<Configuration>& frames, const PhasePa
 
 // The numbers behind a label as (name, value) pairs in a fixed order, for summary.json:
 // segregation_order, segregation_order_initial, like_fraction, random_like_fraction, contrast,
-// contrast_raw, lambda_moment (only when a peak is found; lambda and its frame error are the
+// contrast_raw, band_contrast, lambda_moment (only when a peak is found; lambda and its frame error are the
 // analysis summary's headline entries, app/report/module_report.cpp),
 // lambda_frames, lambda_signal_to_noise, lambda_threshold, lambda_peak and lambda_mean of the
 // final frames on the grid (only when defined), stripes, crystal, blocked, mobility_tested

@@ -613,8 +613,8 @@ struct PhaseStyle {
 // states outside the paper's diagram (segregated without stripes, a crystal without segregation)
 // keep their structure's symbol, unshaded.
 PhaseStyle phase_style(const std::string& p) {
-  if (p == "mixed-fluid" || p == "bands-fluid") return {PhaseKind::Fluid, false};
-  if (p == "mixed-crystal" || p == "bands-crystal") return {PhaseKind::Crystal, false};
+  if (p == "mixed-fluid" || p == "bands-fluid" || p == "clusters-fluid") return {PhaseKind::Fluid, false};
+  if (p == "mixed-crystal" || p == "bands-crystal" || p == "clusters-crystal") return {PhaseKind::Crystal, false};
   if (p == "stripes-fluid") return {PhaseKind::Fluid, true};
   if (p == "stripes-crystal") return {PhaseKind::Crystal, true};
   if (p == "glassy") return {PhaseKind::Glassy, false};
@@ -749,7 +749,7 @@ void write_phase_diagram(const std::vector<PhasePoint>& points, const std::strin
   }
   y += 0.5 * row;
   set_color(cr, hex_rgb(0x555555));
-  const char* notes[] = {"unshaded: mixed, or segregated",  "without stripes (bands)",
+  const char* notes[] = {"unshaded: mixed, clustered, or", "in bands along x (no stripes)",
                          "n/m: n of the m seeds give",      "the label drawn",
                          "x: \u03c6_b, big (heavy) grains", "y: \u03c6_s, small (light) grains",
                          "as in Pica Ciamarra et al.,",     "PRL 2005, Fig. 3a"};

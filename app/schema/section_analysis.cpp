@@ -53,6 +53,7 @@ PhaseParams parse_phase(Section& a, const PhaseParams& defaults) {
   ph.final_fraction = a.number("final_fraction", ph.final_fraction, Range::open_closed(0.0, 1.0));
   ph.contrast_min = a.number("contrast_min", ph.contrast_min, Range::open_closed(0.0, 1.0));
   ph.segregation_min = a.number("segregation_min", ph.segregation_min, Range::open_closed(0.0, 1.0));
+  ph.band_cell = a.number("band_cell", ph.band_cell, Range::positive());
   ph.gr_min_prominence = a.number("gr_min_prominence", ph.gr_min_prominence, Range::nonnegative());
   ph.gr_local_radius = a.number("gr_local_radius", ph.gr_local_radius, Range::nonnegative());
   ph.blocked_displacement = a.number("blocked_displacement", ph.blocked_displacement, Range::nonnegative());

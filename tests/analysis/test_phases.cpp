@@ -73,6 +73,45 @@ TEST_CASE("bands parallel to the drive are segregated but not stripes", "[phases
   CHECK(r.label == "bands-fluid");
   CHECK(r.final_state.order > 0.6);     // only the pairs across y = 8 are unlike
   CHECK(r.final_state.contrast < 0.1);  // c(x) = 1/2 in every column
+  // Four 2 cm layers all heavy, four all light: B = 1 less the counting noise (≈ 200 grains a layer).
+  CHECK(r.final_state.band_contrast > 0.9);
+}
+
+TEST_CASE("like grains in patches, mixed at the tray's scale, are clusters, not bands", "[phases]") {
+  // A checkerboard of 4 cm patches: most touching pairs are like (Φ high), but every column
+  // across y and every layer across x holds both species equally (C ≈ 0, B ≈ 0).
+  const double Lx = 128.0, Ly = 16.0, D = 1.0;
+  auto c = testing::make_config(testing::rsa_gas(Lx, Ly, D, 0.45, 9), Lx, Ly, D, [](double x, double y) {
+    return (static_cast<int>(std::floor(x / 4.0)) + static_cast<int>(std::floor(y / 4.0))) % 2 == 0;
+  });
+  const auto r = classify_run({c}, params());
+  CHECK(r.label == "clusters-fluid");
+  CHECK(r.final_state.order > 0.3);
+  CHECK(r.final_state.contrast < 0.2);
+  CHECK(r.final_state.band_contrast < 0.2);
+}
+
+TEST_CASE("the band contrast of a random mixture and of stripes across x is near 0", "[phases]") {
+  // 20 random labellings of a dilute gas (≈ 120 grains a 2 cm layer, share noise ≈ 0.045): after
+  // the noise is taken off, B stays at the scatter of an 8-layer variance estimate, ≈ 0.06.
+  const double Lx = 320.0, Ly = 16.0, D = 1.0;
+  const auto gas = testing::rsa_gas(Lx, Ly, D, 0.15, 3);
+  std::mt19937 rng(5);
+  std::bernoulli_distribution coin(0.5);
+  double sum = 0, worst = 0;
+  for (int k = 0; k < 20; ++k) {
+    const auto c = testing::make_config(gas, Lx, Ly, D, [&](double, double) { return coin(rng); });
+    const double b = segregation(c, params()).band_contrast;
+    sum += b / 20;
+    worst = std::max(worst, b);
+  }
+  CHECK(sum < 0.1);
+  CHECK(worst < 0.25);
+  // Stripes across x: every layer holds the stripes' mixture.
+  const auto striped = testing::make_config(gas, Lx, Ly, D, [](double x, double) { return in_stripe(x, 32.0); });
+  const SegregationMeasure st = segregation(striped, params());
+  CHECK(st.contrast > 0.8);
+  CHECK(st.band_contrast < 0.15);
 }
 
 TEST_CASE("stationarity: a drifting order parameter is glassy, a noisy constant is not", "[phases]") {
