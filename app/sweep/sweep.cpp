@@ -21,11 +21,11 @@
 #include "app/report/report.hpp"
 #include "app/run/progress.hpp"
 #include "app/run/thread_share.hpp"
-#include "common/csv_line.hpp"
 #include "app/sweep/sweep_dispersion.hpp"
 #include "app/sweep/sweep_growth_band.hpp"
 #include "app/sweep/sweep_ensemble.hpp"
 #include "common/atomic_file.hpp"
+#include "common/csv_line.hpp"
 #include "particles/dem_params.hpp"
 
 namespace granmix {
@@ -264,7 +264,8 @@ void write_sweep_plot(const CaseSpec& spec, const std::vector<Ensemble>& ensembl
         each.y.push_back(v);
       }
     }
-    plot.series = {mean};
+    // The mean's series stays even when empty (every point of one seed): an empty plot, not none.
+    if (!mean.x.empty() || single.x.empty()) plot.series.push_back(mean);
     if (!each.x.empty()) plot.series.push_back(each);
     if (!single.x.empty()) plot.series.push_back(single);
     write_line_plot(plot, (fs::path(out_dir) / "lambda.png").string());
