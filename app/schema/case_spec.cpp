@@ -622,7 +622,9 @@ std::string describe_plan(const CaseSpec& spec) {
     const PhaseParams& ph = a.phase;
     s << "  phase: glassy below " << ph.blocked_displacement
       << " D of rms displacement, stripes at contrast >= " << ph.contrast_min
-      << " and order >= " << ph.segregation_min << "; lambda from the last " << 100.0 * ph.lambda_window
+      << " and order >= " << ph.segregation_min << " (bands: the same contrast across y in layers of "
+      << ph.band_cell << " cm)"
+      << "; lambda from the last " << 100.0 * ph.lambda_window
       << " % of the run";
     if (spec.dem && spec.dem->dump_every > 0) {
       const int n = dem_frames_in(*spec.dem, spec.dem->t_end * (1.0 - ph.lambda_window), spec.dem->t_end, 10);
