@@ -523,14 +523,23 @@ Configuration read_initial_file(const DemParams& p) {
   Configuration c = read_configuration_file(p.init_file);
   c.Lx = p.tray.Lx;  // the case's tray is the box; a file's own Lx, Ly are not used
   c.Ly = p.tray.Ly;
-  // The engine refuses a centre beyond the walls and δ > D_min/2 only once running, the latter
-  // as a time-step problem; in a given configuration they are the file's, so they are named here
-  // (grains counted from 1, in file order).
-  for (std::size_t i = 0; i < c.size(); ++i)
-    if (!(c.y[i] >= 0 && c.y[i] <= c.Ly))
-      throw FormatError(p.init_file + ": grain " + std::to_string(i + 1) + " (in file order) has y = " +
-                        std::to_string(c.y[i]) + " cm, outside the case's tray 0 ≤ y ≤ Ly = " +
-                        std::to_string(c.Ly) + " cm");
+  // The engine refuses a grain that overlaps a wall, an unknown species and δ > D_min/2 only
+  // once running, the last as a time-step problem; in a given configuration they are the file's,
+  // so they are named here (grains counted from 1, in file order), with the engine's tolerance.
+  const double tolerance = 1e-9 * c.Ly;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const std::string& name = c.species_names.at(static_cast<std::size_t>(c.species[i]));
+    const bool known = std::any_of(p.species.begin(), p.species.end(),
+                                   [&](const SpeciesParams& s) { return s.name == name; });
+    if (!known)
+      throw FormatError(p.init_file + ": grain " + std::to_string(i + 1) + " (in file order) is of species \"" +
+                        name + "\", which the case does not define");
+    if (!(c.y[i] >= c.radius[i] - tolerance && c.y[i] <= c.Ly - c.radius[i] + tolerance))
+      throw FormatError(p.init_file + ": grain " + std::to_string(i + 1) + " (in file order) at y = " +
+                        std::to_string(c.y[i]) + " cm with radius " + std::to_string(c.radius[i]) +
+                        " cm crosses a wall of the case's tray (radius ≤ y ≤ Ly − radius, Ly = " +
+                        std::to_string(c.Ly) + " cm)");
+  }
   const WorstOverlap w = deepest_pair_overlap(c);
   if (w.relative > 0.5)
     throw FormatError(p.init_file + ": grains " + std::to_string(w.i + 1) + " and " + std::to_string(w.j + 1) +

@@ -421,15 +421,16 @@ CaseSpec load_case_document(toml::table doc, const std::string& path, const std:
   spec.dir = dir;
   spec.doc = std::move(doc);
   for (const auto& o : overrides) schema::apply_override(spec.doc, o);
-  anchor_file_keys(spec.doc, dir);
   if (ignore_sweep) spec.doc.erase("sweep");
-  spec.resolved_text = toml_text(spec.doc);
   // The run's identity (a resumed folder's and a checkpoint's): every key but sweep.parallel,
   // which sets how many points run at once and changes no result, so that a sweep carried to a
-  // machine with more or fewer cores resumes.
+  // machine with more or fewer cores resumes. The file keys count as written (before they are
+  // made absolute below), so the same case in another checkout is the same run.
   toml::table identity = spec.doc;
   if (toml::table* sweep = identity["sweep"].as_table()) sweep->erase("parallel");
   spec.hash = fnv1a64(toml_text(identity));
+  anchor_file_keys(spec.doc, dir);
+  spec.resolved_text = toml_text(spec.doc);
 
   Section root(&spec.doc, "", std::make_shared<const std::string>(path));
   spec.name = root.string("name", fs::path(path).stem().string());

@@ -564,6 +564,22 @@ void remove_ensemble_files(const fs::path& dir) {
   for (const auto& p : old) fs::remove(p, ec);
 }
 
+// The case hash a folder was made with: its .granmix-run marker, else (a folder put together
+// by hand) that of its case.toml.
+std::uint64_t run_identity(const fs::path& dir) {
+  std::ifstream in(dir / ".granmix-run");
+  std::string text;
+  if (in && std::getline(in, text) && !text.empty()) {
+    try {
+      std::size_t used = 0;
+      const std::uint64_t h = std::stoull(text, &used, 16);
+      if (used == text.size()) return h;
+    } catch (const std::exception&) {
+    }
+  }
+  return load_case((dir / "case.toml").string(), {}).hash;
+}
+
 // A point's folder is named by its index alone (points/0003); anything else there (a copy,
 // points/0003.bak) is not a point.
 bool point_index(const fs::path& dir, std::size_t* idx) {
@@ -581,8 +597,9 @@ SweepCount summarise_sweep(const std::vector<std::string>& folders, const std::s
   for (const auto& f : folders) {
     const fs::path dir(f);
     if (!fs::exists(dir / "case.toml")) throw schema::InputError(f + ": not a sweep folder (no case.toml)");
-    // The run's identity, as --resume checks it: shards may differ in sweep.parallel only.
-    const std::uint64_t hash = load_case((dir / "case.toml").string(), {}).hash;
+    // The run's identity, as --resume checks it (the folder's .granmix-run, written from the case
+    // as given): shards may differ in sweep.parallel only, and may come from other checkouts.
+    const std::uint64_t hash = run_identity(dir);
     if (case_file.empty()) {
       case_file = (dir / "case.toml").string();
       case_hash = hash;

@@ -235,6 +235,17 @@ TEST_CASE("a sweep of a case with an init file beside it gathers its points, run
   CHECK(slurp(dir / "out" / "case.toml").find((dir / "state.csv").string()) != std::string::npos);
   REQUIRE(run("cd / && " + exe + " gather " + (dir / "out").string() + " --quiet -o " + (dir / "again").string()) == 0);
   CHECK(slurp(dir / "again" / "sweep.csv") == csv);
+  // The same case in another checkout (another absolute path for its init file) is the same
+  // sweep: shards run in both gather into one.
+  fs::create_directories(dir / "elsewhere");
+  fs::copy_file(dir / "c.toml", dir / "elsewhere" / "c.toml");
+  fs::copy_file(dir / "state.csv", dir / "elsewhere" / "state.csv");
+  REQUIRE(run(exe + " run " + (dir / "c.toml").string() + " --quiet --shard 0/2 -o " + (dir / "s0").string()) == 0);
+  REQUIRE(run(exe + " run " + (dir / "elsewhere" / "c.toml").string() + " --quiet --shard 1/2 -o " +
+              (dir / "s1").string()) == 0);
+  REQUIRE(run(exe + " gather " + (dir / "s0").string() + " " + (dir / "s1").string() + " --quiet -o " +
+              (dir / "both").string()) == 0);
+  CHECK(slurp(dir / "both" / "sweep.csv") == csv);
   fs::remove_all(dir);
 }
 
