@@ -80,6 +80,7 @@ GrowthBand growth_band(const std::vector<SeedAmplitudes>& seeds) {
     r.n_model = mm.n;
     r.model_mean = mm.mean;
     r.model_std = mm.std;
+    r.dem_mean_predicted = mp.mean;
     band.rows.push_back(r);
     if (mp.n > 0 && mm.n > 0) {
       ++compared;
@@ -104,7 +105,7 @@ GrowthBand growth_band(const std::vector<SeedAmplitudes>& seeds) {
 std::string growth_band_csv(const GrowthBand& band) {
   std::ostringstream s;
   s.precision(6);
-  s << "t,n_seeds,dem_mean_cm,dem_std_cm,dem_sem_cm,n_model,model_mean_cm,model_std_cm\n";
+  s << "t,n_seeds,dem_mean_cm,dem_std_cm,dem_sem_cm,n_model,model_mean_cm,model_std_cm,dem_mean_predicted_cm\n";
   for (const auto& r : band.rows) {
     s << r.t << "," << r.n << ",";
     // Below two seeds a spread does not exist: empty, not 0.
@@ -121,6 +122,8 @@ std::string growth_band_csv(const GrowthBand& band) {
       s << r.model_mean << ",";
     else
       s << ",";
+    s << ",";
+    if (r.n_model > 0) s << r.dem_mean_predicted;
     s << "\n";
   }
   return s.str();
@@ -146,7 +149,17 @@ void write_growth_band_plot(const GrowthBand& band, const std::string& png_path)
       model.y.push_back(r.model_mean);
     }
   }
+  // Where a seed has no prediction the model's mean is over fewer seeds: the DEM's over those too.
+  Series paired{"DEM, mean over the predicted seeds only", {}, {}, Series::Line, 2};
+  bool fewer = false;
+  for (const auto& r : band.rows)
+    if (r.n_model > 0) {
+      paired.x.push_back(r.t);
+      paired.y.push_back(r.dem_mean_predicted);
+      fewer = fewer || r.n_model < r.n;
+    }
   plot.series.push_back(std::move(dem));
+  if (fewer) plot.series.push_back(std::move(paired));
   if (!model.x.empty()) plot.series.push_back(std::move(model));
   plot.ymin = 0.0;
   write_line_plot(plot, png_path);

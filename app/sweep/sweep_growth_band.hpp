@@ -27,6 +27,7 @@ struct GrowthBandRow {
   double dem_mean = 0, dem_std = 0, dem_sem = 0;  // cm (std, sem 0 below two seeds)
   int n_model = 0;                    // seeds with a prediction at t
   double model_mean = 0, model_std = 0;           // cm (0 where n_model = 0)
+  double dem_mean_predicted = 0;      // cm: the DEM's mean over those n_model seeds, the model's match
 };
 
 struct GrowthBand {

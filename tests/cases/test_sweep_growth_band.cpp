@@ -105,6 +105,7 @@ TEST_CASE("growth band: the model is compared with the DEM over the seeds it pre
   CHECK(b.rows.back().n == 3);  // the CSV's DEM mean is still over every seed
   CHECK(b.rows.back().dem_mean == Approx((0.1 + 0.1 + 0.3) * 5 / 3));
   CHECK(b.rms_cm == Approx(0.0).margin(1e-12));
+  CHECK(b.rows.back().dem_mean_predicted == Approx(0.1 * 5));  // the pair the model is scored on
   // One predicted seed only: no standard error anywhere, so no share within 2 of them (not 0).
   std::fill(seeds[1].model.begin(), seeds[1].model.end(), NAN);
   const GrowthBand one = growth_band(seeds);
@@ -112,5 +113,5 @@ TEST_CASE("growth band: the model is compared with the DEM over the seeds it pre
   CHECK(std::isnan(one.within_2sem));
   // … and the CSV's model spread over one seed is empty, not 0.
   const std::string csv = growth_band_csv(one);
-  CHECK(csv.find(",1,0.5,\n") != std::string::npos);  // t = 5 s: n_model 1, mean 0.5 cm, no sd
+  CHECK(csv.find(",1,0.5,,0.5\n") != std::string::npos);  // t = 5 s: n_model 1, mean 0.5 cm, no sd; DEM over it 0.5
 }
