@@ -16,7 +16,7 @@
 namespace granmix {
 
 namespace {
-// B of the module comment: layers of height ≈ band_cell between the walls; each layer's
+// B of the module comment: round(Ly / band_cell) equal layers between the walls; each layer's
 // noise is the variance of an area-weighted share of independently labelled grains,
 // q Σa² / (Σa)², as the stripe profile's. Layers with no grain are left out.
 double band_contrast(const Configuration& c, int heavy_species, double band_cell) {
@@ -50,9 +50,11 @@ double band_contrast(const Configuration& c, int heavy_species, double band_cell
   if (used < 2) return 0.0;
   mean /= used;
   noise /= used;
+  // About the layers' own mean the variance falls short by (n − 1)/n (8 layers: 12.5 %), which
+  // would make the noise subtraction erase weak bands: the unbiased form.
   double var = 0.0;
   for (double v : share) var += (v - mean) * (v - mean);
-  var /= used;
+  var /= used - 1;
   return std::sqrt(std::max(0.0, var - noise) / q);
 }
 }  // namespace

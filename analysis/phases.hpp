@@ -5,7 +5,7 @@
 //     packing of two sizes reads below 0: Fig. 3's glassy starts −0.08 to −0.11);
 //   stripe contrast  C = sqrt(max(0, var_x c(x) - noise) / (cbar (1 - cbar))) with c(x) the
 //     heavy fraction across y and noise the variance a random mixture of the same grains gives;
-//   band contrast  B, the same across y: c in layers of band_cell between the walls (each the
+//   band contrast  B, the same across y: c in layers ≈ band_cell high between the walls (each the
 //     heavy share of the grain area whose centres lie in it), so bands parallel to the drive
 //     (Fig. 1a's start) read B ≈ 1 and a mixture, or stripes across x, B ≈ 0;
 //   glassy = blocked in the starting configuration (the paper: "the system is blocked in its
@@ -88,7 +88,7 @@ struct PhaseResult {
   // segregation_min and B >= contrast_min, not in stripes across x: the bands parallel to the
   // drive of the initial state of Fig. 1a), "clusters-fluid" / "clusters-crystal" (Phi >=
   // segregation_min, like grains touching more often than at random, but neither stripes nor
-  // bands: mixed at the scale of the tray) and "mixed-crystal".
+  // bands) and "mixed-crystal". Stripes take precedence over bands where both contrasts pass.
   std::string label;
   bool stripes = false, crystal = false;
   bool blocked = false, mobility_tested = false;

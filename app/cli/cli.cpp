@@ -121,6 +121,23 @@ CLI::App* add_bench_command(CLI::App& app, BenchOptions& bench_opts) {
 }
 #endif
 
+// CLI11 reads an unknown first word as a missing command ("A subcommand is required"): say
+// which word, and the commands there are.
+bool known_command(CLI::App& app, int argc, char** argv) {
+  if (argc < 2 || argv[1][0] == '-') return true;
+  const std::string word = argv[1];
+  std::string names;
+  bool known = false;
+  for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+    names += (names.empty() ? "" : ", ") + sub->get_name();
+    known = known || sub->check_name(word);
+  }
+  if (!known)
+    std::cerr << "granmix: error: unknown command \"" << word << "\"; the commands are " << names
+              << " (granmix --help)\n";
+  return known;
+}
+
 }  // namespace
 
 int cli_main(int argc, char** argv) {
@@ -137,21 +154,7 @@ int cli_main(int argc, char** argv) {
   CLI::App* bench = add_bench_command(app, bench_opts);
 #endif
 
-  // CLI11 reads an unknown first word as a missing command ("A subcommand is required").
-  if (argc >= 2 && argv[1][0] != '-') {
-    const std::string word = argv[1];
-    std::string names;
-    bool known = false;
-    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
-      names += (names.empty() ? "" : ", ") + sub->get_name();
-      known = known || sub->check_name(word);
-    }
-    if (!known) {
-      std::cerr << "granmix: error: unknown command \"" << word << "\"; the commands are " << names
-                << " (granmix --help)\n";
-      return 2;
-    }
-  }
+  if (!known_command(app, argc, argv)) return 2;
 
   try {
     app.parse(argc, argv);

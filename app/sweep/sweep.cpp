@@ -264,7 +264,7 @@ void write_sweep_plot(const CaseSpec& spec, const std::vector<Ensemble>& ensembl
         each.y.push_back(v);
       }
     }
-    // The mean's series stays even when empty (every point of one seed): an empty plot, not none.
+    // Every point of one seed: only those are drawn; no point at all: the empty mean, an empty plot.
     if (!mean.x.empty() || single.x.empty()) plot.series.push_back(mean);
     if (!each.x.empty()) plot.series.push_back(each);
     if (!single.x.empty()) plot.series.push_back(single);

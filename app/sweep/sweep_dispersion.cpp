@@ -86,13 +86,20 @@ void write_dispersion_plot(const std::vector<DispersionRow>& rows, const std::st
   plot.xlabel = "k (cm^{-1})";
   plot.ylabel = "\u03c3 (s^{-1})";
   Series s{"mean over seeds, 95 % interval", {}, {}, Series::Points, 0};
+  Series single{"one seed only (no interval)", {}, {}, Series::Points, 3};
   for (const auto& r : rows) {
     if (r.n == 0) continue;
+    if (r.n == 1) {  // no zero-width interval: marked as one seed's rate
+      single.x.push_back(r.k);
+      single.y.push_back(r.mean);
+      continue;
+    }
     s.x.push_back(r.k);
     s.y.push_back(r.mean);
-    s.y_err.push_back(r.n > 1 ? 0.5 * (r.ci_high - r.ci_low) : 0.0);
+    s.y_err.push_back(0.5 * (r.ci_high - r.ci_low));
   }
-  plot.series.push_back(std::move(s));
+  if (!s.x.empty() || single.x.empty()) plot.series.push_back(std::move(s));
+  if (!single.x.empty()) plot.series.push_back(std::move(single));
   write_line_plot(plot, png_path);
 }
 

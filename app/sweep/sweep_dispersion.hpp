@@ -30,7 +30,8 @@ std::vector<SeedGrowth> read_growth_csv(const std::string& path);
 // One row per mode that any seed lists, in mode order; a mode no seed measured has n = 0.
 std::vector<DispersionRow> seed_dispersion(const std::vector<std::vector<SeedGrowth>>& seeds);
 
-// dispersion.csv: mode,k,n_seeds,sigma_mean,sigma_sem,ci_low,ci_high (empty cells where n = 0).
+// dispersion.csv: mode,k,n_seeds,sigma_mean,sigma_sem,ci_low,ci_high (empty cells where n = 0;
+// with one seed its rate alone: no error, no interval).
 std::string dispersion_csv(const std::vector<DispersionRow>& rows);
 
 // σ(k) with the 95 % interval as error bars; a mode no seed measured is left out. Throws PlotError
