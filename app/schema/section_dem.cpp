@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -114,6 +116,34 @@ ContactParams parse_contact(Section& root, const std::vector<std::string>& names
   }
   contact.finish();
   return c;
+}
+
+// What read_initial_file refuses in p's init file ("" if nothing), remembered per file version
+// and tray: a sweep loads its case once per point to validate it and once more to cost it, and
+// a long run's frames file takes ≈ 0.5 s to read (26 MB).
+std::string initial_file_problem(const DemParams& p) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(p.init_file, ec);
+  const auto mtime = std::filesystem::last_write_time(p.init_file, ec);
+  std::ostringstream key;
+  key << p.init_file << '\n' << size << '\n' << mtime.time_since_epoch().count() << '\n' << p.tray.Lx << '\n'
+      << p.tray.Ly;
+  for (const auto& sp : p.species) key << '\n' << sp.name;
+  static std::mutex mutex;
+  static std::map<std::string, std::string> verdicts;
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (!ec) {
+    const auto it = verdicts.find(key.str());
+    if (it != verdicts.end()) return it->second;
+  }
+  std::string problem;
+  try {
+    read_initial_file(p);
+  } catch (const FormatError& e) {
+    problem = e.what();
+  }
+  if (!ec) verdicts[key.str()] = problem;
+  return problem;
 }
 
 // init_file resolved against the case's folder; it must be a regular file.
@@ -250,11 +280,8 @@ DemParams parse_dem(Section& root) {
     tray.fail("Lx", "must be at least three cells (3 × (largest diameter + skin) = " +
                         fmt(3 * max_d * (1 + skin_used)) + " cm)");
   if (p.init == InitialState::file) {  // read now, so a bad file is refused before any output
-    try {
-      read_initial_file(p);
-    } catch (const FormatError& e) {
-      dem.fail("init_file", e.what());
-    }
+    const std::string problem = initial_file_problem(p);
+    if (!problem.empty()) dem.fail("init_file", problem);
   }
   dem.finish();
   return p;
