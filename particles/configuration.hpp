@@ -8,6 +8,13 @@
 
 namespace granmix {
 
+// A grain of radius r at height y (cm) fits between the walls at 0 and Ly, to round-off (1e-9 Ly):
+// the bound the engine holds a given configuration to.
+inline bool within_walls(double y, double r, double Ly) {
+  const double tolerance = 1e-9 * Ly;
+  return y >= r - tolerance && y <= Ly - r + tolerance;
+}
+
 struct Configuration {
   double time = 0.0;                       // s
   double Lx = 0.0;                         // cm, periodic direction

@@ -525,8 +525,7 @@ Configuration read_initial_file(const DemParams& p) {
   c.Ly = p.tray.Ly;
   // The engine refuses a grain that overlaps a wall, an unknown species and δ > D_min/2 only
   // once running, the last as a time-step problem; in a given configuration they are the file's,
-  // so they are named here (grains counted from 1, in file order), with the engine's tolerance.
-  const double tolerance = 1e-9 * c.Ly;
+  // so they are named here (grains counted from 1, in file order), by the engine's own bound.
   for (std::size_t i = 0; i < c.size(); ++i) {
     const std::string& name = c.species_names.at(static_cast<std::size_t>(c.species[i]));
     const bool known = std::any_of(p.species.begin(), p.species.end(),
@@ -534,7 +533,7 @@ Configuration read_initial_file(const DemParams& p) {
     if (!known)
       throw FormatError(p.init_file + ": grain " + std::to_string(i + 1) + " (in file order) is of species \"" +
                         name + "\", which the case does not define");
-    if (!(c.y[i] >= c.radius[i] - tolerance && c.y[i] <= c.Ly - c.radius[i] + tolerance))
+    if (!within_walls(c.y[i], c.radius[i], c.Ly))
       throw FormatError(p.init_file + ": grain " + std::to_string(i + 1) + " (in file order) at y = " +
                         std::to_string(c.y[i]) + " cm with radius " + std::to_string(c.radius[i]) +
                         " cm crosses a wall of the case's tray (radius ≤ y ≤ Ly − radius, Ly = " +

@@ -180,7 +180,7 @@ double Simulation::Impl::load_grains(const Configuration& cfg) {
     m[i] = !cfg.mass.empty() && cfg.mass[i] > 0 ? cfg.mass[i]
                                                 : (p.mass_scales_with_area ? spp.mass * rel * rel : spp.mass);
     if (!(r[i] > 0) || 2 * r[i] > Ly) throw std::invalid_argument("DEM: grain radius out of range");
-    if (!(y[i] >= r[i] - 1e-9 * Ly && y[i] <= Ly - r[i] + 1e-9 * Ly))
+    if (!within_walls(y[i], r[i], Ly))
       throw std::invalid_argument("DEM: grain " + std::to_string(i) + " lies outside the walls");
     y[i] = std::min(std::max(y[i], r[i]), Ly - r[i]);
     dmax = std::max(dmax, 2 * r[i]);
