@@ -122,6 +122,13 @@ ReportFolder prepare_report_folder_unchecked(const std::string& case_name, const
 }
 }  // namespace
 
+std::optional<std::uint64_t> run_marker_hash(const std::string& folder) {
+  const std::string text = read_marker(folder);
+  if (text.empty() || text.find_first_not_of("0123456789abcdef") != std::string::npos || text.size() > 16)
+    return std::nullopt;
+  return std::stoull(text, nullptr, 16);
+}
+
 std::string module_folder(const std::string& folder, const std::string& name) {
   const fs::path p = fs::path(folder) / name;
   std::error_code ec;

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,10 @@ struct ReportFolder {
 // Throws schema::InputError when the folder cannot be used (unwritable, another run, other case).
 ReportFolder prepare_report_folder(const std::string& case_name, const FolderOptions& options,
                                    const std::string& resolved_case_text, std::uint64_t case_hash);
+
+// The case hash a run folder was made with (its run marker, as prepare_report_folder wrote it);
+// none where the folder has no readable marker.
+std::optional<std::uint64_t> run_marker_hash(const std::string& folder);
 
 // Creates <folder>/<name>/ and returns its path.
 std::string module_folder(const std::string& folder, const std::string& name);

@@ -481,6 +481,16 @@ int run_sweep(const CaseSpec& spec, const RunOptions& options, const std::string
 }
 
 // The dispersion relation σ(k) of every seed ensemble from its points' analysis/growth.csv:
+// A non-empty run of decimal digits (a point's or an ensemble's number).
+static bool all_digits(const std::string& s) {
+  return !s.empty() && s.find_first_not_of("0123456789") == std::string::npos;
+}
+
+// The per-ensemble files' stem: `base` for a sweep of one ensemble, base_<e> (from 1) for several.
+static std::string ensemble_stem(const std::string& base, std::size_t e, std::size_t ensembles) {
+  return ensembles == 1 ? base : base + "_" + std::to_string(e + 1);
+}
+
 // dispersion.csv and dispersion.png for a sweep of one ensemble, dispersion_<e>.csv/.png (e from
 // 1, in the order of ensembles.csv) for several. Ensembles whose points wrote no growth.csv get
 // none; a point whose growth.csv cannot be read is left out of it.
@@ -498,7 +508,7 @@ static void write_dispersions(const std::vector<Ensemble>& ensembles,
       }
     }
     if (seeds.empty()) continue;
-    const std::string stem = ensembles.size() == 1 ? "dispersion" : "dispersion_" + std::to_string(e + 1);
+    const std::string stem = ensemble_stem("dispersion", e, ensembles.size());
     const std::vector<DispersionRow> rows = seed_dispersion(seeds);
     write_file_atomic((fs::path(out_dir) / (stem + ".csv")).string(), dispersion_csv(rows));
     write_dispersion_plot(rows, (fs::path(out_dir) / (stem + ".png")).string());
@@ -526,8 +536,7 @@ static json write_growth_bands(const std::vector<Ensemble>& ensembles,
       }
     }
     if (seeds.size() < 2) continue;
-    const std::string stem =
-        ensembles.size() == 1 ? "ensemble_growth" : "ensemble_growth_" + std::to_string(e + 1);
+    const std::string stem = ensemble_stem("ensemble_growth", e, ensembles.size());
     const GrowthBand band = growth_band(seeds);
     write_file_atomic((fs::path(out_dir) / (stem + ".csv")).string(), growth_band_csv(band));
     write_growth_band_plot(band, (fs::path(out_dir) / (stem + ".png")).string());
@@ -546,37 +555,26 @@ static json write_growth_bands(const std::vector<Ensemble>& ensembles,
   return out;
 }
 
-// dispersion[_<e>].csv/.png and ensemble_growth[_<e>].csv/.png, as written below.
+// dispersion[_<e>].csv/.png and ensemble_growth[_<e>].csv/.png, as ensemble_stem names them.
 void remove_ensemble_files(const fs::path& dir) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return;
+  auto ours = [](const std::string& stem, const std::string& base) {
+    return stem == base || (stem.rfind(base + "_", 0) == 0 && all_digits(stem.substr(base.size() + 1)));
+  };
   std::vector<fs::path> old;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
-    const std::string name = e.path().filename().string(), ext = e.path().extension().string();
-    if (ext != ".csv" && ext != ".png") continue;
-    const std::string stem = e.path().stem().string();
-    for (const std::string base : {"dispersion", "ensemble_growth"})
-      if (stem == base || (stem.rfind(base + "_", 0) == 0 &&
-                           stem.find_first_not_of("0123456789", base.size() + 1) == std::string::npos &&
-                           stem.size() > base.size() + 1))
-        old.push_back(e.path());
+    const std::string ext = e.path().extension().string(), stem = e.path().stem().string();
+    if ((ext == ".csv" || ext == ".png") && (ours(stem, "dispersion") || ours(stem, "ensemble_growth")))
+      old.push_back(e.path());
   }
   for (const auto& p : old) fs::remove(p, ec);
 }
 
-// The case hash a folder was made with: its .granmix-run marker, else (a folder put together
-// by hand) that of its case.toml.
+// The case hash a folder was made with: its run marker, else (a folder put together by hand)
+// that of its case.toml.
 std::uint64_t run_identity(const fs::path& dir) {
-  std::ifstream in(dir / ".granmix-run");
-  std::string text;
-  if (in && std::getline(in, text) && !text.empty()) {
-    try {
-      std::size_t used = 0;
-      const std::uint64_t h = std::stoull(text, &used, 16);
-      if (used == text.size()) return h;
-    } catch (const std::exception&) {
-    }
-  }
+  if (const auto h = run_marker_hash(dir.string())) return *h;
   return load_case((dir / "case.toml").string(), {}).hash;
 }
 
@@ -584,7 +582,7 @@ std::uint64_t run_identity(const fs::path& dir) {
 // points/0003.bak) is not a point.
 bool point_index(const fs::path& dir, std::size_t* idx) {
   const std::string name = dir.filename().string();
-  if (name.empty() || name.size() > 12 || name.find_first_not_of("0123456789") != std::string::npos) return false;
+  if (name.size() > 12 || !all_digits(name)) return false;
   *idx = std::stoul(name);
   return true;
 }
