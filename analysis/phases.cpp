@@ -16,6 +16,25 @@
 namespace granmix {
 
 namespace {
+// A profile's mean, the mean of its values' noise variances, and its variance about its own mean
+// divided by n − ddof: what C and B are made of.
+struct ProfileMoments {
+  double mean = 0.0, noise = 0.0, var = 0.0;
+};
+ProfileMoments profile_moments(const std::vector<double>& value, const std::vector<double>& noise_var, int ddof) {
+  ProfileMoments m;
+  const std::size_t n = value.size();
+  for (std::size_t j = 0; j < n; ++j) {
+    m.mean += value[j];
+    m.noise += noise_var[j];
+  }
+  m.mean /= n;
+  m.noise /= n;
+  for (std::size_t j = 0; j < n; ++j) m.var += (value[j] - m.mean) * (value[j] - m.mean);
+  m.var /= static_cast<double>(n) - ddof;
+  return m;
+}
+
 // B of the module comment: round(Ly / band_cell) equal layers between the walls; each layer's
 // noise is the variance of an area-weighted share of independently labelled grains,
 // q Σa² / (Σa)², as the stripe profile's. Layers with no grain are left out.
@@ -37,25 +56,17 @@ double band_contrast(const Configuration& c, int heavy_species, double band_cell
   }
   const double cbar = total > 0 ? total_heavy / total : 0.0, q = cbar * (1.0 - cbar);
   if (q < 1e-12) return 0.0;
-  double mean = 0.0, noise = 0.0;
-  int used = 0;
-  std::vector<double> share;
+  std::vector<double> share, noise;
   for (int j = 0; j < ny; ++j) {
     if (!(area[j] > 0)) continue;
     share.push_back(heavy[j] / area[j]);
-    mean += share.back();
-    noise += q * area2[j] / (area[j] * area[j]);
-    ++used;
+    noise.push_back(q * area2[j] / (area[j] * area[j]));
   }
-  if (used < 2) return 0.0;
-  mean /= used;
-  noise /= used;
+  if (share.size() < 2) return 0.0;
   // About the layers' own mean the variance falls short by (n − 1)/n (8 layers: 12.5 %), which
-  // would make the noise subtraction erase weak bands: the unbiased form.
-  double var = 0.0;
-  for (double v : share) var += (v - mean) * (v - mean);
-  var /= used - 1;
-  return std::sqrt(std::max(0.0, var - noise) / q);
+  // would make the noise subtraction erase weak bands: the unbiased form (ddof 1).
+  const ProfileMoments m = profile_moments(share, noise, 1);
+  return std::sqrt(std::max(0.0, m.var - m.noise) / q);
 }
 }  // namespace
 
@@ -90,20 +101,12 @@ SegregationMeasure segregation(const Configuration& c, const PhaseParams& p) {
 
   const int nx = std::max(2, static_cast<int>(std::lround(c.Lx / p.cell)));
   const StripeProfile prof = stripe_profile(c, p.heavy_species, p.kernel_width, nx);
-  double mean = 0.0, noise = 0.0;
-  for (int j = 0; j < nx; ++j) {
-    mean += prof.c[j];
-    noise += prof.noise_var[j];
-  }
-  mean /= nx;
-  noise /= nx;
-  double var = 0.0;
-  for (int j = 0; j < nx; ++j) var += (prof.c[j] - mean) * (prof.c[j] - mean);
-  var /= nx;
-  const double q = mean * (1.0 - mean);
+  // ≈ 640 columns on the full tray: the (n − 1)/n of the plain variance is negligible here.
+  const ProfileMoments m = profile_moments(prof.c, prof.noise_var, 0);
+  const double q = m.mean * (1.0 - m.mean);
   if (q > 1e-12) {
-    s.contrast_raw = std::sqrt(var / q);
-    s.contrast = std::sqrt(std::max(0.0, var - noise) / q);
+    s.contrast_raw = std::sqrt(m.var / q);
+    s.contrast = std::sqrt(std::max(0.0, m.var - m.noise) / q);
   }
   s.band_contrast = band_contrast(c, p.heavy_species, p.band_cell);
   const StripeSpectrum spec = stripe_spectrum(prof.c, c.Lx);
