@@ -280,21 +280,10 @@ SweepSpec parse_sweep(Section& root) {
   if (total > 10000)  // a typo like steps = 1e5 on two axes would otherwise plan 1e10 runs
     sec.fail("values", "at most 10000 points", std::to_string(static_cast<long long>(total)) + " points");
   if (s.plot == "lambda" && s.plot_x.empty()) s.plot_x = s.axes.front().key;
-  // The plots read their axes from the swept keys: check them here, not after the runs.
-  auto swept = [&](const std::string& key) {
-    return std::any_of(s.axes.begin(), s.axes.end(), [&](const SweepAxis& a) { return a.key == key; });
-  };
-  if (!s.plot_x.empty() && !swept(s.plot_x))
+  // The plots read their axes from the swept keys: check them here, not after the runs (the
+  // phase diagram's in check_phase_diagram_axes, which needs [analysis]).
+  if (!s.plot_x.empty() && !s.swept(s.plot_x))
     sec.fail("plot_x", "one of the swept keys", "\"" + s.plot_x + "\", which is not swept");
-  if (s.plot == "phase_diagram") {
-    const auto fractions = std::count_if(s.axes.begin(), s.axes.end(), [](const SweepAxis& a) {
-      return a.key.find("area_fraction") != std::string::npos;
-    });
-    if (fractions < 2)
-      sec.fail("plot", "\"phase_diagram\" over two swept area fractions (species.<b>.area_fraction, "
-                       "species.<s>.area_fraction)",
-               std::to_string(fractions) + " swept");
-  }
   // Every point is a run of its own: a repeated one (seed = [1, 1]) would count twice in the
   // ensembles' means and errors.
   const auto points = sweep_points(s);
@@ -399,17 +388,23 @@ void anchor_file_keys(toml::table& doc, const std::string& dir) {
   anchor(doc.at_path("compare.dem_run").node(), fs::path());
 }
 
-// The phase diagram puts the big grains (the species whose g(r) the label reads,
-// analysis.gr_species) on x: their area fraction must be one of the swept ones.
+// The phase diagram needs two swept area fractions and puts the big grains (the species whose
+// g(r) the label reads, analysis.gr_species) on x: theirs must be one of them.
 void check_phase_diagram_axes(const CaseSpec& spec, Section& root) {
   if (spec.sweep->plot != "phase_diagram") return;
   Section sweep = root.table("sweep");
+  const auto& axes = spec.sweep->axes;
+  const auto fractions = std::count_if(axes.begin(), axes.end(), [](const SweepAxis& a) {
+    return a.key.find("area_fraction") != std::string::npos;
+  });
+  if (fractions < 2)
+    sweep.fail("plot", "\"phase_diagram\" over two swept area fractions (species.<b>.area_fraction, "
+                       "species.<s>.area_fraction)",
+               std::to_string(fractions) + " swept");
   if (!spec.analysis) sweep.fail("plot", "\"phase_diagram\" draws the analysis' labels: the case needs [analysis]");
   const std::string big = spec.species_names.at(static_cast<std::size_t>(spec.analysis->gr_species));
   const std::string key = "species." + big + ".area_fraction";
-  const bool swept = std::any_of(spec.sweep->axes.begin(), spec.sweep->axes.end(),
-                                 [&](const SweepAxis& a) { return a.key == key; });
-  if (!swept)
+  if (!spec.sweep->swept(key))
     sweep.fail("plot", "\"phase_diagram\" with the big grains' area fraction (" + key +
                            ", analysis.gr_species) among [sweep.values]");
 }

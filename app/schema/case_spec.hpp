@@ -31,6 +31,12 @@ struct SweepSpec {
   int parallel = 0;           // concurrent points; 0 → number of cores
   std::string plot = "none";  // none | phase_diagram | lambda
   std::string plot_x;         // key on the plot's x axis (lambda plot)
+
+  bool swept(const std::string& key) const {
+    for (const auto& a : axes)
+      if (a.key == key) return true;
+    return false;
+  }
 };
 
 struct CaseSpec {
