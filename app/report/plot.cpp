@@ -607,12 +607,19 @@ enum class PhaseKind { Fluid, Crystal, Glassy, Other };
 struct PhaseStyle {
   PhaseKind kind;
   bool stripes;
+  bool tie = false;  // seeds tie between labels: drawn in purple
 };
 
 // The symbol says what the big grains' structure is, the shading whether there are stripes: the
 // states outside the paper's diagram (segregated without stripes, a crystal without segregation)
 // keep their structure's symbol, unshaded.
 PhaseStyle phase_style(const std::string& p) {
+  // A tie between seeds ("a / b"): purple, with the symbol both labels share (a cross if they do
+  // not), in the stripes region if both are stripes labels.
+  if (const std::size_t cut = p.find(" / "); cut != std::string::npos) {
+    const PhaseStyle a = phase_style(p.substr(0, cut)), b = phase_style(p.substr(cut + 3));
+    return {a.kind == b.kind ? a.kind : PhaseKind::Other, a.stripes && b.stripes, true};
+  }
   if (p == "mixed-fluid" || p == "bands-fluid" || p == "clusters-fluid") return {PhaseKind::Fluid, false};
   if (p == "mixed-crystal" || p == "bands-crystal" || p == "clusters-crystal") return {PhaseKind::Crystal, false};
   if (p == "stripes-fluid") return {PhaseKind::Fluid, true};
@@ -621,17 +628,17 @@ PhaseStyle phase_style(const std::string& p) {
   return {PhaseKind::Other, false};
 }
 
-void phase_marker(cairo_t* cr, PhaseKind k, double x, double y, double r) {
-  const Rgb black = hex_rgb(0x111111);
-  switch (k) {
+void phase_marker(cairo_t* cr, const PhaseStyle& st, double x, double y, double r) {
+  const Rgb ink = st.tie ? hex_rgb(0x9467bd) : hex_rgb(0x111111);
+  switch (st.kind) {
     case PhaseKind::Fluid:
-      return draw_marker(cr, Marker::Circle, x, y, r, black, black, true);
+      return draw_marker(cr, Marker::Circle, x, y, r, ink, ink, true);
     case PhaseKind::Crystal:
-      return draw_marker(cr, Marker::Square, x, y, r, black, black);
+      return draw_marker(cr, Marker::Square, x, y, r, ink, ink);
     case PhaseKind::Glassy:
-      return draw_marker(cr, Marker::Star, x, y, r, black, black);
+      return draw_marker(cr, Marker::Star, x, y, r, ink, ink);
     case PhaseKind::Other:
-      return draw_marker(cr, Marker::Cross, x, y, 0.8 * r, black, hex_rgb(0x9467bd));
+      return draw_marker(cr, Marker::Cross, x, y, 0.8 * r, ink, hex_rgb(0x9467bd));
   }
 }
 
@@ -710,8 +717,8 @@ void write_phase_diagram(const std::vector<PhasePoint>& points, const std::strin
   std::map<std::string, int> others;
   for (const auto* p : pts) {
     const PhaseStyle st = phase_style(p->phase);
-    if (st.kind == PhaseKind::Other) ++others[p->phase];
-    phase_marker(cr, st.kind, f.px(p->phi_b), f.py(p->phi_s), r);
+    if (st.kind == PhaseKind::Other || st.tie) ++others[p->phase];
+    phase_marker(cr, st, f.px(p->phi_b), f.py(p->phi_s), r);
     if (p->seeds > 1) {
       set_color(cr, hex_rgb(0x333333));
       draw_text(cr, std::to_string(p->agree) + "/" + std::to_string(p->seeds), f.px(p->phi_b) + r + 2,
@@ -736,21 +743,27 @@ void write_phase_diagram(const std::vector<PhasePoint>& points, const std::strin
                                                     {PhaseKind::Crystal, "big grains crystal"},
                                                     {PhaseKind::Glassy, "glassy (blocked)"}};
   for (const auto& k : keys) {
-    phase_marker(cr, k.first, lx + 11, y, 6);
+    phase_marker(cr, {k.first, false}, lx + 11, y, 6);
     set_color(cr, hex_rgb(0x222222));
     draw_text(cr, k.second, lx + 32, y, fs, 0, 0.5);
     y += row;
   }
+  // Other labels, and ties between seeds ("a / b", one label a line: two fit no legend row).
   for (const auto& o : others) {
-    phase_marker(cr, PhaseKind::Other, lx + 11, y, 6);
+    phase_marker(cr, phase_style(o.first), lx + 11, y, 6);
     set_color(cr, hex_rgb(0x222222));
-    draw_text(cr, "\"" + o.first + "\"", lx + 32, y, fs, 0, 0.5);
+    std::string rest = o.first;
+    for (std::size_t cut; (cut = rest.find(" / ")) != std::string::npos; rest = rest.substr(cut + 3)) {
+      draw_text(cr, "\"" + rest.substr(0, cut) + "\" or", lx + 32, y, fs, 0, 0.5);
+      y += 0.7 * row;
+    }
+    draw_text(cr, "\"" + rest + "\"", lx + 32, y, fs, 0, 0.5);
     y += row;
   }
   y += 0.5 * row;
   set_color(cr, hex_rgb(0x555555));
   const char* notes[] = {"unshaded: mixed, clustered, or", "in bands along x (no stripes)",
-                         "n/m: n of the m seeds give",      "the label drawn",
+                         "n/m: n of the m seeds give",      "the label drawn (ties: each)",
                          "x: \u03c6_b, big (heavy) grains", "y: \u03c6_s, small (light) grains",
                          "as in Pica Ciamarra et al.,",     "PRL 2005, Fig. 3a"};
   for (const char* n : notes) {

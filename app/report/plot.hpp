@@ -54,15 +54,17 @@ void write_line_plot(const PlotSpec& spec, const std::string& png_path);
 
 struct PhasePoint {
   double phi_b, phi_s;  // area fractions of the big (heavy) and small (light) grains
-  std::string phase;    // "mixed-fluid", "stripes-fluid", "stripes-crystal", "glassy"
+  std::string phase;    // "stripes-fluid", "stripes-crystal", "glassy", …; a tie "a / b"
   int agree = 0, seeds = 0;  // of an ensemble: seeds that give `phase`, of how many (drawn when > 1)
 };
 
 // Fig. 3a of the paper: phi_b on x, phi_s on y; circles where the big grains are fluid, squares
 // where they are crystalline, stars for the glassy (blocked) state; the stripes region (both
 // stripes phases) is shaded light grey, one sweep-grid cell per stripes point. An unknown phase
-// name is drawn as a cross labelled with its name. A point of several seeds carries "agree/seeds"
-// beside its marker. Throws PlotError, IoError.
+// name is drawn as a cross labelled with its name. A tie between seeds ("a / b") is drawn in
+// purple, with the symbol the two labels share (else a cross), in the stripes region when both
+// are stripes labels, and spelled out in the legend. A point of several seeds carries
+// "agree/seeds" beside its marker. Throws PlotError, IoError.
 void write_phase_diagram(const std::vector<PhasePoint>& points, const std::string& png_path);
 
 // ---- Exposed for tests and for pictures.cpp ----

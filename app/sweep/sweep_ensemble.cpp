@@ -30,9 +30,13 @@ void finish_labels(Ensemble& e, const std::map<std::string, std::map<std::string
     EnsembleLabel l;
     for (const auto& [value, n] : c) {
       l.n += n;
-      if (n > l.agree) {  // map order: ties keep the alphabetically first
+      if (n > l.agree) {
         l.agree = n;
         l.value = value;
+        l.tied = false;
+      } else if (n == l.agree) {  // a tie is no majority: every tied label, in map (alphabetical) order
+        l.value += " / " + value;
+        l.tied = true;
       }
     }
     e.labels[k] = l;

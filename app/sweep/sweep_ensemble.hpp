@@ -1,8 +1,8 @@
 // Seed ensembles of a sweep: the points that differ only in `seed` are realisations of one scene.
 // Per ensemble and per numeric result: the number of seeds, the mean, the sample standard
 // deviation and the standard error of the mean (std / sqrt(n)); per text result (the phase
-// label): the most common value and the share of seeds that give it. A sweep without a `seed`
-// axis has one-point ensembles (n = 1, no spread).
+// label): the most common value (a tie lists the tied values) and the share of seeds that give
+// it. A sweep without a `seed` axis has one-point ensembles (n = 1, no spread).
 #pragma once
 #include <map>
 #include <nlohmann/json.hpp>
@@ -24,8 +24,11 @@ struct EnsembleNumber {
 EnsembleNumber seed_statistics(const std::vector<double>& values);
 
 struct EnsembleLabel {
-  std::string value;  // the most common (ties: the first in alphabetical order)
-  int agree = 0, n = 0;
+  // The most common value; when several are equally common (two seeds that disagree) there is
+  // no majority, and value lists them all, "a / b" in alphabetical order, with tied true.
+  std::string value;
+  int agree = 0, n = 0;  // seeds that give each of the values in `value`, seeds that give one
+  bool tied = false;
 };
 
 struct Ensemble {

@@ -364,6 +364,29 @@ TEST_CASE("phase diagram shades the stripes cells and marks the phases", "[plot]
   CHECK(near(p.at(f.px(0.1), f.py(0.1)), kWhite, 10));
 }
 
+TEST_CASE("phase diagram draws two seeds that disagree as a tie, unshaded", "[plot]") {
+  TempDir d;
+  std::vector<PhasePoint> pts;
+  for (int i = 1; i <= 3; ++i)
+    for (int j = 1; j <= 3; ++j) pts.push_back({0.1 * i, 0.1 * j, "stripes-fluid", 2, 2});
+  pts[4] = {0.2, 0.2, "clusters-fluid / stripes-fluid", 1, 2};   // the centre point
+  pts[8] = {0.3, 0.3, "stripes-crystal / stripes-fluid", 1, 2};  // both seeds have stripes
+  const std::string path = d.file("tie.png");
+  write_phase_diagram(pts, path);
+  const PlotFrame f = phase_diagram_frame(pts);
+  Png p(path);
+  // The centre is not a stripes cell (one seed of two has none), its neighbours are; its marker
+  // is purple (a tie), a circle (fluid big grains in both seeds). A tie of two stripes labels is
+  // in the stripes region, its marker a purple cross (fluid in one seed, crystal in the other).
+  CHECK(near(p.at(f.px(0.225), f.py(0.225)), kWhite, 10));
+  CHECK(near(p.at(f.px(0.125), f.py(0.125)), 0xd4d4d4, 10));
+  CHECK(near_somewhere(p, f.px(0.2), f.py(0.2), 0x9467bd, 12));
+  CHECK(near(p.at(f.px(0.2), f.py(0.2)), kWhite, 10));  // open, as a fluid circle
+  CHECK_FALSE(near_somewhere(p, f.px(0.1), f.py(0.1), 0x9467bd, 12));
+  CHECK(near(p.at(f.px(0.325), f.py(0.325)), 0xd4d4d4, 10));
+  CHECK(near_somewhere(p, f.px(0.3), f.py(0.3), 0x9467bd));
+}
+
 TEST_CASE("the legend goes to a corner the data leave empty", "[plot]") {
   TempDir d;
   PlotSpec s;

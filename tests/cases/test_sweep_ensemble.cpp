@@ -40,6 +40,24 @@ TEST_CASE("points differing only in the seed form one ensemble", "[sweep_ensembl
   CHECK(csv.find("\n8,1,30,,,1,stripes-fluid,1,1\n") != std::string::npos);
 }
 
+TEST_CASE("two seeds that disagree are a tie, not the alphabetically first label", "[sweep_ensemble]") {
+  json rows = json::array({row(0, "4", "1", 20.0, "stripes-fluid"), row(1, "4", "2", 22.0, "clusters-fluid"),
+                           row(2, "8", "1", 30.0, "stripes-fluid"), row(3, "8", "2", 31.0, "clusters-fluid"),
+                           row(4, "8", "3", 32.0, "stripes-fluid")});
+  const auto e = seed_ensembles(rows, {"tray.nu", "seed"});
+  REQUIRE(e.size() == 2);
+  const EnsembleLabel& tie = e[0].labels.at("analysis.phase");
+  CHECK(tie.value == "clusters-fluid / stripes-fluid");
+  CHECK(tie.tied);
+  CHECK(tie.agree == 1);
+  CHECK(tie.n == 2);
+  const EnsembleLabel& majority = e[1].labels.at("analysis.phase");  // 2 of 3: a majority
+  CHECK(majority.value == "stripes-fluid");
+  CHECK_FALSE(majority.tied);
+  CHECK(majority.agree == 2);
+  CHECK(ensembles_csv(e).find(",clusters-fluid / stripes-fluid,0.5,2\n") != std::string::npos);
+}
+
 TEST_CASE("a result some seeds lack is counted over the seeds that report it", "[sweep_ensemble]") {
   // λ undetected (null) in seed 2 of 3: the mean and its error are those of seeds 1 and 3, and
   // the row says 2 of 3, not 3.
