@@ -129,6 +129,16 @@ std::optional<std::uint64_t> run_marker_hash(const std::string& folder) {
   return std::stoull(text, nullptr, 16);
 }
 
+void copy_run_case(const std::string& from, const std::string& to) {
+  std::ifstream in(fs::path(from) / "case.toml", std::ios::binary);
+  if (!in) throw IoError("cannot read " + (fs::path(from) / "case.toml").string());
+  std::ostringstream text;
+  text << in.rdbuf();
+  write_file_atomic((fs::path(to) / "case.toml").string(), text.str());
+  const std::string marker = read_marker(from);
+  if (!marker.empty()) write_file_atomic((fs::path(to) / kMarker).string(), marker + "\n");
+}
+
 std::string module_folder(const std::string& folder, const std::string& name) {
   const fs::path p = fs::path(folder) / name;
   std::error_code ec;

@@ -247,7 +247,21 @@ int gather_sweeps(const std::vector<std::string>& dirs, const std::string& out_d
     throw schema::InputError("gather: -o " + out_dir + " is one of the folders gathered; merge into a folder of its own");
   if (fs::exists(out_dir) && !fs::is_directory(out_dir))
     throw schema::InputError("gather: -o " + out_dir + " is a file, not a folder");
+  // A folder of gathered tables holds no points: gathered again (say into itself) it would
+  // replace its tables with empty ones.
+  const auto finished_point = [](const fs::path& d) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(d / "points", ec))
+      if (fs::exists(e.path() / "summary.json")) return true;
+    return false;
+  };
+  if (std::none_of(inputs.begin(), inputs.end(), finished_point))
+    throw schema::InputError("gather: no finished sweep point in these folders (points/NNNN/summary.json); "
+                             "nothing written");
   const SweepCount count = summarise_sweep(dirs, out_dir);
+  // The merge says what it summarises: the case (as the shards were run) and its identity.
+  if (std::find(inputs.begin(), inputs.end(), fs::weakly_canonical(out_dir)) == inputs.end())
+    copy_run_case(dirs.front(), out_dir);
   // A missing shard is not an error (a merge of what has finished), but it is said.
   if (count.finished < count.total)
     std::cerr << "gather: " << count.total - count.finished << " of the sweep's " << count.total

@@ -105,6 +105,14 @@ TEST_CASE(
   const std::string whole = slurp(dir / "whole" / "sweep.csv");
   CHECK(std::count(whole.begin(), whole.end(), '\n') == 7);  // header + 6 points
   CHECK(slurp(dir / "gathered" / "sweep.csv") == whole);
+  // The merge names its case; gathered again it has no points to give: refused (exit 2), its
+  // tables kept; beside the shards it is the same sweep and adds nothing.
+  CHECK(slurp(dir / "gathered" / "case.toml") == slurp(dir / "shard0" / "case.toml"));
+  CHECK(run(exe + " gather " + (dir / "gathered").string() + " --quiet -o " + (dir / "gathered").string()) == 2);
+  CHECK(slurp(dir / "gathered" / "sweep.csv") == whole);
+  REQUIRE(run(exe + " gather " + (dir / "gathered").string() + " " + (dir / "shard0").string() + " " +
+              (dir / "shard1").string() + " --quiet -o " + (dir / "g4").string()) == 0);
+  CHECK(slurp(dir / "g4" / "sweep.csv") == whole);
   // Into one of its own shards, or a shard named twice: refused (exit 2), the shard untouched.
   const std::string shard0_csv = slurp(dir / "shard0" / "sweep.csv");
   const std::string both = " " + (dir / "shard0").string() + " " + (dir / "shard1").string();
