@@ -121,17 +121,35 @@ CLI::App* add_bench_command(CLI::App& app, BenchOptions& bench_opts) {
 }
 #endif
 
-// CLI11 reads an unknown first word as a missing command ("A subcommand is required"): say
-// which word, and the commands there are.
+// CLI11 reads an unknown first word, or a command's option before the command, as a missing
+// command ("A subcommand is required"): say which word, where it goes, and the commands there are.
 bool known_command(CLI::App& app, int argc, char** argv) {
-  if (argc < 2 || argv[1][0] == '-') return true;
-  const std::string word = argv[1];
   std::string names;
-  bool known = false;
-  for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+  for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
     names += (names.empty() ? "" : ", ") + sub->get_name();
-    known = known || sub->check_name(word);
+  const auto is_command = [&](const std::string& word) {
+    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+      if (sub->check_name(word)) return true;
+    return false;
+  };
+  // granmix's own options are --help and --version; every other belongs to a command, after it.
+  int at = 1;
+  for (; at < argc && argv[at][0] == '-'; ++at) {
+    const std::string opt = argv[at];
+    if (opt == "-h" || opt == "--help" || opt == "--help-all" || opt == "--version") return true;
+    std::string after = "COMMAND";
+    for (int k = at + 1; k < argc; ++k)
+      if (argv[k][0] != '-') {
+        if (is_command(argv[k])) after = argv[k];
+        break;
+      }
+    std::cerr << "granmix: error: " << opt << " is not an option of granmix itself; a command's options follow it"
+              << " (granmix " << after << " " << opt << " ...; the commands are " << names << ")\n";
+    return false;
   }
+  if (at >= argc) return true;  // no command: CLI11 says one is required
+  const std::string word = argv[at];
+  const bool known = is_command(word);
   if (!known)
     std::cerr << "granmix: error: unknown command \"" << word << "\"; the commands are " << names
               << " (granmix --help)\n";
