@@ -133,53 +133,92 @@ void write_configuration_csv(std::ostream& out, const Configuration& c) {
   }
 }
 
+namespace {
+// One extended-XYZ frame from `in` (blank lines before it skipped; lineno counts the lines read)
+// into *out, or, with out null, its count and comment lines checked and its grain lines passed
+// over unparsed. False at the end of the file.
+bool next_xyz_frame(std::istream& in, const std::string& path, std::size_t& lineno,
+                    const std::vector<std::string>& species_order, Configuration* out) {
+  std::string line;
+  do {
+    if (!std::getline(in, line)) return false;
+    ++lineno;
+  } while (line.find_first_not_of(" \t\r") == std::string::npos);
+  const double count = to_number(split(line, ' ').at(0), path, lineno);
+  if (count < 0 || count != static_cast<double>(static_cast<long long>(count)))
+    fail(path, lineno, "expected the number of atoms");
+  const std::size_t n = static_cast<std::size_t>(count);
+  if (!std::getline(in, line)) fail(path, lineno + 1, "missing comment line");
+  ++lineno;
+  if (!out) {
+    for (std::size_t i = 0; i < n; ++i, ++lineno)
+      if (!std::getline(in, line)) fail(path, lineno + 1, "frame ends early");
+    return true;
+  }
+  Configuration& c = *out;
+  c = Configuration{};
+  c.species_names = species_order;
+  std::string v;
+  if (!comment_value(line, "Lattice", v)) fail(path, lineno, "missing Lattice=\"...\"");
+  const auto lat = split(v, ' ');
+  if (lat.size() != 9) fail(path, lineno, "Lattice needs 9 numbers");
+  c.Lx = to_number(lat[0], path, lineno);
+  c.Ly = to_number(lat[4], path, lineno);
+  if (comment_value(line, "Time", v)) c.time = to_number(v, path, lineno);
+  if (!comment_value(line, "Properties", v)) fail(path, lineno, "missing Properties=");
+  const bool has_mass = v.find(":mass:R:1") != std::string::npos;
+  if (v.rfind("species:S:1:pos:R:3:velo:R:3:radius:R:1", 0) != 0)
+    fail(path, lineno, "Properties must start with species:S:1:pos:R:3:velo:R:3:radius:R:1");
+  check_tray(c, path, lineno);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::getline(in, line)) fail(path, lineno + 1, "frame ends early");
+    ++lineno;
+    const auto w = split(line, ' ');
+    if (w.size() < (has_mass ? 9u : 8u)) fail(path, lineno, "expected species x y z vx vy vz radius");
+    if (!species_order.empty() && c.species_id(w[0]) < 0)
+      fail(path, lineno, "species '" + w[0] + "' is not one of the case's (" + join(species_order) + ")");
+    c.species.push_back(species_index(c, w[0]));
+    c.x.push_back(to_number(w[1], path, lineno));
+    c.y.push_back(to_number(w[2], path, lineno));
+    c.vx.push_back(to_number(w[4], path, lineno));
+    c.vy.push_back(to_number(w[5], path, lineno));
+    c.radius.push_back(to_number(w[7], path, lineno));
+    if (has_mass) c.mass.push_back(to_number(w[8], path, lineno));
+    check_last_grain(c, path, lineno);
+  }
+  return true;
+}
+
+// The last frame of an extended-XYZ file: the frames before it are passed over, not parsed or
+// held (a long run's frames.xyz as an init file: one frame in memory, not hundreds).
+Configuration last_xyz_frame(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw FormatError("cannot open " + path);
+  std::size_t lineno = 0, last_lineno = 0;
+  std::streampos last = -1;
+  for (;;) {
+    const std::streampos at = in.tellg();
+    const std::size_t at_line = lineno;
+    if (!next_xyz_frame(in, path, lineno, {}, nullptr)) break;
+    last = at;
+    last_lineno = at_line;
+  }
+  if (last == std::streampos(-1)) throw FormatError(path + ": no frames");
+  in.clear();
+  in.seekg(last);
+  Configuration c;
+  next_xyz_frame(in, path, last_lineno, {}, &c);
+  return c;
+}
+}  // namespace
+
 std::vector<Configuration> read_xyz_frames(const std::string& path, const std::vector<std::string>& species_order) {
   std::ifstream in(path);
   if (!in) throw FormatError("cannot open " + path);
   std::vector<Configuration> frames;
-  std::string line;
   std::size_t lineno = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const double count = to_number(split(line, ' ').at(0), path, lineno);
-    if (count < 0 || count != static_cast<double>(static_cast<long long>(count)))
-      fail(path, lineno, "expected the number of atoms");
-    const std::size_t n = static_cast<std::size_t>(count);
-    if (!std::getline(in, line)) fail(path, lineno + 1, "missing comment line");
-    ++lineno;
-    Configuration c;
-    c.species_names = species_order;
-    std::string v;
-    if (!comment_value(line, "Lattice", v)) fail(path, lineno, "missing Lattice=\"...\"");
-    const auto lat = split(v, ' ');
-    if (lat.size() != 9) fail(path, lineno, "Lattice needs 9 numbers");
-    c.Lx = to_number(lat[0], path, lineno);
-    c.Ly = to_number(lat[4], path, lineno);
-    if (comment_value(line, "Time", v)) c.time = to_number(v, path, lineno);
-    if (!comment_value(line, "Properties", v)) fail(path, lineno, "missing Properties=");
-    const bool has_mass = v.find(":mass:R:1") != std::string::npos;
-    if (v.rfind("species:S:1:pos:R:3:velo:R:3:radius:R:1", 0) != 0)
-      fail(path, lineno, "Properties must start with species:S:1:pos:R:3:velo:R:3:radius:R:1");
-    check_tray(c, path, lineno);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!std::getline(in, line)) fail(path, lineno + 1, "frame ends early");
-      ++lineno;
-      const auto w = split(line, ' ');
-      if (w.size() < (has_mass ? 9u : 8u)) fail(path, lineno, "expected species x y z vx vy vz radius");
-      if (!species_order.empty() && c.species_id(w[0]) < 0)
-        fail(path, lineno, "species '" + w[0] + "' is not one of the case's (" + join(species_order) + ")");
-      c.species.push_back(species_index(c, w[0]));
-      c.x.push_back(to_number(w[1], path, lineno));
-      c.y.push_back(to_number(w[2], path, lineno));
-      c.vx.push_back(to_number(w[4], path, lineno));
-      c.vy.push_back(to_number(w[5], path, lineno));
-      c.radius.push_back(to_number(w[7], path, lineno));
-      if (has_mass) c.mass.push_back(to_number(w[8], path, lineno));
-      check_last_grain(c, path, lineno);
-    }
-    frames.push_back(std::move(c));
-  }
+  Configuration c;
+  while (next_xyz_frame(in, path, lineno, species_order, &c)) frames.push_back(std::move(c));
   return frames;
 }
 
@@ -189,11 +228,7 @@ Configuration read_configuration_file(const std::string& path) {
   std::string first;
   std::getline(in, first);
   in.close();
-  if (first.rfind("species", 0) != 0 && first.rfind("#", 0) != 0) {
-    auto frames = read_xyz_frames(path);
-    if (frames.empty()) throw FormatError(path + ": no frames");
-    return frames.back();
-  }
+  if (first.rfind("species", 0) != 0 && first.rfind("#", 0) != 0) return last_xyz_frame(path);
   in.open(path);
   Configuration c;
   std::string line;

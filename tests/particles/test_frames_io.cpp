@@ -77,6 +77,37 @@ TEST_CASE("XYZ frames read in a given species order whatever grain comes first",
   std::filesystem::remove(path);
 }
 
+TEST_CASE("the last frame of a file is read without the others, errors at their lines", "[io]") {
+  // Three frames of 1, 2 and 2 grains with a blank line between the first two: the last frame
+  // read alone equals the last of all frames read, and a bad grain in it is named at its own
+  // line (line counting across the frames passed over), a short earlier frame at its end.
+  const auto dir = std::filesystem::temp_directory_path();
+  const std::string xyz = (dir / "granmix_io_last.xyz").string();
+  const auto comment = [](double t) {
+    return "Lattice=\"20 0 0 0 4 0 0 0 1\" Time=" + std::to_string(t) +
+           " Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1\n";
+  };
+  const std::string first = "1\n" + comment(0.5) + "b 1 1 0 0 0 0 0.5\n\n",
+                    second = "2\n" + comment(1.0) + "s 2 1 0 0.5 0 0 0.35\nb 5 2 0 0 -1 0 0.5\n";
+  const auto write = [&](const std::string& text) { std::ofstream(xyz) << text; };
+  write(first + second + "2\n" + comment(1.5) + "b 6 2 0 1 0 0 0.5\ns 9 3 0 0 0 0 0.35\n");
+  const Configuration last = read_configuration_file(xyz);
+  const auto all = read_xyz_frames(xyz);
+  REQUIRE(all.size() == 3);
+  CHECK(last.time == 1.5);
+  CHECK(last.x == all.back().x);
+  CHECK(last.vx == all.back().vx);
+  CHECK(last.radius == all.back().radius);
+  CHECK(last.species_names[last.species[0]] == "b");
+  write(first + second + "2\n" + comment(1.5) + "b 6 2 0 1 0 0 0.5\ns 9 9 0 0 0 0 0.35\n");  // y = 9 > Ly
+  CHECK_THROWS_WITH(read_configuration_file(xyz),
+                    Catch::Contains("granmix_io_last.xyz:12") && Catch::Contains("outside the tray"));
+  write(first + "3\n" + comment(1.0) + "b 5 2 0 0 -1 0 0.5\n");  // an earlier frame cut short
+  CHECK_THROWS_WITH(read_configuration_file(xyz), Catch::Contains("frame ends early"));
+  write("\n\n");
+  CHECK_THROWS_WITH(read_configuration_file(xyz), Catch::Contains("no frames"));
+}
+
 TEST_CASE("grains that are not grains are refused with file and line", "[io]") {
   // A NaN position would reach the analysis' cell lists (a crash); each bad value names the
   // file and the line. Line 3 is the first grain of the frame.
