@@ -135,8 +135,8 @@ void write_configuration_csv(std::ostream& out, const Configuration& c) {
 
 namespace {
 // One extended-XYZ frame from `in` (blank lines before it skipped; lineno counts the lines read)
-// into *out, or, with out null, its count and comment lines checked and its grain lines passed
-// over unparsed. False at the end of the file.
+// into *out, or, with out null, passed over: its count read, its comment line and its grain lines
+// only counted (neither parsed nor checked). False at the end of the file.
 bool next_xyz_frame(std::istream& in, const std::string& path, std::size_t& lineno,
                     const std::vector<std::string>& species_order, Configuration* out) {
   std::string line;

@@ -23,8 +23,8 @@ void write_configuration_csv(std::ostream& out, const Configuration& c);
 // of a random first grain: callers that index species by a case's order must pass that order.
 std::vector<Configuration> read_xyz_frames(const std::string& path,
                                            const std::vector<std::string>& species_order = {});
-// A CSV (header species,x,y,vx,vy,radius[,mass]) or extended-XYZ file (its last frame), chosen by
-// the first line. For CSV, Lx and Ly are 0 unless a "# Lx=.. Ly=.." comment line precedes the header.
+// A CSV (header species,x,y,vx,vy,radius[,mass]) or extended-XYZ file (its last frame, read and
+// checked alone: the frames before it are counted through, not parsed), chosen by the first line. For CSV, Lx and Ly are 0 unless a "# Lx=.. Ly=.." comment line precedes the header.
 Configuration read_configuration_file(const std::string& path);
 
 }  // namespace granmix

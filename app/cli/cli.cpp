@@ -125,35 +125,35 @@ CLI::App* add_bench_command(CLI::App& app, BenchOptions& bench_opts) {
 // command ("A subcommand is required"): say which word, where it goes, and the commands there are.
 bool known_command(CLI::App& app, int argc, char** argv) {
   std::string names;
-  for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
-    names += (names.empty() ? "" : ", ") + sub->get_name();
-  const auto is_command = [&](const std::string& word) {
-    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
-      if (sub->check_name(word)) return true;
-    return false;
+  const auto commands = app.get_subcommands([](CLI::App*) { return true; });
+  for (const CLI::App* sub : commands) names += (names.empty() ? "" : ", ") + sub->get_name();
+  const auto command_named = [&](const std::string& word) -> CLI::App* {
+    for (CLI::App* sub : commands)
+      if (sub->check_name(word)) return sub;
+    return nullptr;
   };
-  // granmix's own options are --help and --version; every other belongs to a command, after it.
-  int at = 1;
-  for (; at < argc && argv[at][0] == '-'; ++at) {
-    const std::string opt = argv[at];
-    if (opt == "-h" || opt == "--help" || opt == "--help-all" || opt == "--version") return true;
-    std::string after = "COMMAND";
-    for (int k = at + 1; k < argc; ++k)
-      if (argv[k][0] != '-') {
-        if (is_command(argv[k])) after = argv[k];
-        break;
-      }
-    std::cerr << "granmix: error: " << opt << " is not an option of granmix itself; a command's options follow it"
-              << " (granmix " << after << " " << opt << " ...; the commands are " << names << ")\n";
+  if (argc < 2) return true;  // no command: CLI11 says one is required
+  const std::string first = argv[1];
+  if (first[0] != '-') {
+    if (command_named(first)) return true;
+    std::cerr << "granmix: error: unknown command \"" << first << "\"; the commands are " << names
+              << " (granmix --help)\n";
     return false;
   }
-  if (at >= argc) return true;  // no command: CLI11 says one is required
-  const std::string word = argv[at];
-  const bool known = is_command(word);
-  if (!known)
-    std::cerr << "granmix: error: unknown command \"" << word << "\"; the commands are " << names
-              << " (granmix --help)\n";
-  return known;
+  // granmix's own options are --help and --version; every other belongs to a command, after it.
+  if (first == "-h" || first == "--help" || first == "--help-all" || first == "--version") return true;
+  CLI::App* later = nullptr;  // the command given after the option (skipping option values)
+  for (int k = 2; k < argc && !later; ++k) later = command_named(argv[k]);
+  const std::string opt = first.substr(0, first.find('='));
+  std::cerr << "granmix: error: " << opt << " is not an option of granmix itself";
+  if (later && later->get_option_no_throw(opt))
+    std::cerr << "; " << later->get_name() << "'s options follow it: granmix " << later->get_name() << " " << opt
+              << " ...\n";
+  else if (later)
+    std::cerr << ", nor of " << later->get_name() << " (granmix " << later->get_name() << " --help)\n";
+  else
+    std::cerr << "; a command's options follow it (the commands are " << names << ")\n";
+  return false;
 }
 
 }  // namespace

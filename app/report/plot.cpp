@@ -676,6 +676,53 @@ PhaseGeometry phase_geometry(const std::vector<PhasePoint>& points) {
   f.y1 = yr.hi;
   return g;
 }
+// The phase diagram's legend at (lx, y): the symbols, the shaded region, the labels outside the
+// paper's (others: their counts) and the axes. Returns the y below it.
+double draw_phase_legend(cairo_t* cr, double lx, double y, const Rgb& shade, const std::map<std::string, int>& others) {
+  const double fs = 13, row = 26;
+  set_color(cr, hex_rgb(0x111111));
+  draw_text(cr, "Legend", lx, y, fs, 0, 0, true);
+  y += row;
+  cairo_rectangle(cr, lx, y - 9, 22, 18);
+  set_color(cr, shade);
+  cairo_fill(cr);
+  set_color(cr, hex_rgb(0x222222));
+  draw_text(cr, "stripes (segregated across x)", lx + 32, y, fs, 0, 0.5);
+  y += row;
+  const std::pair<PhaseKind, const char*> keys[] = {{PhaseKind::Fluid, "big grains fluid"},
+                                                    {PhaseKind::Crystal, "big grains crystal"},
+                                                    {PhaseKind::Glassy, "glassy (blocked)"}};
+  for (const auto& k : keys) {
+    phase_marker(cr, {k.first, false}, lx + 11, y, 6);
+    set_color(cr, hex_rgb(0x222222));
+    draw_text(cr, k.second, lx + 32, y, fs, 0, 0.5);
+    y += row;
+  }
+  // Other labels, and ties between seeds ("a / b", one label a line: two fit no legend row).
+  for (const auto& o : others) {
+    phase_marker(cr, phase_style(o.first), lx + 11, y, 6);
+    set_color(cr, hex_rgb(0x222222));
+    std::string rest = o.first;
+    for (std::size_t cut; (cut = rest.find(" / ")) != std::string::npos; rest = rest.substr(cut + 3)) {
+      draw_text(cr, "\"" + rest.substr(0, cut) + "\" or", lx + 32, y, fs, 0, 0.5);
+      y += 0.7 * row;
+    }
+    draw_text(cr, "\"" + rest + "\"", lx + 32, y, fs, 0, 0.5);
+    y += row;
+  }
+  y += 0.5 * row;
+  set_color(cr, hex_rgb(0x555555));
+  const char* notes[] = {"unshaded: mixed, clustered, or", "in bands along x (no stripes)",
+                         "n/m: n of the m seeds give",      "the label drawn (ties: each)",
+                         "x: \u03c6_b, big (heavy) grains", "y: \u03c6_s, small (light) grains",
+                         "as in Pica Ciamarra et al.,",     "PRL 2005, Fig. 3a"};
+  for (const char* n : notes) {
+    draw_rich_text(cr, n, lx, y, 12, 0, 0.5);
+    y += 18;
+  }
+  return y;
+}
+
 }  // namespace
 
 PlotFrame phase_diagram_frame(const std::vector<PhasePoint>& points) { return phase_geometry(points).frame; }
@@ -727,49 +774,7 @@ void write_phase_diagram(const std::vector<PhasePoint>& points, const std::strin
   }
   if (pts.empty()) draw_no_data(cr, f);
 
-  // Legend beside the plot: the symbols, the shaded region and the axes.
-  const double lx = f.right + 22, fs = 13, row = 26;
-  double y = f.top + 4;
-  set_color(cr, hex_rgb(0x111111));
-  draw_text(cr, "Legend", lx, y, fs, 0, 0, true);
-  y += row;
-  cairo_rectangle(cr, lx, y - 9, 22, 18);
-  set_color(cr, shade);
-  cairo_fill(cr);
-  set_color(cr, hex_rgb(0x222222));
-  draw_text(cr, "stripes (segregated across x)", lx + 32, y, fs, 0, 0.5);
-  y += row;
-  const std::pair<PhaseKind, const char*> keys[] = {{PhaseKind::Fluid, "big grains fluid"},
-                                                    {PhaseKind::Crystal, "big grains crystal"},
-                                                    {PhaseKind::Glassy, "glassy (blocked)"}};
-  for (const auto& k : keys) {
-    phase_marker(cr, {k.first, false}, lx + 11, y, 6);
-    set_color(cr, hex_rgb(0x222222));
-    draw_text(cr, k.second, lx + 32, y, fs, 0, 0.5);
-    y += row;
-  }
-  // Other labels, and ties between seeds ("a / b", one label a line: two fit no legend row).
-  for (const auto& o : others) {
-    phase_marker(cr, phase_style(o.first), lx + 11, y, 6);
-    set_color(cr, hex_rgb(0x222222));
-    std::string rest = o.first;
-    for (std::size_t cut; (cut = rest.find(" / ")) != std::string::npos; rest = rest.substr(cut + 3)) {
-      draw_text(cr, "\"" + rest.substr(0, cut) + "\" or", lx + 32, y, fs, 0, 0.5);
-      y += 0.7 * row;
-    }
-    draw_text(cr, "\"" + rest + "\"", lx + 32, y, fs, 0, 0.5);
-    y += row;
-  }
-  y += 0.5 * row;
-  set_color(cr, hex_rgb(0x555555));
-  const char* notes[] = {"unshaded: mixed, clustered, or", "in bands along x (no stripes)",
-                         "n/m: n of the m seeds give",      "the label drawn (ties: each)",
-                         "x: \u03c6_b, big (heavy) grains", "y: \u03c6_s, small (light) grains",
-                         "as in Pica Ciamarra et al.,",     "PRL 2005, Fig. 3a"};
-  for (const char* n : notes) {
-    draw_rich_text(cr, n, lx, y, 12, 0, 0.5);
-    y += 18;
-  }
+  const double lx = f.right + 22, y = draw_phase_legend(cr, lx, f.top + 4, shade, others);
   const std::string count = std::to_string(pts.size()) + " state point" + (pts.size() == 1 ? "" : "s");
   draw_text(cr, count, lx, y + 8, 12, 0, 0.5);
   canvas.save_png(png_path);

@@ -135,8 +135,6 @@ void copy_run_case(const std::string& from, const std::string& to) {
   std::ostringstream text;
   text << in.rdbuf();
   write_file_atomic((fs::path(to) / "case.toml").string(), text.str());
-  const std::string marker = read_marker(from);
-  if (!marker.empty()) write_file_atomic((fs::path(to) / kMarker).string(), marker + "\n");
 }
 
 std::string module_folder(const std::string& folder, const std::string& name) {

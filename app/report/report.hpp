@@ -34,8 +34,8 @@ ReportFolder prepare_report_folder(const std::string& case_name, const FolderOpt
 // none where the folder has no readable marker.
 std::optional<std::uint64_t> run_marker_hash(const std::string& folder);
 
-// Writes into `to` the case a run folder `from` was made with: its case.toml and its run marker
-// (so that a folder of gathered tables says what it summarises). Throws IoError.
+// Writes into `to` the case.toml of the run folder `from` (so that a folder of gathered tables
+// says what it summarises; not the run marker, so that it is no run to resume). Throws IoError.
 void copy_run_case(const std::string& from, const std::string& to);
 
 // Creates <folder>/<name>/ and returns its path.

@@ -247,6 +247,9 @@ int gather_sweeps(const std::vector<std::string>& dirs, const std::string& out_d
     throw schema::InputError("gather: -o " + out_dir + " is one of the folders gathered; merge into a folder of its own");
   if (fs::exists(out_dir) && !fs::is_directory(out_dir))
     throw schema::InputError("gather: -o " + out_dir + " is a file, not a folder");
+  const bool in_place = std::find(inputs.begin(), inputs.end(), fs::weakly_canonical(out_dir)) != inputs.end();
+  if (!in_place && (run_marker_hash(out_dir) || fs::exists(fs::path(out_dir) / "points")))
+    throw schema::InputError("gather: -o " + out_dir + " holds a run of its own; merge into a folder of its own");
   // A folder of gathered tables holds no points: gathered again (say into itself) it would
   // replace its tables with empty ones.
   const auto finished_point = [](const fs::path& d) {
@@ -259,9 +262,7 @@ int gather_sweeps(const std::vector<std::string>& dirs, const std::string& out_d
     throw schema::InputError("gather: no finished sweep point in these folders (points/NNNN/summary.json); "
                              "nothing written");
   const SweepCount count = summarise_sweep(dirs, out_dir);
-  // The merge says what it summarises: the case (as the shards were run) and its identity.
-  if (std::find(inputs.begin(), inputs.end(), fs::weakly_canonical(out_dir)) == inputs.end())
-    copy_run_case(dirs.front(), out_dir);
+  if (!in_place) copy_run_case(dirs.front(), out_dir);  // the merge says what it summarises
   // A missing shard is not an error (a merge of what has finished), but it is said.
   if (count.finished < count.total)
     std::cerr << "gather: " << count.total - count.finished << " of the sweep's " << count.total

@@ -44,7 +44,8 @@ struct Ensemble {
 std::vector<Ensemble> seed_ensembles(const nlohmann::json& rows, const std::vector<std::string>& axes);
 
 // ensembles.csv: one row per ensemble: the non-seed keys, seeds, then for each numeric result
-// <key>.mean, <key>.sem, <key>.std and for each text result <key>, <key>.share.
+// <key>.mean, <key>.sem, <key>.std, <key>.n and for each text result <key> (a tie "a / b"),
+// <key>.share, <key>.n.
 std::string ensembles_csv(const std::vector<Ensemble>& ensembles);
 
 }  // namespace granmix

@@ -112,10 +112,16 @@ TEST_CASE("command-line errors exit 2, --help exits 0") {
   CHECK(unknown.code == 2);
   CHECK(unknown.output.find("unknown command \"frobnicate\"; the commands are run, check") != std::string::npos);
   // A command's option before the command: named, with where it goes (not "a subcommand is required").
-  const Result early = run(std::string(GRANMIX_BINARY) + " --quiet check x.toml");
+  const Result early = run(std::string(GRANMIX_BINARY) + " --quiet run x.toml");
   CHECK(early.code == 2);
   CHECK(early.output.find("--quiet is not an option of granmix itself") != std::string::npos);
-  CHECK(early.output.find("granmix check --quiet") != std::string::npos);
+  CHECK(early.output.find("granmix run --quiet") != std::string::npos);
+  const Result valued = run(std::string(GRANMIX_BINARY) + " -o out gather a b");  // past the value to the command
+  CHECK(valued.code == 2);
+  CHECK(valued.output.find("granmix gather -o") != std::string::npos);
+  const Result neither = run(std::string(GRANMIX_BINARY) + " --quiet check x.toml");  // check has no --quiet
+  CHECK(neither.code == 2);
+  CHECK(neither.output.find("nor of check") != std::string::npos);
   CHECK(run(std::string(GRANMIX_BINARY) + " --version").code == 0);
   CHECK(run(std::string(GRANMIX_BINARY) + " run x.toml --threads 0").code == 2);
   // --shard splits a sweep: on a case without one it is refused, naming the case.

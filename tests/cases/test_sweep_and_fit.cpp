@@ -103,16 +103,20 @@ TEST_CASE(
   REQUIRE(run(exe + " gather " + (dir / "shard0").string() + " " + (dir / "shard1").string() +
               " --quiet -o " + (dir / "gathered").string()) == 0);
   const std::string whole = slurp(dir / "whole" / "sweep.csv");
+  const std::string both_shards = " " + (dir / "shard0").string() + " " + (dir / "shard1").string();
   CHECK(std::count(whole.begin(), whole.end(), '\n') == 7);  // header + 6 points
   CHECK(slurp(dir / "gathered" / "sweep.csv") == whole);
-  // The merge names its case; gathered again it has no points to give: refused (exit 2), its
-  // tables kept; beside the shards it is the same sweep and adds nothing.
+  // The merge names its case, and is no run: gathered again it has no points to give, and
+  // --resume finds nothing to resume: both refused (exit 2), its tables kept. A run folder of
+  // its own is no place for a merge either: refused, its case kept.
   CHECK(slurp(dir / "gathered" / "case.toml") == slurp(dir / "shard0" / "case.toml"));
   CHECK(run(exe + " gather " + (dir / "gathered").string() + " --quiet -o " + (dir / "gathered").string()) == 2);
+  CHECK(run(exe + " run " + case_file.string() + " --quiet --resume -o " + (dir / "gathered").string()) == 2);
   CHECK(slurp(dir / "gathered" / "sweep.csv") == whole);
-  REQUIRE(run(exe + " gather " + (dir / "gathered").string() + " " + (dir / "shard0").string() + " " +
-              (dir / "shard1").string() + " --quiet -o " + (dir / "g4").string()) == 0);
-  CHECK(slurp(dir / "g4" / "sweep.csv") == whole);
+  CHECK_FALSE(fs::exists(dir / "gathered" / "points"));
+  const std::string whole_case = slurp(dir / "whole" / "case.toml");
+  CHECK(run(exe + " gather" + both_shards + " --quiet -o " + (dir / "whole").string()) == 2);
+  CHECK(slurp(dir / "whole" / "case.toml") == whole_case);
   // Into one of its own shards, or a shard named twice: refused (exit 2), the shard untouched.
   const std::string shard0_csv = slurp(dir / "shard0" / "sweep.csv");
   const std::string both = " " + (dir / "shard0").string() + " " + (dir / "shard1").string();

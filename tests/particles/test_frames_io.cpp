@@ -80,7 +80,7 @@ TEST_CASE("XYZ frames read in a given species order whatever grain comes first",
 TEST_CASE("the last frame of a file is read without the others, errors at their lines", "[io]") {
   // Three frames of 1, 2 and 2 grains with a blank line between the first two: the last frame
   // read alone equals the last of all frames read, and a bad grain in it is named at its own
-  // line (line counting across the frames passed over), a short earlier frame at its end.
+  // line (line counting across the frames passed over), a short last frame at its end.
   const auto dir = std::filesystem::temp_directory_path();
   const std::string xyz = (dir / "granmix_io_last.xyz").string();
   const auto comment = [](double t) {
@@ -102,8 +102,11 @@ TEST_CASE("the last frame of a file is read without the others, errors at their 
   write(first + second + "2\n" + comment(1.5) + "b 6 2 0 1 0 0 0.5\ns 9 9 0 0 0 0 0.35\n");  // y = 9 > Ly
   CHECK_THROWS_WITH(read_configuration_file(xyz),
                     Catch::Contains("granmix_io_last.xyz:12") && Catch::Contains("outside the tray"));
-  write(first + "3\n" + comment(1.0) + "b 5 2 0 0 -1 0 0.5\n");  // an earlier frame cut short
-  CHECK_THROWS_WITH(read_configuration_file(xyz), Catch::Contains("frame ends early"));
+  write(first + "3\n" + comment(1.0) + "b 5 2 0 0 -1 0 0.5\n");  // the last frame cut short
+  CHECK_THROWS_WITH(read_configuration_file(xyz),
+                    Catch::Contains("granmix_io_last.xyz:8") && Catch::Contains("frame ends early"));
+  write("1\n" + comment(0.5) + second);  // an earlier frame cut short (its grain line missing)
+  CHECK_THROWS(read_configuration_file(xyz));
   write("\n\n");
   CHECK_THROWS_WITH(read_configuration_file(xyz), Catch::Contains("no frames"));
 }
