@@ -103,6 +103,23 @@ std::vector<std::string> split(const std::string& line, char sep) {
   return out;
 }
 
+// One grain from a row's words (the species first): the column of each quantity, mass −1 where
+// the file has none; checked as check_last_grain checks it.
+struct GrainColumns {
+  int x, y, vx, vy, radius, mass;
+};
+void append_grain(Configuration& c, const std::vector<std::string>& w, const GrainColumns& col,
+                  const std::string& path, std::size_t lineno) {
+  c.species.push_back(species_index(c, w[0]));
+  c.x.push_back(to_number(w[col.x], path, lineno));
+  c.y.push_back(to_number(w[col.y], path, lineno));
+  c.vx.push_back(to_number(w[col.vx], path, lineno));
+  c.vy.push_back(to_number(w[col.vy], path, lineno));
+  c.radius.push_back(to_number(w[col.radius], path, lineno));
+  if (col.mass >= 0) c.mass.push_back(to_number(w[col.mass], path, lineno));
+  check_last_grain(c, path, lineno);
+}
+
 }  // namespace
 
 void write_xyz_frame(std::ostream& out, const Configuration& c, int precision) {
@@ -177,14 +194,7 @@ bool next_xyz_frame(std::istream& in, const std::string& path, std::size_t& line
     if (w.size() < (has_mass ? 9u : 8u)) fail(path, lineno, "expected species x y z vx vy vz radius");
     if (!species_order.empty() && c.species_id(w[0]) < 0)
       fail(path, lineno, "species '" + w[0] + "' is not one of the case's (" + join(species_order) + ")");
-    c.species.push_back(species_index(c, w[0]));
-    c.x.push_back(to_number(w[1], path, lineno));
-    c.y.push_back(to_number(w[2], path, lineno));
-    c.vx.push_back(to_number(w[4], path, lineno));
-    c.vy.push_back(to_number(w[5], path, lineno));
-    c.radius.push_back(to_number(w[7], path, lineno));
-    if (has_mass) c.mass.push_back(to_number(w[8], path, lineno));
-    check_last_grain(c, path, lineno);
+    append_grain(c, w, {1, 2, 4, 5, 7, has_mass ? 8 : -1}, path, lineno);
   }
   return true;
 }
@@ -254,14 +264,7 @@ Configuration read_configuration_file(const std::string& path) {
       continue;
     }
     if (w.size() < (has_mass ? 7u : 6u)) fail(path, lineno, "too few columns");
-    c.species.push_back(species_index(c, w[0]));
-    c.x.push_back(to_number(w[1], path, lineno));
-    c.y.push_back(to_number(w[2], path, lineno));
-    c.vx.push_back(to_number(w[3], path, lineno));
-    c.vy.push_back(to_number(w[4], path, lineno));
-    c.radius.push_back(to_number(w[5], path, lineno));
-    if (has_mass) c.mass.push_back(to_number(w[6], path, lineno));
-    check_last_grain(c, path, lineno);
+    append_grain(c, w, {1, 2, 3, 4, 5, has_mass ? 6 : -1}, path, lineno);
   }
   if (!header) fail(path, lineno, "no header line");
   return c;
