@@ -5,6 +5,7 @@
 #include <sched.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <iostream>
 
 #include "app/report/module_report.hpp"
@@ -56,6 +57,14 @@ void ModelStage::start(const ModelParams& params, bool dem_running) {
     if (!st->dem_running) p->update(t, t_end, 0.0, "");
   };
   mo_.should_stop = [st = &state_] { return st->stop.load(); };
+  // A seed of a sweep whose model another seed has run already: copied, not run.
+  shared_ = shared_model_folder(spec_, opt_.sweep_point, folder_);
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!shared_.empty() && take_shared_model(shared_, dir_, taken_)) {
+    took_shared_ = true;
+    run_ = std::async(std::launch::deferred, [t0] { return std::make_pair(ModelResult{}, seconds_since(t0)); });
+    return;
+  }
   state_.running = beside_;
   const auto body = [this, own_thread = beside_] {
     const ModelEnded ended{state_};
@@ -71,8 +80,19 @@ void ModelStage::finish(RunRecord& rec) {
   auto [r, seconds] = run_.get();  // runs it here when not beside; rethrows its error
   progress_->done();
   rec.wall["model"] = seconds;
+  if (took_shared_) {
+    rec.results["model"] = taken_.results;
+    if (rec.results["model"].contains("wall_s")) rec.results["model"]["wall_s"] = seconds;  // this copy's
+    rec.report.figures.insert(rec.report.figures.end(), taken_.figures.begin(), taken_.figures.end());
+    rec.summary["model_shared_from"] = std::filesystem::path(shared_).filename().string();
+    return;
+  }
   rec.results["model"] = model_summary(r);
+  const std::size_t first_figure = rec.report.figures.size();
   model_pictures(params_, r, rec.report, "model", "model");
+  if (!shared_.empty() && r.completed)
+    offer_shared_model(shared_, dir_,
+                       {rec.results["model"], {rec.report.figures.begin() + first_figure, rec.report.figures.end()}});
   if (!r.completed) std::cerr << "granmix: model stopped early: " << r.stop_reason << "\n";
   if (!params_.wp_methods.empty()) {
     const auto tw = std::chrono::steady_clock::now();

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "app/report/report.hpp"
+#include "app/run/model_share.hpp"
 #include "app/run/progress.hpp"
 #include "app/run/runner.hpp"
 #include "app/schema/case_spec.hpp"
@@ -88,6 +89,9 @@ class ModelStage {
   ModelRunOptions mo_;
   std::unique_ptr<Progress> progress_;
   ModelBeside state_;
+  std::string shared_;  // the sweep's shared copy of this model (model_share.hpp), or ""
+  bool took_shared_ = false;
+  SharedModel taken_;
   // The result and its wall seconds. Declared after what the model's thread reads, so that
   // leaving by an exception waits for that thread (the future's destructor) before those go.
   std::future<std::pair<ModelResult, double>> run_;

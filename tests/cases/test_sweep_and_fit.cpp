@@ -270,3 +270,43 @@ TEST_CASE("points run at once: the cores seen, at most what a Slurm task was giv
   CHECK(points_at_once(8, "0") == 8);
   CHECK(points_at_once(0, nullptr) == 1);
 }
+
+TEST_CASE("the seeds of a sweep share one run of a model that does not read the seed") {
+  // Three seeds at each of two c: the first seed of each c runs the model, the others copy it,
+  // and what they copy is what a run of their own (no sweep) writes, byte for byte.
+  const fs::path dir = work_dir("model-share");
+  const std::string scene = "name = \"share\"\n[model]\nt_end = 0.5\nmarkers = 32\noutput_every = 0.25\n"
+                            "snapshots = [0.0, 0.5]\n[model.shear]\nprotocol = \"constant\"\ndv0 = 1.0\n";
+  std::ofstream(dir / "one.toml") << scene;
+  std::ofstream(dir / "sweep.toml") << scene
+                                    << "[sweep]\nparallel = 1\n[sweep.values]\n\"model.c\" = [0.1, 0.2]\n"
+                                       "seed = [1, 2, 3]\n";
+  const std::string exe = GRANMIX_BINARY;
+  REQUIRE(run(exe + " run " + (dir / "sweep.toml").string() + " --quiet -o " + (dir / "s").string()) == 0);
+  REQUIRE(run(exe + " run " + (dir / "one.toml").string() + " --quiet --set seed=3 --set model.c=0.2 -o " +
+              (dir / "alone").string()) == 0);
+  int copies = 0;
+  for (const auto& e : fs::directory_iterator(dir / "s" / "points"))
+    copies += e.path().filename().string().rfind("model-", 0) == 0;
+  CHECK(copies == 2);  // one per c
+  const auto shared = [&](const char* point) {
+    return slurp(dir / "s" / "points" / point / "summary.json").find("model_shared_from") != std::string::npos;
+  };
+  CHECK_FALSE(shared("0000"));
+  CHECK(shared("0001"));
+  CHECK(shared("0002"));
+  CHECK_FALSE(shared("0003"));
+  CHECK(shared("0005"));  // c = 0.2, seed 3
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir / "alone" / "model")) {
+    ++files;
+    INFO(e.path().filename());
+    CHECK(slurp(dir / "s" / "points" / "0005" / "model" / e.path().filename()) == slurp(e.path()));
+  }
+  CHECK(files >= 3);
+  // The copied run's report lists the model's figures as the run of its own does.
+  const auto figure_lines = [](const std::string& md) { return std::count(md.begin(), md.end(), '!'); };
+  CHECK(figure_lines(slurp(dir / "s" / "points" / "0005" / "report.md")) ==
+        figure_lines(slurp(dir / "alone" / "report.md")));
+  fs::remove_all(dir);
+}
