@@ -4,6 +4,7 @@
 // t_c,min/20. The first point to finish its model leaves a copy in points/model-<key>/ (key: the
 // case without its seed, the model's init file and the program's version); later points copy it
 // instead of running it. Points finishing together both run it; the first copy to land is kept.
+// A sweep clears the copies when it starts (run_sweep), so a resumed one runs its model afresh.
 #pragma once
 #include <nlohmann/json.hpp>
 #include <string>

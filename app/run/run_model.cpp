@@ -62,7 +62,8 @@ void ModelStage::start(const ModelParams& params, bool dem_running) {
   const auto t0 = std::chrono::steady_clock::now();
   if (!shared_.empty() && take_shared_model(shared_, dir_, taken_)) {
     took_shared_ = true;
-    run_ = std::async(std::launch::deferred, [t0] { return std::make_pair(ModelResult{}, seconds_since(t0)); });
+    const double copied_in = seconds_since(t0);
+    run_ = std::async(std::launch::deferred, [copied_in] { return std::make_pair(ModelResult{}, copied_in); });
     return;
   }
   state_.running = beside_;

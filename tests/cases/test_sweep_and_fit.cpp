@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "app/run/runner.hpp"
 #include "app/schema/case_spec.hpp"
@@ -304,9 +305,19 @@ TEST_CASE("the seeds of a sweep share one run of a model that does not read the 
     CHECK(slurp(dir / "s" / "points" / "0005" / "model" / e.path().filename()) == slurp(e.path()));
   }
   CHECK(files >= 3);
-  // The copied run's report lists the model's figures as the run of its own does.
-  const auto figure_lines = [](const std::string& md) { return std::count(md.begin(), md.end(), '!'); };
-  CHECK(figure_lines(slurp(dir / "s" / "points" / "0005" / "report.md")) ==
-        figure_lines(slurp(dir / "alone" / "report.md")));
+  CHECK_FALSE(fs::exists(dir / "s" / "points" / "0005" / "model" / "shared_model.json"));
+  // The copied run's record is the run of its own's: its figures, in order, with their captions,
+  // and its model results but for the time it took.
+  auto copied = nlohmann::json::parse(slurp(dir / "s" / "points" / "0005" / "summary.json"));
+  auto own = nlohmann::json::parse(slurp(dir / "alone" / "summary.json"));
+  CHECK(copied["figures"] == own["figures"]);
+  copied["results"]["model"].erase("wall_s");
+  own["results"]["model"].erase("wall_s");
+  CHECK(copied["results"]["model"] == own["results"]["model"]);
+  // Resumed, the sweep clears its copies (they served the code that made them).
+  fs::remove(dir / "s" / "points" / "0004" / "summary.json");
+  fs::remove(dir / "s" / "summary.json");
+  REQUIRE(run(exe + " run " + (dir / "sweep.toml").string() + " --quiet --resume -o " + (dir / "s").string()) == 0);
+  CHECK_FALSE(shared("0004"));  // it ran its model: no copy was left to take
   fs::remove_all(dir);
 }
