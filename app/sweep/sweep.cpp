@@ -382,6 +382,18 @@ double estimated_point_cost(const CaseSpec& spec, const std::vector<std::string>
   return grains * d.t_end / resolved_dt(d);
 }
 
+namespace {
+// The seeds' shared model copies (app/run/model_share.hpp) serve one invocation of a sweep: a
+// resumed sweep may run other code, or its case may read a file edited since.
+void clear_shared_models(const fs::path& points) {
+  std::error_code ec;
+  std::vector<fs::path> old;
+  for (const auto& e : fs::directory_iterator(points, ec))
+    if (e.path().filename().string().rfind("model-", 0) == 0) old.push_back(e.path());
+  for (const auto& p : old) fs::remove_all(p, ec);
+}
+}  // namespace
+
 int run_sweep(const CaseSpec& spec, const RunOptions& options, const std::string& folder) {
   const auto points = sweep_points(*spec.sweep);
   int shard_i = 0, shard_n = 1;
@@ -397,15 +409,7 @@ int run_sweep(const CaseSpec& spec, const RunOptions& options, const std::string
   for (std::size_t i : todo) cost[i] = estimated_point_cost(spec, options.overrides, points[i]);
   std::stable_sort(todo.begin(), todo.end(), [&](std::size_t a, std::size_t b) { return cost[a] > cost[b]; });
   fs::create_directories(fs::path(folder) / "points");
-  // The seeds' shared model copies (app/run/model_share.hpp) serve this invocation only: a
-  // resumed sweep may run other code, or the case may read a file edited since.
-  {
-    std::error_code ec;
-    std::vector<fs::path> old;
-    for (const auto& e : fs::directory_iterator(fs::path(folder) / "points", ec))
-      if (e.path().filename().string().rfind("model-", 0) == 0) old.push_back(e.path());
-    for (const auto& p : old) fs::remove_all(p, ec);
-  }
+  clear_shared_models(fs::path(folder) / "points");
 
   int parallel = spec.sweep->parallel;
   if (parallel <= 0) parallel = usable_cores();
