@@ -37,4 +37,7 @@ struct IoError : std::runtime_error {
 // Writes a whole file atomically.
 void write_file_atomic(const std::string& path, const std::string& content);
 
+// A whole file's bytes. Throws IoError when it cannot be opened.
+std::string read_file_text(const std::string& path);
+
 }  // namespace granmix

@@ -130,11 +130,7 @@ std::optional<std::uint64_t> run_marker_hash(const std::string& folder) {
 }
 
 void copy_run_case(const std::string& from, const std::string& to) {
-  std::ifstream in(fs::path(from) / "case.toml", std::ios::binary);
-  if (!in) throw IoError("cannot read " + (fs::path(from) / "case.toml").string());
-  std::ostringstream text;
-  text << in.rdbuf();
-  write_file_atomic((fs::path(to) / "case.toml").string(), text.str());
+  write_file_atomic((fs::path(to) / "case.toml").string(), read_file_text((fs::path(from) / "case.toml").string()));
 }
 
 std::string module_folder(const std::string& folder, const std::string& name) {

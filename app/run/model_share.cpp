@@ -4,7 +4,6 @@
 #include <unistd.h>
 
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "app/cli/version.hpp"
@@ -17,13 +16,6 @@ using nlohmann::json;
 
 namespace {
 const char* kRecord = "shared_model.json";
-
-std::string file_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 }  // namespace
 
 std::string shared_model_folder(const CaseSpec& spec, bool sweep_point, const std::string& point_folder) {
@@ -35,7 +27,7 @@ std::string shared_model_folder(const CaseSpec& spec, bool sweep_point, const st
   std::ostringstream doc;
   doc << key;
   std::string text = doc.str() + "\n" + version_string() + " " + git_commit();
-  if (!spec.model->init_file.empty()) text += "\n" + file_text(spec.model->init_file);
+  if (!spec.model->init_file.empty()) text += "\n" + read_file_text(spec.model->init_file);
   std::ostringstream name;
   name << "model-" << std::hex << fnv1a64(text);
   return (points / name.str()).string();
@@ -46,7 +38,7 @@ bool take_shared_model(const std::string& shared, const std::string& model_dir, 
   const fs::path record = fs::path(shared) / kRecord;
   if (!fs::is_regular_file(record, ec)) return false;
   try {
-    const json r = json::parse(file_text(record));
+    const json r = json::parse(read_file_text(record.string()));
     SharedModel got;
     got.results = r.at("results");
     for (const auto& f : r.at("figures")) got.figures.push_back({f.at("file"), f.at("caption")});

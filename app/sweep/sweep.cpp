@@ -38,13 +38,6 @@ namespace {
 std::atomic<bool> g_sweep_stop{false};
 extern "C" void sweep_signal_handler(int) { g_sweep_stop.store(true); }
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 bool finished(const fs::path& point) { return fs::exists(point / "summary.json"); }
 
 // A point's thread share (thread_share.hpp), beside its log: points/NNNN.threads.
@@ -310,7 +303,7 @@ void add_sweep_report(const std::string& folder, Report& report, json& results) 
                "Growth rate of each interface mode over the seeds of ensemble " + std::to_string(e) +
                    " (ensembles.csv row " + std::to_string(e) + "): mean and 95 % interval");
   const fs::path file = fs::path(folder) / "sweep.json";
-  const json all = fs::exists(file) ? json::parse(read_text(file)) : json::object();
+  const json all = fs::exists(file) ? json::parse(read_file_text(file.string())) : json::object();
   const json spread = headline_spread(all);  // e.g. over seeds: realisations
   if (!spread.empty()) results["spread"] = spread;
   const json growth = all.value("ensemble_growth", json::array());
@@ -620,10 +613,10 @@ SweepCount summarise_sweep(const std::vector<std::string>& folders, const std::s
     }
     if (!fs::exists(dir / "points")) continue;
     for (const auto& e : fs::directory_iterator(dir / "points")) {
-      if (!e.is_directory() || !fs::exists(e.path() / "summary.json")) continue;
+      if (!e.is_directory() || !finished(e.path())) continue;
       std::size_t idx = 0;
       if (!point_index(e.path(), &idx)) continue;
-      results[idx] = json::parse(read_text(e.path() / "summary.json"));
+      results[idx] = json::parse(read_file_text((e.path() / "summary.json").string()));
       point_dirs[idx] = e.path();
     }
   }
