@@ -243,22 +243,16 @@ int gather_sweeps(const std::vector<std::string>& dirs, const std::string& out_d
     inputs.push_back(p);
   }
   // (One folder summarised in place, `gather DIR -o DIR`, rewrites its tables from its own points.)
-  if (inputs.size() > 1 && std::find(inputs.begin(), inputs.end(), fs::weakly_canonical(out_dir)) != inputs.end())
+  const bool in_place = std::find(inputs.begin(), inputs.end(), fs::weakly_canonical(out_dir)) != inputs.end();
+  if (inputs.size() > 1 && in_place)
     throw schema::InputError("gather: -o " + out_dir + " is one of the folders gathered; merge into a folder of its own");
   if (fs::exists(out_dir) && !fs::is_directory(out_dir))
     throw schema::InputError("gather: -o " + out_dir + " is a file, not a folder");
-  const bool in_place = std::find(inputs.begin(), inputs.end(), fs::weakly_canonical(out_dir)) != inputs.end();
   if (!in_place && (run_marker_hash(out_dir) || fs::exists(fs::path(out_dir) / "points")))
     throw schema::InputError("gather: -o " + out_dir + " holds a run of its own; merge into a folder of its own");
   // A folder of gathered tables holds no points: gathered again (say into itself) it would
   // replace its tables with empty ones.
-  const auto finished_point = [](const fs::path& d) {
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(d / "points", ec))
-      if (fs::exists(e.path() / "summary.json")) return true;
-    return false;
-  };
-  if (std::none_of(inputs.begin(), inputs.end(), finished_point))
+  if (std::none_of(inputs.begin(), inputs.end(), [](const fs::path& d) { return has_finished_point(d.string()); }))
     throw schema::InputError("gather: no finished sweep point in these folders (points/NNNN/summary.json); "
                              "nothing written");
   const SweepCount count = summarise_sweep(dirs, out_dir);

@@ -593,6 +593,14 @@ bool point_index(const fs::path& dir, std::size_t* idx) {
   return true;
 }
 
+bool has_finished_point(const std::string& folder) {
+  std::error_code ec;
+  std::size_t idx = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(folder) / "points", ec))
+    if (e.is_directory() && point_index(e.path(), &idx) && finished(e.path())) return true;
+  return false;
+}
+
 SweepCount summarise_sweep(const std::vector<std::string>& folders, const std::string& out_dir) {
   std::string case_file;
   std::uint64_t case_hash = 0;

@@ -32,6 +32,10 @@ struct SweepCount {
 };
 SweepCount summarise_sweep(const std::vector<std::string>& folders, const std::string& out_dir);
 
+// Whether a sweep folder holds a finished point (points/NNNN/summary.json, as summarise_sweep
+// reads them; a folder of gathered tables holds none).
+bool has_finished_point(const std::string& folder);
+
 // The DEM work of one sweep point, grains × steps (grains from the area fractions, or counts),
 // for scheduling: 0 without a [dem]. Throws schema::InputError as load_case does.
 double estimated_point_cost(const CaseSpec& spec, const std::vector<std::string>& overrides,
