@@ -120,7 +120,7 @@ ContactParams parse_contact(Section& root, const std::vector<std::string>& names
 
 // What read_initial_file refuses in p's init file ("" if nothing), remembered per file version
 // and tray: a sweep loads its case once per point to validate it and once more to cost it, and
-// a long run's frames file takes ≈ 0.5 s to read (26 MB).
+// each check reads the file's last frame and tests its every pair for overlap.
 std::string initial_file_problem(const DemParams& p) {
   std::error_code ec;
   const auto size = std::filesystem::file_size(p.init_file, ec);

@@ -486,7 +486,6 @@ int run_sweep(const CaseSpec& spec, const RunOptions& options, const std::string
   return failed == 0 ? 0 : 1;
 }
 
-// The dispersion relation σ(k) of every seed ensemble from its points' analysis/growth.csv:
 // A non-empty run of decimal digits (a point's or an ensemble's number).
 static bool all_digits(const std::string& s) {
   return !s.empty() && s.find_first_not_of("0123456789") == std::string::npos;
@@ -497,6 +496,7 @@ static std::string ensemble_stem(const std::string& base, std::size_t e, std::si
   return ensembles == 1 ? base : base + "_" + std::to_string(e + 1);
 }
 
+// The dispersion relation σ(k) of every seed ensemble from its points' analysis/growth.csv:
 // dispersion.csv and dispersion.png for a sweep of one ensemble, dispersion_<e>.csv/.png (e from
 // 1, in the order of ensembles.csv) for several. Ensembles whose points wrote no growth.csv get
 // none; a point whose growth.csv cannot be read is left out of it.
