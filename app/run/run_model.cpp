@@ -61,9 +61,7 @@ void ModelStage::start(const ModelParams& params, bool dem_running) {
   shared_ = shared_model_folder(spec_, opt_.sweep_point, folder_);
   const auto t0 = std::chrono::steady_clock::now();
   if (!shared_.empty() && take_shared_model(shared_, dir_, taken_)) {
-    took_shared_ = true;
-    const double copied_in = seconds_since(t0);
-    run_ = std::async(std::launch::deferred, [copied_in] { return std::make_pair(ModelResult{}, copied_in); });
+    copied_s_ = seconds_since(t0);
     return;
   }
   state_.running = beside_;
@@ -78,16 +76,18 @@ void ModelStage::start(const ModelParams& params, bool dem_running) {
 }
 
 void ModelStage::finish(RunRecord& rec) {
-  auto [r, seconds] = run_.get();  // runs it here when not beside; rethrows its error
-  progress_->done();
-  rec.wall["model"] = seconds;
-  if (took_shared_) {
+  if (copied_s_ >= 0) {  // another seed's run, copied
+    progress_->done();
+    rec.wall["model"] = copied_s_;
     rec.results["model"] = taken_.results;
-    if (rec.results["model"].contains("wall_s")) rec.results["model"]["wall_s"] = seconds;  // this copy's
+    if (rec.results["model"].contains("wall_s")) rec.results["model"]["wall_s"] = copied_s_;  // this copy's
     rec.report.figures.insert(rec.report.figures.end(), taken_.figures.begin(), taken_.figures.end());
     rec.summary["model_shared_from"] = std::filesystem::path(shared_).filename().string();
     return;
   }
+  auto [r, seconds] = run_.get();  // runs it here when not beside; rethrows its error
+  progress_->done();
+  rec.wall["model"] = seconds;
   rec.results["model"] = model_summary(r);
   const std::size_t first_figure = rec.report.figures.size();
   model_pictures(params_, r, rec.report, "model", "model");

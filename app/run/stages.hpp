@@ -90,8 +90,8 @@ class ModelStage {
   std::unique_ptr<Progress> progress_;
   ModelBeside state_;
   std::string shared_;  // the sweep's shared copy of this model (model_share.hpp), or ""
-  bool took_shared_ = false;
-  SharedModel taken_;
+  SharedModel taken_;   // what was copied from it, when copied_s_ >= 0 (the copy's seconds)
+  double copied_s_ = -1;
   // The result and its wall seconds. Declared after what the model's thread reads, so that
   // leaving by an exception waits for that thread (the future's destructor) before those go.
   std::future<std::pair<ModelResult, double>> run_;
